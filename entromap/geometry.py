@@ -1,0 +1,127 @@
+"""Voxel geometry of the 3-D grid Y (paper §III).
+
+The workspace is divided into equal cubes of edge ``epsilon``. A voxel is
+named by its integer index ``l = (i, j, k) = floor(x / epsilon)``; ``v(x)``
+maps a point to its voxel and ``w(l)`` gives the voxel's centre. For storage
+an index is packed into one signed 64-bit *key* (21 bits per axis), which
+orders voxels by x, then y, then z.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+KEY_BITS = 21
+KEY_OFFSET = 1 << (KEY_BITS - 1)        # indices in [-2**20, 2**20) fit
+KEY_MASK = (1 << KEY_BITS) - 1
+
+
+def as_points(points, name: str = "points") -> np.ndarray:
+    """Validate an ``(N, 3)`` array of finite coordinates and return it as float64."""
+    arr = np.asarray(points)
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        raise ValueError(f"{name} must be a numeric array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
+    arr = arr.astype(np.float64, copy=False)
+    if not np.isfinite(arr).all():
+        bad = int((~np.isfinite(arr).all(axis=1)).sum())
+        raise ValueError(f"{name} has {bad} row(s) with NaN or inf")
+    return arr
+
+
+def as_point(point, name: str = "point") -> np.ndarray:
+    """Validate one finite 3-vector and return it as float64."""
+    arr = np.asarray(point, dtype=np.float64)
+    if arr.shape != (3,):
+        raise ValueError(f"{name} must be a 3-vector, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+class VoxelGrid:
+    """The grid Y with edge ``voxel_size`` (m), optionally clipped to axis-aligned bounds.
+
+    Parameters
+    ----------
+    voxel_size : float
+        Edge epsilon of a voxel, in metres (> 0).
+    bounds : ((x0, y0, z0), (x1, y1, z1)) or None
+        The mapped volume in metres. A voxel belongs to it when its centre does.
+    """
+
+    def __init__(self, voxel_size: float, bounds=None):
+        eps = float(voxel_size)
+        if not np.isfinite(eps) or eps <= 0:
+            raise ValueError(f"voxel_size must be a positive number of metres, got {voxel_size!r}")
+        self.voxel_size = eps
+        self.bounds = None if bounds is None else _as_bounds(bounds)
+        if self.bounds is not None:
+            lo, hi = self.bounds
+            self.lo_index = np.ceil(lo / eps - 0.5).astype(np.int64)
+            self.hi_index = np.floor(hi / eps - 0.5).astype(np.int64) + 1   # exclusive
+            if np.any(self.hi_index <= self.lo_index):
+                raise ValueError(f"bounds {self.bounds.tolist()} hold no voxel centre at voxel_size {eps}")
+            if np.any(np.abs(np.concatenate([self.lo_index, self.hi_index])) >= KEY_OFFSET):
+                raise ValueError("bounds are too large for 21-bit voxel indices at this voxel_size")
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """Number of voxels along x, y, z inside the bounds."""
+        if self.bounds is None:
+            raise ValueError("an unbounded grid has no shape")
+        return tuple(int(n) for n in self.hi_index - self.lo_index)
+
+    @property
+    def n_voxels(self) -> int:
+        """Number of voxels in the bounded region."""
+        return int(np.prod(self.shape))
+
+    def index(self, points) -> np.ndarray:
+        """v(x): the integer index ``(N, 3)`` of the voxel holding each point."""
+        return np.floor(np.asarray(points, dtype=np.float64) / self.voxel_size).astype(np.int64)
+
+    def center(self, index) -> np.ndarray:
+        """w(l): the centre ``(N, 3)`` of each voxel index, in metres."""
+        return (np.asarray(index, dtype=np.float64) + 0.5) * self.voxel_size
+
+    def inside(self, index) -> np.ndarray:
+        """Which voxel indices ``(N, 3)`` lie in the bounds (all, when unbounded)."""
+        index = np.asarray(index)
+        if self.bounds is None:
+            return np.ones(len(index), dtype=bool)
+        return np.all((index >= self.lo_index) & (index < self.hi_index), axis=1)
+
+    def dense_indices(self) -> np.ndarray:
+        """Indices ``(n_voxels, 3)`` of every voxel in the bounds, in C order of ``shape``."""
+        ranges = [np.arange(a, b) for a, b in zip(self.lo_index, self.hi_index)]
+        grid = np.stack(np.meshgrid(*ranges, indexing="ij"), axis=-1)
+        return grid.reshape(-1, 3)
+
+
+def pack_keys(index) -> np.ndarray:
+    """Pack integer indices ``(N, 3)`` into int64 keys (x-major order)."""
+    idx = np.asarray(index, dtype=np.int64) + KEY_OFFSET
+    return (idx[:, 0] << (2 * KEY_BITS)) | (idx[:, 1] << KEY_BITS) | idx[:, 2]
+
+
+def unpack_keys(keys) -> np.ndarray:
+    """Inverse of :func:`pack_keys`."""
+    keys = np.asarray(keys, dtype=np.int64)
+    out = np.empty((len(keys), 3), dtype=np.int64)
+    out[:, 0] = (keys >> (2 * KEY_BITS)) & KEY_MASK
+    out[:, 1] = (keys >> KEY_BITS) & KEY_MASK
+    out[:, 2] = keys & KEY_MASK
+    return out - KEY_OFFSET
+
+
+def _as_bounds(bounds) -> np.ndarray:
+    try:
+        arr = np.asarray(bounds, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"bounds must be ((x0, y0, z0), (x1, y1, z1)), got {bounds!r}") from exc
+    if arr.shape != (2, 3) or not np.isfinite(arr).all():
+        raise ValueError(f"bounds must be ((x0, y0, z0), (x1, y1, z1)) of finite numbers, got {bounds!r}")
+    if np.any(arr[1] <= arr[0]):
+        raise ValueError(f"bounds must have positive size on every axis, got {arr.tolist()}")
+    return arr
