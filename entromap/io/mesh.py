@@ -1,0 +1,34 @@
+"""Cube meshes of occupied voxels, coloured by expected coverage or entropy."""
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import colormaps
+
+# unit cube corners and its 12 triangles, wound counter-clockwise seen from outside
+_CORNERS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
+                     [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], dtype=np.float64) - 0.5
+_TRIANGLES = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
+                       [2, 3, 7], [2, 7, 6], [1, 2, 6], [1, 6, 5], [0, 4, 7], [0, 7, 3]])
+
+
+def occupied_voxels(m, threshold: float, color_by: str):
+    """Centres (K, 3) of voxels with E[C] > threshold and their RGB colours (K, 3) in [0, 1]."""
+    if color_by not in ("coverage", "entropy"):
+        raise ValueError(f"color_by must be 'coverage' or 'entropy', got {color_by!r}")
+    if not (0.0 <= threshold <= 1.0):
+        raise ValueError(f"threshold must be in [0, 1], got {threshold}")
+    keep = m.observed_coverage() > threshold
+    centres = m.grid.center(m.observed_indices()[keep])
+    if color_by == "coverage":
+        values, cmap = m.observed_coverage()[keep], "viridis"
+    else:
+        values, cmap = m.observed_entropies()[keep] / np.log2(m.bins), "magma"
+    return centres, colormaps[cmap](np.clip(values, 0, 1))[:, :3]
+
+
+def cube_mesh(centres: np.ndarray, colors: np.ndarray, edge: float):
+    """Vertices (8K, 3), triangles (12K, 3) and per-vertex colours of K axis-aligned cubes."""
+    k = len(centres)
+    vertices = (centres[:, None, :] + edge * _CORNERS[None]).reshape(-1, 3)
+    triangles = (_TRIANGLES[None] + 8 * np.arange(k)[:, None, None]).reshape(-1, 3)
+    return vertices, triangles, np.repeat(colors, 8, axis=0)

@@ -1,0 +1,25 @@
+"""PLY export through Open3D: occupied voxels as a point cloud or a coloured cube mesh."""
+from __future__ import annotations
+
+import numpy as np
+import open3d as o3d
+
+from entromap.io.atomic import atomic_path
+from entromap.io.mesh import cube_mesh, occupied_voxels
+
+
+def write_ply(m, path, threshold: float = 0.5, color_by: str = "coverage", mesh: bool = True) -> None:
+    """Write the voxels with E[C] > ``threshold`` as cubes (``mesh``) or voxel-centre points."""
+    centres, colors = occupied_voxels(m, threshold, color_by)
+    with atomic_path(path, suffix=".ply") as tmp:
+        if mesh:
+            v, t, c = cube_mesh(centres, colors, m.voxel_size)
+            geom = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(t))
+            geom.vertex_colors = o3d.utility.Vector3dVector(c)
+            ok = o3d.io.write_triangle_mesh(str(tmp), geom, write_ascii=False)
+        else:
+            geom = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(centres))
+            geom.colors = o3d.utility.Vector3dVector(colors)
+            ok = o3d.io.write_point_cloud(str(tmp), geom, write_ascii=False)
+        if not ok:
+            raise ValueError(f"Open3D could not write {path}")

@@ -1,0 +1,26 @@
+"""VRML 2.0 export: occupied voxels as one IndexedFaceSet with per-vertex colours."""
+from __future__ import annotations
+
+import numpy as np
+
+from entromap.io.atomic import atomic_path
+from entromap.io.mesh import cube_mesh, occupied_voxels
+
+
+def write_vrml(m, path, threshold: float = 0.5, color_by: str = "coverage") -> None:
+    """Write the voxels with E[C] > ``threshold`` as a VRML97 cube mesh (MeshLab reads it)."""
+    centres, colors = occupied_voxels(m, threshold, color_by)
+    v, t, c = cube_mesh(centres, colors, m.voxel_size)
+    with atomic_path(path, suffix=".wrl") as tmp:
+        with open(tmp, "w", encoding="ascii") as fh:
+            fh.write("#VRML V2.0 utf8\n")
+            fh.write(f"# entromap: {len(centres)} voxels with E[C] > {threshold}, edge {m.voxel_size} m\n")
+            fh.write("Shape {\n  appearance Appearance { material Material { } }\n")
+            fh.write("  geometry IndexedFaceSet {\n    solid FALSE\n    colorPerVertex TRUE\n")
+            fh.write("    coord Coordinate { point [\n")
+            np.savetxt(fh, v, fmt="%.5f", delimiter=" ", newline=",\n")
+            fh.write("    ] }\n    color Color { color [\n")
+            np.savetxt(fh, c, fmt="%.4f", delimiter=" ", newline=",\n")
+            fh.write("    ] }\n    coordIndex [\n")
+            np.savetxt(fh, np.column_stack([t, -np.ones(len(t), dtype=int)]), fmt="%d", delimiter=", ", newline=",\n")
+            fh.write("    ]\n  }\n}\n")

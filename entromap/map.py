@@ -1,0 +1,256 @@
+"""The probabilistic volumetric map: a sparse set of voxels holding coverage pdfs (paper §III)."""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from entromap.entropy import map_entropy
+from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
+from entromap.raytrace import _key, grid_args, ray_segment, scan_voxels
+from entromap.sensor_model import SensorModel
+
+
+class VoxelMap:
+    """Voxels of edge ε whose coverage C_l is known through p(c_l | M_k), quantised in b bins.
+
+    Observed voxels are stored sparsely as sorted 64-bit keys with per-class
+    counts ``(n_hit, n_free)``, the sufficient statistics of the sensor model
+    (see :mod:`entromap.sensor_model`): 10 bytes per voxel. Unobserved voxels
+    hold the uniform prior (H = log2 b bits, E[C] = 0.5) without being stored.
+
+    Parameters
+    ----------
+    voxel_size : float
+        Voxel edge ε in metres.
+    bins : int
+        Number b of coverage bins of each pdf.
+    bounds : ((x0, y0, z0), (x1, y1, z1)) or None
+        The mapped volume; rays are clipped to it and only voxels inside are kept.
+    model : SensorModel, optional
+        Measurement model parameters.
+    """
+
+    def __init__(self, voxel_size: float = 0.1, bins: int = 128, bounds=None, model: SensorModel | None = None):
+        if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 2:
+            raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
+        self.grid = VoxelGrid(voxel_size, bounds)
+        self.bins = int(bins)
+        self.model = model or SensorModel()
+        self._keys = np.empty(0, dtype=np.int64)
+        self._counts = np.empty((0, 2), dtype=np.uint8)    # columns: n_hit, n_free
+
+    # -- geometry -----------------------------------------------------------------
+    @property
+    def voxel_size(self) -> float:
+        return self.grid.voxel_size
+
+    @property
+    def bounds(self):
+        return None if self.grid.bounds is None else self.grid.bounds.copy()
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the map's voxel storage."""
+        return self._keys.nbytes + self._counts.nbytes
+
+    # -- measurement update ----------------------------------------------------------
+    def integrate(self, points, origin, max_range: float | None = None) -> None:
+        """Bayesian update with one batch M_k = (x_k, V_k) of rays from ``origin`` to ``points``.
+
+        Each voxel is updated once per batch: hit evidence where a ray ends,
+        free evidence where rays cross, hit winning where both occur.
+        """
+        pts = as_points(points)
+        org = as_point(origin, "origin")
+        mr = _check_max_range(max_range)
+        keys, cls = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m)
+        self._keys, self._counts = _merge(self._keys, self._counts, keys, cls, self.model.count_cap)
+
+    def ray_information(self, points, origin, max_range: float | None = None) -> np.ndarray:
+        """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""
+        pts = as_points(points)
+        org = as_point(origin, "origin")
+        mr = _check_max_range(max_range)
+        entropy, _ = self.model.tables(self.bins)
+        lo, hi, bounded, lo_idx, hi_idx = grid_args(self.grid)
+        return _ray_information(org, pts, self.voxel_size, lo, hi, bounded, 0.0 if mr is None else mr,
+                                self.model.free_margin_m, lo_idx, hi_idx, self._keys, self._counts,
+                                entropy, self.model.count_cap)
+
+    # -- queries ------------------------------------------------------------------
+    def _lookup_counts(self, keys):
+        if len(self._keys) == 0:
+            zero = np.zeros(len(keys), dtype=np.int64)
+            return zero, zero.copy()
+        pos = np.minimum(np.searchsorted(self._keys, keys), len(self._keys) - 1)
+        found = self._keys[pos] == keys
+        h = np.where(found, self._counts[pos, 0], 0).astype(np.int64)
+        f = np.where(found, self._counts[pos, 1], 0).astype(np.int64)
+        return h, f
+
+    def _voxel_stat(self, points, which: int):
+        pts = as_points(points)
+        h, f = self._lookup_counts(pack_keys(self.grid.index(pts)))
+        return self.model.tables(self.bins)[which][h, f]
+
+    def voxel_entropy(self, points) -> np.ndarray:
+        """H(C_l | M_k), eq. (10), in bits, of the voxels holding the points, (N,)."""
+        return self._voxel_stat(points, 0)
+
+    def expected_coverage(self, points) -> np.ndarray:
+        """E[C_l | M_k] of the voxels holding the points, (N,); 0.5 for unobserved ones."""
+        return self._voxel_stat(points, 1)
+
+    def histogram(self, points) -> np.ndarray:
+        """The explicit coverage pdfs p(c_l | M_k), (N, b), of the voxels holding the points."""
+        h, f = self._lookup_counts(pack_keys(self.grid.index(as_points(points))))
+        return self.model.histogram(h, f, self.bins)
+
+    def observed_entropies(self) -> np.ndarray:
+        """Entropy in bits of each stored voxel, in key order."""
+        return self.model.tables(self.bins)[0][self._counts[:, 0], self._counts[:, 1]]
+
+    def observed_coverage(self) -> np.ndarray:
+        """E[C] of each stored voxel, in key order."""
+        return self.model.tables(self.bins)[1][self._counts[:, 0], self._counts[:, 1]]
+
+    def observed_indices(self) -> np.ndarray:
+        """Integer indices (K, 3) of the stored voxels, in key order."""
+        return unpack_keys(self._keys)
+
+    def entropy(self) -> float:
+        """H(C | M_k), eq. (11), in bits: every voxel of the bounds, or the observed ones when unbounded."""
+        n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
+        return map_entropy(self.observed_entropies(), n_prior, self.bins)
+
+    def occupied_centers(self, threshold: float = 0.5) -> np.ndarray:
+        """Centres (K, 3) of stored voxels whose E[C] exceeds ``threshold``."""
+        if not (0.0 <= threshold <= 1.0):
+            raise ValueError(f"threshold must be in [0, 1], got {threshold}")
+        return self.grid.center(self.observed_indices()[self.observed_coverage() > threshold])
+
+    def _dense(self, lo, hi, values, fill, dtype):
+        lo = np.asarray(lo, dtype=np.int64)
+        hi = np.asarray(hi, dtype=np.int64)
+        if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
+            raise ValueError(f"dense region needs lo < hi index 3-vectors, got {lo} and {hi}")
+        out = np.full(tuple(hi - lo), fill, dtype=dtype)
+        idx = self.observed_indices()
+        inside = np.all((idx >= lo) & (idx < hi), axis=1)
+        rel = idx[inside] - lo
+        out[rel[:, 0], rel[:, 1], rel[:, 2]] = values[inside]
+        return out
+
+    def dense_entropy(self, lo, hi) -> np.ndarray:
+        """Voxel entropies (bits) over the index box [lo, hi), unobserved voxels at log2 b."""
+        return self._dense(lo, hi, self.observed_entropies(), np.log2(self.bins), np.float64)
+
+    def dense_expected_coverage(self, lo, hi) -> np.ndarray:
+        """E[C] over the index box [lo, hi), unobserved voxels at 0.5."""
+        return self._dense(lo, hi, self.observed_coverage(), 0.5, np.float64)
+
+    def dense_observed(self, lo, hi) -> np.ndarray:
+        """Which voxels of the index box [lo, hi) have been observed."""
+        return self._dense(lo, hi, np.ones(len(self), dtype=bool), False, bool)
+
+    # -- persistence -----------------------------------------------------------------
+    def save(self, path) -> None:
+        """Write the map to one versioned ``.npz`` file, atomically."""
+        from entromap.io.native import save_map
+        save_map(self, path)
+
+    @classmethod
+    def load(cls, path) -> "VoxelMap":
+        """Read a map written by :meth:`save`."""
+        from entromap.io.native import load_map
+        return load_map(path)
+
+    def copy(self) -> "VoxelMap":
+        other = VoxelMap(self.voxel_size, self.bins, self.bounds, self.model)
+        other._keys, other._counts = self._keys.copy(), self._counts.copy()
+        return other
+
+    def __repr__(self):
+        return (f"VoxelMap(voxel_size={self.voxel_size}, bins={self.bins}, "
+                f"bounds={None if self.grid.bounds is None else self.grid.bounds.tolist()}, observed={len(self)})")
+
+
+def _check_max_range(max_range):
+    if max_range is None:
+        return None
+    mr = float(max_range)
+    if not np.isfinite(mr) or mr <= 0:
+        raise ValueError(f"max_range must be a positive number of metres or None, got {max_range!r}")
+    return mr
+
+
+@numba.njit(cache=True)
+def _merge(keys, counts, skeys, scls, cap):
+    """Merge a scan's sorted (key, class) pairs into the sorted store, adding one count each."""
+    n, m = len(keys), len(skeys)
+    out_k = np.empty(n + m, dtype=np.int64)
+    out_c = np.empty((n + m, 2), dtype=np.uint8)
+    i = j = o = 0
+    while i < n or j < m:
+        if j >= m or (i < n and keys[i] < skeys[j]):
+            out_k[o] = keys[i]
+            out_c[o, 0] = counts[i, 0]
+            out_c[o, 1] = counts[i, 1]
+            i += 1
+        else:
+            h = 0
+            f = 0
+            if i < n and keys[i] == skeys[j]:
+                h = np.int64(counts[i, 0])
+                f = np.int64(counts[i, 1])
+                i += 1
+            if scls[j] == 2:
+                h += 1
+            else:
+                f += 1
+            if h > cap or f > cap:   # clamp: halve both, keeping their ratio
+                h = (h + 1) // 2
+                f = (f + 1) // 2
+            out_k[o] = skeys[j]
+            out_c[o, 0] = h
+            out_c[o, 1] = f
+            j += 1
+        o += 1
+    return out_k[:o].copy(), out_c[:o].copy()
+
+
+@numba.njit(cache=True)
+def _count_at(keys, counts, key):
+    i = np.searchsorted(keys, key)
+    if i < len(keys) and keys[i] == key:
+        return np.int64(counts[i, 0]), np.int64(counts[i, 1])
+    return np.int64(0), np.int64(0)
+
+
+@numba.njit(cache=True)
+def _ray_information(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx,
+                     keys, counts, entropy, cap):
+    """Per ray, the entropy its integration alone would remove (one count per voxel it meets)."""
+    out = np.zeros(ends.shape[0])
+    buf = np.empty((256, 3), dtype=np.int64)
+    for r in range(ends.shape[0]):
+        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+                                     lo_idx, hi_idx, buf)
+        if n_free < 0:
+            buf = np.empty((-n_free, 3), dtype=np.int64)
+            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+                                         lo_idx, hi_idx, buf)
+        drop = 0.0
+        for j in range(n_free):
+            if hit and buf[j, 0] == e[0] and buf[j, 1] == e[1] and buf[j, 2] == e[2]:
+                continue
+            h, f = _count_at(keys, counts, _key(buf[j, 0], buf[j, 1], buf[j, 2]))
+            drop += entropy[h, f] - entropy[h, min(f + 1, cap)]
+        if hit:
+            h, f = _count_at(keys, counts, _key(e[0], e[1], e[2]))
+            drop += entropy[h, f] - entropy[min(h + 1, cap), f]
+        out[r] = drop
+    return out

@@ -1,0 +1,268 @@
+"""Exact voxel traversal of rays (Amanatides & Woo 3-D DDA), compiled with numba.
+
+A ray from ``origin`` to an end point visits every voxel it crosses with a
+segment of positive length. Where the ray leaves a voxel through an edge or a
+corner, the tied axes step together, so no voxel touched at a single point is
+visited. Rays are clipped to the grid's bounds before traversal.
+
+References
+----------
+J. Amanatides and A. Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing",
+Eurographics 1987.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from entromap.geometry import KEY_BITS, KEY_OFFSET, VoxelGrid
+from entromap.sensor_model import FREE, HIT
+
+_EMPTY = -1
+_TIE = 1e-9   # relative tolerance (in voxels) under which boundary crossings count as simultaneous
+
+
+@numba.njit(cache=True, inline="always")
+def _key(ix, iy, iz):
+    return ((ix + KEY_OFFSET) << (2 * KEY_BITS)) | ((iy + KEY_OFFSET) << KEY_BITS) | (iz + KEY_OFFSET)
+
+
+@numba.njit(cache=True, inline="always")
+def _slot(key, mask):
+    return np.int64((np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(20)) & mask
+
+
+@numba.njit(cache=True)
+def _set_insert(keys, cls, key, c):
+    """Insert into an open-addressing set; the larger class wins. Returns 1 if the key is new."""
+    mask = len(keys) - 1
+    i = _slot(key, mask)
+    while True:
+        k = keys[i]
+        if k == key:
+            if c > cls[i]:
+                cls[i] = c
+            return 0
+        if k == _EMPTY:
+            keys[i] = key
+            cls[i] = c
+            return 1
+        i = (i + 1) & mask
+
+
+@numba.njit(cache=True)
+def _grow(keys, cls):
+    new_keys = np.full(2 * len(keys), _EMPTY, dtype=np.int64)
+    new_cls = np.zeros(2 * len(keys), dtype=np.uint8)
+    for i in range(len(keys)):
+        if keys[i] != _EMPTY:
+            _set_insert(new_keys, new_cls, keys[i], cls[i])
+    return new_keys, new_cls
+
+
+@numba.njit(cache=True)
+def _clip(o, d, length, lo, hi):
+    """Slab test: the parameter interval [t0, t1] of o + t·d, t in [0, length], inside [lo, hi]."""
+    t0 = 0.0
+    t1 = length
+    for a in range(3):
+        if d[a] == 0.0:
+            if o[a] < lo[a] or o[a] > hi[a]:
+                return 1.0, 0.0
+        else:
+            ta = (lo[a] - o[a]) / d[a]
+            tb = (hi[a] - o[a]) / d[a]
+            if ta > tb:
+                ta, tb = tb, ta
+            t0 = max(t0, ta)
+            t1 = min(t1, tb)
+    return t0, t1
+
+
+@numba.njit(cache=True)
+def _walk(o, d, t0, t1, eps, free_len, out_idx):
+    """DDA over [t0, t1] of the unit ray o + t·d; writes visited voxel indices.
+
+    Returns the number of voxels written and how many of them the ray leaves
+    before ``free_len`` (a prefix, since voxels are visited in order).
+    """
+    idx = np.empty(3, dtype=np.int64)
+    step = np.zeros(3, dtype=np.int64)
+    t_max = np.full(3, np.inf)
+    t_delta = np.full(3, np.inf)
+    tm = t0 + 1e-12 * eps if t1 > t0 else t0
+    for a in range(3):
+        idx[a] = np.int64(np.floor((o[a] + tm * d[a]) / eps))
+        if d[a] > 0:
+            step[a] = 1
+            t_max[a] = ((idx[a] + 1) * eps - o[a]) / d[a]
+            t_delta[a] = eps / d[a]
+        elif d[a] < 0:
+            step[a] = -1
+            t_max[a] = (idx[a] * eps - o[a]) / d[a]
+            t_delta[a] = -eps / d[a]
+    n = 0
+    n_free = 0
+    tol = _TIE * eps
+    while True:
+        if n >= out_idx.shape[0]:
+            break
+        out_idx[n, 0] = idx[0]
+        out_idx[n, 1] = idx[1]
+        out_idx[n, 2] = idx[2]
+        t_exit = min(t_max[0], min(t_max[1], t_max[2]))
+        n += 1
+        if t_exit <= free_len + tol:
+            n_free = n
+        if t_exit >= t1 - tol:
+            break
+        for a in range(3):
+            if t_max[a] <= t_exit + tol:
+                idx[a] += step[a]
+                t_max[a] += t_delta[a]
+    return n, n_free
+
+
+@numba.njit(cache=True)
+def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
+    """Voxels of one measurement ray: writes the free ones to ``buf``.
+
+    Returns ``(n_free, hit, end_index)``: the number of free voxels written,
+    whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
+    """
+    d = np.empty(3)
+    e = np.empty(3, dtype=np.int64)
+    for a in range(3):
+        d[a] = end[a] - origin[a]
+        e[a] = np.int64(np.floor(end[a] / eps))
+    length = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    if length == 0.0:
+        return 0, False, e
+    d /= length
+    hit = True
+    reach = length
+    if max_range > 0.0 and length > max_range:
+        hit = False
+        reach = max_range
+    free_len = reach - free_margin if hit else reach
+    t0, t1 = 0.0, reach
+    if bounded:
+        t0, t1 = _clip(origin, d, reach, lo, hi)
+        hit = hit and _in(e, lo_idx, hi_idx)
+    n_free = 0
+    if t1 > t0:
+        cap = int((t1 - t0) / eps * 1.7321) + 4
+        if buf.shape[0] < cap:
+            return -cap, hit, e          # caller grows the buffer and retries
+        n, n_walk = _walk(origin, d, t0, t1, eps, free_len, buf)
+        for j in range(n_walk):          # drop the few boundary voxels the clip tolerance lets in
+            if not bounded or _in(buf[j], lo_idx, hi_idx):
+                buf[n_free] = buf[j]
+                n_free += 1
+    return n_free, hit, e
+
+
+@numba.njit(cache=True)
+def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, capacity):
+    """Classify every voxel of one scan: FREE where crossed, HIT at the end, hit wins."""
+    keys = np.full(capacity, _EMPTY, dtype=np.int64)
+    cls = np.zeros(capacity, dtype=np.uint8)
+    count = 0
+    buf = np.empty((256, 3), dtype=np.int64)
+    for r in range(ends.shape[0]):
+        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+                                     lo_idx, hi_idx, buf)
+        if n_free < 0:
+            buf = np.empty((-n_free, 3), dtype=np.int64)
+            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+                                         lo_idx, hi_idx, buf)
+        if 2 * (count + n_free + 1) > len(keys):
+            while 2 * (count + n_free + 1) > len(keys):
+                keys, cls = _grow(keys, cls)
+        for j in range(n_free):
+            count += _set_insert(keys, cls, _key(buf[j, 0], buf[j, 1], buf[j, 2]), FREE)
+        if hit:
+            count += _set_insert(keys, cls, _key(e[0], e[1], e[2]), HIT)
+    out_k = np.empty(count, dtype=np.int64)
+    out_c = np.empty(count, dtype=np.uint8)
+    j = 0
+    for i in range(len(keys)):
+        if keys[i] != _EMPTY:
+            out_k[j] = keys[i]
+            out_c[j] = cls[i]
+            j += 1
+    return out_k, out_c
+
+
+@numba.njit(cache=True, inline="always")
+def _in(idx, lo_idx, hi_idx):
+    for a in range(3):
+        if idx[a] < lo_idx[a] or idx[a] >= hi_idx[a]:
+            return False
+    return True
+
+
+def grid_args(grid: VoxelGrid):
+    """The bounds of a grid in the form the compiled kernels take."""
+    if grid.bounds is None:
+        z = np.zeros(3)
+        zi = np.zeros(3, dtype=np.int64)
+        return z, z, False, zi, zi
+    eps = grid.voxel_size
+    return (grid.lo_index * eps, grid.hi_index * eps, True,
+            grid.lo_index.astype(np.int64), grid.hi_index.astype(np.int64))
+
+
+def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
+                max_range: float | None = None, free_margin: float = 0.0):
+    """The voxels one scan touches, once each: sorted keys and their class (FREE/HIT).
+
+    Parameters
+    ----------
+    grid : VoxelGrid
+        Voxel size and optional bounds (rays are clipped to them).
+    origin : (3,) float
+        Sensor position x_k.
+    points : (N, 3) float
+        End points of the rays.
+    max_range : float or None
+        Rays longer than this are truncated there and carry no hit.
+    free_margin : float
+        Length in front of each end point that receives no free evidence (m).
+    """
+    lo, hi, bounded, lo_idx, hi_idx = grid_args(grid)
+    mr = 0.0 if max_range is None else float(max_range)
+    if len(points) == 0:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
+    keys, cls = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
+                      _initial_capacity(grid, origin, points, mr))
+    # np.sort of bare int64 is several times faster than an argsort: sort the keys,
+    # then recover the few hit voxels by search among the sorted hit keys.
+    hits = np.sort(keys[cls == HIT])
+    keys = np.sort(keys)
+    pos = np.minimum(np.searchsorted(hits, keys), max(len(hits) - 1, 0))
+    is_hit = (hits[pos] == keys) if len(hits) else np.zeros(len(keys), dtype=bool)
+    return keys, np.where(is_hit, HIT, FREE).astype(np.uint8)
+
+
+def _initial_capacity(grid, origin, points, max_range) -> int:
+    """A power of two near twice the voxel visits of the scan, so the set rarely regrows."""
+    lengths = np.linalg.norm(points - origin, axis=1)
+    if max_range is not None:
+        lengths = np.minimum(lengths, max_range)
+    visits = float(lengths.sum()) / grid.voxel_size * 1.5 + len(points)
+    if grid.bounds is not None:
+        visits = min(visits, 2.0 * grid.n_voxels)
+    return 1 << int(np.clip(np.ceil(np.log2(2 * visits + 1)), 10, 27))
+
+
+def ray_voxels(origin, end, voxel_size: float) -> np.ndarray:
+    """Indices ``(K, 3)`` of the voxels a single segment crosses, in order (unbounded)."""
+    o = np.asarray(origin, dtype=np.float64)
+    d = np.asarray(end, dtype=np.float64) - o
+    length = float(np.linalg.norm(d))
+    if length == 0.0:
+        return np.floor(o / voxel_size).astype(np.int64)[None]
+    buf = np.empty((int(length / voxel_size * 1.7321) + 4, 3), dtype=np.int64)
+    n, _ = _walk(o, d / length, 0.0, length, float(voxel_size), length, buf)
+    return buf[:n].copy()

@@ -1,0 +1,111 @@
+"""The range sensor's measurement model and the Bayesian update of coverage pdfs.
+
+A measurement is a ray from the sensor origin to an end point. Each voxel the
+ray meets in one scan falls in one of two classes:
+
+* **hit** — the end voxel. A ray stops in a voxel with probability growing with
+  the share of it that is covered; stereo mismatches also produce returns from
+  empty space, so ``L_hit(c) = p_false_alarm + (1 − p_false_alarm)·c``.
+* **free** — a voxel the ray crossed before the end. A ray crosses a voxel
+  unblocked with probability ``1 − c``, except that the sensor occasionally
+  looks through covered space (range noise placing the end point behind a
+  surface): ``L_free(c) = 1 − (1 − p_pass_covered)·c``.
+
+Range noise of standard deviation σ makes the voxels just in front of the end
+point ambiguous, so free evidence is withheld within ``free_margin_sigmas·σ``
+of it. Because the likelihood depends on a measurement only through its class,
+the per-voxel counts ``(n_hit, n_free)`` are sufficient statistics: with a
+uniform prior, ``p(c | M_k) ∝ L_hit(c)^n_hit · L_free(c)^n_free``, evaluated at
+the centres of the b coverage bins. Entropy and E[C] of every count pair below
+the clamp come from cached tables and equal those of the explicit histogram.
+Counts are clamped like OctoMap's probabilities: when one would exceed
+``count_cap`` both are halved, keeping the ratio (the pdf's location) and
+bounding the confidence.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from entromap.entropy import voxel_entropy
+
+FREE = 1     # class codes; a larger code wins when a voxel gets both in one scan
+HIT = 2
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """Named parameters of the measurement model (probabilities are unitless)."""
+
+    p_false_alarm: float = 0.05
+    """Probability that a ray returns from a voxel with no coverage (mismatch)."""
+    p_pass_covered: float = 0.05
+    """Probability that a ray crosses a fully covered voxel unblocked."""
+    range_sigma_m: float = 0.0
+    """Standard deviation of the range noise at the end point, in metres."""
+    free_margin_sigmas: float = 2.0
+    """Free evidence is withheld within this many σ in front of the end point."""
+    count_cap: int = 255
+    """Largest stored count per class (uint8 storage); beyond it both counts halve."""
+
+    def __post_init__(self):
+        for name in ("p_false_alarm", "p_pass_covered"):
+            val = getattr(self, name)
+            if not (0.0 < val < 1.0):
+                raise ValueError(f"SensorModel.{name} must be in (0, 1), got {val}")
+        if not (np.isfinite(self.range_sigma_m) and self.range_sigma_m >= 0):
+            raise ValueError(f"SensorModel.range_sigma_m must be >= 0, got {self.range_sigma_m}")
+        if not (np.isfinite(self.free_margin_sigmas) and self.free_margin_sigmas >= 0):
+            raise ValueError(f"SensorModel.free_margin_sigmas must be >= 0, got {self.free_margin_sigmas}")
+        if not (1 <= int(self.count_cap) <= 255):
+            raise ValueError(f"SensorModel.count_cap must be in [1, 255], got {self.count_cap}")
+
+    @property
+    def free_margin_m(self) -> float:
+        """Length in front of the end point that gets no free evidence, in metres."""
+        return self.free_margin_sigmas * self.range_sigma_m
+
+    def likelihood(self, cls: int, bins: int) -> np.ndarray:
+        """L(c_i) of a class (``HIT`` or ``FREE``) at the centres of ``bins`` coverage bins."""
+        c = bin_centres(bins)
+        if cls == HIT:
+            return self.p_false_alarm + (1.0 - self.p_false_alarm) * c
+        if cls == FREE:
+            return 1.0 - (1.0 - self.p_pass_covered) * c
+        raise ValueError(f"unknown measurement class {cls}")
+
+    def histogram(self, n_hit, n_free, bins: int) -> np.ndarray:
+        """The posterior coverage pdf p(c_l | M_k) as a (..., bins) histogram from counts."""
+        n_hit = np.asarray(n_hit, dtype=np.float64)[..., None]
+        n_free = np.asarray(n_free, dtype=np.float64)[..., None]
+        logp = n_hit * np.log(self.likelihood(HIT, bins)) + n_free * np.log(self.likelihood(FREE, bins))
+        logp -= logp.max(axis=-1, keepdims=True)
+        p = np.exp(logp)
+        return p / p.sum(axis=-1, keepdims=True)
+
+    def tables(self, bins: int) -> tuple[np.ndarray, np.ndarray]:
+        """(entropy bits, E[C]) for every count pair, arrays of shape (cap+1, cap+1)."""
+        return _tables(self, bins)
+
+
+def bin_centres(bins: int) -> np.ndarray:
+    """Coverage value at the centre of each of the b bins of [0, 1]."""
+    return (np.arange(bins) + 0.5) / bins
+
+
+@lru_cache(maxsize=8)
+def _tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    n = model.count_cap + 1
+    entropy = np.empty((n, n))
+    coverage = np.empty((n, n))
+    c = bin_centres(bins)
+    free = np.arange(n)
+    for h in range(n):   # one row at a time keeps the temporary at n x bins
+        p = model.histogram(np.full(n, h), free, bins)
+        entropy[h] = voxel_entropy(p)
+        coverage[h] = p @ c
+    entropy.setflags(write=False)
+    coverage.setflags(write=False)
+    return entropy, coverage
