@@ -1,0 +1,141 @@
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.entropy import voxel_entropy
+from entromap.sensor_model import FREE, HIT, SensorModel, bin_centres
+
+ORIGIN = np.array([0.05, 0.05, 0.05])
+END = np.array([[0.55, 0.05, 0.05]])
+
+
+def bounded_map(**kw):
+    return VoxelMap(0.1, 128, ((0, 0, 0), (1, 1, 1)), **kw)
+
+
+def test_uniform_prior_is_seven_bits_per_voxel():
+    m = bounded_map()
+    assert m.entropy() == pytest.approx(1000 * 7.0)
+    assert m.voxel_entropy(np.array([[0.5, 0.5, 0.5]]))[0] == pytest.approx(7.0)
+    assert m.expected_coverage(np.array([[0.5, 0.5, 0.5]]))[0] == 0.5
+    assert len(m) == 0
+
+
+def test_single_ray_lowers_entropy_along_it_and_raises_coverage_at_end():
+    m = bounded_map()
+    m.integrate(END, ORIGIN)
+    crossed = np.array([[x, 0.05, 0.05] for x in (0.05, 0.15, 0.25, 0.35, 0.45)])
+    assert np.all(m.voxel_entropy(crossed) < 7.0)
+    assert np.all(m.expected_coverage(crossed) < 0.5)
+    assert m.expected_coverage(END)[0] > 0.5
+    assert m.voxel_entropy(END)[0] < 7.0
+    assert m.voxel_entropy(np.array([[0.95, 0.95, 0.95]]))[0] == pytest.approx(7.0)
+    assert m.entropy() < 7000.0
+    assert len(m) == 6
+
+
+def test_repeated_hits_converge():
+    m = bounded_map()
+    cov, ent = [], []
+    for _ in range(60):
+        m.integrate(END, ORIGIN)
+        cov.append(m.expected_coverage(END)[0])
+        ent.append(m.voxel_entropy(END)[0])
+    assert np.all(np.diff(ent) < 0) and ent[-1] < 3.0
+    assert np.all(np.diff(cov) > 0) and cov[-1] > 0.95
+
+
+def test_stored_entropy_equals_explicit_histogram():
+    """Sequential Bayes on an explicit 128-bin float histogram gives the same H and E[C]."""
+    model = SensorModel()
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (2, 1, 1)), model=model)
+    rng = np.random.default_rng(3)
+    target = np.array([[1.05, 0.55, 0.55]])
+    hist = np.full(128, 1 / 128)
+    for _ in range(40):
+        # from the left the ray ends in the target (hit); from beyond, it passes it (free)
+        if rng.random() < 0.4:
+            m.integrate(target, np.array([0.05, 0.55, 0.55]))
+            hist *= model.likelihood(HIT, 128)
+        else:
+            m.integrate(np.array([[1.95, 0.55, 0.55]]), np.array([0.05, 0.55, 0.55]))
+            hist *= model.likelihood(FREE, 128)
+        hist /= hist.sum()
+        assert m.voxel_entropy(target)[0] == pytest.approx(voxel_entropy(hist), abs=1e-9)
+        assert m.expected_coverage(target)[0] == pytest.approx(hist @ bin_centres(128), abs=1e-12)
+        np.testing.assert_allclose(m.histogram(target)[0], hist, atol=1e-12)
+
+
+def test_counts_clamp_keeps_coverage_estimate():
+    m = VoxelMap(0.1, 128, None, model=SensorModel(count_cap=20))
+    for _ in range(50):
+        m.integrate(END, ORIGIN)
+    assert m.expected_coverage(END)[0] > 0.9
+    assert m.voxel_entropy(END)[0] > 0.0
+
+
+def test_unbounded_entropy_counts_observed_voxels():
+    m = VoxelMap(0.1)
+    assert m.entropy() == 0.0
+    m.integrate(END, ORIGIN)
+    assert len(m) == 6
+    assert m.entropy() == pytest.approx(np.sum(m.voxel_entropy(np.array([[x, 0.05, 0.05] for x in np.arange(6) / 10 + 0.05]))))
+
+
+def test_occupied_centers_and_dense_views():
+    m = bounded_map()
+    for _ in range(3):
+        m.integrate(END, ORIGIN)
+    np.testing.assert_allclose(m.occupied_centers(), END)
+    h = m.dense_entropy(m.grid.lo_index, m.grid.hi_index)
+    c = m.dense_expected_coverage(m.grid.lo_index, m.grid.hi_index)
+    obs = m.dense_observed(m.grid.lo_index, m.grid.hi_index)
+    assert h.shape == (10, 10, 10) and obs.sum() == 6
+    assert h.sum() == pytest.approx(m.entropy())
+    assert c[5, 0, 0] > 0.5 and c[2, 0, 0] < 0.5 and c[9, 9, 9] == 0.5
+
+
+def test_ray_information_matches_actual_entropy_drop():
+    m = bounded_map()
+    for _ in range(40):
+        m.integrate(END, ORIGIN)
+    rays = np.array([[0.55, 0.05, 0.05], [0.55, 0.55, 0.55], [0.05, 0.95, 0.05]])
+    info = m.ray_information(rays, ORIGIN)
+    for ray, bits in zip(rays, info):
+        trial = m.copy()
+        before = trial.entropy()
+        trial.integrate(ray[None], ORIGIN)
+        assert bits == pytest.approx(before - trial.entropy(), abs=1e-9)
+    assert info[1] > 2 * info[0]       # a ray into unknown space carries more than one through known space
+
+
+@pytest.mark.parametrize("points, origin, message", [
+    (np.array([[np.nan, 0, 0]]), ORIGIN, "NaN"),
+    (np.array([[np.inf, 0, 0]]), ORIGIN, "NaN or inf"),
+    (np.zeros((4, 2)), ORIGIN, "shape"),
+    (np.array([["a", "b", "c"]]), ORIGIN, "dtype"),
+    (END, np.array([0, np.nan, 0]), "origin"),
+    (END, np.zeros(2), "origin"),
+])
+def test_bad_input_raises_and_leaves_map_unchanged(points, origin, message):
+    m = bounded_map()
+    m.integrate(END, ORIGIN)
+    before = (m._keys.copy(), m._counts.copy())
+    with pytest.raises(ValueError, match=message):
+        m.integrate(points, origin)
+    np.testing.assert_array_equal(m._keys, before[0])
+    np.testing.assert_array_equal(m._counts, before[1])
+
+
+@pytest.mark.parametrize("kwargs", [dict(voxel_size=0), dict(voxel_size=-0.1), dict(voxel_size=float("nan")),
+                                    dict(bins=1), dict(bounds=((0, 0, 0), (1, 0, 1))), dict(bounds=((0, 0), (1, 1)))])
+def test_bad_construction_raises(kwargs):
+    with pytest.raises(ValueError):
+        VoxelMap(**{"voxel_size": 0.1, **kwargs})
+
+
+def test_bad_max_range_raises():
+    m = bounded_map()
+    with pytest.raises(ValueError, match="max_range"):
+        m.integrate(END, ORIGIN, max_range=0)
+    assert len(m) == 0
