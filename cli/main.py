@@ -1,0 +1,146 @@
+"""The ``entromap`` command line: missions, comparisons, and map files."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(package_name="entromap")
+def main():
+    """Cooperative 3-D mapping with entropy-gradient exploration (Rocha, Dias & Carvalho).
+
+    Simulated Scout robots with stereo heads map a PyBullet world into a
+    probabilistic voxel map (128-bin coverage pdfs per voxel) and choose where
+    to look next by the entropy gradient and the mutual information of their
+    visible maps.
+    """
+
+
+@main.command()
+@click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Mission TOML (any MissionConfig field; command-line options override it).")
+@click.option("--world", help="World name (lab, storeroom, tworooms) or path to a world TOML.  [default: lab]")
+@click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
+@click.option("--strategy", help="Exploration strategy.  [default: coordinated]")
+@click.option("--sensor", type=click.Choice(["stereo", "raycast"]), help="Range sensor.  [default: stereo]")
+@click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
+@click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
+              help="Simulated time limit in seconds.  [default: 1800]")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder (must be new or empty).  [default: runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet):
+    """Run one exploration mission and write its maps, summary and pictures.
+
+    DIR receives summary.json, entropy.csv, config.toml (the whole resolved
+    configuration: rerun with --config DIR/config.toml), map.npz, map.ply,
+    map.wrl, robot<i>_map.npz, entropy.png and mission.png. Ctrl-C stops the
+    mission cleanly and still writes the outputs.
+    """
+    from labsim.mission.config import MissionConfig, load_config
+    from labsim.mission.outputs import check_output_dir, write_outputs
+    from labsim.mission.runner import MissionRunner
+
+    try:
+        cfg = load_config(config_path) if config_path else MissionConfig()
+        cfg = cfg.with_options(world=world, robots=robots, strategy=strategy, sensor=sensor, seed=seed,
+                               max_time_s=max_time)
+        if out_dir is None:
+            from labsim.world import load_world
+            name = load_world(cfg.world).name
+            out_dir = Path("runs") / f"{name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}"
+            out_dir.parent.mkdir(exist_ok=True)
+        check_output_dir(out_dir)
+        runner = MissionRunner(cfg)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    with _Progress(cfg.max_time_s, quiet) as progress:
+        runner.progress = progress
+        result = runner.run()
+    write_outputs(result, out_dir, runner.spec.bounds)
+    s = result.summary
+    click.echo(f"{s['stop_reason']} at t = {s['mission_time_s']:.0f} s (simulated), wall {s['wall_time_s']:.1f} s; "
+               f"entropy {s['initial_entropy_bits']:.0f} -> {s['final_entropy_bits']:.0f} bits "
+               f"({100 * s['final_entropy_fraction']:.1f}%)")
+    acc = s["accuracy"]
+    click.echo(f"observed {100 * acc['observed_share']:.1f}% of the volume; occupied precision "
+               f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
+    click.echo(f"outputs in {out_dir}")
+
+
+@main.command()
+@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
+              help="Export voxels whose expected coverage E[C] exceeds this.")
+@click.option("--color-by", type=click.Choice(["coverage", "entropy"]), default="coverage", show_default=True)
+def export(map_path, out, threshold, color_by):
+    """Export a saved map (MAP.npz) to PLY or VRML 2.0, chosen by OUT's extension (.ply, .wrl)."""
+    import entromap.io
+    from entromap import VoxelMap
+
+    try:
+        m = VoxelMap.load(map_path)
+        entromap.io.export(m, out, threshold=threshold, color_by=color_by)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    click.echo(f"wrote {len(m.occupied_centers(threshold))} voxels to {out}")
+
+
+@main.command()
+@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+def info(map_path):
+    """Print a saved map's voxel size, bins, bounds, voxel counts and entropy."""
+    from entromap import VoxelMap
+
+    try:
+        m = VoxelMap.load(map_path)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    bounds = "none" if m.bounds is None else " x ".join(f"[{a:g}, {b:g}]" for a, b in zip(*m.bounds))
+    click.echo(f"file          {map_path}")
+    click.echo(f"voxel size    {m.voxel_size:g} m")
+    click.echo(f"bins          {m.bins}")
+    click.echo(f"bounds        {bounds} m")
+    if m.bounds is not None:
+        click.echo(f"voxels        {m.grid.n_voxels} in bounds, {len(m)} observed")
+    else:
+        click.echo(f"voxels        {len(m)} observed")
+    click.echo(f"occupied      {len(m.occupied_centers())} (E[C] > 0.5)")
+    click.echo(f"entropy       {m.entropy():.1f} bits")
+    click.echo(f"storage       {m.nbytes} bytes")
+
+
+def _pct(x):
+    return "n/a" if x is None else f"{100 * x:.1f}%"
+
+
+class _Progress:
+    """A progress bar over simulated time, labelled with the team map's entropy fraction."""
+
+    def __init__(self, max_time_s: float, quiet: bool):
+        self.quiet = quiet
+        self.bar = None if quiet else click.progressbar(length=int(max_time_s), label="mission", width=30,
+                                                        show_percent=False, show_eta=False, file=click.get_text_stream("stderr"))
+        self.done = 0
+
+    def __enter__(self):
+        if self.bar:
+            self.bar.__enter__()
+        return self
+
+    def __call__(self, time_s: float, fraction: float):
+        if self.bar:
+            self.bar.label = f"t = {time_s:6.0f} s  H/H0 = {fraction:.3f}"
+            step = int(min(time_s, self.bar.length)) - self.done
+            if step > 0:
+                self.bar.update(step)
+                self.done += step
+            else:
+                self.bar.render_progress()
+
+    def __exit__(self, *exc):
+        if self.bar:
+            self.bar.__exit__(*exc)

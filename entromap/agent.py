@@ -1,0 +1,101 @@
+"""The robot's survey controller (paper Fig. 1 and Fig. 5): one agent per robot, with its own map.
+
+A cycle, driven by the platform that owns the sensor:
+integrate a batch V_{k+1} → choose the useful subset U_k and share S_k = (x_k, U_k)
+→ integrate the batches R_k received from teammates → re-estimate (r̂, α̂), eq. (14)
+→ select the next viewpoint, eq. (33), from the teammates' last announced (Y_s, r, α)
+→ announce its own (Y_s, r, α).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
+from entromap.explore.useful import MeasurementBatch, select_useful
+from entromap.map import VoxelMap
+from entromap.messages import Message, ViewpointAnnouncement
+from entromap.pose import Pose
+from entromap.stereo import measured_visibility
+
+
+@dataclass(frozen=True)
+class AgentParams:
+    """The survey controller's own settings."""
+
+    useful_threshold_bits: float = 0.5
+    """A measurement is shared only if integrating it alone removes more than this many bits."""
+    max_shared_points: int = 1500
+    """At most this many measurements per shared batch U_k (the most informative)."""
+    max_range_m: float = 4.0
+    """Rays longer than this are truncated (stereo depth is unreliable beyond it)."""
+    initial_r_m: float = 1.5
+    """Visibility range r before the first batch has been measured, m."""
+    initial_alpha_rad: float = 0.5
+    """Visibility half-angle α before the first batch, rad."""
+    teammate_margin_m: float = 0.05
+    """Points within a teammate's body radius plus this margin are dropped."""
+
+
+class SurveyController:
+    """One robot's mapping and exploration software."""
+
+    def __init__(self, robot_id: int, voxel_map: VoxelMap, body_radius: float,
+                 strategy: str = "coordinated", explore: ExploreParams | None = None,
+                 params: AgentParams | None = None):
+        self.id = robot_id
+        self.map = voxel_map
+        self.body_radius = float(body_radius)
+        self.strategy = strategy
+        self.explore = explore or ExploreParams()
+        self.params = params or AgentParams()
+        self.r = self.params.initial_r_m
+        self.alpha = self.params.initial_alpha_rad
+        self.teammates: dict[int, Teammate] = {}
+        self.done = False
+
+    # -- map updating ------------------------------------------------------------
+    def integrate_batch(self, points: np.ndarray, sensor_pose: Pose) -> MeasurementBatch:
+        """Integrate the robot's own batch V_{k+1}; return S_k, the share-worthy part of it."""
+        pts = self.drop_teammate_points(points)
+        origin = sensor_pose.position
+        if len(pts) == 0:
+            return MeasurementBatch(origin, pts)
+        useful = select_useful(self.map, pts, origin, threshold_bits=self.params.useful_threshold_bits,
+                               max_points=self.params.max_shared_points, max_range=self.params.max_range_m)
+        self.map.integrate(pts, origin, max_range=self.params.max_range_m)
+        self.r, self.alpha = measured_visibility(pts, origin, sensor_pose.heading())
+        self.r = min(self.r, self.params.max_range_m)
+        return MeasurementBatch(origin, pts[useful])
+
+    def receive(self, message: Message) -> None:
+        """Handle a teammate's message: integrate R_k, or note its announced viewpoint."""
+        content = message.content
+        if isinstance(content, ViewpointAnnouncement):
+            self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius)
+        else:
+            pts = self.drop_teammate_points(content.points)
+            if len(pts):
+                self.map.integrate(pts, content.origin, max_range=self.params.max_range_m)
+
+    def drop_teammate_points(self, points: np.ndarray) -> np.ndarray:
+        """Remove points inside a teammate's body (known from its announced pose)."""
+        pts = np.asarray(points, dtype=np.float64)
+        keep = np.ones(len(pts), dtype=bool)
+        for mate in self.teammates.values():
+            c = mate.pose.position
+            inside = np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1]) < mate.body_radius + self.params.teammate_margin_m
+            keep &= ~(inside & (pts[:, 2] <= c[2] + self.params.teammate_margin_m))
+        return pts[keep]
+
+    # -- exploration ------------------------------------------------------------
+    def select_next(self, sensor_pose: Pose) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
+        """Select the next viewpoint, eq. (33), and the announcement (Y_s, r, α) to broadcast."""
+        vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
+                              params=self.explore, strategy=self.strategy)
+        if vp is None:
+            self.done = True
+            return None, None
+        pose = Pose(vp.position, yaw=vp.yaw, pitch=sensor_pose.pitch, roll=sensor_pose.roll)
+        return vp, ViewpointAnnouncement(pose, self.r, self.alpha, self.body_radius)

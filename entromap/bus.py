@@ -1,0 +1,99 @@
+"""The communication module (paper Fig. 1): a message bus and a simulated wireless channel.
+
+A :class:`Bus` broadcasts a robot's bytes to its teammates and hands each
+robot what has arrived by a given (simulated) time. :class:`SimulatedWireless`
+models one shared radio channel: each broadcast occupies the channel for its
+size over the bandwidth, arrives after a latency, and is lost per recipient
+with a given probability.
+"""
+from __future__ import annotations
+
+import abc
+import heapq
+from collections import defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+
+from entromap.messages import Message, decode, kind_of
+
+
+@dataclass(frozen=True)
+class ChannelParams:
+    """The wireless channel."""
+
+    latency_s: float = 0.02
+    """Propagation and stack delay of every message, s."""
+    loss_rate: float = 0.0
+    """Probability that a recipient does not get a broadcast, in [0, 1)."""
+    bandwidth_bps: float = 2e6
+    """Shared channel rate in bits per second (an 802.11b link in practice)."""
+
+    def __post_init__(self):
+        if not (np.isfinite(self.latency_s) and self.latency_s >= 0):
+            raise ValueError(f"latency_s must be >= 0, got {self.latency_s}")
+        if not (0.0 <= self.loss_rate < 1.0):
+            raise ValueError(f"loss_rate must be in [0, 1), got {self.loss_rate}")
+        if not (np.isfinite(self.bandwidth_bps) and self.bandwidth_bps > 0):
+            raise ValueError(f"bandwidth_bps must be > 0, got {self.bandwidth_bps}")
+
+
+class Bus(abc.ABC):
+    """Interface of the team's message bus; counts what each robot sends, per kind."""
+
+    def __init__(self, members):
+        self.members = list(members)
+        self.sent = defaultdict(lambda: defaultdict(lambda: {"count": 0, "bytes": 0}))
+
+    def broadcast(self, sender: int, data: bytes, now: float) -> None:
+        stats = self.sent[sender][kind_of(data)]
+        stats["count"] += 1
+        stats["bytes"] += len(data)
+        self._transmit(sender, data, now)
+
+    @abc.abstractmethod
+    def receive(self, robot: int, now: float) -> list[Message]:
+        """Messages that have reached ``robot`` by time ``now``, oldest first."""
+
+    @abc.abstractmethod
+    def _transmit(self, sender: int, data: bytes, now: float) -> None:
+        """Carry one broadcast towards the other members."""
+
+    def stats(self) -> dict:
+        """{robot: {kind: {count, bytes}}} of what each robot sent."""
+        return {r: {k: dict(v) for k, v in kinds.items()} for r, kinds in self.sent.items()}
+
+
+class SimulatedWireless(Bus):
+    """An in-process shared radio channel with latency, loss and bandwidth."""
+
+    def __init__(self, members, params: ChannelParams, rng: np.random.Generator):
+        super().__init__(members)
+        self.params = params
+        self.rng = rng
+        self._channel_free_at = 0.0
+        self._queue = []             # (arrival time, sequence, recipient, bytes)
+        self._seq = 0
+        self.dropped = 0
+
+    def _transmit(self, sender, data, now):
+        start = max(now, self._channel_free_at)
+        self._channel_free_at = start + 8 * len(data) / self.params.bandwidth_bps
+        arrival = self._channel_free_at + self.params.latency_s
+        for robot in self.members:
+            if robot == sender:
+                continue
+            if self.rng.random() < self.params.loss_rate:
+                self.dropped += 1
+                continue
+            heapq.heappush(self._queue, (arrival, self._seq, robot, data))
+            self._seq += 1
+
+    def receive(self, robot, now):
+        ready, keep = [], []
+        while self._queue and self._queue[0][0] <= now:
+            item = heapq.heappop(self._queue)
+            (ready if item[2] == robot else keep).append(item)
+        for item in keep:
+            heapq.heappush(self._queue, item)
+        return [decode(item[3]) for item in ready]

@@ -1,0 +1,1 @@
+"""Team missions: configuration, the discrete-event runner, the host, outputs and pictures."""

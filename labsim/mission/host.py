@@ -1,0 +1,68 @@
+"""The host PC of the paper's Fig. 5: master controller and map collector.
+
+The host supervises; it does not explore. Its master controller starts,
+pauses, resumes and stops the mission; its map collector integrates every
+batch any robot acquired into a team map, used for evaluation and export.
+(The localization server is :class:`labsim.localization.LocalizationServer`;
+visualization is :mod:`labsim.mission.plots`.)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from entromap.map import VoxelMap
+
+STATES = ("ready", "running", "paused", "stopped")
+
+
+class MasterController:
+    """The mission's run state; commands that make no sense in the current state raise ValueError."""
+
+    def __init__(self):
+        self.state = "ready"
+        self.stop_reason: str | None = None
+
+    def start(self) -> None:
+        self._expect("ready", "start")
+        self.state = "running"
+
+    def pause(self) -> None:
+        self._expect("running", "pause")
+        self.state = "paused"
+
+    def resume(self) -> None:
+        self._expect("paused", "resume")
+        self.state = "running"
+
+    def stop(self, reason: str) -> None:
+        if self.state != "stopped":
+            self.state, self.stop_reason = "stopped", reason
+
+    @property
+    def running(self) -> bool:
+        return self.state == "running"
+
+    def _expect(self, state: str, command: str) -> None:
+        if self.state != state:
+            raise ValueError(f"cannot {command} a mission that is {self.state}")
+
+
+class MapCollector:
+    """The team map: every robot's batches, with points on any robot's body removed (true poses)."""
+
+    def __init__(self, voxel_map: VoxelMap, max_range: float):
+        self.map = voxel_map
+        self.max_range = max_range
+        self.initial_entropy = voxel_map.entropy()
+
+    def integrate(self, points: np.ndarray, origin: np.ndarray, bodies: list[tuple[np.ndarray, float, float]]) -> None:
+        """Integrate one batch; ``bodies`` are (xy centre, radius, top z) of every robot."""
+        keep = np.ones(len(points), dtype=bool)
+        for centre, radius, top in bodies:
+            keep &= ~((np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) < radius)
+                      & (points[:, 2] <= top))
+        if keep.any():
+            self.map.integrate(points[keep], origin, max_range=self.max_range)
+
+    def entropy_fraction(self) -> float:
+        return self.map.entropy() / self.initial_entropy

@@ -1,0 +1,60 @@
+"""Everything a mission leaves in its output folder, written all-or-nothing."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import tomli_w
+
+import entromap.io
+from labsim.mission.plots import entropy_plot, mission_plot
+
+OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
+                "entropy.png", "mission.png")
+
+
+def check_output_dir(out_dir) -> Path:
+    """The output folder must be new or empty, and its parent must exist (ValueError otherwise)."""
+    out = Path(out_dir)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ValueError(f"output folder {out} exists and is not empty")
+    if not out.parent.exists():
+        raise ValueError(f"cannot create {out}: folder {out.parent} does not exist")
+    return out
+
+
+def write_outputs(result, out_dir, world_bounds) -> Path:
+    """Write every output into a staging folder beside ``out_dir``, then rename it into place."""
+    out = check_output_dir(out_dir)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        _write_all(result, stage, world_bounds)
+        if out.exists():
+            out.rmdir()
+        os.replace(stage, out)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    return out
+
+
+def _write_all(result, d: Path, world_bounds) -> None:
+    cfg = result.config
+    (d / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+    with open(d / "entropy.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time_s", "team_entropy_bits", *[f"robot{i}_entropy_bits" for i in range(cfg.robots)]])
+        w.writerows(result.entropy_rows)
+    (d / "config.toml").write_text(tomli_w.dumps(cfg.to_dict()))
+    result.team_map.save(d / "map.npz")
+    entromap.io.export(result.team_map, d / "map.ply")
+    entromap.io.export(result.team_map, d / "map.wrl")
+    for i, m in enumerate(result.robot_maps):
+        m.save(d / f"robot{i}_map.npz")
+    entropy_plot(result.entropy_rows, cfg.robots, d / "entropy.png",
+                 title=f"{cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor}, seed {cfg.seed}")
+    mission_plot(result.snapshots, world_bounds, d / "mission.png")
