@@ -71,6 +71,79 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 
 
 @main.command()
+@click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Base mission TOML for every run (strategy, robots and seed are set per run).")
+@click.option("--world", help="World name or path.  [default: lab]")
+@click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
+@click.option("--strategies", default="coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage",
+              show_default=True, help="Comma-separated strategies.")
+@click.option("--sensor", type=click.Choice(["stereo", "raycast"]), default="raycast", show_default=True)
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
+@click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
+              help="Simulated time limit per run, s.  [default: the config's]")
+@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=None,
+              help="Entropy fraction H/H0 whose time the team-vs-single table compares.  [default: the config's stop fraction]")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Local worker processes.  [default: number of CPUs]")
+@click.option("--ray-address", help="Run on a Ray cluster at this address ('local' starts one here).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("runs/compare"),
+              show_default=True, help="Output folder; runs already in DIR/runs are not run again.")
+def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir):
+    """Compare strategies and team sizes over seeds: compare.csv, compare.json, a table and plots.
+
+    Every (strategy, team size, seed) mission runs once; each finished run is
+    kept in DIR/runs, so an interrupted sweep resumes where it stopped. The
+    table gives means with 95% confidence intervals, and team mission time as
+    a percentage of one robot's beside the paper's 62.4% (coordinated) and
+    72.1% (uncoordinated).
+    """
+    import os
+
+    from entromap.explore.selection import STRATEGIES
+    from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
+    from labsim.experiments.sweep import plan, run_sweep
+    from labsim.mission.config import MissionConfig, load_config
+
+    try:
+        sizes = [int(x) for x in robots.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
+    if not sizes or min(sizes) < 1:
+        raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
+    names = [s.strip() for s in strategies.split(",") if s.strip()]
+    unknown = [s for s in names if s not in STRATEGIES]
+    if unknown or not names:
+        raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
+                                 f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")
+    try:
+        base = load_config(config_path) if config_path else MissionConfig()
+        base = base.with_options(world=world, sensor=sensor, max_time_s=max_time)
+        runs = plan(base, names, sizes, seeds)
+        if out_dir.exists() and not out_dir.is_dir():
+            raise ValueError(f"{out_dir} exists and is not a folder")
+        if not out_dir.parent.exists():
+            raise ValueError(f"cannot create {out_dir}: folder {out_dir.parent} does not exist")
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    fraction = fraction or base.stop_entropy_fraction
+    fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
+    workers = workers or os.cpu_count() or 1
+    with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=click.get_text_stream("stderr")) as bar:
+        def tick(key, record):
+            bar.update(1)
+            if record["status"] != "ok":
+                click.echo(f"\nrun {key.name} failed: {record['error']}", err=True)
+        records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick)
+    rows = [flatten(r, fractions) for r in records]
+    write_tables(rows, records, out_dir, fraction)
+    write_plots(records, rows, out_dir, fractions, fraction)
+    click.echo(summary_table(rows, fraction))
+    failed = sum(r["status"] != "ok" for r in records)
+    click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
+
+
+@main.command()
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,

@@ -1,0 +1,1 @@
+"""Experiments: sweeps of missions over strategies, team sizes and seeds, and their statistics."""
