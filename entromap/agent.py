@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
-from entromap.explore.useful import MeasurementBatch, select_useful
+from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.map import VoxelMap
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
@@ -24,9 +24,9 @@ from entromap.stereo import measured_visibility
 class AgentParams:
     """The survey controller's own settings."""
 
-    useful_threshold_bits: float = 0.5
+    useful_threshold_bits: float = DEFAULT_THRESHOLD_BITS
     """A measurement is shared only if integrating it alone removes more than this many bits."""
-    max_shared_points: int = 1500
+    max_shared_points: int = DEFAULT_MAX_POINTS
     """At most this many measurements per shared batch U_k (the most informative)."""
     max_range_m: float = 4.0
     """Rays longer than this are truncated (stereo depth is unreliable beyond it)."""

@@ -10,6 +10,10 @@ from entromap.raytrace import _key, grid_args, ray_segment, scan_voxels
 from entromap.sensor_model import SensorModel
 
 
+DENSE_LOOKUP_LIMIT = 1 << 22
+"""Bounded maps up to this many voxels look counts up in a dense copy (2 bytes a voxel) when tracing."""
+
+
 class VoxelMap:
     """Voxels of edge ε whose coverage C_l is known through p(c_l | M_k), quantised in b bins.
 
@@ -78,7 +82,16 @@ class VoxelMap:
         lo, hi, bounded, lo_idx, hi_idx = grid_args(self.grid)
         return _ray_information(org, pts, self.voxel_size, lo, hi, bounded, 0.0 if mr is None else mr,
                                 self.model.free_margin_m, lo_idx, hi_idx, self._keys, self._counts,
-                                entropy, self.model.count_cap)
+                                self._dense_counts(), entropy, self.model.count_cap)
+
+    def _dense_counts(self) -> np.ndarray:
+        """Counts over the whole bounds in C order, for direct look-up; empty when too large or unbounded."""
+        if self.grid.bounds is None or self.grid.n_voxels > DENSE_LOOKUP_LIMIT:
+            return np.zeros((0, 2), dtype=np.uint8)
+        dense = np.zeros((self.grid.n_voxels, 2), dtype=np.uint8)
+        rel = self.observed_indices() - self.grid.lo_index
+        dense[np.ravel_multi_index(rel.T, self.grid.shape)] = self._counts
+        return dense
 
     # -- queries ------------------------------------------------------------------
     def _lookup_counts(self, keys):
@@ -223,34 +236,37 @@ def _merge(keys, counts, skeys, scls, cap):
 
 
 @numba.njit(cache=True)
-def _count_at(keys, counts, key):
-    i = np.searchsorted(keys, key)
-    if i < len(keys) and keys[i] == key:
-        return np.int64(counts[i, 0]), np.int64(counts[i, 1])
-    return np.int64(0), np.int64(0)
-
-
-@numba.njit(cache=True)
 def _ray_information(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx,
-                     keys, counts, entropy, cap):
+                     keys, counts, dense, entropy, cap):
     """Per ray, the entropy its integration alone would remove (one count per voxel it meets)."""
     out = np.zeros(ends.shape[0])
     buf = np.empty((256, 3), dtype=np.int64)
+    use_dense = dense.shape[0] > 0
+    ny, nz = hi_idx[1] - lo_idx[1], hi_idx[2] - lo_idx[2]
     for r in range(ends.shape[0]):
         n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                      lo_idx, hi_idx, buf)
-        if n_free < 0:
-            buf = np.empty((-n_free, 3), dtype=np.int64)
+        if n_free < 0 or n_free >= buf.shape[0]:
+            buf = np.empty((abs(n_free) + 1, 3), dtype=np.int64)
             n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                          lo_idx, hi_idx, buf)
-        drop = 0.0
-        for j in range(n_free):
-            if hit and buf[j, 0] == e[0] and buf[j, 1] == e[1] and buf[j, 2] == e[2]:
-                continue
-            h, f = _count_at(keys, counts, _key(buf[j, 0], buf[j, 1], buf[j, 2]))
-            drop += entropy[h, f] - entropy[h, min(f + 1, cap)]
         if hit:
-            h, f = _count_at(keys, counts, _key(e[0], e[1], e[2]))
-            drop += entropy[h, f] - entropy[min(h + 1, cap), f]
+            buf[n_free, 0], buf[n_free, 1], buf[n_free, 2] = e[0], e[1], e[2]
+        drop = 0.0
+        for j in range(n_free + hit):
+            x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
+            if use_dense:     # inline look-ups: a helper function here costs ten times the traversal
+                i = ((x - lo_idx[0]) * ny + y - lo_idx[1]) * nz + z - lo_idx[2]
+                h, f = np.int64(dense[i, 0]), np.int64(dense[i, 1])
+            else:
+                key = _key(x, y, z)
+                i = np.searchsorted(keys, key)
+                h = f = np.int64(0)
+                if i < len(keys) and keys[i] == key:
+                    h, f = np.int64(counts[i, 0]), np.int64(counts[i, 1])
+            if j < n_free:
+                drop += entropy[h, f] - entropy[h, min(f + 1, cap)]
+            else:
+                drop += entropy[h, f] - entropy[min(h + 1, cap), f]
         out[r] = drop
     return out

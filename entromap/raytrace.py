@@ -79,6 +79,16 @@ def _clip(o, d, length, lo, hi):
     return t0, t1
 
 
+@numba.njit(cache=True, inline="always")
+def _axis_setup(o, d, idx, eps):
+    """Step direction, parameter of the first boundary crossing, and spacing of crossings on one axis."""
+    if d > 0:
+        return 1, ((idx + 1) * eps - o) / d, eps / d
+    if d < 0:
+        return -1, (idx * eps - o) / d, -eps / d
+    return 0, np.inf, np.inf
+
+
 @numba.njit(cache=True)
 def _walk(o, d, t0, t1, eps, free_len, out_idx):
     """DDA over [t0, t1] of the unit ray o + t·d; writes visited voxel indices.
@@ -86,40 +96,36 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx):
     Returns the number of voxels written and how many of them the ray leaves
     before ``free_len`` (a prefix, since voxels are visited in order).
     """
-    idx = np.empty(3, dtype=np.int64)
-    step = np.zeros(3, dtype=np.int64)
-    t_max = np.full(3, np.inf)
-    t_delta = np.full(3, np.inf)
     tm = t0 + 1e-12 * eps if t1 > t0 else t0
-    for a in range(3):
-        idx[a] = np.int64(np.floor((o[a] + tm * d[a]) / eps))
-        if d[a] > 0:
-            step[a] = 1
-            t_max[a] = ((idx[a] + 1) * eps - o[a]) / d[a]
-            t_delta[a] = eps / d[a]
-        elif d[a] < 0:
-            step[a] = -1
-            t_max[a] = (idx[a] * eps - o[a]) / d[a]
-            t_delta[a] = -eps / d[a]
+    ix = np.int64(np.floor((o[0] + tm * d[0]) / eps))
+    iy = np.int64(np.floor((o[1] + tm * d[1]) / eps))
+    iz = np.int64(np.floor((o[2] + tm * d[2]) / eps))
+    sx, tx, dx = _axis_setup(o[0], d[0], ix, eps)
+    sy, ty, dy = _axis_setup(o[1], d[1], iy, eps)
+    sz, tz, dz = _axis_setup(o[2], d[2], iz, eps)
     n = 0
     n_free = 0
     tol = _TIE * eps
-    while True:
-        if n >= out_idx.shape[0]:
-            break
-        out_idx[n, 0] = idx[0]
-        out_idx[n, 1] = idx[1]
-        out_idx[n, 2] = idx[2]
-        t_exit = min(t_max[0], min(t_max[1], t_max[2]))
+    while n < out_idx.shape[0]:
+        out_idx[n, 0] = ix
+        out_idx[n, 1] = iy
+        out_idx[n, 2] = iz
+        t_exit = min(tx, min(ty, tz))
         n += 1
         if t_exit <= free_len + tol:
             n_free = n
         if t_exit >= t1 - tol:
             break
-        for a in range(3):
-            if t_max[a] <= t_exit + tol:
-                idx[a] += step[a]
-                t_max[a] += t_delta[a]
+        # every axis whose boundary the ray crosses at t_exit steps: edges and corners are crossed at once
+        if tx <= t_exit + tol:
+            ix += sx
+            tx += dx
+        if ty <= t_exit + tol:
+            iy += sy
+            ty += dy
+        if tz <= t_exit + tol:
+            iz += sz
+            tz += dz
     return n, n_free
 
 
@@ -130,15 +136,12 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
     Returns ``(n_free, hit, end_index)``: the number of free voxels written,
     whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
     """
-    d = np.empty(3)
-    e = np.empty(3, dtype=np.int64)
-    for a in range(3):
-        d[a] = end[a] - origin[a]
-        e[a] = np.int64(np.floor(end[a] / eps))
-    length = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    e = (np.int64(np.floor(end[0] / eps)), np.int64(np.floor(end[1] / eps)), np.int64(np.floor(end[2] / eps)))
+    d0, d1, d2 = end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]
+    length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if length == 0.0:
         return 0, False, e
-    d /= length
+    d = (d0 / length, d1 / length, d2 / length)
     hit = True
     reach = length
     if max_range > 0.0 and length > max_range:
@@ -156,8 +159,11 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
             return -cap, hit, e          # caller grows the buffer and retries
         n, n_walk = _walk(origin, d, t0, t1, eps, free_len, buf)
         for j in range(n_walk):          # drop the few boundary voxels the clip tolerance lets in
-            if not bounded or _in(buf[j], lo_idx, hi_idx):
-                buf[n_free] = buf[j]
+            x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
+            if not bounded or _in((x, y, z), lo_idx, hi_idx):
+                buf[n_free, 0] = x
+                buf[n_free, 1] = y
+                buf[n_free, 2] = z
                 n_free += 1
     return n_free, hit, e
 
@@ -202,6 +208,41 @@ def _in(idx, lo_idx, hi_idx):
     return True
 
 
+@numba.njit(cache=True)
+def _scan_dense(origin, ends, eps, lo, hi, max_range, free_margin, lo_idx, hi_idx):
+    """As :func:`_scan` for a bounded grid: classes marked in a dense array over the bounds.
+
+    Flat C-order indices of the bounds sort like keys, so the result needs no sort.
+    """
+    ny = hi_idx[1] - lo_idx[1]
+    nz = hi_idx[2] - lo_idx[2]
+    dense = np.zeros((hi_idx[0] - lo_idx[0]) * ny * nz, dtype=np.uint8)
+    buf = np.empty((256, 3), dtype=np.int64)
+    for r in range(ends.shape[0]):
+        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, True, max_range, free_margin,
+                                     lo_idx, hi_idx, buf)
+        if n_free < 0:
+            buf = np.empty((-n_free, 3), dtype=np.int64)
+            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, True, max_range, free_margin,
+                                         lo_idx, hi_idx, buf)
+        for j in range(n_free):
+            f = ((buf[j, 0] - lo_idx[0]) * ny + buf[j, 1] - lo_idx[1]) * nz + buf[j, 2] - lo_idx[2]
+            if dense[f] < FREE:
+                dense[f] = FREE
+        if hit:
+            dense[((e[0] - lo_idx[0]) * ny + e[1] - lo_idx[1]) * nz + e[2] - lo_idx[2]] = HIT
+    flat = np.flatnonzero(dense)
+    keys = np.empty(len(flat), dtype=np.int64)
+    for j in range(len(flat)):
+        f = flat[j]
+        keys[j] = _key(f // (ny * nz) + lo_idx[0], (f // nz) % ny + lo_idx[1], f % nz + lo_idx[2])
+    return keys, dense[flat]
+
+
+DENSE_SCAN_LIMIT = 1 << 25
+"""Bounded grids with at most this many voxels are scanned into a dense array (1 byte a voxel)."""
+
+
 def grid_args(grid: VoxelGrid):
     """The bounds of a grid in the form the compiled kernels take."""
     if grid.bounds is None:
@@ -234,6 +275,8 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     mr = 0.0 if max_range is None else float(max_range)
     if len(points) == 0:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
+    if bounded and grid.n_voxels <= DENSE_SCAN_LIMIT:
+        return _scan_dense(origin, points, grid.voxel_size, lo, hi, mr, float(free_margin), lo_idx, hi_idx)
     keys, cls = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
                       _initial_capacity(grid, origin, points, mr))
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,

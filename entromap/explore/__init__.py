@@ -1,0 +1,20 @@
+"""Entropy-gradient exploration with mutual-information coordination (paper §V, eqs. 12-33).
+
+The entry point is :func:`select_viewpoint`; each equation lives in its own
+module (``visibility``, ``mutual_information``, ``plane``, ``gradient``,
+``nonredundancy``, ``reachability``, ``interference``, ``cost``,
+``selection``) and :mod:`entromap.explore.useful` chooses the measurements
+worth sharing.
+"""
+from entromap.explore.context import SelectionContext
+from entromap.explore.gradient import gradient_field
+from entromap.explore.params import ExploreParams
+from entromap.explore.selection import STRATEGIES, register_strategy, select_viewpoint, utility
+from entromap.explore.team import Teammate
+from entromap.explore.useful import MeasurementBatch, select_useful
+from entromap.explore.viewpoint import Viewpoint
+from entromap.pose import Pose
+
+__all__ = ["Pose", "ExploreParams", "Teammate", "select_viewpoint", "Viewpoint", "STRATEGIES",
+           "register_strategy", "SelectionContext", "utility", "gradient_field", "select_useful",
+           "MeasurementBatch"]

@@ -1,0 +1,370 @@
+"""Visible regions of many viewpoints at once: eqs. (12) and (15) tabulated as voxel offsets.
+
+A viewpoint at a voxel centre w(l) sees voxel l + o exactly when the offset o
+(in voxels) satisfies eq. (12) scaled by 1/ε, so the visible region of every
+candidate with the same gaze is one list of offsets. Candidate gazes form a
+ring of D axes ``a(β) = base + cos β·u + sin β·v`` at β = 2πd/D (a sensor
+turning in its motion plane Γ); an offset of unit direction d̂ lies in the
+cone of a(β) when ``d̂·base + R cos(β − ψ) ≥ cos α`` with (R, ψ) the polar
+form of (d̂·u, d̂·v) — an interval of β, so the table is built in time
+proportional to its size. :func:`cone_sums` then sums dense weights over each
+candidate's region in one compiled pass.
+
+For occlusion-aware visibility each offset also names its *parent*, the voxel
+one step back along the ray to the apex: ``round(o (m − 1) / m)`` with m the
+largest |o_i|, so parents lie one Chebyshev ring closer. A voxel is seen when
+its parent is seen and does not block — a ray tree that follows each voxel's
+line of sight to within about one voxel, at one look-up per voxel instead of
+one ray traversal.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class GazeRing:
+    """D gaze axes a(β_d) = base + cos β_d·u + sin β_d·v, β_d = 2πd/D (unit vectors by construction)."""
+
+    base: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    n: int
+
+    def axes(self) -> np.ndarray:
+        """The (D, 3) unit axes."""
+        beta = 2 * np.pi * np.arange(self.n) / self.n
+        return self.base + np.outer(np.cos(beta), self.u) + np.outer(np.sin(beta), self.v)
+
+    def nearest(self, directions) -> np.ndarray:
+        """Index of the axis nearest each direction (N, 3) by its angle β in the (u, v) plane."""
+        d = np.asarray(directions, dtype=np.float64)
+        beta = np.arctan2(d @ self.v, d @ self.u)
+        return np.rint(beta * self.n / (2 * np.pi)).astype(np.int64) % self.n
+
+
+@dataclass(frozen=True)
+class ConeTable:
+    """Offset lists of the visible region for each axis of a :class:`GazeRing`.
+
+    Attributes
+    ----------
+    starts : (D + 1,) int64
+        Axis d owns entries ``starts[d]:starts[d + 1]``, ordered outwards from the apex.
+    offsets : (M, 3) int64
+        Voxel offsets from the apex voxel.
+    parent : (M,) int64
+        Entry of each offset's parent in the same list, −1 for the apex (and for
+        all entries when built without ancestors).
+    in_cone : (M,) bool
+        False for entries kept only as ancestors of visible ones.
+    with_ancestors : bool
+    """
+
+    starts: np.ndarray
+    offsets: np.ndarray
+    parent: np.ndarray
+    in_cone: np.ndarray
+    with_ancestors: bool
+
+    @property
+    def max_length(self) -> int:
+        """Length of the longest list."""
+        return int(np.diff(self.starts).max()) if len(self.starts) > 1 else 0
+
+
+def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bool = False,
+               dz_range: tuple[int, int] | None = None, axes=None) -> ConeTable:
+    """Tabulate V(w(l), a, r, α) of eq. (12) as voxel offsets for the axes of ``ring``.
+
+    Parameters
+    ----------
+    ring : GazeRing
+    r_voxels : float
+        Range r / ε, in voxels.
+    alpha : float
+        Half-angle, rad.
+    with_ancestors : bool
+        Also keep every ancestor of a visible offset (needed for occlusion).
+    dz_range : (int, int), optional
+        Keep only offsets with dz in this closed range (the layers the caller's
+        box holds), which shortens the lists; ignored with ancestors.
+    axes : int array, optional
+        Tabulate only these axes (the others get empty lists); all by default.
+    """
+    n = int(np.floor(r_voxels + _TOL))
+    off, dirs, norm, parent = _cube(n)
+    if dz_range is None or with_ancestors:
+        dz_range = (-n, n)
+    wanted = np.zeros(ring.n, dtype=np.bool_)
+    wanted[np.arange(ring.n) if axes is None else np.asarray(axes, dtype=np.int64)] = True
+    vec = [np.ascontiguousarray(x, dtype=np.float64) for x in (ring.base, ring.u, ring.v)]
+    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2], r_voxels * (1 + _TOL), *vec, int(ring.n),
+                                         wanted, np.cos(alpha), bool(with_ancestors),
+                                         int(dz_range[0]), int(dz_range[1]))
+    return ConeTable(starts, _gather(off, members), ppos, flag, bool(with_ancestors))
+
+
+def cone_sums(table: ConeTable, origins, bins, weights, bits=None, blocked=None):
+    """Sum dense weights over the visible region of each viewpoint (eqs. 15, 17 and 9 at once).
+
+    Parameters
+    ----------
+    table : ConeTable
+    origins : (N, 3) int array
+        Apex voxel of each viewpoint, as indices into the dense box.
+    bins : (N,) int array
+        Gaze axis of each viewpoint.
+    weights : (K, X, Y, Z) float array
+        Per-voxel quantities to sum (e.g. H(C_l), or H(C_l)·[l ∈ W_i]).
+    bits : (X, Y, Z) int64 array, optional
+        Per-voxel bit flags to OR over each region (e.g. which teammates' bodies).
+    blocked : (X, Y, Z) bool array, optional
+        Voxels that hide what lies behind them; given, regions are occlusion-aware.
+
+    Returns
+    -------
+    sums : (N, K) float64
+    flags : (N,) int64
+    counts : (N,) int64
+        Number of visible voxels inside the box.
+    """
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    shape = weights.shape[1:]
+    occlusion = blocked is not None
+    if occlusion and not table.with_ancestors:
+        raise ValueError("occlusion-aware sums need a ConeTable built with_ancestors=True")
+    bits = np.zeros(shape, dtype=np.int64) if bits is None else np.ascontiguousarray(bits, dtype=np.int64)
+    blocked = np.zeros(shape, dtype=np.bool_) if blocked is None else np.ascontiguousarray(blocked, dtype=np.bool_)
+    return _cone_sums(table.starts, table.offsets, table.parent, table.in_cone,
+                      np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3),
+                      np.ascontiguousarray(bins, dtype=np.int64).reshape(-1),
+                      weights, bits, blocked, occlusion, max(table.max_length, 1))
+
+
+def cone_mask(table: ConeTable, origin, axis: int, shape, blocked=None) -> np.ndarray:
+    """The dense membership mask of one viewpoint's visible region (eq. 15) over a box of ``shape``.
+
+    ``origin`` (3,) is the apex voxel as an index into the box (it may lie outside).
+    """
+    occlusion = blocked is not None
+    if occlusion and not table.with_ancestors:
+        raise ValueError("occlusion-aware masks need a ConeTable built with_ancestors=True")
+    blocked = np.zeros(tuple(shape), dtype=np.bool_) if blocked is None else np.ascontiguousarray(blocked, np.bool_)
+    return _cone_mask(table.starts, table.offsets, table.parent, table.in_cone,
+                      np.asarray(origin, dtype=np.int64), int(axis), blocked, occlusion, max(table.max_length, 1))
+
+
+@lru_cache(maxsize=8)
+def _cube(n: int):
+    """Offsets of Chebyshev norm <= n ordered by Chebyshev then Euclidean norm: unit directions,
+    norms and parents. Parents are strictly closer than their children, so every ball
+    around the apex is closed under parent."""
+    ax = np.arange(-n, n + 1)
+    off = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
+    norm = np.linalg.norm(off, axis=1)
+    cheb = np.abs(off).max(axis=1)
+    order = np.lexsort((norm, cheb))
+    off, norm, cheb = off[order], norm[order], cheb[order]
+    lookup = np.full((2 * n + 1,) * 3, -1, dtype=np.int64)
+    lookup[tuple((off + n).T)] = np.arange(len(off))
+    scale = np.divide(cheb - 1, cheb, out=np.zeros(len(off)), where=cheb > 0)
+    parent = lookup[tuple((np.floor(off * scale[:, None] + 0.5).astype(np.int64) + n).T)]
+    parent[0] = -1
+    dirs = np.divide(off, norm[:, None], out=np.zeros(off.shape), where=norm[:, None] > 0)
+    off = np.ascontiguousarray(off)
+    for arr in (off, dirs, norm, parent):
+        arr.setflags(write=False)
+    return off, dirs, norm, parent
+
+
+@numba.njit(cache=True)
+def _bin_range(d, base, u, v, n_dirs, cos_a):
+    """First bin and number of bins (β_d) whose cone holds unit direction d."""
+    a = d[0] * base[0] + d[1] * base[1] + d[2] * base[2]
+    cu = d[0] * u[0] + d[1] * u[1] + d[2] * u[2]
+    cv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
+    rad = np.sqrt(cu * cu + cv * cv)
+    need = cos_a - a - 1e-9
+    if rad <= need:
+        return 0, 0
+    if -rad >= need:
+        return 0, n_dirs
+    half = np.arccos(need / rad)
+    step = 2 * np.pi / n_dirs
+    psi = np.arctan2(cv, cu)
+    first = np.int64(np.ceil((psi - half) / step))
+    count = np.int64(np.floor((psi + half) / step)) - first + 1
+    return first, max(0, min(count, n_dirs))
+
+
+@numba.njit(cache=True)
+def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, ancestors, dz_lo, dz_hi):
+    n_s = dirs.shape[0]
+    first = np.zeros(n_s, dtype=np.int64)
+    count = np.zeros(n_s, dtype=np.int64)
+    for s in range(n_s):
+        if s == 0:
+            count[s] = n_dirs            # the apex belongs to every cone
+        elif norm[s] <= r_max and dz_lo <= dz[s] <= dz_hi:
+            first[s], count[s] = _bin_range(dirs[s], base, u, v, n_dirs, cos_a)
+    if not ancestors:
+        sizes = np.zeros(n_dirs, dtype=np.int64)
+        for s in range(n_s):
+            for t in range(count[s]):
+                d = (first[s] + t) % n_dirs
+                if wanted[d]:
+                    sizes[d] += 1
+        starts = np.zeros(n_dirs + 1, dtype=np.int64)
+        for d in range(n_dirs):
+            starts[d + 1] = starts[d] + sizes[d]
+        members = np.empty(starts[n_dirs], dtype=np.int64)
+        cursor = starts[:-1].copy()
+        for s in range(n_s):                       # ascending s keeps each list ordered outwards
+            for t in range(count[s]):
+                d = (first[s] + t) % n_dirs
+                if wanted[d]:
+                    members[cursor[d]] = s
+                    cursor[d] += 1
+        return starts, members, np.full(len(members), -1, dtype=np.int64), np.ones(len(members), dtype=np.bool_)
+    # With ancestors: per axis, mark the cone, close it under parent (parents precede
+    # children), then list the marked offsets in order.
+    inside = np.zeros((n_dirs, n_s), dtype=np.bool_)
+    for s in range(n_s):
+        for t in range(count[s]):
+            inside[(first[s] + t) % n_dirs, s] = True
+    need = np.zeros(n_s, dtype=np.bool_)
+    pos = np.full(n_s, -1, dtype=np.int64)
+    members_l, ppos_l, flag_l = [0], [0], [True]      # numba types a list by its first item
+    members_l.clear(), ppos_l.clear(), flag_l.clear()
+    starts = np.zeros(n_dirs + 1, dtype=np.int64)
+    for d in range(n_dirs):
+        if wanted[d]:
+            need[:] = inside[d]
+            for s in range(n_s - 1, 0, -1):
+                if need[s]:
+                    need[parent[s]] = True
+            for s in range(n_s):
+                if need[s]:
+                    pos[s] = len(members_l)
+                    members_l.append(s)
+                    ppos_l.append(pos[parent[s]] if s > 0 else -1)
+                    flag_l.append(inside[d, s])
+        starts[d + 1] = len(members_l)
+    return starts, np.array(members_l, dtype=np.int64), np.array(ppos_l, dtype=np.int64), np.array(flag_l)
+
+
+@numba.njit(cache=True)
+def _gather(offsets, members):
+    out = np.empty((len(members), 3), dtype=np.int64)
+    for k in range(len(members)):
+        out[k, 0], out[k, 1], out[k, 2] = offsets[members[k], 0], offsets[members[k], 1], offsets[members[k], 2]
+    return out
+
+
+@numba.njit(cache=True)
+def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use):
+    """Mark in ``use`` the entries of one viewpoint's list that are in the cone, in the box and seen.
+
+    Seen entries follow the ray tree: an entry is seen when its parent is seen
+    and does not block; the apex (the sensor's own voxel) never blocks.
+    """
+    nx, ny, nz = blocked.shape
+    for k in range(s0, s1):
+        i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+        inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
+        if occlusion:
+            p = ppos[k]
+            # While walking: 0 unseen, 1 seen but blocking, 2 seen and passing light; then 0/1 "counts".
+            seen = p < 0 or use[p - s0] == 2
+            use[k - s0] = 0 if not seen else (1 if (inside and p >= 0 and blocked[i, j, l]) else 2)
+        else:
+            use[k - s0] = 2
+    for k in range(s0, s1):
+        i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+        inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
+        use[k - s0] = 1 if (use[k - s0] > 0 and flag[k] and inside) else 0
+
+
+@numba.njit(cache=True)
+def _cone_sums(starts, offsets, ppos, flag, origins, bins, weights, bits, blocked, occlusion, maxlen):
+    n_c, n_w = origins.shape[0], weights.shape[0]
+    sums = np.zeros((n_c, n_w))
+    flags = np.zeros(n_c, dtype=np.int64)
+    counts = np.zeros(n_c, dtype=np.int64)
+    use = np.empty(maxlen, dtype=np.int8)
+    for n in range(n_c):
+        b = bins[n]
+        s0, s1 = starts[b], starts[b + 1]
+        ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
+        if occlusion:
+            _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, True, use)
+            flags[n], counts[n] = _or_used(s0, s1, offsets, ox, oy, oz, bits, use)
+            for w in range(n_w):
+                sums[n, w] = _sum_used(s0, s1, offsets, ox, oy, oz, weights[w], use)
+        else:
+            flags[n], counts[n] = _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits)
+            for w in range(n_w):
+                sums[n, w] = _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weights[w])
+    return sums, flags, counts
+
+
+# One pass per quantity keeps each accumulator in a register.
+@numba.njit(cache=True, inline="always")
+def _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits):
+    nx, ny, nz = bits.shape
+    acc, count = np.int64(0), 0
+    for k in range(s0, s1):
+        i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+        if 0 <= i < nx and 0 <= j < ny and 0 <= l < nz and flag[k]:
+            acc |= bits[i, j, l]
+            count += 1
+    return acc, count
+
+
+@numba.njit(cache=True, inline="always")
+def _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weight):
+    nx, ny, nz = weight.shape
+    acc = 0.0
+    for k in range(s0, s1):
+        i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+        if 0 <= i < nx and 0 <= j < ny and 0 <= l < nz and flag[k]:
+            acc += weight[i, j, l]
+    return acc
+
+
+@numba.njit(cache=True, inline="always")
+def _or_used(s0, s1, offsets, ox, oy, oz, bits, use):
+    acc, count = np.int64(0), 0
+    for k in range(s0, s1):
+        if use[k - s0]:
+            acc |= bits[ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]]
+            count += 1
+    return acc, count
+
+
+@numba.njit(cache=True, inline="always")
+def _sum_used(s0, s1, offsets, ox, oy, oz, weight, use):
+    acc = 0.0
+    for k in range(s0, s1):
+        if use[k - s0]:
+            acc += weight[ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]]
+    return acc
+
+
+@numba.njit(cache=True)
+def _cone_mask(starts, offsets, ppos, flag, origin, b, blocked, occlusion, maxlen):
+    out = np.zeros(blocked.shape, dtype=np.bool_)
+    use = np.empty(maxlen, dtype=np.int8)
+    s0, s1 = starts[b], starts[b + 1]
+    _visibility(s0, s1, offsets, ppos, flag, origin[0], origin[1], origin[2], blocked, occlusion, use)
+    for k in range(s0, s1):
+        if use[k - s0]:
+            out[origin[0] + offsets[k, 0], origin[1] + offsets[k, 1], origin[2] + offsets[k, 2]] = True
+    return out

@@ -1,0 +1,297 @@
+"""What a selection strategy works from: one robot's map around it, its candidates and its team.
+
+A :class:`SelectionContext` gathers the map's dense arrays over the region
+the selection can touch (the candidates lie within r of the robot and see
+within r of themselves, so a box of half-size 2r) once, and computes each
+term of eqs. (24)-(32) on demand, caching what is shared. Strategies
+(:mod:`entromap.explore.selection`) compose these terms.
+"""
+from __future__ import annotations
+
+import time
+from functools import cached_property, wraps
+from typing import NamedTuple
+
+import numpy as np
+
+from entromap.explore.cones import GazeRing, cone_mask, cone_sums, cone_table
+from entromap.explore.cost import cost_factor
+from entromap.explore.gradient import entropy_gradient, gaze_direction, normalised_magnitude, plane_gradient
+from entromap.explore.interference import non_interference
+from entromap.explore.mutual_information import team_visible_voxels
+from entromap.explore.params import ExploreParams
+from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
+from entromap.explore.reachability import reachability, swept_maxima
+from entromap.explore.team import Teammate, body_centre, body_layers
+from entromap.explore.viewpoint import Viewpoint
+from entromap.explore.visibility import check_visibility, visible_voxels
+from entromap.pose import Pose
+
+MAX_TEAMMATES = 62   # one bit each in an int64 flag word
+
+
+def _timed(fn):
+    """Add the call's own wall time (less that of timed calls inside it) to ``self.timings``."""
+    @wraps(fn)
+    def wrapper(self, *args, **kwargs):
+        self._nested.append(0.0)
+        t0 = time.perf_counter()
+        try:
+            return fn(self, *args, **kwargs)
+        finally:
+            elapsed = time.perf_counter() - t0
+            inner = self._nested.pop()
+            self.timings[fn.__name__] = self.timings.get(fn.__name__, 0.0) + elapsed - inner
+            if self._nested:
+                self._nested[-1] += elapsed
+    return wrapper
+
+
+class Candidates(NamedTuple):
+    """The voxels of N_Γ(x, r) (eq. 24)."""
+
+    index: np.ndarray      # (N, 3) global voxel indices l
+    local: np.ndarray      # (N, 3) indices into the context's dense arrays
+    centres: np.ndarray    # (N, 3) w(l), m
+    distance: np.ndarray   # (N,) ‖u(x, l)‖, m (eq. 23)
+
+
+class Gradient(NamedTuple):
+    """The entropy gradient at the candidates (eqs. 25-28)."""
+
+    plane: np.ndarray      # (N, 3) ∇H_Γ(l), bits/m
+    magnitude: np.ndarray  # (N,) ‖∇H_Γ(l)‖_N in [0, 1]
+    gaze: np.ndarray       # (N, 3) p̂(l), zero rows where ∇H_Γ(l) = 0
+
+
+class SelectionContext:
+    """One robot's selection problem: map, pose, visibility, teammates and parameters.
+
+    Parameters
+    ----------
+    m : entromap.VoxelMap
+        The robot's map.
+    pose : Pose
+        Its current sensor pose Y.
+    r, alpha : float
+        Its visibility parameters (m, rad).
+    teammates : sequence of Teammate
+        The other robots' last announced viewpoints.
+    params : ExploreParams, optional
+    """
+
+    def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None):
+        if not isinstance(pose, Pose):
+            raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
+        self.r, self.alpha = check_visibility(r, alpha)
+        params = ExploreParams() if params is None else params
+        if not isinstance(params, ExploreParams):
+            raise ValueError(f"params must be ExploreParams, got {type(params).__name__}")
+        if isinstance(teammates, Teammate):
+            raise ValueError("teammates must be a sequence of Teammate, got a single Teammate")
+        teammates = [] if teammates is None else list(teammates)
+        for j, t in enumerate(teammates):
+            if not isinstance(t, Teammate):
+                raise ValueError(f"teammates[{j}] must be a Teammate, got {type(t).__name__}")
+        if len(teammates) > MAX_TEAMMATES:
+            raise ValueError(f"at most {MAX_TEAMMATES} teammates are supported, got {len(teammates)}")
+        if not all(hasattr(m, a) for a in ("grid", "bins", "dense_entropy", "dense_expected_coverage")):
+            raise ValueError(f"m must be a VoxelMap, got {type(m).__name__}")
+        self.map, self.pose, self.teammates, self.params = m, pose, teammates, params
+        self.grid = m.grid
+        self.voxel_size = m.voxel_size
+        bounded = self.grid.bounds is not None
+        self.floor = float(self.grid.bounds[0, 2]) if bounded else 0.0
+        x = pose.position
+        lo = self.grid.index(x[None] - 2 * self.r)[0] - 1
+        hi = self.grid.index(x[None] + 2 * self.r)[0] + 2
+        if bounded:
+            lo, hi = np.maximum(lo, self.grid.lo_index), np.minimum(hi, self.grid.hi_index)
+        self.empty = bool(np.any(hi <= lo))          # the robot is far outside the bounds
+        self.lo, self.hi = lo, np.maximum(hi, lo + 1)
+        self.shape = tuple(int(n) for n in self.hi - self.lo)
+        self.p, self.q = plane_axes(pose, params.plane)
+        self.timings: dict[str, float] = {}     # seconds spent in each term, for the benchmark
+        self._nested: list[float] = []
+        self._table, self._table_axes = None, np.zeros(params.gaze_directions, dtype=bool)
+
+    # -- the map over the region --------------------------------------------------------
+    @cached_property
+    @_timed
+    def entropy(self) -> np.ndarray:
+        """H(C_l), bits, over the region (dense; unobserved voxels at log2 b)."""
+        return self.map.dense_entropy(self.lo, self.hi)
+
+    @cached_property
+    @_timed
+    def expected_coverage(self) -> np.ndarray:
+        """E[C_l] over the region (dense; unobserved voxels at 0.5)."""
+        return self.map.dense_expected_coverage(self.lo, self.hi)
+
+    @cached_property
+    @_timed
+    def observed(self) -> np.ndarray:
+        """Which voxels of the region have been observed."""
+        return self.map.dense_observed(self.lo, self.hi)
+
+    @cached_property
+    def blocked(self) -> np.ndarray | None:
+        """Voxels that hide what lies behind them (occlusion-aware mode), else None."""
+        if not self.params.occlusion_aware:
+            return None
+        return self.expected_coverage > self.params.occlusion_threshold
+
+    # -- candidates and the gradient (eqs. 23-28) --------------------------------------
+    @cached_property
+    @_timed
+    def candidates(self) -> Candidates:
+        """N_Γ(x, r), eq. (24)."""
+        if self.empty:
+            idx = np.empty((0, 3), dtype=np.int64)
+        else:
+            idx = neighbourhood(self.grid, self.pose.position, self.r, self.p, self.q, self.lo, self.hi)
+        centres = self.grid.center(idx)
+        return Candidates(idx, idx - self.lo, centres, np.linalg.norm(centres - self.pose.position, axis=1))
+
+    @cached_property
+    @_timed
+    def gradient(self) -> Gradient:
+        """∇H_Γ(l), ‖∇H_Γ(l)‖_N and p̂(l) at the candidates, eqs. (25)-(28)."""
+        g = plane_gradient(entropy_gradient(self.entropy, self.candidates.local, self.voxel_size), self.p, self.q)
+        return Gradient(g, normalised_magnitude(g, self.voxel_size, self.map.bins), gaze_direction(g))
+
+    @cached_property
+    def gaze(self) -> np.ndarray:
+        """Gaze of each candidate: p̂(l) (eq. 28) where ∇H_Γ(l) ≠ 0.
+
+        Elsewhere (for strategies other than the paper's, which never pick such
+        a voxel) the direction in Γ from the robot to the candidate, or the
+        current heading in Γ for the robot's own voxel.
+        """
+        gaze = self.gradient.gaze.copy()
+        undefined = ~gaze.any(axis=1)
+        if undefined.any():
+            away = project_on_plane(self.candidates.centres[undefined] - self.pose.position, self.p, self.q)
+            away[~away.any(axis=1)] = self.p
+            gaze[undefined] = gaze_direction(away)
+        return gaze
+
+    @cached_property
+    def cost(self) -> np.ndarray:
+        """ϑ(x, l) of each candidate, eq. (32)."""
+        return cost_factor(self.candidates.distance, self.r)
+
+    # -- visible regions (eqs. 12, 15) -------------------------------------------------
+    @cached_property
+    def ring(self) -> GazeRing:
+        """The candidates' gaze axes: the sensor turned in Γ (``gaze_directions`` of them)."""
+        n = self.params.gaze_directions
+        if self.params.plane == "level":
+            phi = self.pose.pitch
+            return GazeRing(np.array([0.0, 0.0, -np.sin(phi)]), np.array([np.cos(phi), 0.0, 0.0]),
+                            np.array([0.0, np.cos(phi), 0.0]), n)
+        return GazeRing(np.zeros(3), self.p, self.q, n)
+
+    @cached_property
+    def gaze_bins(self) -> np.ndarray:
+        """The ring axis each candidate's visible region is taken at."""
+        return self.ring.nearest(self.gaze)
+
+    @_timed
+    def cone_table(self, which=None):
+        """Visible-region offsets (eq. 12 in voxels) for at least the gaze axes of candidates ``which``.
+
+        Built once for the axes asked for and rebuilt (for the union) only when
+        a later call needs more.
+        """
+        bins = np.unique(self.gaze_bins[self._which(which)])
+        if self._table is None or not self._table_axes[bins].all():
+            self._table_axes[bins] = True
+            lz = self.candidates.local[:, 2]
+            dz = (-int(lz.max()), self.shape[2] - 1 - int(lz.min())) if len(lz) else None
+            self._table = cone_table(self.ring, self.r / self.voxel_size, self.alpha,
+                                     with_ancestors=self.params.occlusion_aware, dz_range=dz,
+                                     axes=np.flatnonzero(self._table_axes))
+        return self._table
+
+    @_timed
+    def cone_sums(self, weights, which=None):
+        """Sums of dense ``weights`` (K, *shape) over each candidate's visible voxels Z_i(Y_l).
+
+        Returns ``(sums (n, K), flags (n,), counts (n,))`` where ``flags`` ORs
+        :attr:`team_bodies` over the region: bit j when teammate j is in view.
+        """
+        which = self._which(which)
+        return cone_sums(self.cone_table(which), self.candidates.local[which], self.gaze_bins[which],
+                         weights, self.team_bodies, self.blocked)
+
+    # -- the team (eqs. 18, 19, 30, 31) -------------------------------------------------
+    @cached_property
+    @_timed
+    def team_visible(self) -> np.ndarray:
+        """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
+        masks = [self._teammate_view(t) for t in self.teammates]
+        return team_visible_voxels(masks, self.shape)
+
+    @cached_property
+    def team_weights(self) -> np.ndarray:
+        """H(C_l)·[l ∈ W_i]: summed over Z_i(Y_l) it is I(C_i(Y_l); T_i), eq. (9)."""
+        return np.where(self.team_visible, self.entropy, 0.0)[None]
+
+    @cached_property
+    @_timed
+    def team_bodies(self) -> np.ndarray:
+        """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""
+        bits = np.zeros(self.shape, dtype=np.int64)
+        for j, t in enumerate(self.teammates):
+            bits |= t.body_voxels(self.grid, self.lo, self.hi, self.floor).astype(np.int64) << j
+        return bits
+
+    def _teammate_view(self, mate: Teammate) -> np.ndarray:
+        heading = mate.pose.heading()
+        if self.blocked is None:
+            return visible_voxels(self.grid, self.lo, self.hi, mate.pose.position, heading, mate.r, mate.alpha)
+        table = cone_table(GazeRing(heading, np.zeros(3), np.zeros(3), 1), mate.r / self.voxel_size,
+                           mate.alpha, with_ancestors=True)
+        origin = self.grid.index(mate.pose.position[None])[0] - self.lo
+        return cone_mask(table, origin, 0, self.shape, self.blocked)
+
+    @_timed
+    def reachability(self, which=None, teammates: bool = True) -> np.ndarray:
+        """ρ(x, l), eq. (30), along the straight path the body sweeps to each candidate.
+
+        ``teammates=False`` ignores the teammates' bodies (the uncoordinated method).
+        """
+        which = self._which(which)
+        eps, lo = self.voxel_size, self.lo
+        x = self.pose.position
+        centres = self.candidates.centres[which]
+        top = np.floor(np.maximum(centres[:, 2], x[2]) / eps + 1e-9).astype(np.int64) - lo[2]
+        low = body_layers(self.grid, self.floor + self.params.ground_clearance, x[2])[0] - lo[2]
+        bits = self.team_bodies if teammates and self.teammates else np.zeros(self.shape, dtype=np.int64)
+        max_c, hit = swept_maxima(self.expected_coverage, bits, x[:2] / eps - lo[:2], centres[:, :2] / eps - lo[:2],
+                                  top, self.params.body_radius / eps, low)
+        return reachability(max_c, hit != 0)
+
+    @_timed
+    def interference(self, flags, which=None) -> np.ndarray:
+        """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view)."""
+        which = self._which(which)
+        mates = np.array([t.centre_of_mass(self.floor) for t in self.teammates]).reshape(-1, 3)
+        centres = body_centre(self.candidates.centres[which], self.floor)
+        return non_interference(self.gaze[which], centres, mates, flags, self.r)
+
+    # -- the result -----------------------------------------------------------------------
+    def viewpoint(self, i: int, utility: float, terms: dict) -> Viewpoint:
+        """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) and the sensor pose on arrival."""
+        position = self.candidates.centres[i].copy()
+        gaze = self.gaze[i].copy()
+        yaw = float(np.arctan2(gaze[1], gaze[0]))
+        if self.params.plane == "level":
+            pose = Pose(position, yaw, self.pose.pitch, self.pose.roll)
+        else:
+            pose = Pose(position, yaw, float(-np.arcsin(np.clip(gaze[2], -1, 1))), self.pose.roll)
+        return Viewpoint(position, gaze, yaw, pose, float(utility), dict(terms), self.candidates.index[i].copy())
+
+    def _which(self, which):
+        return np.arange(len(self.candidates.index)) if which is None else np.asarray(which, dtype=np.int64)

@@ -1,0 +1,101 @@
+"""Parameters of the exploration method (paper §V-C), with units and justified defaults."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+PLANES = ("level", "sensor")
+
+
+@dataclass(frozen=True)
+class ExploreParams:
+    """Everything the viewpoint selection (eqs. 24-33) can be tuned with.
+
+    The defaults suit the paper's setting (Scout robots, ε = 0.1 m, b = 128,
+    r ≈ 2 m, α ≈ 0.5 rad, a 0.7 m high volume) and this project's sensor model,
+    under which one observation lowers a voxel's entropy by only ~0.2 bits
+    (7 → 6.8), so frontier gradients (eq. 27) are typically 0.02-0.3.
+    """
+
+    xi_bits: float = 2000.0
+    """ξ of eq. (29), bits. A view of r = 2 m, α = 0.5 rad holds ~1000-1250 voxels of a
+    0.7 m high lab at ε = 0.1 m, ~7000-8700 bits while unexplored: sharing a fifth of
+    it with teammates halves the utility, sharing half of it leaves a sixth."""
+
+    kappa: float = 0.005
+    """κ of eq. (33), cost sensitivity (utility per unit of ϑ). A frontier seen once
+    (gradient 0.022) behind an unexplored voxel (ρ = 0.5) has utility 0.011; travelling
+    the whole range r costs under half that, so cost breaks ties between similar
+    frontiers but never vetoes one within reach."""
+
+    body_radius: float = 0.205
+    """Radius of the robot's body (a vertical cylinder), m; the Nomad Scout's 0.41 m diameter."""
+
+    ground_clearance: float = 0.1
+    """Height above the floor below which voxels do not obstruct the robot's body, m.
+    The floor itself is mapped as covered (with stereo noise of a few cm); 0.1 m
+    leaves out one voxel layer at ε = 0.1 m and two at 0.05 m."""
+
+    plane: str = "level"
+    """The sensor's motion plane Γ (eq. 22). ``"level"``: spanned by the platform's
+    axes on a level floor (eqs. 13, 21 at zero pitch and roll), so a sensor tilted
+    towards the floor tilts its view, not the plane it moves in (a ground robot).
+    ``"sensor"``: spanned by the sensor's own p̂ and q̂, eq. (22) read literally."""
+
+    gaze_directions: int = 72
+    """Number of gaze directions in Γ for which candidate visible regions (eq. 15)
+    are tabulated; a candidate's view is taken at the nearest one, off by at most
+    π/72 = 2.5°, small beside α."""
+
+    occlusion_aware: bool = False
+    """Beyond the paper: a voxel counts as visible only if the ray from the viewpoint
+    reaches it without crossing a voxel that is probably covered."""
+
+    occlusion_threshold: float = 0.7
+    """E[C] above which a voxel hides what lies behind it (occlusion-aware mode).
+    Two hits and no free evidence give 0.74; one hit (0.65), a possible stereo
+    false alarm, does not block."""
+
+    def __post_init__(self):
+        _positive("xi_bits", self.xi_bits)
+        _non_negative("kappa", self.kappa)
+        _positive("body_radius", self.body_radius)
+        _non_negative("ground_clearance", self.ground_clearance)
+        if self.plane not in PLANES:
+            raise ValueError(f"ExploreParams.plane must be one of {PLANES}, got {self.plane!r}")
+        n = self.gaze_directions
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 8 <= n <= 1440:
+            raise ValueError(f"ExploreParams.gaze_directions must be an integer in [8, 1440], got {n!r}")
+        if not isinstance(self.occlusion_aware, (bool, np.bool_)):
+            raise ValueError(f"ExploreParams.occlusion_aware must be a bool, got {self.occlusion_aware!r}")
+        t = self.occlusion_threshold
+        if not _is_real(t) or not 0.0 < t < 1.0:
+            raise ValueError(f"ExploreParams.occlusion_threshold must be in (0, 1), got {t!r}")
+
+    def to_dict(self) -> dict:
+        """All fields, for a TOML configuration."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ExploreParams":
+        """Build from a (possibly partial) mapping; unknown keys are an error."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"ExploreParams: unknown field(s) {unknown}; known: {sorted(known)}")
+        return cls(**data)
+
+
+def _is_real(val) -> bool:
+    return not isinstance(val, bool) and isinstance(val, (int, float, np.integer, np.floating)) and np.isfinite(val)
+
+
+def _positive(name, val):
+    if not _is_real(val) or val <= 0:
+        raise ValueError(f"ExploreParams.{name} must be a positive finite number, got {val!r}")
+
+
+def _non_negative(name, val):
+    if not _is_real(val) or val < 0:
+        raise ValueError(f"ExploreParams.{name} must be a finite number >= 0, got {val!r}")

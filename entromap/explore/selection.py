@@ -1,0 +1,127 @@
+"""Selection of the next viewpoint (paper §V-C.7, eq. 33) and the strategy registry.
+
+A strategy is a function ``fn(context) -> Viewpoint | None`` registered under a
+name; :func:`select_viewpoint` builds the :class:`SelectionContext` and calls
+it. The paper's two methods are registered here: ``"coordinated"`` (eq. 33
+with every term) and ``"uncoordinated"`` (its earlier method: no λ, no η,
+teammates ignored). Other strategies plug in with :func:`register_strategy`.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from entromap.explore.context import SelectionContext
+from entromap.explore.nonredundancy import non_redundancy
+from entromap.explore.params import ExploreParams
+from entromap.explore.viewpoint import Viewpoint
+from entromap.pose import Pose
+
+Strategy = Callable[[SelectionContext], "Viewpoint | None"]
+STRATEGIES: dict[str, Strategy] = {}
+
+_CHUNK = 128   # candidates evaluated per step of the coordinated search
+
+
+def register_strategy(name: str):
+    """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"strategy name must be a non-empty string, got {name!r}")
+
+    def decorate(fn: Strategy) -> Strategy:
+        if name in STRATEGIES:
+            raise ValueError(f"strategy {name!r} is already registered")
+        STRATEGIES[name] = fn
+        return fn
+    return decorate
+
+
+def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
+                     strategy: str = "coordinated") -> Viewpoint | None:
+    """The robot's next viewpoint, or None when no candidate has positive utility.
+
+    Parameters
+    ----------
+    m : entromap.VoxelMap
+        The robot's map.
+    pose : Pose
+        Current sensor pose Y = (x, a).
+    r, alpha : float
+        Current visibility parameters (m, rad), e.g. from eq. (14).
+    teammates : sequence of Teammate
+        The other robots' last announced (Y_s_j, r_j, α_j) and bodies.
+    params : ExploreParams, optional
+    strategy : str
+        A name in :data:`STRATEGIES`.
+    """
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
+    return STRATEGIES[strategy](SelectionContext(m, pose, r, alpha, teammates, params))
+
+
+def utility(gradient, lam, rho, eta, cost, kappa: float) -> np.ndarray:
+    """‖∇H_Γ(l)‖_N · λ(l) · ρ(x, l) · η(l) − κ · ϑ(x, l), the argument maximised in eq. (33)."""
+    return np.asarray(gradient) * lam * rho * eta - kappa * np.asarray(cost)
+
+
+@register_strategy("coordinated")
+def coordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """Eq. (33) with non-redundancy, reachability through the team, and non-interference."""
+    return _entropy_gradient(ctx, coordinate=True)
+
+
+@register_strategy("uncoordinated")
+def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
+    return _entropy_gradient(ctx, coordinate=False)
+
+
+def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
+    kappa = ctx.params.kappa
+    grad, cost = ctx.gradient.magnitude, ctx.cost
+    # λ, ρ, η <= 1, so gradient − κϑ bounds the utility: the rest can never win.
+    cand = np.flatnonzero(grad - kappa * cost > 0)
+    if len(cand) == 0:
+        return None
+    coordinate = coordinate and bool(ctx.teammates)
+    rho = ctx.reachability(cand, teammates=coordinate)
+    bound = grad[cand] * rho - kappa * cost[cand]
+    keep = bound > 0
+    cand, rho, bound = cand[keep], rho[keep], bound[keep]
+    if len(cand) == 0:
+        return None
+    if not coordinate:
+        best = int(np.argmax(bound))
+        return _result(ctx, cand[best], bound[best], 1.0, rho[best], 1.0, False)
+    # Exact branch and bound: visit candidates by decreasing bound g·ρ − κϑ and stop
+    # once no remaining bound can beat the best utility found (λ·η <= 1).
+    order = np.argsort(-bound, kind="stable")
+    weights = ctx.team_weights
+    ctx.cone_table(cand)           # one table for every candidate the search may visit
+    best_u, best = -np.inf, None
+    for start in range(0, len(order), _CHUNK):
+        chunk = order[start:start + _CHUNK]
+        if bound[chunk[0]] <= best_u:
+            break
+        sums, flags, _ = ctx.cone_sums(weights, cand[chunk])
+        lam = non_redundancy(sums[:, 0], ctx.params.xi_bits)
+        eta = ctx.interference(flags, cand[chunk])
+        u = utility(grad[cand[chunk]], lam, rho[chunk], eta, cost[cand[chunk]], kappa)
+        k = int(np.argmax(u))
+        if u[k] > best_u:
+            best_u, best = u[k], (chunk[k], lam[k], eta[k])
+    if best is None or best_u <= 0:
+        return None
+    k, lam, eta = best
+    return _result(ctx, cand[k], best_u, lam, rho[k], eta, True)
+
+
+def _result(ctx: SelectionContext, i: int, value: float, lam: float, rho: float, eta: float,
+            coordinate: bool) -> Viewpoint:
+    team = ctx.team_weights[0] if coordinate else np.zeros(ctx.shape)   # T_i is empty when ignored
+    sums, _, _ = ctx.cone_sums(np.stack([ctx.entropy, team]), [i])
+    terms = {"gradient": float(ctx.gradient.magnitude[i]), "lambda": float(lam), "rho": float(rho),
+             "eta": float(eta), "cost": float(ctx.cost[i]),
+             "visible_entropy": float(sums[0, 0]), "mutual_information": float(sums[0, 1])}
+    return ctx.viewpoint(i, value, terms)

@@ -1,0 +1,189 @@
+"""Eq. (33) end to end on real maps: frontiers, coordination, strategies and bad input."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.explore import (STRATEGIES, ExploreParams, Pose, SelectionContext, Teammate, Viewpoint,
+                              register_strategy, select_viewpoint)
+
+from conftest import explore_columns
+
+R, ALPHA = 2.0, 0.5
+
+
+def test_half_explored_map_leads_to_the_frontier_facing_the_unexplored_side(half_map):
+    pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)       # looking away from the frontier
+    for strategy in ("coordinated", "uncoordinated"):
+        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=strategy)
+        assert isinstance(vp, Viewpoint)
+        assert vp.position[0] == pytest.approx(2.05)            # the first unexplored column
+        assert vp.gaze @ [1.0, 0.0, 0.0] > 0.99 and vp.yaw == pytest.approx(0.0, abs=1e-9)
+        assert vp.utility > 0 and set(vp.terms) >= {"gradient", "lambda", "rho", "eta", "cost"}
+        assert vp.terms["lambda"] == vp.terms["eta"] == 1.0
+        # a ground robot's sensor keeps its tilt; Γ stays level
+        assert vp.pose.pitch == pytest.approx(0.2) and vp.position[2] == pytest.approx(0.35)
+
+
+@pytest.fixture(scope="module")
+def mirrored_half_map():
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(20, 40) for j in range(24)])
+
+
+def test_frontier_on_the_other_side_is_found_too(mirrored_half_map):
+    vp = select_viewpoint(mirrored_half_map, Pose([2.95, 1.25, 0.35]), R, ALPHA)
+    assert vp.position[0] == pytest.approx(2.05)                # the first explored column
+    assert vp.gaze @ [-1.0, 0.0, 0.0] > 0.99
+
+
+def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadrant_map):
+    pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA)
+    on_x = alone.gaze @ [1.0, 0, 0] > 0.99
+    assert on_x or alone.gaze @ [0, 1.0, 0] > 0.99              # one of the two symmetric frontiers
+    mate = Teammate(alone.pose, R, ALPHA, 0.205)                 # already looking there
+
+    other = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], strategy="coordinated")
+    assert abs(other.gaze @ alone.gaze) < 0.01                   # the other frontier
+    assert other.position[1 if on_x else 0] == pytest.approx(2.05)
+    assert other.terms["mutual_information"] == 0.0 and other.terms["lambda"] == 1.0
+    assert other.utility == pytest.approx(alone.utility)         # the mirror image of the first choice
+
+    same = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], strategy="uncoordinated")
+    assert np.array_equal(same.position, alone.position) and np.allclose(same.gaze, alone.gaze)
+    assert same.utility == pytest.approx(alone.utility)
+
+
+def test_overlap_with_a_teammate_lowers_lambda_for_that_view(quadrant_map):
+    pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA)
+    mate = Teammate(alone.pose, R, ALPHA, 0.205)
+    ctx = SelectionContext(quadrant_map, pose, R, ALPHA, [mate])
+    i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
+    sums, flags, _ = ctx.cone_sums(ctx.team_weights, [i])
+    assert sums[0, 0] > 1000                                     # most of its view is the teammate's
+    assert flags[0] == 1                                         # and the teammate stands in it
+    assert ctx.interference(flags, [i])[0] < 0.05                # right on the line of sight
+
+
+def test_nothing_to_gain_gives_none():
+    blank = VoxelMap(0.1, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))     # a flat prior: no gradient anywhere
+    assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA) is None
+    far = Pose([50.0, 50.0, 0.35])                               # nowhere near the mapped volume
+    assert select_viewpoint(blank, far, R, ALPHA) is None
+
+
+def test_unbounded_map_searches_around_the_robot():
+    m = VoxelMap(0.1, 128)
+    explore_columns(m, [(i, j) for i in range(-10, 0) for j in range(-10, 10)])   # a 1 x 2 m patch
+    vp = select_viewpoint(m, Pose([-0.55, 0.05, 0.35]), 1.5, ALPHA)
+    ahead, behind = vp.position + 0.1 * vp.gaze, vp.position - 0.1 * vp.gaze
+    # on the patch's edge (a corner, where eq. 25 is largest), facing out of it
+    assert m.voxel_entropy([ahead])[0] == 7.0 and m.voxel_entropy([behind])[0] < 7.0
+
+
+@pytest.fixture(scope="module")
+def wall_map():
+    """4 x 1 x 0.7 m: rows of rays along +x explore x < 2 evenly and end on a wall at x in [2, 2.1)."""
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 1.0, 0.7)))
+    for _ in range(5):
+        for j in range(10):
+            for k in range(7):
+                y, z = (j + 0.5) * 0.1, (k + 0.5) * 0.1
+                m.integrate(np.array([[2.05, y, z]]), [0.05, y, z])
+    return m
+
+
+def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
+    m = wall_map
+    pose = Pose([1.05, 0.55, 0.35])
+    mate = Teammate(Pose([1.05, 0.45, 0.35]), R, ALPHA)
+    behind = np.zeros(m.grid.shape)
+    behind[21:] = 1.0                                            # the voxels past the wall
+    got = {}
+    for aware in (False, True):
+        ctx = SelectionContext(m, pose, R, ALPHA, [mate], ExploreParams(occlusion_aware=aware))
+        i = int(np.flatnonzero(np.all(np.isclose(ctx.candidates.centres, [1.55, 0.55, 0.35]), axis=1))[0])
+        assert ctx.gaze_bins[i] == 0                             # facing the wall (+x): no gradient here
+        sums, _, counts = ctx.cone_sums(behind[None], [i])
+        got[aware] = (sums[0, 0], counts[0], ctx.team_visible[21:].sum())
+    assert got[False][0] > 100 and got[False][2] > 100           # without occlusion: seen through the wall
+    assert got[True][0] == 0 and got[True][2] == 0               # with it: nothing past the wall
+    assert got[True][1] < got[False][1]
+
+
+def test_occlusion_aware_selection_prefers_views_not_behind_walls(wall_map):
+    pose = Pose([1.05, 0.55, 0.35])
+    for aware in (False, True):
+        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(occlusion_aware=aware))
+        assert vp is not None and vp.terms["visible_entropy"] > 0
+
+
+def test_strategies_plug_in_by_name(half_map):
+    name = "test-nearest-candidate"
+
+    @register_strategy(name)
+    def nearest(ctx):
+        i = int(np.argmin(ctx.candidates.distance))
+        return ctx.viewpoint(i, 0.0, {"cost": float(ctx.cost[i])})
+    try:
+        pose = Pose([1.05, 1.25, 0.35])
+        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=name)
+        assert np.allclose(vp.position, [1.05, 1.25, 0.35]) and vp.terms["cost"] == pytest.approx(0.0, abs=1e-12)
+        with pytest.raises(ValueError, match="already registered"):
+            register_strategy(name)(nearest)
+    finally:
+        STRATEGIES.pop(name)
+    with pytest.raises(ValueError, match="unknown strategy 'greedy'.*coordinated.*uncoordinated"):
+        select_viewpoint(half_map, pose, R, ALPHA, strategy="greedy")
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"r": 0.0}, "r must"), ({"r": -2.0}, "r must"), ({"alpha": 0.0}, "alpha"), ({"alpha": 3.5}, "alpha"),
+    ({"pose": (1.0, 1.0, 0.35)}, "pose must"), ({"params": {"kappa": 1}}, "params must"),
+    ({"teammates": [Pose([0, 0, 0])]}, r"teammates\[0\]"), ({"m": np.zeros((3, 3, 3))}, "m must"),
+])
+def test_bad_input_is_a_value_error_naming_the_argument(half_map, kwargs, match):
+    args = {"m": half_map, "pose": Pose([1.05, 1.25, 0.35]), "r": R, "alpha": ALPHA, "teammates": (),
+            "params": ExploreParams()}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        select_viewpoint(**args)
+
+
+def test_bad_teammates_and_poses():
+    with pytest.raises(ValueError, match="finite"):
+        Pose([np.nan, 0.0, 0.0])
+    with pytest.raises(ValueError, match="Teammate.r"):
+        Teammate(Pose([0, 0, 0]), 0.0, 0.5)
+    with pytest.raises(ValueError, match="Teammate.alpha"):
+        Teammate(Pose([0, 0, 0]), 1.0, -0.5)
+    with pytest.raises(ValueError, match="body_radius"):
+        Teammate(Pose([0, 0, 0]), 1.0, 0.5, 0.0)
+    with pytest.raises(ValueError, match="Teammate.pose"):
+        Teammate([0, 0, 0], 1.0, 0.5)
+
+
+def test_sensor_plane_equals_the_level_one_for_a_level_sensor(half_map):
+    pose = Pose([1.05, 1.25, 0.35], yaw=0.3)
+    level = select_viewpoint(half_map, pose, R, ALPHA, None)
+    sensor = select_viewpoint(half_map, pose, R, ALPHA, None, ExploreParams(plane="sensor"))
+    assert np.array_equal(level.index, sensor.index) and np.allclose(level.gaze, sensor.gaze)
+    assert level.utility == pytest.approx(sensor.utility)
+
+
+def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
+    pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
+    mates = [Teammate(Pose([2.05, 1.05, 0.35], yaw=0.0), R, ALPHA),
+             Teammate(Pose([1.05, 2.05, 0.35], yaw=np.pi / 2), R, 0.4),
+             Teammate(Pose([0.55, 1.55, 0.35], yaw=2.0), 1.5, ALPHA)]
+    params = ExploreParams(kappa=0.001)
+    vp = select_viewpoint(quadrant_map, pose, R, ALPHA, mates, params)
+    ctx = SelectionContext(quadrant_map, pose, R, ALPHA, mates, params)
+    sums, flags, _ = ctx.cone_sums(ctx.team_weights)
+    u = (ctx.gradient.magnitude * np.exp(-sums[:, 0] / params.xi_bits) * ctx.reachability()
+         * ctx.interference(flags) - params.kappa * ctx.cost)
+    best = int(np.argmax(u))
+    assert vp.utility == pytest.approx(u[best])
+    assert np.array_equal(vp.index, ctx.candidates.index[best])
+    assert vp.terms["lambda"] < 1.0 and vp.terms["mutual_information"] > 0    # the best view is shared

@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+
+from entromap.bus import ChannelParams, SimulatedWireless
+from entromap.explore.useful import MeasurementBatch
+from entromap.messages import ViewpointAnnouncement, decode, encode, kind_of
+from entromap.pose import Pose
+
+
+def announcement():
+    return ViewpointAnnouncement(Pose([1.0, 2.0, 0.4], yaw=0.3, pitch=0.2), r=1.8, alpha=0.5, body_radius=0.205)
+
+
+def test_viewpoint_round_trip_is_exact():
+    data = encode(3, 12.5, announcement())
+    msg = decode(data)
+    assert msg.sender == 3 and msg.time == 12.5 and kind_of(data) == "viewpoint"
+    assert msg.content == announcement()
+    assert len(data) == 16 + 72
+
+
+def test_measurement_batch_round_trip():
+    rng = np.random.default_rng(0)
+    batch = MeasurementBatch(np.array([0.5, 0.5, 0.4]), rng.uniform(0, 3, (100, 3)))
+    msg = decode(encode(1, 3.0, batch))
+    assert kind_of(encode(1, 3.0, batch)) == "measurements"
+    np.testing.assert_allclose(msg.content.points, batch.points, atol=1e-3)
+    np.testing.assert_allclose(msg.content.origin, batch.origin, atol=1e-6)
+
+
+def test_decode_rejects_foreign_bytes():
+    with pytest.raises(ValueError):
+        decode(b"hello world, this is not a message")
+    with pytest.raises(ValueError):
+        decode(b"EM")
+
+
+def test_wireless_delivers_after_latency_and_transmission_time():
+    bus = SimulatedWireless(range(3), ChannelParams(latency_s=0.1, loss_rate=0.0, bandwidth_bps=8000),
+                            np.random.default_rng(0))
+    data = encode(0, 0.0, announcement())          # 88 bytes = 704 bits = 0.088 s at 8 kbit/s
+    bus.broadcast(0, data, 1.0)
+    assert bus.receive(1, 1.15) == []
+    got = bus.receive(1, 1.19)
+    assert len(got) == 1 and got[0].sender == 0
+    assert bus.receive(0, 5.0) == []                 # no echo to the sender
+    assert len(bus.receive(2, 5.0)) == 1
+    assert bus.stats()[0]["viewpoint"] == {"count": 1, "bytes": 88}
+
+
+def test_shared_channel_queues_broadcasts():
+    bus = SimulatedWireless(range(2), ChannelParams(latency_s=0.0, bandwidth_bps=704), np.random.default_rng(0))
+    data = encode(0, 0.0, announcement())            # one second of channel each
+    bus.broadcast(0, data, 0.0)
+    bus.broadcast(0, data, 0.0)
+    assert len(bus.receive(1, 1.5)) == 1
+    assert len(bus.receive(1, 2.0)) == 1
+
+
+def test_loss_rate_drops_about_that_share_reproducibly():
+    def run(seed):
+        bus = SimulatedWireless(range(2), ChannelParams(loss_rate=0.3), np.random.default_rng(seed))
+        for k in range(1000):
+            bus.broadcast(0, encode(0, k, announcement()), float(k))
+        return len(bus.receive(1, 1e9)), bus.dropped
+
+    got, dropped = run(5)
+    assert got + dropped == 1000
+    assert 250 < dropped < 350
+    assert run(5) == (got, dropped)
+
+
+@pytest.mark.parametrize("kwargs", [dict(latency_s=-1), dict(loss_rate=1.0), dict(loss_rate=-0.1), dict(bandwidth_bps=0)])
+def test_bad_channel_params(kwargs):
+    with pytest.raises(ValueError):
+        ChannelParams(**kwargs)
