@@ -7,7 +7,7 @@ from entromap.explore import ExploreParams, Pose, gradient_field
 from entromap.explore.gradient import entropy_gradient, gaze_direction, normalised_magnitude, plane_gradient
 from entromap.explore.plane import plane_axes
 
-from conftest import explore_columns
+from explore_maps import explore_columns
 
 
 def test_gradient_is_the_backward_difference_over_epsilon():

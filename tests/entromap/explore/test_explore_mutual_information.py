@@ -8,7 +8,7 @@ from entromap.explore.mutual_information import (mutual_information, team_entrop
                                                  team_visible_voxels)
 from entromap.explore.visibility import visible_entropy, visible_voxels
 
-from conftest import explore_columns
+from explore_maps import explore_columns
 
 
 def _mask(*voxels):

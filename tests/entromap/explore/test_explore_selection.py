@@ -6,7 +6,7 @@ from entromap import VoxelMap
 from entromap.explore import (STRATEGIES, ExploreParams, Pose, SelectionContext, Teammate, Viewpoint,
                               register_strategy, select_viewpoint)
 
-from conftest import explore_columns
+from explore_maps import explore_columns
 
 R, ALPHA = 2.0, 0.5
 

@@ -11,7 +11,7 @@ from entromap.explore.reachability import reachability, swept_maxima
 from entromap.explore.team import body_mask, body_layers
 from entromap.geometry import VoxelGrid
 
-from conftest import explore_columns
+from explore_maps import explore_columns
 
 
 def test_non_redundancy_is_one_without_overlap_and_decays_with_xi():

@@ -1,0 +1,210 @@
+"""The host's localization server: each robot's base pose, true or from a ceiling camera.
+
+The paper's host PC localized the robots with a camera looking down from the
+ceiling, segmenting the coloured markers on top of each platform. The
+``ceiling`` mode does the same: it renders a top-down TinyRenderer image of
+the whole mapped volume, segments each robot's two marker colours in HSV,
+takes the largest blob of each as a marker, back-projects the two centroids
+onto the plane of the marker tops (a flat disc parallel to the image plane
+projects its centre onto its image centroid), and gets the heading from the
+pair and the position from the pair's known offset on the robot. The
+``truth`` mode returns the simulator's pose. Both add optional Gaussian noise.
+"""
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pybullet as p
+
+from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix
+from labsim.robot import MARKER_HUES_DEG, wrap_angle
+
+MODES = ("truth", "ceiling")
+HUE_TOLERANCE_DEG = 12.0
+MIN_SATURATION = 0.6
+MIN_VALUE = 0.2
+MIN_MARKER_SHARE = 0.75
+"""A blob smaller than this share of a marker's image is taken as hidden: a partly
+occluded disc's centroid is biased, so it is better not to report it."""
+
+
+class LocalizationError(RuntimeError):
+    """The ceiling camera cannot see a robot's markers (say, the robot is under a table)."""
+
+
+class CeilingCamera:
+    """A pinhole camera above the mapped volume looking straight down.
+
+    Parameters
+    ----------
+    client : int
+        PyBullet client id.
+    bounds : (2, 3) array
+        The volume it must see, floor to top, with a 0.2 m margin.
+    height_m : float
+        Height of the camera's centre above the floor.
+    pixel_size_m : float
+        Footprint of one pixel on the volume's top plane (sets the image size).
+    """
+
+    def __init__(self, client: int, bounds, height_m: float = 3.0, pixel_size_m: float = 0.007):
+        bounds = np.asarray(bounds, dtype=np.float64)
+        if not (math.isfinite(height_m) and height_m > bounds[1, 2] + 0.5):
+            raise ValueError(f"height_m must be at least 0.5 m above the volume's top, got {height_m!r}")
+        if not (math.isfinite(pixel_size_m) and 0.001 <= pixel_size_m <= 0.1):
+            raise ValueError(f"pixel_size_m must be in [0.001, 0.1] m, got {pixel_size_m!r}")
+        self.client = int(client)
+        self.height_m = float(height_m)
+        # Size the image for the volume's top plane, where it covers the least floor area.
+        extent = bounds[1, :2] - bounds[0, :2] + 0.4
+        self.width, self.height = (int(math.ceil(e / pixel_size_m)) for e in extent)
+        fx = (height_m - bounds[1, 2]) / pixel_size_m
+        hfov_deg = math.degrees(2 * math.atan(0.5 * self.width / fx))
+        self._projection = projection_matrix(self.width, self.height, hfov_deg, 0.1, height_m + 1.0)
+        self.intrinsics = tiny_renderer_intrinsics(self.width, self.height, self._projection)
+        centre = (bounds[0, :2] + bounds[1, :2]) / 2
+        # Optical frame: x along world x, y along world -y, z (viewing direction) down.
+        self.T_world_optical = np.array([[1.0, 0, 0, centre[0]], [0, -1.0, 0, centre[1]],
+                                         [0, 0, -1.0, height_m], [0, 0, 0, 1]])
+        self._view = view_matrix(self.T_world_optical)
+
+    def render(self) -> np.ndarray:
+        """The current top-down RGB image, ``(height, width, 3)`` uint8."""
+        out = p.getCameraImage(self.width, self.height, self._view, self._projection,
+                               renderer=p.ER_TINY_RENDERER, flags=p.ER_NO_SEGMENTATION_MASK,
+                               lightDirection=[0.0, 0.0, 1.0], lightAmbientCoeff=0.6, lightDiffuseCoeff=0.4,
+                               lightSpecularCoeff=0.0, shadow=0, physicsClientId=self.client)
+        return np.ascontiguousarray(np.asarray(out[2], dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3])
+
+    def pixels_to_world(self, uv, z: float) -> np.ndarray:
+        """World (x, y) ``(N, 2)`` of pixel coordinates ``(N, 2)`` (column, row) seen on the plane at height z."""
+        uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+        k = self.intrinsics
+        depth = self.height_m - z
+        local = np.column_stack([(uv[:, 0] - k.cx) / k.fx * depth, (uv[:, 1] - k.cy) / k.fy * depth,
+                                 np.full(len(uv), depth), np.ones(len(uv))])
+        return (local @ self.T_world_optical.T)[:, :2]
+
+
+def find_marker(hsv: np.ndarray, hue_deg: float, min_pixels: float) -> tuple[float, float] | None:
+    """Centroid (column, row) of the largest blob of ``hue_deg`` in an OpenCV HSV image.
+
+    None when there is no blob of at least ``min_pixels`` pixels.
+    """
+    target = hue_deg / 2.0                                       # OpenCV hue runs 0..180
+    diff = np.abs(hsv[:, :, 0].astype(np.float64) - target)
+    near = np.minimum(diff, 180.0 - diff) <= HUE_TOLERANCE_DEG / 2
+    mask = near & (hsv[:, :, 1] >= MIN_SATURATION * 255) & (hsv[:, :, 2] >= MIN_VALUE * 255)
+    n, _, stats, centroids = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    if n <= 1:
+        return None
+    best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    if stats[best, cv2.CC_STAT_AREA] < min_pixels:
+        return None
+    return float(centroids[best, 0]), float(centroids[best, 1])
+
+
+class LocalizationServer:
+    """Base poses (x, y, yaw) of a simulation's robots, as the host PC reported them.
+
+    Parameters
+    ----------
+    sim : labsim.sim.Simulation
+    mode : {"truth", "ceiling"}
+    noise_xy_m, noise_yaw_rad : float
+        Standard deviations of the Gaussian noise added to x and y (each) and to yaw.
+    rng : numpy.random.Generator, optional
+        Source of the noise; required once any noise is non-zero.
+    camera_height_m, pixel_size_m : float
+        The ceiling camera (``ceiling`` mode).
+    """
+
+    def __init__(self, sim, mode: str = "truth", noise_xy_m: float = 0.0, noise_yaw_rad: float = 0.0,
+                 rng: np.random.Generator | None = None, camera_height_m: float = 3.0,
+                 pixel_size_m: float = 0.007):
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        self.sim = sim
+        self.mode = mode
+        self.rng = rng
+        self._default = _check_noise(noise_xy_m, noise_yaw_rad, rng)
+        self._noise: dict[int, tuple[float, float]] = {}
+        self.camera = CeilingCamera(sim.client, sim.spec.bounds, camera_height_m, pixel_size_m) \
+            if mode == "ceiling" else None
+        self._cache_key = None
+        self._cache: dict[int, tuple[float, float, float] | None] = {}
+
+    def set_noise(self, robot_id: int, xy: float, yaw: float) -> None:
+        """Override the noise of one robot (std of x and y each, m; of yaw, rad)."""
+        self._robot(robot_id)
+        self._noise[robot_id] = _check_noise(xy, yaw, self.rng)
+
+    def locate(self, robot_id: int) -> tuple[float, float, float]:
+        """The reported base pose of robot ``robot_id``: (x, y, yaw) in m, m, rad.
+
+        Raises LocalizationError in ``ceiling`` mode when its markers are not seen.
+        """
+        robot = self._robot(robot_id)
+        if self.mode == "truth":
+            x, y, yaw = robot.base_pose()
+        else:
+            found = self.detect().get(robot_id)
+            if found is None:
+                raise LocalizationError(f"the ceiling camera does not see robot {robot_id}'s markers "
+                                        f"(true pose {robot.base_pose()})")
+            x, y, yaw = found
+        sxy, syaw = self._noise.get(robot_id, self._default)
+        if sxy > 0 or syaw > 0:
+            dx, dy, dyaw = self.rng.standard_normal(3) * (sxy, sxy, syaw)
+            x, y, yaw = x + dx, y + dy, yaw + dyaw
+        return float(x), float(y), float(wrap_angle(yaw))
+
+    def detect(self) -> dict[int, tuple[float, float, float] | None]:
+        """Noise-free ceiling-camera poses of every robot (None where unseen), from one image.
+
+        The image is rendered again only when some robot has moved since the last call.
+        """
+        if self.camera is None:
+            raise ValueError("detect() needs mode='ceiling'")
+        key = tuple(r.base_pose() for r in self.sim.robots)
+        if key != self._cache_key:
+            hsv = cv2.cvtColor(self.camera.render(), cv2.COLOR_RGB2HSV)
+            self._cache = {r.id: self._pose_from_markers(hsv, r) for r in self.sim.robots}
+            self._cache_key = key
+        return dict(self._cache)
+
+    def _pose_from_markers(self, hsv: np.ndarray, robot) -> tuple[float, float, float] | None:
+        k = self.camera.intrinsics
+        metres_per_px = (self.camera.height_m - robot.marker_top_z) / k.fx
+        min_pixels = MIN_MARKER_SHARE * math.pi * (robot.marker_radius_m / metres_per_px) ** 2
+        front = find_marker(hsv, MARKER_HUES_DEG[2 * robot.id], min_pixels)
+        back = find_marker(hsv, MARKER_HUES_DEG[2 * robot.id + 1], min_pixels)
+        if front is None or back is None:
+            return None
+        f, b = self.camera.pixels_to_world([front, back], robot.marker_top_z)
+        offsets = robot.marker_offsets[:, :2]
+        axis = offsets[0] - offsets[1]
+        yaw = math.atan2(*(f - b)[::-1]) - math.atan2(axis[1], axis[0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        mid = offsets.mean(axis=0)
+        centre = (f + b) / 2 - np.array([c * mid[0] - s * mid[1], s * mid[0] + c * mid[1]])
+        return float(centre[0]), float(centre[1]), float(wrap_angle(yaw))
+
+    def _robot(self, robot_id):
+        robots = self.sim.robots
+        if isinstance(robot_id, bool) or not isinstance(robot_id, (int, np.integer)) or not 0 <= robot_id < len(robots):
+            raise ValueError(f"robot_id must be an integer in [0, {len(robots)}), got {robot_id!r}")
+        return robots[robot_id]
+
+
+def _check_noise(xy, yaw, rng) -> tuple[float, float]:
+    for name, val in (("noise_xy_m", xy), ("noise_yaw_rad", yaw)):
+        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
+            raise ValueError(f"{name} must be a non-negative number, got {val!r}")
+    if (xy > 0 or yaw > 0) and rng is None:
+        raise ValueError("rng (a numpy.random.Generator) is required for non-zero localization noise")
+    return float(xy), float(yaw)

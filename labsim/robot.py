@@ -1,0 +1,330 @@
+"""A Scout robot in the simulated lab: body, sensor geometry, sonar ring and platform control.
+
+The robot's geometry is read from ``assets/robots/scout.urdf``: the footprint
+from the base link's collision cylinder, the stereo rig, cameras, sonars and
+markers from their link frames. Motion is kinematic, as the mission only needs
+where the robot ends up and how long it took: turn in place towards the
+target, drive straight, turn to the gaze. The straight drive is checked with a
+swept circle against the world's floor clearance map (static obstacles) and
+against the discs of the other robots, and stops ``sonar_stop_m`` short of the
+first contact, where the forward sonars would have stopped the real platform.
+A final PyBullet contact query at the end pose guards against obstacles
+thinner than the clearance raster.
+"""
+from __future__ import annotations
+
+import colorsys
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from entromap.pose import Pose
+from labsim.groundtruth import urdf_solids
+from labsim.sonar import MAX_RANGE_M, SonarRing
+
+SCOUT_URDF = Path(__file__).resolve().parents[1] / "assets" / "robots" / "scout.urdf"
+N_SONARS = 16
+CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG = 160, 120, 60.0
+MARKER_HUES_DEG = (0, 240, 120, 300, 60, 180, 30, 270, 90, 210, 330, 150)
+"""Marker hues: robot i carries hues 2i (front) and 2i+1 (back); all 12 differ by >= 30°."""
+MAX_ROBOTS = len(MARKER_HUES_DEG) // 2
+MIN_MOTION_M = 0.005
+"""Shortest drive the platform makes; a shorter allowed motion is no motion."""
+
+
+def marker_colors(robot_id: int) -> tuple[tuple, tuple]:
+    """RGBA colours (front, back) of robot ``robot_id``'s marker pair, unique per robot."""
+    if not 0 <= robot_id < MAX_ROBOTS:
+        raise ValueError(f"robot_id must be in [0, {MAX_ROBOTS}) to get unique marker colours, got {robot_id!r}")
+    front, back = (colorsys.hsv_to_rgb(MARKER_HUES_DEG[2 * robot_id + k] / 360.0, 1.0, 1.0) for k in (0, 1))
+    return (*front, 1.0), (*back, 1.0)
+
+
+def scout_footprint(urdf=SCOUT_URDF) -> tuple[float, float]:
+    """(radius, height) in metres of the robot: base collision cylinder and top of its collision solids."""
+    solids = urdf_solids(urdf)
+    base = [s for s in solids if s.name.endswith("/base_link") and s.shape == "cylinder"]
+    if not base:
+        raise ValueError(f"{urdf}: base_link needs a collision cylinder (the robot's footprint)")
+    return float(max(s.size[0] for s in base)), float(max(s.aabb()[1, 2] for s in solids))
+
+
+def wrap_angle(a: float) -> float:
+    """Angle wrapped to [-pi, pi]; angles already in range are returned unchanged."""
+    return math.remainder(float(a), 2 * math.pi)
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Platform and sonar parameters (SI units).
+
+    Defaults are conservative for a Scout carrying a stereo head: it drives at
+    0.3 m/s and turns at 0.8 rad/s (the Scout's maxima are about 1 m/s and
+    3 rad/s), and its sonars stop it 0.15 m before an obstacle.
+    """
+
+    linear_speed_mps: float = 0.3
+    angular_speed_radps: float = 0.8
+    sonar_stop_m: float = 0.15
+    """Motion stops when the obstacle ahead is this close to the body."""
+    sonar_noise_std_m: float = 0.01
+    sonar_max_range_m: float = MAX_RANGE_M
+    step_m: float = 0.02
+    """Spacing of the collision checks along a straight drive."""
+
+    def __post_init__(self):
+        for name in ("linear_speed_mps", "angular_speed_radps", "sonar_max_range_m", "step_m"):
+            val = getattr(self, name)
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val <= 0:
+                raise ValueError(f"RobotParams.{name} must be a positive number, got {val!r}")
+        for name in ("sonar_stop_m", "sonar_noise_std_m"):
+            val = getattr(self, name)
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
+                raise ValueError(f"RobotParams.{name} must be a non-negative number, got {val!r}")
+
+
+@dataclass(frozen=True)
+class MoveResult:
+    """Outcome of :meth:`Robot.move_to`.
+
+    ``reason`` is ``"reached"``, ``"obstacle"`` (a static obstacle stopped the
+    drive) or ``"robot"`` (a teammate did). The gaze turn is made either way.
+    """
+
+    reached: bool
+    time_s: float
+    distance_m: float
+    turned_rad: float
+    final_pose: tuple[float, float, float]
+    reason: str
+
+
+class Robot:
+    """One Scout in a :class:`labsim.sim.Simulation` (create robots through the simulation).
+
+    Attributes
+    ----------
+    id : int
+        Team index, also the index of its start pose and marker colours.
+    body_id : int
+        PyBullet body.
+    body_radius, height : float
+        Footprint radius and top of the body (m).
+    baseline_m : float
+        Distance between the camera centres (m).
+    params : RobotParams
+        Defaults for :meth:`move_to` and :meth:`sonar`.
+    """
+
+    def __init__(self, sim, robot_id: int, body_id: int, pose: tuple[float, float, float], params: RobotParams):
+        self.sim = sim
+        self.id = int(robot_id)
+        self.body_id = int(body_id)
+        self.params = params
+        self.body_radius, self.height = scout_footprint()
+        client = sim.client
+        links = {p.getJointInfo(body_id, j, physicsClientId=client)[12].decode(): j
+                 for j in range(p.getNumJoints(body_id, physicsClientId=client))}
+        # Link frames relative to the base, read with the base at the origin.
+        p.resetBasePositionAndOrientation(body_id, [0, 0, 0], [0, 0, 0, 1], physicsClientId=client)
+        frames = {name: _link_frame(client, body_id, j) for name, j in links.items()}
+        left, right = frames["left_camera"][:3, 3], frames["right_camera"][:3, 3]
+        self.baseline_m = float(np.linalg.norm(left - right))
+        self._rig_offset = (left + right) / 2
+        axis = frames["left_camera"][:3, 0]
+        self.head_pitch_rad = float(math.atan2(-axis[2], math.hypot(axis[0], axis[1])))
+        sonars = [frames[f"sonar_{k:02d}"] for k in range(N_SONARS)]
+        self.sonar_ring = SonarRing(client, [f[:3, 3] for f in sonars], [f[:3, 0] for f in sonars],
+                                    max_range_m=params.sonar_max_range_m)
+        self.marker_offsets = np.stack([frames["marker_front"][:3, 3], frames["marker_back"][:3, 3]])
+        """(2, 3) base-frame centres of the front and back markers' discs."""
+        visual = {v[1]: v for v in p.getVisualShapeData(body_id, physicsClientId=client)}
+        # A cylinder's visual dimensions are (length, radius, 0); the disc's top is what the ceiling sees.
+        length, radius = visual[links["marker_front"]][3][:2]
+        self.marker_top_z = float(round(self.marker_offsets[0, 2] + length / 2, 6))
+        self.marker_radius_m = float(round(radius, 6))
+        for link, rgba in zip(("marker_front", "marker_back"), marker_colors(self.id)):
+            p.changeVisualShape(body_id, links[link], rgbaColor=list(rgba), physicsClientId=client)
+        self._stereo = None
+        self._range = None
+        self.set_base_pose(*pose)
+
+    # --- pose -------------------------------------------------------------------------------
+    def base_pose(self) -> tuple[float, float, float]:
+        """Ground-truth base pose (x, y, yaw) in m, m, rad."""
+        return self._pose
+
+    def set_base_pose(self, x: float, y: float, yaw: float) -> None:
+        """Place the robot (no collision check; :meth:`move_to` is the checked way to move)."""
+        x, y, yaw = _finite3(x, y, yaw, "set_base_pose")
+        self._pose = (x, y, wrap_angle(yaw))
+        p.resetBasePositionAndOrientation(self.body_id, [x, y, 0.0], p.getQuaternionFromEuler([0, 0, yaw]),
+                                          physicsClientId=self.sim.client)
+
+    def base_matrix(self, x: float | None = None, y: float | None = None, yaw: float | None = None) -> np.ndarray:
+        """4x4 world-from-base transform of the current pose, or of the given (x, y, yaw)."""
+        if x is None:
+            x, y, yaw = self._pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=np.float64)
+
+    def sensor_pose(self) -> Pose:
+        """Pose of the stereo rig's centre (midway between the cameras) from the true base pose."""
+        return self.sensor_pose_from_base(*self._pose)
+
+    def sensor_pose_from_base(self, x: float, y: float, yaw: float) -> Pose:
+        """Sensor pose for a base pose (x, y, yaw): yaw = base yaw, pitch = head pitch, roll 0."""
+        x, y, yaw = _finite3(x, y, yaw, "sensor_pose_from_base")
+        centre = self.base_matrix(x, y, yaw) @ np.append(self._rig_offset, 1.0)
+        return Pose(centre[:3], yaw=yaw, pitch=self.head_pitch_rad, roll=0.0)
+
+    def T_world_optical(self, sensor_pose: Pose | None = None) -> np.ndarray:
+        """4x4 world-from-optical frame of the LEFT camera (OpenCV: x right, y down, z forward)."""
+        pose = self.sensor_pose() if sensor_pose is None else sensor_pose
+        heading, left = pose.heading(), pose.transverse()
+        T = np.eye(4)
+        T[:3, 0], T[:3, 1], T[:3, 2] = -left, -np.cross(heading, left), heading
+        T[:3, 3] = pose.position + left * (self.baseline_m / 2)
+        return T
+
+    # --- sensors ----------------------------------------------------------------------------
+    def sonar(self, rng: np.random.Generator) -> np.ndarray:
+        """The 16 sonar readings (m), sonar k facing 22.5°·k counter-clockwise from the heading."""
+        return self.sonar_ring.ranges(self.base_matrix(), rng, self.params.sonar_noise_std_m)
+
+    @property
+    def stereo_camera(self):
+        """The head's :class:`labsim.camera.StereoCamera` (160x120, built on first use)."""
+        if self._stereo is None:
+            from labsim.camera import StereoCamera
+            self._stereo = StereoCamera(self.sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG,
+                                        baseline_m=self.baseline_m)
+        return self._stereo
+
+    @property
+    def range_camera(self):
+        """A :class:`labsim.rangecam.RangeCamera` with the stereo camera's pixel grid and field of view."""
+        if self._range is None:
+            from labsim.rangecam import RangeCamera
+            self._range = RangeCamera(self.sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG)
+        return self._range
+
+    def capture(self) -> tuple[np.ndarray, np.ndarray]:
+        """Left and right images from the current pose."""
+        return self.stereo_camera.capture(self.T_world_optical())
+
+    # --- platform ---------------------------------------------------------------------------
+    def move_to(self, x: float, y: float, gaze_yaw: float, params: RobotParams | None = None) -> MoveResult:
+        """Turn towards (x, y), drive straight until there or stopped, then turn to ``gaze_yaw``.
+
+        Time is ``distance / linear_speed + |turns| / angular_speed``. A drive
+        stops ``sonar_stop_m`` short of the first contact with a static obstacle
+        or a teammate; ``reached`` is False then.
+        """
+        params = self.params if params is None else params
+        if not isinstance(params, RobotParams):
+            raise ValueError(f"params must be a RobotParams, got {type(params).__name__}")
+        x, y, gaze_yaw = _finite3(x, y, gaze_yaw, "move_to")
+        x0, y0, yaw = self._pose
+        dist = math.hypot(x - x0, y - y0)
+        turned, travel, reason = 0.0, 0.0, "reached"
+        if dist > 1e-9:
+            heading = math.atan2(y - y0, x - x0)
+            turned += abs(wrap_angle(heading - yaw))
+            yaw = heading
+            travel, reason = self._free_travel(x0, y0, heading, dist, params)
+            travel = self._settle(x0, y0, heading, travel, params)
+            if travel < dist:
+                reason = reason if reason != "reached" else "obstacle"
+        final_yaw = wrap_angle(gaze_yaw)
+        turned += abs(wrap_angle(final_yaw - yaw))
+        xf, yf = x0 + travel * math.cos(yaw), y0 + travel * math.sin(yaw)
+        if reason == "reached":
+            xf, yf = x, y
+        self.set_base_pose(xf, yf, final_yaw)
+        time_s = travel / params.linear_speed_mps + turned / params.angular_speed_radps
+        return MoveResult(reason == "reached", float(time_s), float(travel), float(turned), self._pose, reason)
+
+    def _free_travel(self, x0, y0, heading, dist, params) -> tuple[float, str]:
+        """How far the straight drive may go, and why it ends ("reached", "obstacle", "robot")."""
+        u = np.array([math.cos(heading), math.sin(heading)])
+        p0 = np.array([x0, y0])
+        clearance = self.sim.clearance
+        reach = self.body_radius + params.step_m / 2 + clearance.resolution_m
+        # Look ahead by the stop distance: an obstacle just past the target still stops the drive.
+        ahead = dist + params.sonar_stop_m
+        s = np.append(np.arange(0.0, ahead, params.step_m), ahead)
+        c = clearance.clearance(p0 + s[:, None] * u)
+        # Contact: too close while closing in (a robot wedged at the start may still drive away).
+        blocked = (c < reach) & (np.diff(c, prepend=c[0]) < 0)
+        hit_static = math.inf
+        if blocked.any():
+            k = int(np.argmax(blocked))
+            # Where the clearance crosses the contact distance, between samples k-1 and k.
+            frac = np.clip((c[k - 1] - reach) / (c[k - 1] - c[k]), 0.0, 1.0)
+            hit_static = float(s[k - 1] + frac * (s[k] - s[k - 1]))
+        hit_robot = self._teammate_contact(p0, u, 2 * self.body_radius + params.step_m / 2)
+        contact = min(hit_static, hit_robot)
+        if contact - params.sonar_stop_m >= dist:
+            return dist, "reached"
+        travel = contact - params.sonar_stop_m
+        # The platform does not creep: stops within MIN_MOTION_M of the start are no motion.
+        travel = travel if travel >= MIN_MOTION_M else 0.0
+        return travel, ("robot" if hit_robot < hit_static else "obstacle")
+
+    def _teammate_contact(self, p0: np.ndarray, u: np.ndarray, reach: float) -> float:
+        """Distance along the ray p0 + s·u at which the robot's centre comes within ``reach`` of a teammate's."""
+        others = np.array([r._pose[:2] for r in self.sim.robots if r is not self]).reshape(-1, 2)
+        if len(others) == 0:
+            return math.inf
+        w = p0 - others
+        b = w @ u
+        disc = b * b - (np.einsum("ij,ij->i", w, w) - reach * reach)
+        s_in = -b - np.sqrt(np.maximum(disc, 0.0))
+        inside = np.einsum("ij,ij->i", w, w) < reach * reach
+        s_in = np.where(inside, np.where(b < 0, 0.0, np.inf), s_in)     # overlapping: only moving away is free
+        s_in = np.where((disc < 0) | (s_in < 0), np.inf, s_in)
+        return float(s_in.min())
+
+    def _settle(self, x0, y0, heading, travel, params) -> float:
+        """Back off along the path until PyBullet reports no penetration at the end pose."""
+        c, s = math.cos(heading), math.sin(heading)
+        while True:
+            self.set_base_pose(x0 + travel * c, y0 + travel * s, heading)
+            if not self._in_contact() or travel <= 0.0:
+                return travel
+            travel = max(0.0, travel - params.step_m)
+
+    def _in_contact(self, tolerance_m: float = 1e-3) -> bool:
+        client = self.sim.client
+        lo, hi = p.getAABB(self.body_id, physicsClientId=client)     # the base link's box...
+        hi = (hi[0], hi[1], self.height)                                  # ...raised to cover the head
+        near = p.getOverlappingObjects(lo, hi, physicsClientId=client) or []
+        bodies = {b for b, _ in near} - {self.body_id, self.sim.floor_body}
+        for body in bodies:
+            pts = p.getClosestPoints(self.body_id, body, 0.0, physicsClientId=client)
+            if any(pt[8] < -tolerance_m for pt in pts):
+                return True
+        return False
+
+
+def _link_frame(client: int, body: int, link: int) -> np.ndarray:
+    state = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=client)
+    T = np.eye(4)
+    T[:3, :3] = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+    T[:3, 3] = state[4]
+    # PyBullet stores frames in float32; round back to the URDF's micrometre-level numbers.
+    return np.round(T, 6)
+
+
+def _finite3(a, b, c, where: str) -> tuple[float, float, float]:
+    try:
+        vals = tuple(float(v) for v in (a, b, c))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: x, y and yaw must be numbers, got {(a, b, c)!r}") from exc
+    if not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"{where}: x, y and yaw must be finite, got {vals}")
+    return vals

@@ -1,0 +1,114 @@
+"""The localization server: true poses with noise, and the ceiling camera's marker segmentation."""
+import math
+
+import numpy as np
+import pytest
+
+from labsim.localization import LocalizationError, LocalizationServer
+from labsim.robot import RobotParams, wrap_angle
+from labsim.sim import Simulation
+from labsim.world import load_world
+
+
+@pytest.fixture(scope="module")
+def sim():
+    with Simulation(load_world("lab"), n_robots=4, params=RobotParams(sonar_noise_std_m=0.0)) as s:
+        yield s
+
+
+def random_free_poses(sim, rng, n):
+    """n poses anywhere in the lab where a robot fits, apart from each other, not under the table."""
+    spec, r = sim.spec, sim.robots[0].body_radius
+    poses = []
+    while len(poses) < n:
+        x, y = rng.uniform(spec.bounds[0, :2] + r, spec.bounds[1, :2] - r)
+        under_table = 1.3 - r < x < 2.5 + r and y > 3.5 - r
+        if under_table or spec.start_problem(x, y, r, sim.robots[0].height) is not None:
+            continue
+        if all(math.hypot(x - q[0], y - q[1]) > 2 * r + 0.05 for q in poses):
+            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
+    return poses
+
+
+def test_ceiling_camera_localizes_within_a_few_centimetres(sim):
+    loc = LocalizationServer(sim, mode="ceiling")
+    rng = np.random.default_rng(42)
+    errors, headings = [], []
+    for _ in range(6):
+        for robot, pose in zip(sim.robots, random_free_poses(sim, rng, len(sim.robots))):
+            robot.set_base_pose(*pose)
+        for robot in sim.robots:
+            x, y, yaw = loc.locate(robot.id)
+            tx, ty, tyaw = robot.base_pose()
+            errors.append(math.hypot(x - tx, y - ty))
+            headings.append(abs(wrap_angle(yaw - tyaw)))
+    assert max(errors) < 0.03
+    assert np.mean(errors) < 0.01
+    assert math.degrees(max(headings)) < 3.0
+
+
+def test_ceiling_detection_is_cached_until_a_robot_moves(sim):
+    loc = LocalizationServer(sim, mode="ceiling")
+    first = loc.detect()
+    assert loc.detect() == first                                     # same image, same answer
+    robot = sim.robots[0]
+    x, y, yaw = robot.base_pose()
+    robot.set_base_pose(x, y, yaw + 0.5)
+    try:
+        turned = loc.detect()[0]
+        assert abs(wrap_angle(turned[2] - (yaw + 0.5))) < math.radians(3)
+    finally:
+        robot.set_base_pose(x, y, yaw)
+
+
+def test_robot_under_the_table_is_not_seen(sim):
+    loc = LocalizationServer(sim, mode="ceiling")
+    robot = sim.robots[0]
+    before = robot.base_pose()
+    robot.set_base_pose(1.9, 3.85, 0.0)                              # between the legs, under the top
+    try:
+        with pytest.raises(LocalizationError, match="robot 0"):
+            loc.locate(0)
+        assert loc.detect()[1] is not None                           # the others are still seen
+    finally:
+        robot.set_base_pose(*before)
+
+
+def test_truth_mode_is_exact_without_noise(sim):
+    loc = LocalizationServer(sim)
+    for robot in sim.robots:
+        assert loc.locate(robot.id) == robot.base_pose()
+
+
+def test_truth_mode_noise_has_the_configured_spread(sim):
+    loc = LocalizationServer(sim, noise_xy_m=0.05, noise_yaw_rad=0.02, rng=np.random.default_rng(3))
+    loc.set_noise(1, 0.01, 0.0)
+    truth = [np.array(r.base_pose()) for r in sim.robots[:2]]
+    samples = [np.array([loc.locate(i) for _ in range(2000)]) - truth[i] for i in (0, 1)]
+    samples[0][:, 2] = [wrap_angle(a) for a in samples[0][:, 2]]
+    np.testing.assert_allclose(samples[0].std(axis=0), [0.05, 0.05, 0.02], rtol=0.1)
+    np.testing.assert_allclose(np.abs(samples[0].mean(axis=0)), 0.0, atol=0.005)
+    np.testing.assert_allclose(samples[1][:, :2].std(axis=0), [0.01, 0.01], rtol=0.1)
+    np.testing.assert_allclose(samples[1][:, 2], 0.0, atol=1e-12)
+
+
+def test_noise_is_seeded(sim):
+    a = LocalizationServer(sim, noise_xy_m=0.02, rng=np.random.default_rng(9))
+    b = LocalizationServer(sim, noise_xy_m=0.02, rng=np.random.default_rng(9))
+    assert [a.locate(0) for _ in range(5)] == [b.locate(0) for _ in range(5)]
+
+
+def test_bad_arguments_are_rejected(sim):
+    with pytest.raises(ValueError, match="mode"):
+        LocalizationServer(sim, mode="gps")
+    with pytest.raises(ValueError, match="noise_xy_m"):
+        LocalizationServer(sim, noise_xy_m=-0.1, rng=np.random.default_rng(0))
+    with pytest.raises(ValueError, match="rng"):
+        LocalizationServer(sim, noise_yaw_rad=0.1)
+    loc = LocalizationServer(sim)
+    with pytest.raises(ValueError, match="robot_id"):
+        loc.locate(4)
+    with pytest.raises(ValueError, match="rng"):
+        loc.set_noise(0, 0.1, 0.0)
+    with pytest.raises(ValueError, match="ceiling"):
+        loc.detect()
