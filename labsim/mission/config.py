@@ -67,6 +67,10 @@ class MissionConfig:
     """Stop when the team map's entropy falls to this fraction of its initial value."""
     report_fractions: tuple[float, ...] = (0.9, 0.7, 0.5, 0.4, 0.3)
     """Entropy fractions whose first time is reported in the summary."""
+    raycast_stride: int = 2
+    """The ray-cast sensor casts through every n-th pixel of the 160x120 grid on both axes."""
+    raycast_disparity_noise_px: float = 0.25
+    """Disparity error (std, px) of the ray-cast sensor's stereo-like depth noise."""
     acquisition_time_s: float = 3.0
     """Simulated time to acquire, process and share one batch, s."""
     start_jitter_m: float = 0.1
@@ -101,6 +105,8 @@ class MissionConfig:
             raise ValueError(f"stop_entropy_fraction must be in (0, 1), got {self.stop_entropy_fraction}")
         if any(not 0 < f < 1 for f in self.report_fractions):
             raise ValueError(f"report_fractions must lie in (0, 1), got {list(self.report_fractions)}")
+        if self.raycast_stride < 1 or self.raycast_disparity_noise_px < 0:
+            raise ValueError("raycast_stride must be >= 1 and raycast_disparity_noise_px >= 0")
         if self.start_jitter_m < 0 or self.acquire_clearance_m < 0 or self.snapshots < 1:
             raise ValueError("start_jitter_m and acquire_clearance_m must be >= 0, snapshots >= 1")
         for fault in self.faults:

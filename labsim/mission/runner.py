@@ -20,7 +20,9 @@ from entromap.agent import SurveyController
 from entromap.bus import SimulatedWireless
 from entromap.map import VoxelMap
 from entromap.messages import encode
-from labsim.localization import LocalizationServer
+from labsim.localization import LocalizationError, LocalizationServer
+from labsim.rangecam import RangeCamera, RangeNoise
+from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from labsim.mission.config import MissionConfig
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, accuracy, team_metrics
@@ -88,6 +90,8 @@ class MissionRunner:
                     loc.set_noise(fault.robot, fault.noise_xy_m if fault.noise_xy_m is not None else cfg.localization.noise_xy_m,
                                   fault.noise_yaw_rad if fault.noise_yaw_rad is not None else cfg.localization.noise_yaw_rad)
             bus = SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng)
+            self._range_cameras = [self._range_camera(sim, r) for r in sim.robots] if cfg.sensor == "raycast" else []
+            self._odometry = {}
             team = MapCollector(self._new_map(), cfg.agent.max_range_m)
             own = [MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots]
             truth = self.spec.ground_truth(cfg.voxel_size_m)
@@ -150,7 +154,7 @@ class MissionRunner:
         """Acquire, share, receive, select, announce, move. Returns the cycle's duration (s)."""
         cfg = self.config
         robot, agent, log = sim.robots[i], agents[i], logs[i]
-        base = loc.locate(i)
+        base = self._locate(loc, i, robot)
         believed = robot.sensor_pose_from_base(*base)
         t_batch = now + cfg.acquisition_time_s
         sonar = robot.sonar(rng)
@@ -175,7 +179,9 @@ class MissionRunner:
             bx, by = base[0] + cfg.acquire_clearance_m * math.cos(away), base[1] + cfg.acquire_clearance_m * math.sin(away)
         else:
             bx, by = self._base_target(robot, vp.position, vp.yaw)
+        start = robot.base_pose()
         move = robot.move_to(bx, by, vp.yaw)
+        self._odometry[i] = (base, start, move.final_pose)
         x, y, _ = robot.base_pose()
         log.distance_m += move.distance_m
         log.path.append((t_batch + move.time_s, x, y))
@@ -190,9 +196,33 @@ class MissionRunner:
             left, right = robot.capture()
             rig = robot.stereo_camera.rig
             return rig.points(rig.disparity(left, right), T_believed)
-        pts = robot.range_camera.scan(T_true, rng)
+        pts = self._range_cameras[robot.id].scan(T_true, rng)
         correction = T_believed @ np.linalg.inv(T_true)
         return pts @ correction[:3, :3].T + correction[:3, 3]
+
+    def _locate(self, loc, i, robot) -> tuple[float, float, float]:
+        """The localization server's fix; where the ceiling camera cannot see the robot,
+        its last fix advanced by the platform's odometry of the last move."""
+        try:
+            return loc.locate(i)
+        except LocalizationError:
+            if i not in self._odometry:
+                raise
+            believed, start, end = self._odometry[i]
+            # the last move's displacement in the robot's own frame, applied to the last belief
+            c, s = math.cos(start[2]), math.sin(start[2])
+            dx, dy = end[0] - start[0], end[1] - start[1]
+            fwd, side = c * dx + s * dy, -s * dx + c * dy
+            cb, sb = math.cos(believed[2]), math.sin(believed[2])
+            return (believed[0] + cb * fwd - sb * side, believed[1] + sb * fwd + cb * side,
+                    believed[2] + end[2] - start[2])
+
+    def _range_camera(self, sim, robot) -> RangeCamera:
+        """The ray-cast sensor: the stereo head's pixel grid, every ``raycast_stride``-th pixel, stereo-like noise."""
+        fx = (CAMERA_WIDTH / 2) / math.tan(math.radians(CAMERA_HFOV_DEG) / 2)
+        noise = RangeNoise.stereo_like(fx, robot.baseline_m, self.config.raycast_disparity_noise_px)
+        return RangeCamera(sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG,
+                           max_range=self.config.agent.max_range_m, noise=noise, stride=self.config.raycast_stride)
 
     @staticmethod
     def _base_target(robot, sensor_position, yaw) -> tuple[float, float]:
