@@ -27,7 +27,7 @@ def main():
 @click.option("--sensor", type=click.Choice(["stereo", "raycast"]), help="Range sensor.  [default: stereo]")
 @click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
-              help="Simulated time limit in seconds.  [default: 1800]")
+              help="Simulated time limit in seconds.  [default: 3600]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               help="Output folder (must be new or empty).  [default: runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
@@ -191,13 +191,20 @@ def _pct(x):
 
 
 class _Progress:
-    """A progress bar over simulated time, labelled with the team map's entropy fraction."""
+    """Progress over simulated time with the team map's entropy fraction: a bar on a terminal,
+    a line per tenth of the time limit otherwise (logs stay short)."""
 
     def __init__(self, max_time_s: float, quiet: bool):
+        self.max_time_s = max_time_s
+        stream = click.get_text_stream("stderr")
+        self.tty = stream.isatty()
+        self.bar = None
+        if not quiet and self.tty:
+            self.bar = click.progressbar(length=int(max_time_s), label="mission", width=30, show_percent=False,
+                                         show_eta=False, file=stream)
         self.quiet = quiet
-        self.bar = None if quiet else click.progressbar(length=int(max_time_s), label="mission", width=30,
-                                                        show_percent=False, show_eta=False, file=click.get_text_stream("stderr"))
         self.done = 0
+        self.next_line = 0.0
 
     def __enter__(self):
         if self.bar:
@@ -205,14 +212,18 @@ class _Progress:
         return self
 
     def __call__(self, time_s: float, fraction: float):
+        label = f"t = {time_s:6.0f} s  H/H0 = {fraction:.3f}"
         if self.bar:
-            self.bar.label = f"t = {time_s:6.0f} s  H/H0 = {fraction:.3f}"
+            self.bar.label = label
             step = int(min(time_s, self.bar.length)) - self.done
             if step > 0:
                 self.bar.update(step)
                 self.done += step
             else:
                 self.bar.render_progress()
+        elif not self.quiet and time_s >= self.next_line:
+            click.echo(label, err=True)
+            self.next_line += self.max_time_s / 10
 
     def __exit__(self, *exc):
         if self.bar:

@@ -36,6 +36,9 @@ class AgentParams:
     """Visibility half-angle α before the first batch, rad."""
     teammate_margin_m: float = 0.05
     """Points within a teammate's body radius plus this margin are dropped."""
+    patience: int = 3
+    """Consecutive selections without a viewpoint before the robot is done. Under coordination
+    an empty selection can be temporary: teammates may have announced every nearby frontier."""
 
 
 class SurveyController:
@@ -53,6 +56,7 @@ class SurveyController:
         self.r = self.params.initial_r_m
         self.alpha = self.params.initial_alpha_rad
         self.teammates: dict[int, Teammate] = {}
+        self.idle = 0
         self.done = False
 
     # -- map updating ------------------------------------------------------------
@@ -95,7 +99,8 @@ class SurveyController:
         vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                               params=self.explore, strategy=self.strategy)
         if vp is None:
-            self.done = True
+            self.idle += 1
+            self.done = self.idle >= self.params.patience
             return None, None
-        pose = Pose(vp.position, yaw=vp.yaw, pitch=sensor_pose.pitch, roll=sensor_pose.roll)
-        return vp, ViewpointAnnouncement(pose, self.r, self.alpha, self.body_radius)
+        self.idle = 0
+        return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body_radius)

@@ -1,6 +1,8 @@
 """The probabilistic volumetric map: a sparse set of voxels holding coverage pdfs (paper §III)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numba
 import numpy as np
 
@@ -8,6 +10,15 @@ from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import _key, grid_args, ray_segment, scan_voxels
 from entromap.sensor_model import SensorModel
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One batch's voxels (sorted keys) and their class (FREE or HIT), for a given grid layout."""
+
+    keys: np.ndarray
+    classes: np.ndarray
+    layout: tuple
 
 
 DENSE_LOOKUP_LIMIT = 1 << 22
@@ -67,11 +78,25 @@ class VoxelMap:
         Each voxel is updated once per batch: hit evidence where a ray ends,
         free evidence where rays cross, hit winning where both occur.
         """
+        self.integrate_scan(self.scan(points, origin, max_range))
+
+    def scan(self, points, origin, max_range: float | None = None) -> "Scan":
+        """The voxels one batch touches and their class, without updating: integrate it with
+        :meth:`integrate_scan`, into this map or any map of the same grid and sensor model."""
         pts = as_points(points)
         org = as_point(origin, "origin")
         mr = _check_max_range(max_range)
         keys, cls = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m)
-        self._keys, self._counts = _merge(self._keys, self._counts, keys, cls, self.model.count_cap)
+        return Scan(keys, cls, self._layout())
+
+    def integrate_scan(self, scan: "Scan") -> None:
+        """Bayesian update with a scan made by :meth:`scan` (one count per voxel)."""
+        if scan.layout != self._layout():
+            raise ValueError("the scan was made for another grid or sensor model")
+        self._keys, self._counts = _merge(self._keys, self._counts, scan.keys, scan.classes, self.model.count_cap)
+
+    def _layout(self):
+        return (self.voxel_size, None if self.grid.bounds is None else self.grid.bounds.tobytes(), self.model)
 
     def ray_information(self, points, origin, max_range: float | None = None) -> np.ndarray:
         """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""

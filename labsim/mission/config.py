@@ -59,24 +59,26 @@ class MissionConfig:
     sensor: str = "stereo"
     """``stereo``: rendered images matched by entromap.stereo; ``raycast``: ray-cast range camera."""
     seed: int = 0
-    max_time_s: float = 1800.0
+    max_time_s: float = 3600.0
     """Simulated time limit, s."""
     voxel_size_m: float = 0.1
     bins: int = 128
-    stop_entropy_fraction: float = 0.3
+    stop_entropy_fraction: float = 0.6
     """Stop when the team map's entropy falls to this fraction of its initial value."""
-    report_fractions: tuple[float, ...] = (0.9, 0.7, 0.5, 0.4, 0.3)
+    report_fractions: tuple[float, ...] = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
     """Entropy fractions whose first time is reported in the summary."""
-    raycast_stride: int = 2
-    """The ray-cast sensor casts through every n-th pixel of the 160x120 grid on both axes."""
+    raycast_stride: int = 4
+    """The ray-cast sensor casts through every n-th pixel of the 160x120 grid on both axes; 4 keeps
+    rays 3 cm apart at 1 m, finer than a 0.1 m voxel, and makes a scan 16 times cheaper."""
     raycast_disparity_noise_px: float = 0.25
     """Disparity error (std, px) of the ray-cast sensor's stereo-like depth noise."""
     acquisition_time_s: float = 3.0
     """Simulated time to acquire, process and share one batch, s."""
     start_jitter_m: float = 0.1
     """Start positions are drawn within this distance of the world's start poses (per seed)."""
-    acquire_clearance_m: float = 0.2
-    """No acquisition when a sonar reads closer than this (the paper's distance threshold), m."""
+    acquire_clearance_m: float = 0.1
+    """No acquisition when a sonar reads closer than this (the paper's distance threshold), m.
+    Below the platform's 0.15 m stopping distance, so it refuses only when something came closer."""
     free_volume_fraction: float = 0.9
     """The summary reports when the team map first observed this share of the free volume."""
     snapshots: int = 4

@@ -55,14 +55,20 @@ class MapCollector:
         self.max_range = max_range
         self.initial_entropy = voxel_map.entropy()
 
-    def integrate(self, points: np.ndarray, origin: np.ndarray, bodies: list[tuple[np.ndarray, float, float]]) -> None:
-        """Integrate one batch; ``bodies`` are (xy centre, radius, top z) of every robot."""
+    def integrate(self, points: np.ndarray, origin: np.ndarray, bodies: list[tuple[np.ndarray, float, float]],
+                  also=()) -> None:
+        """Integrate one batch; ``bodies`` are (xy centre, radius, top z) of every robot.
+
+        The batch is traced once and the same scan also updates the collectors in ``also``.
+        """
         keep = np.ones(len(points), dtype=bool)
         for centre, radius, top in bodies:
             keep &= ~((np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) < radius)
                       & (points[:, 2] <= top))
         if keep.any():
-            self.map.integrate(points[keep], origin, max_range=self.max_range)
+            scan = self.map.scan(points[keep], origin, max_range=self.max_range)
+            for collector in (self, *also):
+                collector.map.integrate_scan(scan)
 
     def entropy_fraction(self) -> float:
         return self.map.entropy() / self.initial_entropy

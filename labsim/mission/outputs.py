@@ -11,6 +11,7 @@ from pathlib import Path
 import tomli_w
 
 import entromap.io
+from entromap.io.atomic import current_umask
 from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
@@ -33,6 +34,7 @@ def write_outputs(result, out_dir, world_bounds) -> Path:
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         _write_all(result, stage, world_bounds)
+        os.chmod(stage, 0o777 & ~current_umask())
         if out.exists():
             out.rmdir()
         os.replace(stage, out)

@@ -25,7 +25,7 @@ from labsim.rangecam import RangeCamera, RangeNoise
 from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from labsim.mission.config import MissionConfig
 from labsim.mission.host import MapCollector, MasterController
-from labsim.mission.metrics import FreeVolumeTracker, accuracy, team_metrics
+from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.sim import Simulation
 from labsim.world import load_world
 
@@ -94,8 +94,8 @@ class MissionRunner:
             self._odometry = {}
             team = MapCollector(self._new_map(), cfg.agent.max_range_m)
             own = [MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots]
-            truth = self.spec.ground_truth(cfg.voxel_size_m)
-            free_seen = FreeVolumeTracker(truth, cfg.free_volume_fraction)
+            scorer = MapScorer(self.spec, cfg.voxel_size_m)
+            free_seen = FreeVolumeTracker(scorer, cfg.free_volume_fraction)
             agents = [SurveyController(i, self._new_map(), r.body_radius, cfg.strategy, cfg.explore, cfg.agent)
                       for i, r in enumerate(sim.robots)]
             logs = [RobotLog() for _ in sim.robots]
@@ -145,7 +145,7 @@ class MissionRunner:
                 self.master.stop("interrupted")
             end_time = min(max(r[0] for r in rows), cfg.max_time_s)
             snapshots.append(self._snapshot(end_time, team, agents, logs, sim))
-            summary = self._summary(team, own, agents, logs, bus, reached, end_time, truth, free_seen,
+            summary = self._summary(team, own, agents, logs, bus, reached, end_time, scorer, free_seen,
                                     time.perf_counter() - wall0)
             return MissionResult(cfg, summary, rows, team.map, [a.map for a in agents], logs, snapshots)
 
@@ -160,9 +160,7 @@ class MissionRunner:
         sonar = robot.sonar(rng)
         if sonar.min() >= cfg.acquire_clearance_m:
             points = self._acquire(robot, believed, rng)
-            bodies = self._bodies(sim)
-            team.integrate(points, believed.position, bodies)
-            own.integrate(points, believed.position, bodies)
+            team.integrate(points, believed.position, self._bodies(sim), also=[own])
             batch = agent.integrate_batch(points, believed)
             log.acquisitions += 1
             if len(batch.points):
@@ -249,7 +247,7 @@ class MissionRunner:
         return Snapshot(t, team.map.entropy(), team.map.copy(), [list(l.path) for l in logs],
                         [list(l.viewpoints) for l in logs], k, gradient_field(agents[k].map, pose))
 
-    def _summary(self, team, own, agents, logs, bus, reached, end_time, truth, free_seen, wall) -> dict:
+    def _summary(self, team, own, agents, logs, bus, reached, end_time, scorer, free_seen, wall) -> dict:
         cfg = self.config
         stats = bus.stats()
         messages = {}
@@ -276,7 +274,7 @@ class MissionRunner:
             "failed_at_s": {str(i): l.failed_at_s for i, l in enumerate(logs) if l.failed_at_s is not None},
             "messages": messages,
             "messages_dropped": bus.dropped,
-            "accuracy": accuracy(team.map, truth),
+            "accuracy": scorer.score(team.map),
             f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": free_seen.reached_at,
             **team_metrics([len(o.map) for o in own], len(team.map)),
             "stop_reason": self.master.stop_reason,
