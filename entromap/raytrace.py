@@ -29,7 +29,11 @@ def _key(ix, iy, iz):
 
 @numba.njit(cache=True, inline="always")
 def _slot(key, mask):
-    return np.int64((np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(20)) & mask
+    # splitmix64's finaliser: every bit of the key (x sits in the top bits) reaches the slot
+    z = np.uint64(key)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return np.int64(z ^ (z >> np.uint64(31))) & mask
 
 
 @numba.njit(cache=True)
@@ -209,38 +213,42 @@ def _in(idx, lo_idx, hi_idx):
 
 
 @numba.njit(cache=True)
-def _scan_dense(origin, ends, eps, lo, hi, max_range, free_margin, lo_idx, hi_idx):
-    """As :func:`_scan` for a bounded grid: classes marked in a dense array over the bounds.
+def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, box_lo, box_hi):
+    """As :func:`_scan`, with classes marked in a dense array over the index box [box_lo, box_hi).
 
-    Flat C-order indices of the bounds sort like keys, so the result needs no sort.
+    The box holds every voxel the scan can touch; its flat C-order indices sort
+    like keys, so the result needs neither hashing nor sorting.
     """
-    ny = hi_idx[1] - lo_idx[1]
-    nz = hi_idx[2] - lo_idx[2]
-    dense = np.zeros((hi_idx[0] - lo_idx[0]) * ny * nz, dtype=np.uint8)
+    ny = box_hi[1] - box_lo[1]
+    nz = box_hi[2] - box_lo[2]
+    dense = np.zeros((box_hi[0] - box_lo[0]) * ny * nz, dtype=np.uint8)
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, True, max_range, free_margin,
+        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                      lo_idx, hi_idx, buf)
         if n_free < 0:
             buf = np.empty((-n_free, 3), dtype=np.int64)
-            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, True, max_range, free_margin,
+            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                          lo_idx, hi_idx, buf)
         for j in range(n_free):
-            f = ((buf[j, 0] - lo_idx[0]) * ny + buf[j, 1] - lo_idx[1]) * nz + buf[j, 2] - lo_idx[2]
-            if dense[f] < FREE:
-                dense[f] = FREE
-        if hit:
-            dense[((e[0] - lo_idx[0]) * ny + e[1] - lo_idx[1]) * nz + e[2] - lo_idx[2]] = HIT
+            x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
+            if _in((x, y, z), box_lo, box_hi):
+                f = ((x - box_lo[0]) * ny + y - box_lo[1]) * nz + z - box_lo[2]
+                if dense[f] < FREE:
+                    dense[f] = FREE
+        if hit and _in(e, box_lo, box_hi):
+            dense[((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]] = HIT
     flat = np.flatnonzero(dense)
     keys = np.empty(len(flat), dtype=np.int64)
     for j in range(len(flat)):
         f = flat[j]
-        keys[j] = _key(f // (ny * nz) + lo_idx[0], (f // nz) % ny + lo_idx[1], f % nz + lo_idx[2])
+        keys[j] = _key(f // (ny * nz) + box_lo[0], (f // nz) % ny + box_lo[1], f % nz + box_lo[2])
     return keys, dense[flat]
 
 
-DENSE_SCAN_LIMIT = 1 << 25
-"""Bounded grids with at most this many voxels are scanned into a dense array (1 byte a voxel)."""
+DENSE_SCAN_LIMIT = 1 << 28
+"""Scans whose bounding box holds at most this many voxels are marked in a dense array
+(1 byte a voxel); larger ones go through a hash set."""
 
 
 def grid_args(grid: VoxelGrid):
@@ -275,8 +283,12 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     mr = 0.0 if max_range is None else float(max_range)
     if len(points) == 0:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
-    if bounded and grid.n_voxels <= DENSE_SCAN_LIMIT:
-        return _scan_dense(origin, points, grid.voxel_size, lo, hi, mr, float(free_margin), lo_idx, hi_idx)
+    box_lo, box_hi = _scan_box(grid, origin, points, mr)
+    if np.any(box_hi <= box_lo):
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
+    if np.prod((box_hi - box_lo).astype(np.float64)) <= DENSE_SCAN_LIMIT:
+        return _scan_dense(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
+                           box_lo, box_hi)
     keys, cls = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
                       _initial_capacity(grid, origin, points, mr))
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,
@@ -288,10 +300,25 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     return keys, np.where(is_hit, HIT, FREE).astype(np.uint8)
 
 
+def _scan_box(grid, origin, points, max_range):
+    """Index box [lo, hi) holding every voxel of the scan: the rays' hull, within max range and bounds."""
+    lo = np.minimum(points.min(axis=0), origin)
+    hi = np.maximum(points.max(axis=0), origin)
+    if max_range > 0:
+        lo = np.maximum(lo, origin - max_range)
+        hi = np.minimum(hi, origin + max_range)
+    box_lo = np.floor(lo / grid.voxel_size).astype(np.int64) - 1
+    box_hi = np.floor(hi / grid.voxel_size).astype(np.int64) + 2
+    if grid.bounds is not None:
+        box_lo = np.maximum(box_lo, grid.lo_index)
+        box_hi = np.minimum(box_hi, grid.hi_index)
+    return box_lo, box_hi
+
+
 def _initial_capacity(grid, origin, points, max_range) -> int:
     """A power of two near twice the voxel visits of the scan, so the set rarely regrows."""
     lengths = np.linalg.norm(points - origin, axis=1)
-    if max_range is not None:
+    if max_range > 0:
         lengths = np.minimum(lengths, max_range)
     visits = float(lengths.sum()) / grid.voxel_size * 1.5 + len(points)
     if grid.bounds is not None:

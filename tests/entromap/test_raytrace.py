@@ -92,3 +92,21 @@ def test_free_margin_withholds_free_evidence_near_end():
     k1, c1 = scan_voxels(grid, o, e, free_margin=0.3)
     assert len(k0) - len(k1) == 3
     assert c1[-1] == HIT
+
+
+@pytest.mark.parametrize("bounds", [None, ((-1, -1, -1), (1.5, 1.5, 1.5))])
+@pytest.mark.parametrize("max_range", [None, 1.2])
+def test_hash_and_dense_scans_agree(monkeypatch, bounds, max_range):
+    import entromap.raytrace as rt
+
+    rng = np.random.default_rng(7)
+    grid = VoxelGrid(0.1, bounds)
+    origin = rng.uniform(-0.5, 0.5, 3)
+    pts = origin + rng.normal(size=(3000, 3)) * rng.uniform(0.1, 2.0, (3000, 1))
+    pts[:50] = np.round(pts[:50], 1)                       # ends on voxel faces and corners
+    dense = scan_voxels(grid, origin, pts, max_range=max_range, free_margin=0.05)
+    monkeypatch.setattr(rt, "DENSE_SCAN_LIMIT", 0)
+    hashed = scan_voxels(grid, origin, pts, max_range=max_range, free_margin=0.05)
+    np.testing.assert_array_equal(dense[0], hashed[0])
+    np.testing.assert_array_equal(dense[1], hashed[1])
+    assert len(dense[0]) > 1000

@@ -1,0 +1,121 @@
+"""Scenario suite of team missions (raycast sensor, short limits, to stay fast)."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from entromap.bus import ChannelParams
+from labsim.mission.config import Fault, MissionConfig
+from labsim.mission.runner import MissionRunner
+
+QUICK = dict(sensor="raycast", max_time_s=900.0, stop_entropy_fraction=0.75)
+
+
+def run(**kw):
+    return MissionRunner(MissionConfig(**{**QUICK, **kw})).run()
+
+
+@pytest.fixture(scope="module")
+def one_robot():
+    return run(robots=1)
+
+
+@pytest.fixture(scope="module")
+def two_robots():
+    return run(robots=2)
+
+
+def test_one_robot_lowers_entropy_and_observes_the_free_volume(one_robot):
+    s = one_robot.summary
+    assert s["final_entropy_bits"] < 0.8 * s["initial_entropy_bits"]
+    assert s["accuracy"]["observed_free_share"] > 0.9
+    assert s["accuracy"]["occupied_precision"] > 0.8
+    assert s["viewpoints"]["0"] > 10 and s["distance_m"]["0"] > 1.0
+    entropy = np.array(one_robot.entropy_rows)[:, 1]
+    assert entropy[-1] < entropy[len(entropy) // 2] < entropy[0]
+
+
+def test_two_robots_reach_the_entropy_sooner(one_robot, two_robots):
+    t1 = one_robot.summary["time_to_entropy_fraction_s"]["0.8"]
+    t2 = two_robots.summary["time_to_entropy_fraction_s"]["0.8"]
+    assert t1 is not None and t2 is not None
+    assert t2 < t1
+
+
+def test_robots_share_viewpoints_and_measurements(two_robots):
+    msgs = two_robots.summary["messages"]
+    for robot in ("0", "1"):
+        assert msgs[robot]["viewpoint"]["count"] > 5
+        assert msgs[robot]["measurements"]["count"] > 5
+        # shared batches hold only the useful part of each acquisition
+        assert msgs[robot]["measurements"]["bytes"] / msgs[robot]["measurements"]["count"] < 2000 * 12 + 100
+
+
+def test_same_seed_gives_the_same_mission(two_robots):
+    again = run(robots=2)
+    a, b = dict(two_robots.summary), dict(again.summary)
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b
+    assert two_robots.entropy_rows == again.entropy_rows
+
+
+def test_other_seed_gives_another_mission(two_robots):
+    other = run(robots=2, seed=1)
+    assert other.entropy_rows != two_robots.entropy_rows
+
+
+def test_mission_completes_with_message_loss_and_a_failed_robot():
+    res = run(robots=2, channel=ChannelParams(loss_rate=0.3), faults=(Fault(robot=1, fail_at_s=200.0),))
+    s = res.summary
+    assert s["messages_dropped"] > 0
+    assert s["failed_at_s"]["1"] >= 200.0
+    assert s["stop_reason"] in ("entropy_fraction", "time_limit", "all_done")
+    assert s["final_entropy_bits"] < 0.85 * s["initial_entropy_bits"]
+    # the failed robot stopped exploring; the other carried on past its failure
+    last_vp_1 = res.logs[1].viewpoints[-1][0]
+    last_vp_0 = res.logs[0].viewpoints[-1][0]
+    assert last_vp_1 < 200.0 < last_vp_0
+
+
+def test_noisier_localization_of_one_robot_still_maps():
+    res = run(robots=2, faults=(Fault(robot=0, noise_xy_m=0.05, noise_yaw_rad=0.05),))
+    assert res.summary["final_entropy_bits"] < 0.85 * res.summary["initial_entropy_bits"]
+
+
+def test_master_controller_states():
+    from labsim.mission.host import MasterController
+
+    mc = MasterController()
+    with pytest.raises(ValueError, match="cannot pause"):
+        mc.pause()
+    mc.start()
+    mc.pause()
+    assert not mc.running
+    mc.resume()
+    assert mc.running
+    mc.stop("user")
+    mc.stop("again")
+    assert mc.state == "stopped" and mc.stop_reason == "user"
+
+
+def test_interrupt_stops_cleanly_and_keeps_results():
+    calls = []
+
+    def progress(t, frac):
+        calls.append(t)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+
+    runner = MissionRunner(MissionConfig(**QUICK, robots=1), progress=progress)
+    res = runner.run()
+    assert res.summary["stop_reason"] == "interrupted"
+    assert len(res.entropy_rows) == 6
+    assert res.snapshots
+
+
+def test_stereo_mission_runs():
+    res = run(robots=1, sensor="stereo", max_time_s=60.0)
+    s = res.summary
+    assert s["acquisitions"]["0"] >= 3
+    assert s["final_entropy_bits"] < s["initial_entropy_bits"]
+    assert dataclasses.asdict(res.config.robot)
