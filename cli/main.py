@@ -1,6 +1,7 @@
 """The ``entromap`` command line: missions, comparisons, and map files."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -129,7 +130,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     fraction = fraction or base.stop_entropy_fraction
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
     workers = workers or os.cpu_count() or 1
-    with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=click.get_text_stream("stderr")) as bar:
+    with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=sys.stderr) as bar:
         def tick(key, record):
             bar.update(1)
             if record["status"] != "ok":
@@ -196,7 +197,7 @@ class _Progress:
 
     def __init__(self, max_time_s: float, quiet: bool):
         self.max_time_s = max_time_s
-        stream = click.get_text_stream("stderr")
+        stream = sys.stderr
         self.tty = stream.isatty()
         self.bar = None
         if not quiet and self.tty:

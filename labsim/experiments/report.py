@@ -41,7 +41,7 @@ def flatten(record: dict, fractions) -> dict:
         "overlap_rate": s["overlap_rate"], "workload_cv": s["workload_cv"],
         "messages": sum(k["count"] for m in msgs for k in m.values()),
         "bytes": sum(k["bytes"] for m in s["messages"].values() for k in m.values()),
-        "wall_time_s": s["wall_time_s"],
+        "wall_time_s": s.get("wall_time_s"),
     })
     return row
 
