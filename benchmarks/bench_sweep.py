@@ -29,7 +29,7 @@ def main():
     records = run_sweep(runs, args.out, workers=args.workers)
     wall = time.perf_counter() - t0
     rows = [flatten(r, base.report_fractions) for r in records]
-    print(summary_table(rows, base.stop_entropy_fraction))
+    print(summary_table(rows, 0.7, base.report_fractions))
     print(f"\n{len(runs)} runs with {args.workers} workers in {wall:.1f} s (target 300 s): "
           f"{'met' if wall <= 300 else 'MISSED'}")
 

@@ -30,7 +30,7 @@ def main():
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit in seconds.  [default: 3600]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Output folder (must be new or empty).  [default: runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
+              help="Output folder (must be new or empty).  [default: a new runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet):
     """Run one exploration mission and write its maps, summary and pictures.
@@ -50,9 +50,8 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
                                max_time_s=max_time)
         if out_dir is None:
             from labsim.world import load_world
-            name = load_world(cfg.world).name
-            out_dir = Path("runs") / f"{name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}"
-            out_dir.parent.mkdir(exist_ok=True)
+            out_dir = _fresh_dir(Path("runs") / f"{load_world(cfg.world).name}-{cfg.robots}r-{cfg.strategy}-"
+                                                f"{cfg.sensor}-s{cfg.seed}")
         check_output_dir(out_dir)
         runner = MissionRunner(cfg)
     except ValueError as exc:
@@ -83,8 +82,9 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit per run, s.  [default: the config's]")
-@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=None,
-              help="Entropy fraction H/H0 whose time the team-vs-single table compares.  [default: the config's stop fraction]")
+@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.7, show_default=True,
+              help="Entropy fraction H/H0 of the headline team-vs-single comparison (the table also gives the "
+                   "others); 0.7 is one that single robots reach within the default time limit.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Local worker processes.  [default: number of CPUs]")
 @click.option("--ray-address", help="Run on a Ray cluster at this address ('local' starts one here).")
@@ -127,7 +127,6 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
             raise ValueError(f"cannot create {out_dir}: folder {out_dir.parent} does not exist")
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    fraction = fraction or base.stop_entropy_fraction
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
     workers = workers or os.cpu_count() or 1
     with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=sys.stderr) as bar:
@@ -137,9 +136,9 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
                 click.echo(f"\nrun {key.name} failed: {record['error']}", err=True)
         records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick)
     rows = [flatten(r, fractions) for r in records]
-    write_tables(rows, records, out_dir, fraction)
+    write_tables(rows, records, out_dir, fraction, fractions)
     write_plots(records, rows, out_dir, fractions, fraction)
-    click.echo(summary_table(rows, fraction))
+    click.echo(summary_table(rows, fraction, fractions))
     failed = sum(r["status"] != "ok" for r in records)
     click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
 
@@ -185,6 +184,16 @@ def info(map_path):
     click.echo(f"occupied      {len(m.occupied_centers())} (E[C] > 0.5)")
     click.echo(f"entropy       {m.entropy():.1f} bits")
     click.echo(f"storage       {m.nbytes} bytes")
+
+
+def _fresh_dir(base: Path) -> Path:
+    """``base``, or ``base-2``, ``base-3``... the first that does not exist yet (its parent is created)."""
+    base.parent.mkdir(parents=True, exist_ok=True)
+    out, k = base, 1
+    while out.exists():
+        k += 1
+        out = base.with_name(f"{base.name}-{k}")
+    return out
 
 
 def _pct(x):

@@ -8,7 +8,7 @@ import numpy as np
 
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
-from entromap.raytrace import _key, grid_args, ray_segment, scan_voxels
+from entromap.raytrace import _key, grid_args, scan_voxels, traced_ray
 from entromap.sensor_model import SensorModel
 
 
@@ -269,13 +269,9 @@ def _ray_information(origin, ends, eps, lo, hi, bounded, max_range, free_margin,
     use_dense = dense.shape[0] > 0
     ny, nz = hi_idx[1] - lo_idx[1], hi_idx[2] - lo_idx[2]
     for r in range(ends.shape[0]):
-        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                     lo_idx, hi_idx, buf)
-        if n_free < 0 or n_free >= buf.shape[0]:
-            buf = np.empty((abs(n_free) + 1, 3), dtype=np.int64)
-            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                          lo_idx, hi_idx, buf)
-        if hit:
+        if hit:   # the buffer always has room past the free voxels (ray_segment sizes it with a margin)
             buf[n_free, 0], buf[n_free, 1], buf[n_free, 2] = e[0], e[1], e[2]
         drop = 0.0
         for j in range(n_free + hit):

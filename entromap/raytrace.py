@@ -173,6 +173,16 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
 
 
 @numba.njit(cache=True)
+def traced_ray(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
+    """:func:`ray_segment`, first growing ``buf`` if the ray needs more room: ``(buf, n_free, hit, end_index)``."""
+    n_free, hit, e = ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf)
+    if n_free < 0:
+        buf = np.empty((-n_free, 3), dtype=np.int64)
+        n_free, hit, e = ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf)
+    return buf, n_free, hit, e
+
+
+@numba.njit(cache=True)
 def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, capacity):
     """Classify every voxel of one scan: FREE where crossed, HIT at the end, hit wins."""
     keys = np.full(capacity, _EMPTY, dtype=np.int64)
@@ -180,11 +190,7 @@ def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi
     count = 0
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                     lo_idx, hi_idx, buf)
-        if n_free < 0:
-            buf = np.empty((-n_free, 3), dtype=np.int64)
-            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                          lo_idx, hi_idx, buf)
         if 2 * (count + n_free + 1) > len(keys):
             while 2 * (count + n_free + 1) > len(keys):
@@ -224,11 +230,7 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
     dense = np.zeros((box_hi[0] - box_lo[0]) * ny * nz, dtype=np.uint8)
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                     lo_idx, hi_idx, buf)
-        if n_free < 0:
-            buf = np.empty((-n_free, 3), dtype=np.int64)
-            n_free, hit, e = ray_segment(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                          lo_idx, hi_idx, buf)
         for j in range(n_free):
             x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]

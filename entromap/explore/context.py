@@ -198,13 +198,13 @@ class SelectionContext:
         return self.ring.nearest(self.gaze)
 
     @_timed
-    def cone_table(self, which=None):
+    def cone_table(self, which=None, gaze=None):
         """Visible-region offsets (eq. 12 in voxels) for at least the gaze axes of candidates ``which``.
 
         Built once for the axes asked for and rebuilt (for the union) only when
-        a later call needs more.
+        a later call needs more. ``gaze`` as in :meth:`cone_sums`.
         """
-        bins = np.unique(self.gaze_bins[self._which(which)])
+        bins = np.unique(self._bins(self._which(which), gaze))
         if self._table is None or not self._table_axes[bins].all():
             self._table_axes[bins] = True
             lz = self.candidates.local[:, 2]
@@ -215,14 +215,17 @@ class SelectionContext:
         return self._table
 
     @_timed
-    def cone_sums(self, weights, which=None):
+    def cone_sums(self, weights, which=None, gaze=None):
         """Sums of dense ``weights`` (K, *shape) over each candidate's visible voxels Z_i(Y_l).
 
         Returns ``(sums (n, K), flags (n,), counts (n,))`` where ``flags`` ORs
         :attr:`team_bodies` over the region: bit j when teammate j is in view.
+        The views are taken at the candidates' :attr:`gaze`, or at ``gaze``
+        (n, 3), directions in Γ, one per entry of ``which`` (which may repeat a
+        candidate to try it with several gazes), for strategies that aim otherwise.
         """
         which = self._which(which)
-        return cone_sums(self.cone_table(which), self.candidates.local[which], self.gaze_bins[which],
+        return cone_sums(self.cone_table(which, gaze), self.candidates.local[which], self._bins(which, gaze),
                          weights, self.team_bodies, self.blocked)
 
     # -- the team (eqs. 18, 19, 30, 31) -------------------------------------------------
@@ -274,18 +277,18 @@ class SelectionContext:
         return reachability(max_c, hit != 0)
 
     @_timed
-    def interference(self, flags, which=None) -> np.ndarray:
-        """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view)."""
+    def interference(self, flags, which=None, gaze=None) -> np.ndarray:
+        """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view); ``gaze`` as there."""
         which = self._which(which)
         mates = np.array([t.centre_of_mass(self.floor) for t in self.teammates]).reshape(-1, 3)
         centres = body_centre(self.candidates.centres[which], self.floor)
-        return non_interference(self.gaze[which], centres, mates, flags, self.r)
+        return non_interference(self._gazes(which, gaze), centres, mates, flags, self.r)
 
     # -- the result -----------------------------------------------------------------------
-    def viewpoint(self, i: int, utility: float, terms: dict) -> Viewpoint:
-        """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) and the sensor pose on arrival."""
+    def viewpoint(self, i: int, utility: float, terms: dict, gaze=None) -> Viewpoint:
+        """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) (or ``gaze`` (3,), in Γ) and the sensor pose on arrival."""
         position = self.candidates.centres[i].copy()
-        gaze = self.gaze[i].copy()
+        gaze = self._gazes(np.array([i]), None if gaze is None else np.reshape(gaze, (1, 3)))[0].copy()
         yaw = float(np.arctan2(gaze[1], gaze[0]))
         if self.params.plane == "level":
             pose = Pose(position, yaw, self.pose.pitch, self.pose.roll)
@@ -295,3 +298,19 @@ class SelectionContext:
 
     def _which(self, which):
         return np.arange(len(self.candidates.index)) if which is None else np.asarray(which, dtype=np.int64)
+
+    def _gazes(self, which, gaze) -> np.ndarray:
+        """Unit gazes of candidates ``which``: :attr:`gaze`, or the ``gaze`` (n, 3) a strategy gives."""
+        if gaze is None:
+            return self.gaze[which]
+        gaze = np.asarray(gaze, dtype=np.float64)
+        if gaze.shape != (len(which), 3) or not np.all(np.isfinite(gaze)):
+            raise ValueError(f"gaze must be a finite ({len(which)}, 3) array, one per candidate, got shape {gaze.shape}")
+        norm = np.linalg.norm(gaze, axis=1, keepdims=True)
+        if np.any(norm == 0):
+            raise ValueError("gaze directions must be non-zero")
+        return gaze / norm
+
+    def _bins(self, which, gaze) -> np.ndarray:
+        """The ring axis of each candidate's view: :attr:`gaze_bins`, or the axes nearest ``gaze``."""
+        return self.gaze_bins[which] if gaze is None else self.ring.nearest(self._gazes(which, gaze))

@@ -57,6 +57,22 @@ class ExploreParams:
     Two hits and no free evidence give 0.74; one hit (0.65), a possible stereo
     false alarm, does not block."""
 
+    utility_cost_beta: float = 1.0
+    """β of the ``utility-reduction`` baseline (Burgard et al.): weight of the travel cost
+    ϑ (eq. 32, in [0, 1]) against a target's utility (the unobserved share of a whole
+    view, in [0, 1]); 1 weighs the two normalised terms equally."""
+
+    coverage_gazes: int = 12
+    """Gaze directions, evenly spread in Γ, at which the ``coverage`` baseline scores each
+    candidate: 30° apart, under the α ≈ 0.5 rad half-angle of a view, so every
+    direction lies inside one of the cones tried."""
+
+    coverage_min_share: float = 0.05
+    """The ``coverage`` baseline ignores views whose unobserved voxels fill less than this
+    share of a whole cone (eq. 12). The cone, of half-angle α̂ = the frustum's corner
+    (eq. 14), reaches higher and lower than the camera's vertical field, so the last few
+    unobserved voxels near a viewpoint stay unseen however often it looks."""
+
     def __post_init__(self):
         _positive("xi_bits", self.xi_bits)
         _non_negative("kappa", self.kappa)
@@ -67,6 +83,12 @@ class ExploreParams:
         n = self.gaze_directions
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 8 <= n <= 1440:
             raise ValueError(f"ExploreParams.gaze_directions must be an integer in [8, 1440], got {n!r}")
+        _non_negative("utility_cost_beta", self.utility_cost_beta)
+        if not _is_real(self.coverage_min_share) or not 0.0 <= self.coverage_min_share < 1.0:
+            raise ValueError(f"ExploreParams.coverage_min_share must be in [0, 1), got {self.coverage_min_share!r}")
+        n = self.coverage_gazes
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= self.gaze_directions:
+            raise ValueError(f"ExploreParams.coverage_gazes must be an integer in [1, gaze_directions], got {n!r}")
         if not isinstance(self.occlusion_aware, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.occlusion_aware must be a bool, got {self.occlusion_aware!r}")
         t = self.occlusion_threshold

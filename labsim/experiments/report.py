@@ -69,8 +69,9 @@ def team_percent(rows, fraction: float) -> dict:
     return {k: mean_ci(v) for k, v in sorted(out.items())}
 
 
-def summary_table(rows, fraction: float) -> str:
-    """The printed table: means with 95% intervals per configuration, then team time as % of one robot."""
+def summary_table(rows, fraction: float, fractions=()) -> str:
+    """The printed table: means with 95% intervals per configuration, then team time as % of one robot
+    at ``fraction`` and at each other entropy fraction of ``fractions`` that runs reached."""
     metrics = [f"time_to_{fraction:g}_s", "mission_time_s", "observed_free_share", "occupied_precision",
                "occupied_recall", "path_length_mean_m", "overlap_rate", "wall_time_s"]
     groups = {}
@@ -84,16 +85,22 @@ def summary_table(rows, fraction: float) -> str:
             mean, half, k = mean_ci([r.get(m) for r in ok])
             cells.append(f"{_fmt(mean, half):>22}" + ("" if k == len(ok) else f"({k})"))
         lines.append(f"{strategy[:18]:<18} {n:>2}r  {len(rs):>4} {len(ok):>2}  " + "  ".join(cells))
-    lines.append("")
-    lines.append(f"team time to H = {fraction:g} H0 as % of one robot's (paired by seed; paper §VI-A in brackets)")
-    for (strategy, n), (mean, half, k) in team_percent(rows, fraction).items():
-        paper = PAPER_TEAM_PERCENT.get(strategy) if n == 2 else None
-        lines.append(f"  {strategy:<18} {n}r  {_fmt(mean, half)} %  over {k} seeds"
-                     + (f"  [paper: {paper}%]" if paper else ""))
+    lines.append("(n): runs that reached the value, where fewer than all")
+    for f in [fraction, *[f for f in fractions if f != fraction]]:
+        percent = team_percent(rows, f)
+        if not percent:
+            continue
+        lines.append("")
+        lines.append(f"team time to H = {f:g} H0 as % of one robot's (paired by seed; paper §VI-A in brackets)"
+                     + ("  <- headline" if f == fraction else ""))
+        for (strategy, n), (mean, half, k) in percent.items():
+            paper = PAPER_TEAM_PERCENT.get(strategy) if n == 2 else None
+            lines.append(f"  {strategy:<18} {n}r  {_fmt(mean, half)} %  over {k} seeds"
+                         + (f"  [paper: {paper}%]" if paper else ""))
     return "\n".join(lines)
 
 
-def write_tables(rows, records, out_dir: Path, fraction: float) -> None:
+def write_tables(rows, records, out_dir: Path, fraction: float, fractions) -> None:
     """compare.csv (one row per run) and compare.json (records, table data)."""
     columns = list(dict.fromkeys(k for r in rows for k in r))
     with atomic_path(out_dir / "compare.csv") as tmp:
@@ -102,9 +109,10 @@ def write_tables(rows, records, out_dir: Path, fraction: float) -> None:
             w.writeheader()
             for r in rows:
                 w.writerow({k: ("" if r.get(k) is None else r[k]) for k in columns})
-    percent = {f"{s}-{n}r": {"mean": m, "ci95": h, "seeds": k}
-               for (s, n), (m, h, k) in team_percent(rows, fraction).items()}
-    doc = {"fraction": fraction, "team_time_percent_of_single": percent,
+    percent = {f"{f:g}": {f"{s}-{n}r": {"mean": m, "ci95": h, "seeds": k}
+                          for (s, n), (m, h, k) in team_percent(rows, f).items()} for f in fractions}
+    doc = {"fraction": fraction, "team_time_percent_of_single": percent[f"{fraction:g}"],
+           "team_time_percent_of_single_by_fraction": percent,
            "paper_team_time_percent": PAPER_TEAM_PERCENT, "runs": rows,
            "records": [{k: v for k, v in rec.items() if k != "traceback"} for rec in records]}
     with atomic_path(out_dir / "compare.json") as tmp:
