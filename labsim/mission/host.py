@@ -8,6 +8,8 @@ visualization is :mod:`labsim.mission.plots`.)
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from entromap.map import VoxelMap
@@ -21,6 +23,8 @@ class MasterController:
     def __init__(self):
         self.state = "ready"
         self.stop_reason: str | None = None
+        self._not_paused = threading.Event()
+        self._not_paused.set()
 
     def start(self) -> None:
         self._expect("ready", "start")
@@ -29,18 +33,30 @@ class MasterController:
     def pause(self) -> None:
         self._expect("running", "pause")
         self.state = "paused"
+        self._not_paused.clear()
 
     def resume(self) -> None:
         self._expect("paused", "resume")
         self.state = "running"
+        self._not_paused.set()
 
     def stop(self, reason: str) -> None:
         if self.state != "stopped":
             self.state, self.stop_reason = "stopped", reason
+            self._not_paused.set()
+
+    def wait_while_paused(self) -> None:
+        """Block the mission while it is paused (another thread resumes or stops it)."""
+        self._not_paused.wait()
 
     @property
     def running(self) -> bool:
         return self.state == "running"
+
+    @property
+    def active(self) -> bool:
+        """Started and not stopped: running or paused."""
+        return self.state in ("running", "paused")
 
     def _expect(self, state: str, command: str) -> None:
         if self.state != state:

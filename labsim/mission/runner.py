@@ -112,7 +112,10 @@ class MissionRunner:
             self.master.start()
             now = 0.0
             try:
-                while events and self.master.running:
+                while events and self.master.active:
+                    self.master.wait_while_paused()
+                    if not self.master.running:
+                        break
                     now, i = heapq.heappop(events)
                     if now > cfg.max_time_s:
                         self.master.stop("time_limit")

@@ -98,6 +98,27 @@ def test_master_controller_states():
     assert mc.state == "stopped" and mc.stop_reason == "user"
 
 
+def test_pause_blocks_the_mission_until_resumed():
+    import threading
+    import time
+
+    runner = MissionRunner(MissionConfig(**{**QUICK, "max_time_s": 120.0}, robots=1))
+    seen = []
+
+    def progress(t, frac):
+        seen.append(t)
+        if len(seen) == 3:
+            runner.master.pause()
+            threading.Timer(0.3, runner.master.resume).start()
+
+    runner.progress = progress
+    t0 = time.perf_counter()
+    res = runner.run()
+    assert time.perf_counter() - t0 > 0.3
+    assert res.summary["stop_reason"] in ("time_limit", "entropy_fraction")
+    assert len(seen) > 3
+
+
 def test_interrupt_stops_cleanly_and_keeps_results():
     calls = []
 
