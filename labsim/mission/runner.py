@@ -18,6 +18,7 @@ import numpy as np
 
 from entromap.agent import SurveyController
 from entromap.bus import SimulatedWireless
+from entromap.explore import gradient_field
 from entromap.map import VoxelMap
 from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer
@@ -82,13 +83,13 @@ class MissionRunner:
         sim_rng, sensor_rng, loc_rng, bus_rng = rng.spawn(4)
         with Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng, start_jitter_m=cfg.start_jitter_m,
                         params=cfg.robot) as sim:
-            self.sim = sim
             loc = LocalizationServer(sim, mode=cfg.localization.mode, noise_xy_m=cfg.localization.noise_xy_m,
                                      noise_yaw_rad=cfg.localization.noise_yaw_rad, rng=loc_rng)
             for fault in cfg.faults:
                 if fault.noise_xy_m is not None or fault.noise_yaw_rad is not None:
-                    loc.set_noise(fault.robot, fault.noise_xy_m if fault.noise_xy_m is not None else cfg.localization.noise_xy_m,
-                                  fault.noise_yaw_rad if fault.noise_yaw_rad is not None else cfg.localization.noise_yaw_rad)
+                    xy, yaw = fault.noise_xy_m, fault.noise_yaw_rad
+                    loc.set_noise(fault.robot, cfg.localization.noise_xy_m if xy is None else xy,
+                                  cfg.localization.noise_yaw_rad if yaw is None else yaw)
             bus = SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng)
             self._range_cameras = [self._range_camera(sim, r) for r in sim.robots] if cfg.sensor == "raycast" else []
             self._odometry = {}
@@ -110,7 +111,6 @@ class MissionRunner:
             events = [(0.0, i) for i in range(cfg.robots)]
             heapq.heapify(events)
             self.master.start()
-            now = 0.0
             try:
                 while events and self.master.active:
                     self.master.wait_while_paused()
@@ -244,7 +244,6 @@ class MissionRunner:
         return (t, team.map.entropy(), *[a.map.entropy() for a in agents])
 
     def _snapshot(self, t, team, agents, logs, sim) -> Snapshot:
-        from entromap.explore import gradient_field
         k = 0
         pose = sim.robots[k].sensor_pose()
         return Snapshot(t, team.map.entropy(), team.map.copy(), [list(l.path) for l in logs],
