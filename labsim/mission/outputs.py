@@ -59,4 +59,4 @@ def _write_all(result, d: Path, world_bounds) -> None:
         m.save(d / f"robot{i}_map.npz")
     entropy_plot(result.entropy_rows, cfg.robots, d / "entropy.png",
                  title=f"{cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor}, seed {cfg.seed}")
-    mission_plot(result.snapshots, world_bounds, d / "mission.png")
+    mission_plot(result.snapshots, world_bounds, d / "mission.png", result.footprint)

@@ -27,8 +27,11 @@ def entropy_plot(rows, n_robots: int, path, title: str = "") -> None:
     plt.close(fig)
 
 
-def mission_plot(snapshots, bounds, path) -> None:
-    """One row per instant: 3-D map, paths with viewpoints and gazes, and ‖∇H_Γ‖_N over Γ (Fig. 6)."""
+def mission_plot(snapshots, bounds, path, footprint=None) -> None:
+    """One row per instant: 3-D map, paths with viewpoints and gazes, and ‖∇H_Γ‖_N over Γ (Fig. 6).
+
+    ``footprint`` (nx, ny bool over the bounds) shades where the world has obstacles, under the paths.
+    """
     n = len(snapshots)
     fig = plt.figure(figsize=(13, 3.6 * n), dpi=90)
     lo, hi = np.asarray(bounds)
@@ -40,8 +43,12 @@ def mission_plot(snapshots, bounds, path) -> None:
         ax3.set_xlim(lo[0], hi[0]), ax3.set_ylim(lo[1], hi[1]), ax3.set_zlim(lo[2], hi[2])
         ax3.set_title(f"t = {snap.time_s:.0f} s, H = {snap.entropy_bits:.0f} bits", fontsize=9)
         ax3.set_box_aspect((hi - lo) / (hi - lo).max())
+        ax3.set_zticks([lo[2], hi[2]])
 
         ax = fig.add_subplot(n, 3, 3 * row + 2)
+        if footprint is not None:
+            ax.imshow(footprint.T, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), cmap="Greys",
+                      vmin=0, vmax=2.5, interpolation="nearest")
         for i, (path_i, vps) in enumerate(zip(snap.paths, snap.viewpoints)):
             color = ROBOT_COLORS[i % len(ROBOT_COLORS)]
             xy = np.array([(x, y) for _, x, y in path_i])

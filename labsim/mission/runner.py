@@ -65,6 +65,8 @@ class MissionResult:
     robot_maps: list
     logs: list
     snapshots: list
+    footprint: np.ndarray
+    """Ground-truth obstacle footprint over the bounds' x-y cells (for pictures)."""
 
 
 class MissionRunner:
@@ -150,7 +152,8 @@ class MissionRunner:
             snapshots.append(self._snapshot(end_time, team, agents, logs, sim))
             summary = self._summary(team, own, agents, logs, bus, reached, end_time, scorer, free_seen,
                                     time.perf_counter() - wall0)
-            return MissionResult(cfg, summary, rows, team.map, [a.map for a in agents], logs, snapshots)
+            return MissionResult(cfg, summary, rows, team.map, [a.map for a in agents], logs, snapshots,
+                                 scorer.truth.occupied.any(axis=2))
 
     # -- one robot cycle ----------------------------------------------------------------
     def _cycle(self, i, now, sim, loc, bus, team, own, agents, logs, rng) -> float:
