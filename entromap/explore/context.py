@@ -2,7 +2,8 @@
 
 A :class:`SelectionContext` gathers the map's dense arrays over the region
 the selection can touch (the candidates lie within r of the robot and see
-within r of themselves, so a box of half-size 2r) once, and computes each
+within r of themselves, so a box of half-size 2r; a strategy that searches
+farther widens the first r) once, and computes each
 term of eqs. (24)-(32) on demand, caching what is shared. Strategies
 (:mod:`entromap.explore.selection`) compose these terms.
 """
@@ -78,12 +79,20 @@ class SelectionContext:
     teammates : sequence of Teammate
         The other robots' last announced viewpoints.
     params : ExploreParams, optional
+    search_radius : float, optional
+        Radius of the candidate neighbourhood, m: r by default (eq. 24), more
+        for strategies that look for targets beyond the range (the frontier
+        baselines). Views, the cost (eq. 32) and η (eq. 31) keep using r.
     """
 
-    def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None):
+    def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
+                 search_radius: float | None = None):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
+        self.search_radius = self.r if search_radius is None else float(search_radius)
+        if not np.isfinite(self.search_radius) or self.search_radius <= 0:
+            raise ValueError(f"search_radius must be a positive number of metres, got {search_radius!r}")
         params = ExploreParams() if params is None else params
         if not isinstance(params, ExploreParams):
             raise ValueError(f"params must be ExploreParams, got {type(params).__name__}")
@@ -103,8 +112,9 @@ class SelectionContext:
         bounded = self.grid.bounds is not None
         self.floor = float(self.grid.bounds[0, 2]) if bounded else 0.0
         x = pose.position
-        lo = self.grid.index(x[None] - 2 * self.r)[0] - 1
-        hi = self.grid.index(x[None] + 2 * self.r)[0] + 2
+        half = self.search_radius + self.r
+        lo = self.grid.index(x[None] - half)[0] - 1
+        hi = self.grid.index(x[None] + half)[0] + 2
         if bounded:
             lo, hi = np.maximum(lo, self.grid.lo_index), np.minimum(hi, self.grid.hi_index)
         self.empty = bool(np.any(hi <= lo))          # the robot is far outside the bounds
@@ -145,11 +155,11 @@ class SelectionContext:
     @cached_property
     @_timed
     def candidates(self) -> Candidates:
-        """N_Γ(x, r), eq. (24)."""
+        """N_Γ(x, r), eq. (24) (within :attr:`search_radius` instead of r when that is given)."""
         if self.empty:
             idx = np.empty((0, 3), dtype=np.int64)
         else:
-            idx = neighbourhood(self.grid, self.pose.position, self.r, self.p, self.q, self.lo, self.hi)
+            idx = neighbourhood(self.grid, self.pose.position, self.search_radius, self.p, self.q, self.lo, self.hi)
         centres = self.grid.center(idx)
         return Candidates(idx, idx - self.lo, centres, np.linalg.norm(centres - self.pose.position, axis=1))
 
@@ -260,10 +270,13 @@ class SelectionContext:
         return cone_mask(table, origin, 0, self.shape, self.blocked)
 
     @_timed
-    def reachability(self, which=None, teammates: bool = True) -> np.ndarray:
+    def reachability(self, which=None, teammates: bool = True, coverage=None, bodies=None) -> np.ndarray:
         """ρ(x, l), eq. (30), along the straight path the body sweeps to each candidate.
 
         ``teammates=False`` ignores the teammates' bodies (the uncoordinated method).
+        ``coverage`` and ``bodies`` (arrays of the region's shape) replace
+        :attr:`expected_coverage` and :attr:`team_bodies` for strategies that
+        let some voxels pass.
         """
         which = self._which(which)
         eps, lo = self.voxel_size, self.lo
@@ -271,8 +284,13 @@ class SelectionContext:
         centres = self.candidates.centres[which]
         top = np.floor(np.maximum(centres[:, 2], x[2]) / eps + 1e-9).astype(np.int64) - lo[2]
         low = body_layers(self.grid, self.floor + self.params.ground_clearance, x[2])[0] - lo[2]
-        bits = self.team_bodies if teammates and self.teammates else np.zeros(self.shape, dtype=np.int64)
-        max_c, hit = swept_maxima(self.expected_coverage, bits, x[:2] / eps - lo[:2], centres[:, :2] / eps - lo[:2],
+        bits = self.team_bodies if bodies is None else bodies
+        bits = bits if teammates and self.teammates else np.zeros(self.shape, dtype=np.int64)
+        coverage = self.expected_coverage if coverage is None else coverage
+        for name, arr in (("coverage", coverage), ("bodies", bits)):
+            if np.shape(arr) != self.shape:
+                raise ValueError(f"{name} must have the region's shape {self.shape}, got {np.shape(arr)}")
+        max_c, hit = swept_maxima(coverage, bits, x[:2] / eps - lo[:2], centres[:, :2] / eps - lo[:2],
                                   top, self.params.body_radius / eps, low)
         return reachability(max_c, hit != 0)
 

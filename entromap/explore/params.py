@@ -67,6 +67,14 @@ class ExploreParams:
     candidate: 30° apart, under the α ≈ 0.5 rad half-angle of a view, so every
     direction lies inside one of the cones tried."""
 
+    standoff_m: float = 0.1
+    """The baselines check the straight path to a target (ρ, eq. 30) with a body this much
+    wider than ``body_radius``, m. The platform stops short of obstacles (the Scout's
+    sonars, 0.15 m) and its base stands behind the sensor (0.1 m), so a path that
+    clears the body by less may end short of its target, and a strategy that cannot
+    remember would send the robot there again; 0.1 m still lets a 0.41 m robot through
+    a 0.61 m gap."""
+
     coverage_min_share: float = 0.05
     """The ``coverage`` baseline ignores views whose unobserved voxels fill less than this
     share of a whole cone (eq. 12). The cone, of half-angle α̂ = the frustum's corner
@@ -84,6 +92,7 @@ class ExploreParams:
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 8 <= n <= 1440:
             raise ValueError(f"ExploreParams.gaze_directions must be an integer in [8, 1440], got {n!r}")
         _non_negative("utility_cost_beta", self.utility_cost_beta)
+        _non_negative("standoff_m", self.standoff_m)
         if not _is_real(self.coverage_min_share) or not 0.0 <= self.coverage_min_share < 1.0:
             raise ValueError(f"ExploreParams.coverage_min_share must be in [0, 1), got {self.coverage_min_share!r}")
         n = self.coverage_gazes

@@ -1,0 +1,185 @@
+"""The baseline strategies (nearest-frontier, utility-reduction, coverage) on small real maps."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.explore import STRATEGIES, ExploreParams, Pose, SelectionContext, Teammate, select_viewpoint
+from entromap.explore.baselines import coverage_reduction, frontiers, reachable, rebuilt
+
+from explore_maps import EPS, explore_columns
+
+R, ALPHA = 1.5, 0.5
+BASELINES = ("nearest-frontier", "utility-reduction", "coverage")
+
+
+@pytest.fixture(scope="module")
+def band_map():
+    """4 x 2.4 x 0.7 m, explored where 1 < x < 3: frontiers at x = 1 (unobserved at -x) and x = 3 (at +x)."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)])
+
+
+@pytest.fixture(scope="module")
+def explored_map():
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(20) for j in range(20)])
+
+
+def test_baselines_are_registered_on_import():
+    assert set(BASELINES) <= set(STRATEGIES)
+
+
+def test_frontier_voxels_are_known_free_next_to_unobserved_space(band_map):
+    ctx = SelectionContext(band_map, Pose([2.05, 1.25, 0.35]), R, ALPHA)
+    found = frontiers(ctx)
+    x = ctx.candidates.centres[found.which, 0]
+    assert len(found.which) > 0 and set(np.round(x, 2)) <= {1.05, 2.95}
+    assert np.allclose(found.gaze[x < 2], [-1, 0, 0]) and np.allclose(found.gaze[x > 2], [1, 0, 0])
+
+
+@pytest.mark.parametrize("start, side", [(1.55, -1.0), (2.45, 1.0)])
+def test_nearest_frontier_goes_to_the_nearest_frontier_and_looks_across_it(band_map, start, side):
+    pose = Pose([start, 1.25, 0.35], yaw=-np.pi / 2)           # looking along the band, at neither
+    vp = select_viewpoint(band_map, pose, R, ALPHA, strategy="nearest-frontier")
+    assert vp.position[0] == pytest.approx(1.05 if side < 0 else 2.95)
+    assert vp.position[1] == pytest.approx(1.25)                 # straight across, the shortest way
+    assert vp.gaze @ [side, 0, 0] > 0.99 and vp.position[2] == pytest.approx(0.35)
+    assert 0 < vp.utility <= 1 and vp.terms["rho"] >= 0.5
+
+
+def test_nearest_frontier_searches_beyond_the_range(band_map):
+    vp = select_viewpoint(band_map, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA, strategy="nearest-frontier")
+    assert vp is not None and vp.terms["distance_m"] > 0.5       # 0.9 m away, past r = 0.5 m
+
+
+def test_nearest_frontier_ignores_teammates_views_but_not_their_bodies(band_map):
+    pose = Pose([1.55, 1.25, 0.35])
+    alone = select_viewpoint(band_map, pose, R, ALPHA, strategy="nearest-frontier")
+    watcher = Teammate(Pose([2.05, 0.45, 0.35], yaw=2.6), R, ALPHA)        # watching that frontier
+    same = select_viewpoint(band_map, pose, R, ALPHA, [watcher], strategy="nearest-frontier")
+    assert np.allclose(same.position, alone.position) and np.allclose(same.gaze, alone.gaze)
+    blocker = Teammate(Pose(alone.position, yaw=np.pi), R, ALPHA)          # standing on it
+    other = select_viewpoint(band_map, pose, R, ALPHA, [blocker], strategy="nearest-frontier")
+    assert np.linalg.norm(other.position[:2] - alone.position[:2]) > 0.4
+
+
+def test_a_frontier_without_room_is_looked_at_from_behind(band_map):
+    m = band_map.copy()
+    # a box just across the frontier at x = 3: no room for the robot next to it
+    box = [(x, y, z) for x in (3.05, 3.15) for y in (1.15, 1.25, 1.35) for z in (0.15, 0.25, 0.35)]
+    for _ in range(3):
+        m.integrate(np.array(box), [3.05, 1.25, 0.65])
+    pose = Pose([2.35, 1.25, 0.35])
+    ctx = rebuilt(SelectionContext(m, pose, R, ALPHA), whole_map=True)
+    clearance = ctx.params.body_radius                            # the body and the standoff
+
+    def number(position):
+        return int(np.flatnonzero(np.all(np.isclose(ctx.candidates.centres, position), axis=1))[0])
+    assert not reachable(ctx, [number([2.95, 1.05, 0.35])])[0][0]
+    vp = select_viewpoint(m, pose, R, ALPHA, strategy="nearest-frontier")
+    assert vp.gaze @ [1, 0, 0] > 0.99                             # across the frontier at x = 3
+    assert vp.position[0] < 2.95                                  # from behind it
+    assert np.linalg.norm(np.array(box)[:, :2] - vp.position[:2], axis=1).min() > clearance
+    assert reachable(ctx, [number(vp.position)])[0][0]
+    assert vp.terms["distance_m"] < 0.5                           # nearer than any frontier voxel with room
+
+
+def test_coverage_reduction_falls_linearly_within_the_teammates_range():
+    mates = [Teammate(Pose([0.0, 0.0, 0.35]), 2.0, ALPHA), Teammate(Pose([4.0, 0.0, 0.35]), 1.0, ALPHA)]
+    t = np.array([[0.0, 0.0, 0.35], [1.0, 0.0, 0.35], [2.0, 0.0, 0.35], [3.5, 0.0, 0.35]])
+    assert np.allclose(coverage_reduction(t, mates), [1.0, 0.5, 0.0, 0.5])
+    assert np.allclose(coverage_reduction(t, []), 0.0)
+
+
+def test_utility_reduction_avoids_targets_near_a_teammates_target(quadrant_map):
+    pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, strategy="utility-reduction")
+    on_x = alone.gaze @ [1.0, 0, 0] > 0.99
+    assert on_x or alone.gaze @ [0, 1.0, 0] > 0.99               # one of the two symmetric frontiers
+    assert alone.terms["reduction"] == 0.0 and alone.terms["information"] > 0
+    mate = Teammate(alone.pose, R, ALPHA)                         # has announced that target
+    other = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], strategy="utility-reduction")
+    assert abs(other.gaze @ alone.gaze) < 0.01                    # the other frontier
+    assert np.linalg.norm(other.position - alone.position) > 0.5 * R
+    assert other.terms["reduction"] < 0.5                         # far less covered by the teammate
+    assert other.utility < alone.utility                          # a little farther: it pays for the detour
+
+
+def test_utility_reduction_trades_information_against_travel(band_map):
+    pose = Pose([1.75, 1.25, 0.35])
+    near = select_viewpoint(band_map, pose, R, ALPHA, strategy="utility-reduction")
+    assert near.position[0] == pytest.approx(1.05)               # 0.7 m away, not 1.2 m
+    free = select_viewpoint(band_map, pose, R, ALPHA, params=ExploreParams(utility_cost_beta=0.0),
+                            strategy="utility-reduction")
+    assert free.terms["information"] >= near.terms["information"]
+
+
+def test_coverage_looks_into_unobserved_space(half_map):
+    vp = select_viewpoint(half_map, Pose([1.05, 1.25, 0.35], yaw=np.pi), R, ALPHA, strategy="coverage")
+    assert vp.gaze @ [1.0, 0, 0] > 0.8                            # towards the unexplored half
+    assert vp.terms["unobserved_voxels"] > 100 and vp.terms["lambda"] == 1.0
+    assert 0 < vp.terms["coverage"] <= 1 and vp.utility > 0
+
+
+def test_coverage_avoids_a_teammates_view(half_map):
+    pose = Pose([1.05, 1.25, 0.35])
+    alone = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")
+    mate = Teammate(alone.pose, R, ALPHA)                         # already looking there
+    other = select_viewpoint(half_map, pose, R, ALPHA, [mate], strategy="coverage")
+    assert other.terms["shared_unobserved_voxels"] < 0.5 * alone.terms["unobserved_voxels"]
+    assert other.terms["lambda"] > 0.5
+    assert not (np.allclose(other.position, alone.position) and np.allclose(other.gaze, alone.gaze))
+    # the uncoordinated reading of the same view: nearly all of it is the teammate's
+    ctx = SelectionContext(half_map, pose, R, ALPHA, [mate])
+    assert ctx.team_visible.sum() > 0
+
+
+@pytest.mark.parametrize("strategy", BASELINES)
+def test_nothing_left_to_see_gives_none(explored_map, strategy):
+    assert select_viewpoint(explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
+    blank = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))      # nothing known free: no frontier
+    if strategy != "coverage":
+        assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
+
+
+def test_unknown_strategy_error_lists_the_baselines(half_map):
+    with pytest.raises(ValueError, match="unknown strategy 'frontier'") as err:
+        select_viewpoint(half_map, Pose([1.05, 1.25, 0.35]), R, ALPHA, strategy="frontier")
+    for name in BASELINES + ("coordinated", "uncoordinated"):
+        assert repr(name) in str(err.value)
+    from labsim.mission.config import MissionConfig
+    with pytest.raises(ValueError, match="known: coordinated, coverage, nearest-frontier, uncoordinated, "
+                                         "utility-reduction"):
+        MissionConfig(strategy="frontier")
+
+
+def test_explicit_gazes_match_the_candidates_own(half_map):
+    ctx = SelectionContext(half_map, Pose([1.05, 1.25, 0.35]), R, ALPHA)
+    which = np.arange(0, len(ctx.candidates.index), 7)
+    weights = ctx.entropy[None]
+    a = ctx.cone_sums(weights, which)
+    b = ctx.cone_sums(weights, which, gaze=3.0 * ctx.gaze[which])    # any length: directions only
+    assert all(np.array_equal(u, v) for u, v in zip(a, b))
+    with pytest.raises(ValueError, match="gaze must be a finite"):
+        ctx.cone_sums(weights, which, gaze=ctx.gaze[which][:-1])
+    with pytest.raises(ValueError, match="non-zero"):
+        ctx.interference(a[1], which, gaze=np.zeros((len(which), 3)))
+
+
+def test_search_radius_widens_the_candidates_not_the_views(half_map):
+    pose = Pose([1.05, 1.25, 0.35])
+    near, wide = SelectionContext(half_map, pose, 1.0, ALPHA), SelectionContext(half_map, pose, 1.0, ALPHA,
+                                                                                search_radius=3.0)
+    assert near.candidates.distance.max() <= 1.0 + 1e-9 < wide.candidates.distance.max() <= 3.0 + 1e-9
+    assert wide.cone_table().max_length == near.cone_table().max_length
+    with pytest.raises(ValueError, match="search_radius"):
+        SelectionContext(half_map, pose, 1.0, ALPHA, search_radius=0.0)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("utility_cost_beta", -1.0), ("coverage_gazes", 0), ("coverage_gazes", 2.5), ("standoff_m", -0.1),
+    ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")),
+])
+def test_baseline_parameters_are_checked(field, value):
+    with pytest.raises(ValueError, match=field):
+        ExploreParams(**{field: value})
