@@ -94,7 +94,7 @@ def reachable(ctx: SelectionContext, which) -> tuple[np.ndarray, np.ndarray]:
     """Which candidates ``which`` the baselines may go to, and their ρ (eq. 30, teammates as obstacles).
 
     A target is reachable when the body swept along the straight path to it
-    (``body_radius`` of the context's parameters, widened by :func:`rebuilt`)
+    (``body_radius + standoff_m`` of the context's parameters, as in ρ)
     meets no probably covered voxel, no teammate and nothing beyond the
     bounds: ρ >= :data:`CLEAR_RHO`. What the body already overlaps where it
     stands (covered voxels, a teammate's announced body) is let pass, so that
@@ -106,7 +106,7 @@ def reachable(ctx: SelectionContext, which) -> tuple[np.ndarray, np.ndarray]:
     x = ctx.pose.position
     cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
     cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
-    here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.params.body_radius ** 2
+    here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.clearance_radius ** 2
     coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, FREE_BELOW), ctx.expected_coverage)
     bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
     rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
@@ -133,7 +133,7 @@ def frontier_targets(ctx: SelectionContext) -> Targets:
     (:func:`clear_sight`), are left out.
     """
     found = frontiers(ctx)
-    back = np.arange(int(np.floor(2 * ctx.params.body_radius / ctx.voxel_size + 1e-9)) + 1) * ctx.voxel_size
+    back = np.arange(int(np.floor(2 * ctx.clearance_radius / ctx.voxel_size + 1e-9)) + 1) * ctx.voxel_size
     spots = ctx.candidates.centres[found.which][:, None, :] - back[None, :, None] * found.gaze[:, None, :]
     number = candidate_at(ctx, spots.reshape(-1, 3)).reshape(len(found.which), len(back))
     uniq = np.unique(number[number >= 0])
@@ -214,14 +214,10 @@ def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
       observes) must not count, whatever the paper's method is configured with.
     - With ``whole_map``, candidates are sought in all of Γ (:func:`map_radius`),
       as the frontier methods [1]_, [2]_ take frontiers anywhere in the map.
-    - The body is ``ExploreParams.standoff_m`` wider on the way (ρ, eq. 30),
-      so that the platform, which stops short of obstacles, reaches the
-      target: a strategy that cannot remember would send it back to a target
-      it cannot reach.
     """
     params = ctx.params
     radius = max(ctx.r, map_radius(ctx.map, ctx.pose.position)) if whole_map else ctx.search_radius
-    params = replace(params, occlusion_aware=True, body_radius=params.body_radius + params.standoff_m)
+    params = replace(params, occlusion_aware=True)
     return SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, params, search_radius=radius)
 
 

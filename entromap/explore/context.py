@@ -269,9 +269,17 @@ class SelectionContext:
         origin = self.grid.index(mate.pose.position[None])[0] - self.lo
         return cone_mask(table, origin, 0, self.shape, self.blocked)
 
+    @property
+    def clearance_radius(self) -> float:
+        """Radius of the body the straight path is checked with: ``body_radius + standoff_m``, m."""
+        return self.params.body_radius + self.params.standoff_m
+
     @_timed
     def reachability(self, which=None, teammates: bool = True, coverage=None, bodies=None) -> np.ndarray:
         """ρ(x, l), eq. (30), along the straight path the body sweeps to each candidate.
+
+        The body is ``ExploreParams.standoff_m`` wider than ``body_radius``: the platform
+        stops short of obstacles, and a target it cannot reach would be chosen again.
 
         ``teammates=False`` ignores the teammates' bodies (the uncoordinated method).
         ``coverage`` and ``bodies`` (arrays of the region's shape) replace
@@ -291,7 +299,7 @@ class SelectionContext:
             if np.shape(arr) != self.shape:
                 raise ValueError(f"{name} must have the region's shape {self.shape}, got {np.shape(arr)}")
         max_c, hit = swept_maxima(coverage, bits, x[:2] / eps - lo[:2], centres[:, :2] / eps - lo[:2],
-                                  top, self.params.body_radius / eps, low)
+                                  top, self.clearance_radius / eps, low)
         return reachability(max_c, hit != 0)
 
     @_timed

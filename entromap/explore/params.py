@@ -68,8 +68,8 @@ class ExploreParams:
     direction lies inside one of the cones tried."""
 
     standoff_m: float = 0.1
-    """The baselines check the straight path to a target (ρ, eq. 30) with a body this much
-    wider than ``body_radius``, m. The platform stops short of obstacles (the Scout's
+    """The straight path to a target (ρ, eq. 30) is checked with a body this much wider
+    than ``body_radius``, m. The platform stops short of obstacles (the Scout's
     sonars, 0.15 m) and its base stands behind the sensor (0.1 m), so a path that
     clears the body by less may end short of its target, and a strategy that cannot
     remember would send the robot there again; 0.1 m still lets a 0.41 m robot through

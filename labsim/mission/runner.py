@@ -122,8 +122,8 @@ class MissionRunner:
                     if now > cfg.max_time_s:
                         self.master.stop("time_limit")
                         break
-                    if i in fail_at and now >= fail_at[i]:
-                        logs[i].failed_at_s = now
+                    if i in fail_at and now + cfg.acquisition_time_s > fail_at[i]:
+                        logs[i].failed_at_s = fail_at[i]      # it fails before this cycle's batch
                         continue
                     duration = self._cycle(i, now, sim, loc, bus, team, own[i], agents, logs, sensor_rng)
                     t_batch = now + cfg.acquisition_time_s
