@@ -72,7 +72,8 @@ def team_percent(rows, fraction: float) -> dict:
 def summary_table(rows, fraction: float, fractions=()) -> str:
     """The printed table: means with 95% intervals per configuration, then team time as % of one robot
     at ``fraction`` and at each other entropy fraction of ``fractions`` that runs reached."""
-    metrics = [f"time_to_{fraction:g}_s", "mission_time_s", "observed_free_share", "occupied_precision",
+    free_time = [k for k in dict.fromkeys(k for r in rows for k in r) if k.endswith("_free_observed_s")]
+    metrics = [f"time_to_{fraction:g}_s", *free_time, "mission_time_s", "observed_free_share", "occupied_precision",
                "occupied_recall", "path_length_mean_m", "overlap_rate", "wall_time_s"]
     groups = {}
     for r in rows:
