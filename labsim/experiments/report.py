@@ -127,13 +127,17 @@ def write_plots(records, rows, out_dir: Path, fractions, fraction: float) -> Non
         if rec["status"] == "ok":
             groups.setdefault((rec["strategy"], rec["robots"]), []).append(rec)
     fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    strategies = sorted({s for s, _ in groups})
+    sizes = sorted({n for _, n in groups})
     for (strategy, n), recs in sorted(groups.items()):
         t_end = max(r["entropy"][-1][0] for r in recs)
         grid = np.linspace(0, t_end, 200)
         curves = np.array([_step(np.asarray(r["entropy"]), grid) for r in recs])
         mean, sd = curves.mean(axis=0), curves.std(axis=0)
-        line, = ax.plot(grid, mean, label=f"{strategy}, {n} robot(s)")
-        ax.fill_between(grid, mean - sd, mean + sd, color=line.get_color(), alpha=0.15)
+        color = f"C{strategies.index(strategy)}"          # colour: strategy; line style: team size
+        ax.plot(grid, mean, color=color, ls=["-", "--", ":", "-."][sizes.index(n) % 4], label=f"{strategy}, {n} robot(s)")
+        ax.fill_between(grid, mean - sd, mean + sd, color=color, alpha=0.12)
+    ax.set_title("a run's entropy is held after it stops", fontsize=8)
     ax.set_xlabel("simulated time (s)"), ax.set_ylabel("team map entropy H / H0")
     ax.grid(alpha=0.3), ax.legend(fontsize=7)
     _save(fig, out_dir / "entropy.png")
