@@ -1,7 +1,6 @@
 """PLY export through Open3D: occupied voxels as a point cloud or a coloured cube mesh."""
 from __future__ import annotations
 
-import numpy as np
 import open3d as o3d
 
 from entromap.io.atomic import atomic_path

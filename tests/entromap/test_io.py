@@ -1,5 +1,4 @@
 import re
-import zipfile
 
 import numpy as np
 import open3d as o3d
