@@ -81,7 +81,13 @@ class ExploreParams:
     (eq. 14), reaches higher and lower than the camera's vertical field, so the last few
     unobserved voxels near a viewpoint stay unseen however often it looks."""
 
+    non_interference: bool = True
+    """Ablation switch: False sets η (eq. 31) to 1 in the coordinated selection, keeping λ and
+    the teammates' bodies in ρ, to measure what the interference term costs or gains."""
+
     def __post_init__(self):
+        if not isinstance(self.non_interference, (bool, np.bool_)):
+            raise ValueError(f"ExploreParams.non_interference must be a bool, got {self.non_interference!r}")
         _positive("xi_bits", self.xi_bits)
         _non_negative("kappa", self.kappa)
         _positive("body_radius", self.body_radius)

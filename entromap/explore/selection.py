@@ -106,7 +106,7 @@ def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | No
             break
         sums, flags, _ = ctx.cone_sums(weights, cand[chunk])
         lam = non_redundancy(sums[:, 0], ctx.params.xi_bits)
-        eta = ctx.interference(flags, cand[chunk])
+        eta = ctx.interference(flags, cand[chunk]) if ctx.params.non_interference else np.ones(len(chunk))
         u = utility(grad[cand[chunk]], lam, rho[chunk], eta, cost[cand[chunk]], kappa)
         k = int(np.argmax(u))
         if u[k] > best_u:

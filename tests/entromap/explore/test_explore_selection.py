@@ -187,3 +187,18 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
     assert vp.utility == pytest.approx(u[best])
     assert np.array_equal(vp.index, ctx.candidates.index[best])
     assert vp.terms["lambda"] < 1.0 and vp.terms["mutual_information"] > 0    # the best view is shared
+
+
+def test_interference_switch_keeps_eta_at_one(half_map):
+    pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)
+    big_xi = ExploreParams(xi_bits=1e9)                           # λ ≈ 1: only η and ρ see the teammate
+    alone = select_viewpoint(half_map, pose, R, ALPHA, params=big_xi)
+    mate = Teammate(Pose(alone.position + 1.0 * alone.gaze), R, ALPHA, 0.205)   # in that view, off the path
+    with_eta = select_viewpoint(half_map, pose, R, ALPHA, [mate], params=big_xi)
+    without = select_viewpoint(half_map, pose, R, ALPHA, [mate],
+                               params=ExploreParams(xi_bits=1e9, non_interference=False))
+    assert without.terms["eta"] == 1.0
+    assert without.utility == pytest.approx(alone.utility, rel=1e-4)   # λ is 1 to within MI / ξ
+    assert with_eta.utility < alone.utility
+    with pytest.raises(ValueError, match="non_interference"):
+        ExploreParams(non_interference="no")
