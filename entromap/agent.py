@@ -14,6 +14,7 @@ import numpy as np
 
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
+from entromap.geometry import outside_bodies
 from entromap.map import VoxelMap
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
@@ -86,12 +87,10 @@ class SurveyController:
     def drop_teammate_points(self, points: np.ndarray) -> np.ndarray:
         """Remove points inside a teammate's body (known from its announced pose)."""
         pts = np.asarray(points, dtype=np.float64)
-        keep = np.ones(len(pts), dtype=bool)
-        for mate in self.teammates.values():
-            c = mate.pose.position
-            inside = np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1]) < mate.body_radius + self.params.teammate_margin_m
-            keep &= ~(inside & (pts[:, 2] <= c[2] + self.params.teammate_margin_m))
-        return pts[keep]
+        margin = self.params.teammate_margin_m
+        bodies = [(m.pose.position[:2], m.body_radius + margin, m.pose.position[2] + margin)
+                  for m in self.teammates.values()]
+        return pts[outside_bodies(pts, bodies)]
 
     # -- exploration ------------------------------------------------------------
     def select_next(self, sensor_pose: Pose) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:

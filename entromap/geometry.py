@@ -99,6 +99,14 @@ class VoxelGrid:
         return grid.reshape(-1, 3)
 
 
+def outside_bodies(points: np.ndarray, bodies) -> np.ndarray:
+    """Which points lie outside every vertical cylinder ``(xy centre, radius, top z)`` standing on the floor."""
+    keep = np.ones(len(points), dtype=bool)
+    for centre, radius, top in bodies:
+        keep &= ~((np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) < radius) & (points[:, 2] <= top))
+    return keep
+
+
 def pack_keys(index) -> np.ndarray:
     """Pack integer indices ``(N, 3)`` into int64 keys (x-major order)."""
     idx = np.asarray(index, dtype=np.int64) + KEY_OFFSET

@@ -31,7 +31,7 @@ def flatten(record: dict, fractions) -> dict:
     acc = s["accuracy"]
     free_key = next(k for k in s if k.startswith("time_to_") and k.endswith("_free_observed_s"))
     dist = list(s["distance_m"].values())
-    msgs = s["messages"].values()
+    per_kind = [k for robot in s["messages"].values() for k in robot.values()]
     row.update({
         "mission_time_s": s["mission_time_s"], "stop_reason": s["stop_reason"],
         "final_entropy_fraction": s["final_entropy_fraction"],
@@ -39,8 +39,8 @@ def flatten(record: dict, fractions) -> dict:
         "occupied_precision": acc["occupied_precision"], "occupied_recall": acc["occupied_recall"],
         "path_length_mean_m": float(np.mean(dist)), "path_lengths_m": ";".join(f"{d:.2f}" for d in dist),
         "overlap_rate": s["overlap_rate"], "workload_cv": s["workload_cv"],
-        "messages": sum(k["count"] for m in msgs for k in m.values()),
-        "bytes": sum(k["bytes"] for m in s["messages"].values() for k in m.values()),
+        "messages": sum(k["count"] for k in per_kind),
+        "bytes": sum(k["bytes"] for k in per_kind),
         "wall_time_s": s.get("wall_time_s"),
     })
     return row

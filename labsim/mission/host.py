@@ -12,6 +12,7 @@ import threading
 
 import numpy as np
 
+from entromap.geometry import outside_bodies
 from entromap.map import VoxelMap
 
 STATES = ("ready", "running", "paused", "stopped")
@@ -77,10 +78,7 @@ class MapCollector:
 
         The batch is traced once and the same scan also updates the collectors in ``also``.
         """
-        keep = np.ones(len(points), dtype=bool)
-        for centre, radius, top in bodies:
-            keep &= ~((np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) < radius)
-                      & (points[:, 2] <= top))
+        keep = outside_bodies(points, bodies)
         if keep.any():
             scan = self.map.scan(points[keep], origin, max_range=self.max_range)
             for collector in (self, *also):
