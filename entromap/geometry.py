@@ -78,8 +78,21 @@ class VoxelGrid:
         return int(np.prod(self.shape))
 
     def index(self, points) -> np.ndarray:
-        """v(x): the integer index ``(N, 3)`` of the voxel holding each point."""
-        return np.floor(np.asarray(points, dtype=np.float64) / self.voxel_size).astype(np.int64)
+        """v(x): the integer index ``(N, 3)`` of the voxel holding each point (ValueError beyond the keys)."""
+        pts = np.asarray(points, dtype=np.float64)
+        self.check_keyable(pts)
+        return np.floor(pts / self.voxel_size).astype(np.int64)
+
+    def check_keyable(self, points, name: str = "points") -> None:
+        """Every point's voxel index must fit a key (|index| within 2**20), or keys of distant voxels
+        would wrap onto near ones: a ValueError otherwise, before anything uses them."""
+        scaled = np.asarray(points, dtype=np.float64).reshape(-1, 3) / self.voxel_size
+        bad = ~np.all((scaled >= -KEY_OFFSET) & (scaled < KEY_OFFSET), axis=1)
+        if bad.any():
+            first = np.asarray(points, dtype=np.float64).reshape(-1, 3)[np.argmax(bad)]
+            raise ValueError(f"{name}: {int(bad.sum())} point(s) lie beyond the map's reach of "
+                             f"{KEY_OFFSET * self.voxel_size:g} m per axis at voxel size {self.voxel_size:g} m "
+                             f"(first: {first.tolist()})")
 
     def center(self, index) -> np.ndarray:
         """w(l): the centre ``(N, 3)`` of each voxel index, in metres."""

@@ -10,16 +10,21 @@ from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import _key, grid_args, scan_voxels, traced_ray
 from entromap.sensor_model import SensorModel
+from entromap.validate import integer
 
 
 @dataclass(frozen=True)
 class Scan:
-    """One batch's voxels (sorted keys) and their class (FREE or HIT), for a given grid layout."""
+    """One batch's voxels (sorted keys) and its observations of each, ``(n_hit, n_free)`` uint8
+    per voxel under the sensor model's evidence mode, for a given grid layout."""
 
     keys: np.ndarray
-    classes: np.ndarray
+    counts: np.ndarray
     layout: tuple
 
+
+MAX_BINS = 1024
+"""Most coverage bins a map may have: entropy tables grow with bins x count_cap**2."""
 
 DENSE_LOOKUP_LIMIT = 1 << 22
 """Bounded maps up to this many voxels look counts up in a dense copy (2 bytes a voxel) when tracing."""
@@ -46,8 +51,7 @@ class VoxelMap:
     """
 
     def __init__(self, voxel_size: float = 0.1, bins: int = 128, bounds=None, model: SensorModel | None = None):
-        if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 2:
-            raise ValueError(f"bins must be an integer >= 2, got {bins!r}")
+        integer("bins", bins, 2, MAX_BINS)
         self.grid = VoxelGrid(voxel_size, bounds)
         self.bins = int(bins)
         self.model = model or SensorModel()
@@ -75,34 +79,40 @@ class VoxelMap:
     def integrate(self, points, origin, max_range: float | None = None) -> None:
         """Bayesian update with one batch M_k = (x_k, V_k) of rays from ``origin`` to ``points``.
 
-        Each voxel is updated once per batch: hit evidence where a ray ends,
-        free evidence where rays cross, hit winning where both occur.
+        Hit evidence where a ray ends, free evidence where rays cross: one count per
+        ray (at most ``model.max_rays_per_voxel`` of each class per voxel) with
+        ``evidence="per-ray"``, one per voxel, hit winning, with ``"per-scan"``.
         """
         self.integrate_scan(self.scan(points, origin, max_range))
 
     def scan(self, points, origin, max_range: float | None = None) -> "Scan":
         """The voxels one batch touches and their class, without updating: integrate it with
         :meth:`integrate_scan`, into this map or any map of the same grid and sensor model."""
-        pts = as_points(points)
-        org = as_point(origin, "origin")
-        mr = _check_max_range(max_range)
-        keys, cls = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m)
-        return Scan(keys, cls, self._layout())
+        pts, org, mr = self._rays(points, origin, max_range)
+        keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
+                                   self.model.evidence == "per-scan")
+        return Scan(keys, counts, self._layout())
 
     def integrate_scan(self, scan: "Scan") -> None:
-        """Bayesian update with a scan made by :meth:`scan` (one count per voxel)."""
+        """Bayesian update with a scan made by :meth:`scan`: its counts add to the voxels'."""
         if scan.layout != self._layout():
             raise ValueError("the scan was made for another grid or sensor model")
-        self._keys, self._counts = _merge(self._keys, self._counts, scan.keys, scan.classes, self.model.count_cap)
+        self._keys, self._counts = _merge(self._keys, self._counts, scan.keys, scan.counts, self.model.count_cap)
+
+    def _rays(self, points, origin, max_range):
+        """Validated rays: end points, origin (each within the keys' reach) and max range."""
+        pts = as_points(points)
+        org = as_point(origin, "origin")
+        self.grid.check_keyable(pts)
+        self.grid.check_keyable(org, "origin")
+        return pts, org, _check_max_range(max_range)
 
     def _layout(self):
         return (self.voxel_size, None if self.grid.bounds is None else self.grid.bounds.tobytes(), self.model)
 
     def ray_information(self, points, origin, max_range: float | None = None) -> np.ndarray:
         """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""
-        pts = as_points(points)
-        org = as_point(origin, "origin")
-        mr = _check_max_range(max_range)
+        pts, org, mr = self._rays(points, origin, max_range)
         entropy, _ = self.model.tables(self.bins)
         lo, hi, bounded, lo_idx, hi_idx = grid_args(self.grid)
         return _ray_information(org, pts, self.voxel_size, lo, hi, bounded, 0.0 if mr is None else mr,
@@ -226,8 +236,8 @@ def _check_max_range(max_range):
 
 
 @numba.njit(cache=True)
-def _merge(keys, counts, skeys, scls, cap):
-    """Merge a scan's sorted (key, class) pairs into the sorted store, adding one count each."""
+def _merge(keys, counts, skeys, scounts, cap):
+    """Merge a scan's sorted keys and count pairs into the sorted store, adding the counts."""
     n, m = len(keys), len(skeys)
     out_k = np.empty(n + m, dtype=np.int64)
     out_c = np.empty((n + m, 2), dtype=np.uint8)
@@ -245,11 +255,9 @@ def _merge(keys, counts, skeys, scls, cap):
                 h = np.int64(counts[i, 0])
                 f = np.int64(counts[i, 1])
                 i += 1
-            if scls[j] == 2:
-                h += 1
-            else:
-                f += 1
-            if h > cap or f > cap:   # clamp: halve both, keeping their ratio
+            h += np.int64(scounts[j, 0])
+            f += np.int64(scounts[j, 1])
+            while h > cap or f > cap:   # clamp: halve both, keeping their ratio
                 h = (h + 1) // 2
                 f = (f + 1) // 2
             out_k[o] = skeys[j]

@@ -1,10 +1,19 @@
-"""Write files under a temporary name and rename, so a crash never leaves half a file."""
+"""Write files under a temporary name and rename, so a crash never leaves half a file.
+
+Temporary names carry the writer's process id (``.<name>.partial-<pid>-<random>``):
+a process killed mid-write leaves its staging file or folder behind, and the
+next write into the same folder removes those whose process is gone.
+"""
 from __future__ import annotations
 
 import contextlib
 import os
+import re
+import shutil
 import tempfile
 from pathlib import Path
+
+_STAGING = re.compile(r"^\..+\.partial-(\d+)-[^/]+$")
 
 
 @contextlib.contextmanager
@@ -13,7 +22,8 @@ def atomic_path(path, suffix: str | None = None):
     path = Path(path)
     if not path.parent.exists():
         raise ValueError(f"cannot write {path}: folder {path.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent)
+    clean_stale(path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=staging_prefix(path), suffix=suffix or path.suffix, dir=path.parent)
     os.close(fd)
     try:
         yield Path(tmp)
@@ -23,6 +33,39 @@ def atomic_path(path, suffix: str | None = None):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def staging_prefix(path) -> str:
+    """The hidden prefix of this process's temporary names for ``path`` (for mkstemp / mkdtemp)."""
+    return f".{Path(path).name}.partial-{os.getpid()}-"
+
+
+def clean_stale(folder) -> list[Path]:
+    """Remove staging files and folders in ``folder`` left by processes that no longer run."""
+    removed = []
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(folder):
+            match = _STAGING.match(entry.name)
+            if match and not _alive(int(match.group(1))):
+                with contextlib.suppress(OSError):
+                    if entry.is_dir(follow_symlinks=False):
+                        shutil.rmtree(entry.path)
+                    else:
+                        os.unlink(entry.path)
+                    removed.append(Path(entry.path))
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True     # another user's process (or an impossible id): leave it alone
+    return True
 
 
 def current_umask() -> int:

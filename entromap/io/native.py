@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import json
+import struct
 import zipfile
+import zlib
 from dataclasses import asdict
 from pathlib import Path
 
@@ -26,8 +28,25 @@ def save_map(m, path) -> None:
                                 keys=m._keys, counts=m._counts)
 
 
+MAX_LOAD_VOXELS = 1 << 27
+"""Most voxels a map file may hold (1.3 GB of keys and counts): a file declaring more is refused
+before anything is read, so a damaged or hostile file never costs more than that."""
+MAX_HEADER_BYTES = 1 << 16
+_MEMBERS = {"header": (np.uint8, 1), "keys": (np.int64, 1), "counts": (np.uint8, 2)}
+_ZIP_ERRORS = (OSError, EOFError, ValueError, RuntimeError, NotImplementedError, zipfile.BadZipFile,
+               zipfile.LargeZipFile, zlib.error, struct.error)
+
+
+class _Corrupt(ValueError):
+    """A problem this module found itself (its message is final), as opposed to one the zip reader raised."""
+
+
 def load_map(path):
-    """Read a map file written by :func:`save_map`; a foreign or corrupt file raises ValueError."""
+    """Read a map file written by :func:`save_map`; a foreign or corrupt file raises ValueError.
+
+    Every size is checked against the header and the archive's member sizes
+    before it is read, and every field against the header; nothing is unpickled.
+    """
     from entromap.map import VoxelMap
     from entromap.sensor_model import SensorModel
 
@@ -35,21 +54,77 @@ def load_map(path):
     if not path.is_file():
         raise ValueError(f"map file {path} does not exist")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            header = json.loads(bytes(data["header"]).decode())
-            keys = np.array(data["keys"], dtype=np.int64)
-            counts = np.array(data["counts"], dtype=np.uint8)
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path} is not an entromap map file ({exc.__class__.__name__}: {exc})") from exc
-    if not isinstance(header, dict) or header.get("format") != FORMAT:
-        raise ValueError(f"{path} is not an entromap map file (format {header.get('format') if isinstance(header, dict) else None!r})")
-    if header.get("version") != VERSION:
-        raise ValueError(f"{path} has map format version {header.get('version')}, this entromap reads {VERSION}")
-    if keys.ndim != 1 or counts.shape != (len(keys), 2) or np.any(np.diff(keys) <= 0):
-        raise ValueError(f"{path} is corrupt: voxel keys and counts do not match")
-    try:
-        m = VoxelMap(header["voxel_size"], header["bins"], header["bounds"], SensorModel(**header["model"]))
-    except (KeyError, TypeError) as exc:
-        raise ValueError(f"{path} is corrupt: bad header ({exc})") from exc
+        with zipfile.ZipFile(path) as archive:
+            header = _read_header(path, archive)
+            try:
+                m = VoxelMap(header["voxel_size"], header["bins"], header["bounds"], SensorModel(**header["model"]))
+            except (KeyError, TypeError, ValueError) as exc:
+                raise _Corrupt(f"{path} is corrupt: bad header ({type(exc).__name__}: {exc})") from None
+            limit = MAX_LOAD_VOXELS if m.bounds is None else min(MAX_LOAD_VOXELS, m.grid.n_voxels)
+            keys = _read_member(path, archive, "keys", limit)
+            counts = _read_member(path, archive, "counts", limit)
+    except _Corrupt:
+        raise
+    except _ZIP_ERRORS as exc:
+        raise _Corrupt(f"{path} is not an entromap map file ({type(exc).__name__}: {exc})") from None
+    _check_voxels(path, m, keys, counts)
     m._keys, m._counts = keys, counts
     return m
+
+
+def _read_header(path: Path, archive: zipfile.ZipFile) -> dict:
+    raw = _read_member(path, archive, "header", MAX_HEADER_BYTES)
+    try:
+        header = json.loads(raw.tobytes().decode())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _Corrupt(f"{path} is not an entromap map file (header: {exc})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        fmt = header.get("format") if isinstance(header, dict) else None
+        raise _Corrupt(f"{path} is not an entromap map file (format {fmt!r})")
+    if header.get("version") != VERSION:
+        raise _Corrupt(f"{path} has map format version {header.get('version')!r}, this entromap reads {VERSION}")
+    return header
+
+
+def _read_member(path: Path, archive: zipfile.ZipFile, name: str, max_rows: int) -> np.ndarray:
+    """One ``.npy`` member, after checking its dtype and shape against the limit and its declared size."""
+    dtype, ndim = _MEMBERS[name]
+    try:
+        info = archive.getinfo(f"{name}.npy")
+    except KeyError:
+        raise _Corrupt(f"{path} is not an entromap map file (no {name!r} array)") from None
+    with archive.open(info) as fh:
+        version = np.lib.format.read_magic(fh)
+        if version not in ((1, 0), (2, 0), (3, 0)):
+            raise _Corrupt(f"{path} is corrupt: {name!r} has .npy version {version}")
+        read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, found = read_header(fh)
+        want = (2,) if ndim == 2 else ()
+        if found != np.dtype(dtype).newbyteorder("<") or fortran or len(shape) != ndim or tuple(shape[1:]) != want:
+            raise _Corrupt(f"{path} is corrupt: {name!r} is {found} of shape {shape}, "
+                             f"expected {np.dtype(dtype)} of shape (n{', 2' if ndim == 2 else ''})")
+        if shape[0] > max_rows:
+            raise _Corrupt(f"{path} is corrupt: {name!r} declares {shape[0]} rows, more than the "
+                             f"{max_rows} the map can hold")
+        nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        if info.file_size != fh.tell() + nbytes:
+            raise _Corrupt(f"{path} is corrupt: {name!r} declares {nbytes} bytes of data, its archive member "
+                             f"holds {info.file_size - fh.tell()}")
+        data = fh.read(nbytes)
+        if len(data) != nbytes:
+            raise _Corrupt(f"{path} is corrupt: {name!r} is truncated")
+    return np.frombuffer(data, dtype=found).reshape(shape).astype(dtype)
+
+
+def _check_voxels(path: Path, m, keys: np.ndarray, counts: np.ndarray) -> None:
+    """Keys sorted, unique and inside the bounds; counts within the sensor model's cap."""
+    from entromap.geometry import unpack_keys
+
+    if counts.shape != (len(keys), 2):
+        raise _Corrupt(f"{path} is corrupt: {len(keys)} voxel keys but {len(counts)} count pairs")
+    if len(keys) and (keys[0] < 0 or np.any(np.diff(keys) <= 0)):
+        raise _Corrupt(f"{path} is corrupt: voxel keys are not unique, sorted and non-negative")
+    if not m.grid.inside(unpack_keys(keys)).all():
+        raise _Corrupt(f"{path} is corrupt: voxel keys lie outside the map's bounds")
+    if len(counts) and counts.max() > m.model.count_cap:
+        raise _Corrupt(f"{path} is corrupt: counts exceed the sensor model's count_cap {m.model.count_cap}")

@@ -6,11 +6,23 @@ import open3d as o3d
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
 
+_PROPERTIES = ("property double x\nproperty double y\nproperty double z\n"
+               "property uchar red\nproperty uchar green\nproperty uchar blue\n")
+
 
 def write_ply(m, path, threshold: float = 0.5, color_by: str = "coverage", mesh: bool = True) -> None:
-    """Write the voxels with E[C] > ``threshold`` as cubes (``mesh``) or voxel-centre points."""
+    """Write the voxels with E[C] > ``threshold`` as cubes (``mesh``) or voxel-centre points.
+
+    A map with no such voxel is a valid map: it gets a valid PLY with no vertices
+    (Open3D refuses to write one, so its header is written here, in Open3D's layout).
+    """
     centres, colors = occupied_voxels(m, threshold, color_by)
     with atomic_path(path, suffix=".ply") as tmp:
+        if len(centres) == 0:
+            faces = "element face 0\nproperty list uchar uint vertex_indices\n" if mesh else ""
+            tmp.write_bytes(f"ply\nformat binary_little_endian 1.0\nelement vertex 0\n{_PROPERTIES}{faces}"
+                            f"end_header\n".encode())
+            return
         if mesh:
             v, t, c = cube_mesh(centres, colors, m.voxel_size)
             geom = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(t))

@@ -11,7 +11,7 @@ from pathlib import Path
 import tomli_w
 
 import entromap.io
-from entromap.io.atomic import current_umask
+from entromap.io.atomic import clean_stale, current_umask, staging_prefix
 from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
@@ -19,19 +19,29 @@ OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.pl
 
 
 def check_output_dir(out_dir) -> Path:
-    """The output folder must be new or empty, and its parent must exist (ValueError otherwise)."""
+    """The output folder must be new or empty, and its parent must exist and take a new folder
+    (ValueError otherwise): checked before a mission, so a mission is never run for nothing."""
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ValueError(f"output folder {out} exists and is not empty")
-    if not out.parent.exists():
+    if not out.parent.is_dir():
         raise ValueError(f"cannot create {out}: folder {out.parent} does not exist")
+    try:   # the staging folder write_outputs makes, with a file in it: read-only, full or /proc fail here
+        probe = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
+        try:
+            (probe / "probe").write_bytes(b"\0" * 4096)
+        finally:
+            shutil.rmtree(probe, ignore_errors=True)
+    except OSError as exc:
+        raise ValueError(f"cannot write into {out.parent}: {exc.strerror or exc}") from None
     return out
 
 
 def write_outputs(result, out_dir, world_bounds) -> Path:
     """Write every output into a staging folder beside ``out_dir``, then rename it into place."""
     out = check_output_dir(out_dir)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    clean_stale(out.parent)
+    stage = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
     try:
         _write_all(result, stage, world_bounds)
         os.chmod(stage, 0o777 & ~current_umask())

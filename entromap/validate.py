@@ -1,0 +1,55 @@
+"""One validation layer for configuration fields: each check raises a ValueError naming the field.
+
+``where`` is the owner and field as the user sees it (``"AgentParams.max_range_m"``),
+so every dataclass's ``__post_init__`` reads as a list of one-line rules.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def is_real(val) -> bool:
+    """A finite int or float (numpy scalars included), not a bool."""
+    return (not isinstance(val, (bool, np.bool_)) and isinstance(val, (int, float, np.integer, np.floating))
+            and math.isfinite(val))
+
+
+def number(where: str, val, lo: float | None = None, hi: float | None = None,
+           lo_open: bool = False, hi_open: bool = False) -> None:
+    """A finite number within the given (closed unless ``*_open``) limits."""
+    ok = is_real(val)
+    if ok and lo is not None:
+        ok = val > lo if lo_open else val >= lo
+    if ok and hi is not None:
+        ok = val < hi if hi_open else val <= hi
+    if not ok:
+        raise ValueError(f"{where} must be {_describe('a finite number', lo, hi, lo_open, hi_open)}, got {val!r}")
+
+
+def positive(where: str, val) -> None:
+    number(where, val, lo=0, lo_open=True)
+
+
+def non_negative(where: str, val) -> None:
+    number(where, val, lo=0)
+
+
+def integer(where: str, val, lo: int | None = None, hi: int | None = None) -> None:
+    """An int (not a bool) within the closed limits."""
+    ok = not isinstance(val, (bool, np.bool_)) and isinstance(val, (int, np.integer))
+    if ok and ((lo is not None and val < lo) or (hi is not None and val > hi)):
+        ok = False
+    if not ok:
+        raise ValueError(f"{where} must be {_describe('an integer', lo, hi, False, False)}, got {val!r}")
+
+
+def _describe(kind: str, lo, hi, lo_open: bool, hi_open: bool) -> str:
+    if lo is not None and hi is not None:
+        return f"{kind} in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    if lo is not None:
+        return f"{kind} {'>' if lo_open else '>='} {lo:g}"
+    if hi is not None:
+        return f"{kind} {'<' if hi_open else '<='} {hi:g}"
+    return kind
