@@ -19,6 +19,7 @@ from entromap.map import VoxelMap
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
 from entromap.stereo import measured_visibility
+from entromap.validate import integer, non_negative, positive
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,14 @@ class AgentParams:
     patience: int = 3
     """Consecutive selections without a viewpoint before the robot is done. Under coordination
     an empty selection can be temporary: teammates may have announced every nearby frontier."""
+
+    def __post_init__(self):
+        non_negative("AgentParams.useful_threshold_bits", self.useful_threshold_bits)
+        integer("AgentParams.max_shared_points", self.max_shared_points, 1)
+        for name in ("max_range_m", "initial_r_m", "initial_alpha_rad"):
+            positive(f"AgentParams.{name}", getattr(self, name))
+        non_negative("AgentParams.teammate_margin_m", self.teammate_margin_m)
+        integer("AgentParams.patience", self.patience, 1)
 
 
 class SurveyController:

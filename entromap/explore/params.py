@@ -5,6 +5,8 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from entromap.validate import integer, non_negative, number, positive
+
 PLANES = ("level", "sensor")
 
 
@@ -88,27 +90,18 @@ class ExploreParams:
     def __post_init__(self):
         if not isinstance(self.non_interference, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.non_interference must be a bool, got {self.non_interference!r}")
-        _positive("xi_bits", self.xi_bits)
-        _non_negative("kappa", self.kappa)
-        _positive("body_radius", self.body_radius)
-        _non_negative("ground_clearance", self.ground_clearance)
+        for name in ("xi_bits", "body_radius"):
+            positive(f"ExploreParams.{name}", getattr(self, name))
+        for name in ("kappa", "ground_clearance", "utility_cost_beta", "standoff_m"):
+            non_negative(f"ExploreParams.{name}", getattr(self, name))
         if self.plane not in PLANES:
             raise ValueError(f"ExploreParams.plane must be one of {PLANES}, got {self.plane!r}")
-        n = self.gaze_directions
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 8 <= n <= 1440:
-            raise ValueError(f"ExploreParams.gaze_directions must be an integer in [8, 1440], got {n!r}")
-        _non_negative("utility_cost_beta", self.utility_cost_beta)
-        _non_negative("standoff_m", self.standoff_m)
-        if not _is_real(self.coverage_min_share) or not 0.0 <= self.coverage_min_share < 1.0:
-            raise ValueError(f"ExploreParams.coverage_min_share must be in [0, 1), got {self.coverage_min_share!r}")
-        n = self.coverage_gazes
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= self.gaze_directions:
-            raise ValueError(f"ExploreParams.coverage_gazes must be an integer in [1, gaze_directions], got {n!r}")
+        integer("ExploreParams.gaze_directions", self.gaze_directions, 8, 1440)
+        number("ExploreParams.coverage_min_share", self.coverage_min_share, 0, 1, hi_open=True)
+        integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
         if not isinstance(self.occlusion_aware, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.occlusion_aware must be a bool, got {self.occlusion_aware!r}")
-        t = self.occlusion_threshold
-        if not _is_real(t) or not 0.0 < t < 1.0:
-            raise ValueError(f"ExploreParams.occlusion_threshold must be in (0, 1), got {t!r}")
+        number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)
 
     def to_dict(self) -> dict:
         """All fields, for a TOML configuration."""
@@ -123,16 +116,3 @@ class ExploreParams:
             raise ValueError(f"ExploreParams: unknown field(s) {unknown}; known: {sorted(known)}")
         return cls(**data)
 
-
-def _is_real(val) -> bool:
-    return not isinstance(val, bool) and isinstance(val, (int, float, np.integer, np.floating)) and np.isfinite(val)
-
-
-def _positive(name, val):
-    if not _is_real(val) or val <= 0:
-        raise ValueError(f"ExploreParams.{name} must be a positive finite number, got {val!r}")
-
-
-def _non_negative(name, val):
-    if not _is_real(val) or val < 0:
-        raise ValueError(f"ExploreParams.{name} must be a finite number >= 0, got {val!r}")

@@ -10,10 +10,14 @@ from entromap.bus import ChannelParams
 from entromap.config import from_dict, to_dict
 from entromap.explore import ExploreParams
 from entromap.explore.selection import STRATEGIES
+from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
+from entromap.validate import integer, non_negative, number, positive
 from labsim.robot import RobotParams
 
 SENSORS = ("stereo", "raycast")
+MAX_SNAPSHOTS = 12
+"""Most instants mission.png shows (each one is a panel with its own gradient field)."""
 LOCALIZATION_MODES = ("truth", "ceiling")
 
 
@@ -31,8 +35,8 @@ class LocalizationConfig:
     def __post_init__(self):
         if self.mode not in LOCALIZATION_MODES:
             raise ValueError(f"localization mode must be one of {', '.join(LOCALIZATION_MODES)}, got {self.mode!r}")
-        if self.noise_xy_m < 0 or self.noise_yaw_rad < 0:
-            raise ValueError("localization noise must be >= 0")
+        non_negative("localization.noise_xy_m", self.noise_xy_m)
+        non_negative("localization.noise_yaw_rad", self.noise_yaw_rad)
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,12 @@ class Fault:
     """This robot's localization position noise instead of the server's, m."""
     noise_yaw_rad: float | None = None
     """This robot's localization heading noise, rad."""
+
+    def __post_init__(self):
+        integer("faults.robot", self.robot, 0)
+        for name in ("fail_at_s", "noise_xy_m", "noise_yaw_rad"):
+            if getattr(self, name) is not None:
+                non_negative(f"faults (robot {self.robot}).{name}", getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -92,28 +102,31 @@ class MissionConfig:
     faults: tuple[Fault, ...] = ()
 
     def __post_init__(self):
-        if self.robots < 1:
-            raise ValueError(f"robots must be >= 1, got {self.robots}")
+        integer("robots", self.robots, 1)
         if self.strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {self.strategy!r} (known: {', '.join(sorted(STRATEGIES))})")
         if self.sensor not in SENSORS:
             raise ValueError(f"sensor must be one of {', '.join(SENSORS)}, got {self.sensor!r}")
-        if self.seed < 0:
-            raise ValueError(f"seed must be >= 0, got {self.seed}")
+        integer("seed", self.seed, 0)
         for name in ("max_time_s", "voxel_size_m", "acquisition_time_s"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.stop_entropy_fraction < 1:
-            raise ValueError(f"stop_entropy_fraction must be in (0, 1), got {self.stop_entropy_fraction}")
-        if any(not 0 < f < 1 for f in self.report_fractions):
-            raise ValueError(f"report_fractions must lie in (0, 1), got {list(self.report_fractions)}")
-        if self.raycast_stride < 1 or self.raycast_disparity_noise_px < 0:
-            raise ValueError("raycast_stride must be >= 1 and raycast_disparity_noise_px >= 0")
-        if self.start_jitter_m < 0 or self.acquire_clearance_m < 0 or self.snapshots < 1:
-            raise ValueError("start_jitter_m and acquire_clearance_m must be >= 0, snapshots >= 1")
+            positive(name, getattr(self, name))
+        integer("bins", self.bins, 2, MAX_BINS)
+        number("stop_entropy_fraction", self.stop_entropy_fraction, 0, 1, lo_open=True, hi_open=True)
+        for f in self.report_fractions:
+            number("report_fractions[]", f, 0, 1, lo_open=True, hi_open=True)
+        integer("raycast_stride", self.raycast_stride, 1)
+        non_negative("raycast_disparity_noise_px", self.raycast_disparity_noise_px)
+        non_negative("start_jitter_m", self.start_jitter_m)
+        non_negative("acquire_clearance_m", self.acquire_clearance_m)
+        number("free_volume_fraction", self.free_volume_fraction, 0, 1, lo_open=True)
+        integer("snapshots", self.snapshots, 1, MAX_SNAPSHOTS)
+        seen = set()
         for fault in self.faults:
-            if not 0 <= fault.robot < self.robots:
+            if not fault.robot < self.robots:
                 raise ValueError(f"fault names robot {fault.robot}, but the team has robots 0..{self.robots - 1}")
+            if fault.robot in seen:
+                raise ValueError(f"two faults name robot {fault.robot}: give one [[faults]] entry per robot")
+            seen.add(fault.robot)
 
     def with_options(self, **options) -> "MissionConfig":
         """A copy with the given top-level fields replaced (None values are ignored)."""
