@@ -148,9 +148,13 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
               help="Export voxels whose expected coverage E[C] exceeds this.")
-@click.option("--color-by", type=click.Choice(["coverage", "entropy"]), default="coverage", show_default=True)
+@click.option("--color-by", type=click.Choice(["coverage", "entropy"]),
+              help="Colours of PLY/VRML cubes [default: coverage]; for .ot, writes a coloured ColorOcTree.")
 def export(map_path, out, threshold, color_by):
-    """Export a saved map (MAP.npz) to PLY or VRML 2.0, chosen by OUT's extension (.ply, .wrl)."""
+    """Export a saved map (MAP.npz) by OUT's extension: PLY or VRML 2.0 cubes (.ply, .wrl), an
+    OctoMap binary tree (.bt: occupied where E[C] > threshold, free where observed and not, unknown
+    where unobserved) or full tree (.ot: each voxel's E[C] as its occupancy probability). OctoMap
+    files need the octomap extra: pip install 'entromap[octomap]'."""
     import entromap.io
     from entromap import VoxelMap
 
@@ -160,6 +164,43 @@ def export(map_path, out, threshold, color_by):
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     click.echo(f"wrote {len(m.occupied_centers(threshold))} voxels to {out}")
+
+
+@main.command("import")
+@click.argument("tree_path", metavar="IN", type=click.Path(path_type=Path))
+@click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--bins", type=click.IntRange(min=2), default=128, show_default=True, help="Coverage bins per voxel.")
+@click.option("--bounds", help="Keep the voxels inside x0,y0,z0,x1,y1,z1 (m) and bound the map there.  "
+                               "[default: unbounded]")
+def import_(tree_path, out, bins, bounds):
+    """Read an OctoMap tree (IN.bt or IN.ot) into a native map (OUT.npz).
+
+    Each leaf becomes voxels whose coverage pdf is the one of entromap's sensor
+    model with the fewest observations whose E[C] is within 0.005 of the stored
+    occupancy probability, on the same side of 0.5. Needs the octomap extra.
+    """
+    from entromap import VoxelMap
+
+    try:
+        m = VoxelMap.from_octomap(tree_path, bins=bins, bounds=_parse_bounds(bounds))
+        m.save(out)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    click.echo(f"read {len(m)} voxels ({len(m.occupied_centers())} occupied) from {tree_path}; wrote {out}")
+
+
+def _parse_bounds(text):
+    """``x0,y0,z0,x1,y1,z1`` in metres as ((x0, y0, z0), (x1, y1, z1)), or None."""
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 6:
+        raise click.BadParameter(f"expected six comma-separated numbers x0,y0,z0,x1,y1,z1, got {text!r}",
+                                 param_hint="--bounds")
+    return (vals[:3], vals[3:])
 
 
 @main.command()

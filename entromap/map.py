@@ -216,6 +216,13 @@ class VoxelMap:
         from entromap.io.native import load_map
         return load_map(path)
 
+    @classmethod
+    def from_octomap(cls, path, bins: int = 128, model: SensorModel | None = None, bounds=None) -> "VoxelMap":
+        """Read an OctoMap ``.bt`` / ``.ot`` file (needs ``entromap[octomap]``); the pdfs are made from
+        the stored probabilities as :mod:`entromap.io.octomap` states."""
+        from entromap.io.octomap import read_octomap
+        return read_octomap(path, bins, model, bounds)
+
     def copy(self) -> "VoxelMap":
         other = VoxelMap(self.voxel_size, self.bins, self.bounds, self.model)
         other._keys, other._counts = self._keys.copy(), self._counts.copy()

@@ -1,4 +1,4 @@
-"""File formats of entromap maps: native ``.npz``, PLY (Open3D) and VRML 2.0."""
+"""File formats of entromap maps: native ``.npz``, PLY (Open3D), VRML 2.0 and OctoMap ``.bt`` / ``.ot``."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,14 +6,26 @@ from pathlib import Path
 from entromap.io.ply import write_ply
 from entromap.io.vrml import write_vrml
 
-EXPORTERS = {".ply": write_ply, ".wrl": write_vrml, ".vrml": write_vrml}
+
+def _write_octomap(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
+    from entromap.io.octomap import write_octomap   # the binding is an optional extra
+    write_octomap(m, path, threshold=threshold, color_by=color_by)
 
 
-def export(m, path, threshold: float = 0.5, color_by: str = "coverage") -> None:
-    """Export the occupied voxels (E[C] > threshold) of map ``m``; the format follows the extension."""
+EXPORTERS = {".ply": write_ply, ".wrl": write_vrml, ".vrml": write_vrml, ".bt": _write_octomap,
+             ".ot": _write_octomap}
+
+
+def export(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
+    """Export the occupied voxels (E[C] > threshold) of map ``m``; the format follows the extension.
+
+    Meshes are coloured by ``color_by`` (default coverage); an ``.ot`` tree is a coloured
+    ``ColorOcTree`` only when ``color_by`` is given, a plain ``OcTree`` otherwise."""
     ext = Path(path).suffix.lower()
     if ext not in EXPORTERS:
         raise ValueError(f"cannot export to {path}: unknown extension {ext!r} (use one of {', '.join(EXPORTERS)})")
+    if ext not in (".bt", ".ot"):
+        color_by = color_by or "coverage"
     EXPORTERS[ext](m, path, threshold=threshold, color_by=color_by)
 
 

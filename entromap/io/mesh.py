@@ -13,17 +13,21 @@ _TRIANGLES = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0
 
 def occupied_voxels(m, threshold: float, color_by: str):
     """Centres (K, 3) of voxels with E[C] > threshold and their RGB colours (K, 3) in [0, 1]."""
-    if color_by not in ("coverage", "entropy"):
-        raise ValueError(f"color_by must be 'coverage' or 'entropy', got {color_by!r}")
     if not (0.0 <= threshold <= 1.0):
         raise ValueError(f"threshold must be in [0, 1], got {threshold}")
     keep = m.observed_coverage() > threshold
-    centres = m.grid.center(m.observed_indices()[keep])
+    return m.grid.center(m.observed_indices()[keep]), voxel_colors(m, color_by)[keep]
+
+
+def voxel_colors(m, color_by: str) -> np.ndarray:
+    """RGB colours (K, 3) in [0, 1] of every stored voxel, in key order: E[C] (viridis) or H / log2 b (magma)."""
+    if color_by not in ("coverage", "entropy"):
+        raise ValueError(f"color_by must be 'coverage' or 'entropy', got {color_by!r}")
     if color_by == "coverage":
-        values, cmap = m.observed_coverage()[keep], "viridis"
+        values, cmap = m.observed_coverage(), "viridis"
     else:
-        values, cmap = m.observed_entropies()[keep] / np.log2(m.bins), "magma"
-    return centres, colormaps[cmap](np.clip(values, 0, 1))[:, :3]
+        values, cmap = m.observed_entropies() / np.log2(m.bins), "magma"
+    return colormaps[cmap](np.clip(values, 0, 1))[:, :3]
 
 
 def cube_mesh(centres: np.ndarray, colors: np.ndarray, edge: float):
