@@ -16,7 +16,6 @@ import numba
 import numpy as np
 
 from entromap.geometry import KEY_BITS, KEY_OFFSET, VoxelGrid
-from entromap.sensor_model import FREE, HIT
 
 _EMPTY = -1
 _TIE = 1e-9   # relative tolerance (in voxels) under which boundary crossings count as simultaneous
@@ -36,32 +35,54 @@ def _slot(key, mask):
     return np.int64(z ^ (z >> np.uint64(31))) & mask
 
 
+_HIT_COL, _FREE_COL = 0, 1   # columns of a count pair, as in VoxelMap's store
+
+
 @numba.njit(cache=True)
-def _set_insert(keys, cls, key, c):
-    """Insert into an open-addressing set; the larger class wins. Returns 1 if the key is new."""
+def _set_slot(keys, key):
+    """Slot of ``key`` in an open-addressing set, claiming an empty one if absent; (slot, is_new)."""
     mask = len(keys) - 1
     i = _slot(key, mask)
     while True:
         k = keys[i]
         if k == key:
-            if c > cls[i]:
-                cls[i] = c
-            return 0
+            return i, False
         if k == _EMPTY:
             keys[i] = key
-            cls[i] = c
-            return 1
+            return i, True
         i = (i + 1) & mask
 
 
 @numba.njit(cache=True)
-def _grow(keys, cls):
+def _set_count(keys, counts, key, col, cap):
+    """Add one observation of class column ``col`` to ``key``, at most ``cap``. Returns 1 if the key is new."""
+    i, new = _set_slot(keys, key)
+    if counts[i, col] < cap:
+        counts[i, col] += 1
+    return 1 if new else 0
+
+
+@numba.njit(cache=True)
+def _grow(keys, counts):
     new_keys = np.full(2 * len(keys), _EMPTY, dtype=np.int64)
-    new_cls = np.zeros(2 * len(keys), dtype=np.uint8)
+    new_counts = np.zeros((2 * len(keys), 2), dtype=np.uint8)
     for i in range(len(keys)):
         if keys[i] != _EMPTY:
-            _set_insert(new_keys, new_cls, keys[i], cls[i])
-    return new_keys, new_cls
+            j, _ = _set_slot(new_keys, keys[i])
+            new_counts[j, 0] = counts[i, 0]
+            new_counts[j, 1] = counts[i, 1]
+    return new_keys, new_counts
+
+
+@numba.njit(cache=True)
+def _set_lookup(keys, counts, sorted_keys, hit_wins):
+    """The count pairs of ``sorted_keys`` (all present in the set), hit-wins applied if asked."""
+    out = np.empty((len(sorted_keys), 2), dtype=np.uint8)
+    for j in range(len(sorted_keys)):
+        i, _ = _set_slot(keys, sorted_keys[j])
+        out[j, 0] = counts[i, 0]
+        out[j, 1] = 0 if hit_wins and counts[i, 0] > 0 else counts[i, 1]
+    return out
 
 
 @numba.njit(cache=True)
@@ -183,10 +204,11 @@ def traced_ray(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx
 
 
 @numba.njit(cache=True)
-def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, capacity):
-    """Classify every voxel of one scan: FREE where crossed, HIT at the end, hit wins."""
+def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, capacity, cap):
+    """Count every voxel's observations in one scan (hits where rays end, free where they cross,
+    at most ``cap`` of each) in a hash set; returns the set's keys and counts, unordered."""
     keys = np.full(capacity, _EMPTY, dtype=np.int64)
-    cls = np.zeros(capacity, dtype=np.uint8)
+    counts = np.zeros((capacity, 2), dtype=np.uint8)
     count = 0
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
@@ -194,20 +216,18 @@ def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi
                                          lo_idx, hi_idx, buf)
         if 2 * (count + n_free + 1) > len(keys):
             while 2 * (count + n_free + 1) > len(keys):
-                keys, cls = _grow(keys, cls)
+                keys, counts = _grow(keys, counts)
         for j in range(n_free):
-            count += _set_insert(keys, cls, _key(buf[j, 0], buf[j, 1], buf[j, 2]), FREE)
+            count += _set_count(keys, counts, _key(buf[j, 0], buf[j, 1], buf[j, 2]), _FREE_COL, cap)
         if hit:
-            count += _set_insert(keys, cls, _key(e[0], e[1], e[2]), HIT)
+            count += _set_count(keys, counts, _key(e[0], e[1], e[2]), _HIT_COL, cap)
     out_k = np.empty(count, dtype=np.int64)
-    out_c = np.empty(count, dtype=np.uint8)
     j = 0
     for i in range(len(keys)):
         if keys[i] != _EMPTY:
             out_k[j] = keys[i]
-            out_c[j] = cls[i]
             j += 1
-    return out_k, out_c
+    return out_k, keys, counts
 
 
 @numba.njit(cache=True, inline="always")
@@ -219,15 +239,17 @@ def _in(idx, lo_idx, hi_idx):
 
 
 @numba.njit(cache=True)
-def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, box_lo, box_hi):
-    """As :func:`_scan`, with classes marked in a dense array over the index box [box_lo, box_hi).
+def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, box_lo, box_hi,
+                cap, hit_wins):
+    """As :func:`_scan`, with counts kept in a dense array over the index box [box_lo, box_hi).
 
     The box holds every voxel the scan can touch; its flat C-order indices sort
-    like keys, so the result needs neither hashing nor sorting.
+    like keys, so the result needs neither hashing nor sorting. Returns sorted
+    keys and their count pairs, hit-wins applied if asked.
     """
     ny = box_hi[1] - box_lo[1]
     nz = box_hi[2] - box_lo[2]
-    dense = np.zeros((box_hi[0] - box_lo[0]) * ny * nz, dtype=np.uint8)
+    dense = np.zeros(((box_hi[0] - box_lo[0]) * ny * nz, 2), dtype=np.uint8)
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
         buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
@@ -236,21 +258,32 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
             x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
             if _in((x, y, z), box_lo, box_hi):
                 f = ((x - box_lo[0]) * ny + y - box_lo[1]) * nz + z - box_lo[2]
-                if dense[f] < FREE:
-                    dense[f] = FREE
+                if dense[f, _FREE_COL] < cap:
+                    dense[f, _FREE_COL] += 1
         if hit and _in(e, box_lo, box_hi):
-            dense[((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]] = HIT
-    flat = np.flatnonzero(dense)
-    keys = np.empty(len(flat), dtype=np.int64)
-    for j in range(len(flat)):
-        f = flat[j]
-        keys[j] = _key(f // (ny * nz) + box_lo[0], (f // nz) % ny + box_lo[1], f % nz + box_lo[2])
-    return keys, dense[flat]
+            f = ((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]
+            if dense[f, _HIT_COL] < cap:
+                dense[f, _HIT_COL] += 1
+    n = 0
+    for f in range(dense.shape[0]):
+        if dense[f, 0] | dense[f, 1]:
+            n += 1
+    keys = np.empty(n, dtype=np.int64)
+    counts = np.empty((n, 2), dtype=np.uint8)
+    j = 0
+    for f in range(dense.shape[0]):
+        h, c = dense[f, _HIT_COL], dense[f, _FREE_COL]
+        if h | c:
+            keys[j] = _key(f // (ny * nz) + box_lo[0], (f // nz) % ny + box_lo[1], f % nz + box_lo[2])
+            counts[j, _HIT_COL] = h
+            counts[j, _FREE_COL] = 0 if hit_wins and h > 0 else c
+            j += 1
+    return keys, counts
 
 
-DENSE_SCAN_LIMIT = 1 << 28
-"""Scans whose bounding box holds at most this many voxels are marked in a dense array
-(1 byte a voxel); larger ones go through a hash set."""
+DENSE_SCAN_LIMIT = 1 << 27
+"""Scans whose bounding box holds at most this many voxels are counted in a dense array
+(2 bytes a voxel); larger ones go through a hash set."""
 
 
 def grid_args(grid: VoxelGrid):
@@ -265,8 +298,15 @@ def grid_args(grid: VoxelGrid):
 
 
 def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
-                max_range: float | None = None, free_margin: float = 0.0):
-    """The voxels one scan touches, once each: sorted keys and their class (FREE/HIT).
+                max_range: float | None = None, free_margin: float = 0.0, max_rays: int = 1,
+                hit_wins: bool = True):
+    """The voxels one scan touches and its observations of each: sorted keys and count pairs.
+
+    Every ray adds one free count to each voxel it crosses and one hit count to
+    the voxel it ends in, at most ``max_rays`` of each class per voxel; with
+    ``hit_wins`` a voxel with a hit keeps no free count. ``max_rays=1,
+    hit_wins=True`` is one observation per voxel per scan, hit winning (the
+    per-scan rule); see :mod:`entromap.sensor_model`.
 
     Parameters
     ----------
@@ -280,26 +320,35 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
         Rays longer than this are truncated there and carry no hit.
     free_margin : float
         Length in front of each end point that receives no free evidence (m).
+    max_rays : int
+        Most counts of one class a voxel gets from this scan, in [1, 255].
+    hit_wins : bool
+        Drop the free count of voxels that also have a hit.
+
+    Returns
+    -------
+    keys : (K,) int64, sorted
+    counts : (K, 2) uint8
+        ``(n_hit, n_free)`` of each voxel in this scan.
     """
     lo, hi, bounded, lo_idx, hi_idx = grid_args(grid)
     mr = 0.0 if max_range is None else float(max_range)
+    empty = np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.uint8)
     if len(points) == 0:
-        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
+        return empty
     box_lo, box_hi = _scan_box(grid, origin, points, mr)
     if np.any(box_hi <= box_lo):
-        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.uint8)
+        return empty
+    cap, hit_wins = np.uint8(max_rays), bool(hit_wins)
     if np.prod((box_hi - box_lo).astype(np.float64)) <= DENSE_SCAN_LIMIT:
         return _scan_dense(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
-                           box_lo, box_hi)
-    keys, cls = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
-                      _initial_capacity(grid, origin, points, mr))
+                           box_lo, box_hi, cap, hit_wins)
+    keys, set_keys, set_counts = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin),
+                                       lo_idx, hi_idx, _initial_capacity(grid, origin, points, mr), cap)
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,
-    # then recover the few hit voxels by search among the sorted hit keys.
-    hits = np.sort(keys[cls == HIT])
+    # then look their counts up in the set.
     keys = np.sort(keys)
-    pos = np.minimum(np.searchsorted(hits, keys), max(len(hits) - 1, 0))
-    is_hit = (hits[pos] == keys) if len(hits) else np.zeros(len(keys), dtype=bool)
-    return keys, np.where(is_hit, HIT, FREE).astype(np.uint8)
+    return keys, _set_lookup(set_keys, set_counts, keys, hit_wins)
 
 
 def _scan_box(grid, origin, points, max_range):

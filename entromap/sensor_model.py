@@ -1,7 +1,7 @@
 """The range sensor's measurement model and the Bayesian update of coverage pdfs.
 
-A measurement is a ray from the sensor origin to an end point. Each voxel the
-ray meets in one scan falls in one of two classes:
+A measurement is a ray from the sensor origin to an end point. What a ray says
+of a voxel falls in one of two classes:
 
 * **hit** — the end voxel. A ray stops in a voxel with probability growing with
   the share of it that is covered; stereo mismatches also produce returns from
@@ -11,16 +11,25 @@ ray meets in one scan falls in one of two classes:
   looks through covered space (range noise placing the end point behind a
   surface): ``L_free(c) = 1 − (1 − p_pass_covered)·c``.
 
+How many observations one scan makes of a voxel is the ``evidence`` mode:
+
+* ``"per-ray"`` — every ray that crosses a voxel is one free
+  observation and every ray that ends in it one hit (the counting, or
+  reflection, model: the share of entering rays that stop estimates the
+  covered share), at most ``max_rays_per_voxel`` of each class per scan;
+* ``"per-scan"`` — one observation per voxel per scan, hit winning where both
+  occur (OctoMap's rule for occupancy).
+
 Range noise of standard deviation σ makes the voxels just in front of the end
 point ambiguous, so free evidence is withheld within ``free_margin_sigmas·σ``
 of it. Because the likelihood depends on a measurement only through its class,
-the per-voxel counts ``(n_hit, n_free)`` are sufficient statistics: with a
-uniform prior, ``p(c | M_k) ∝ L_hit(c)^n_hit · L_free(c)^n_free``, evaluated at
-the centres of the b coverage bins. Entropy and E[C] of every count pair below
-the clamp come from cached tables and equal those of the explicit histogram.
-Counts are clamped like OctoMap's probabilities: when one would exceed
-``count_cap`` both are halved, keeping the ratio (the pdf's location) and
-bounding the confidence.
+the per-voxel counts ``(n_hit, n_free)`` are sufficient statistics in either
+mode: with a uniform prior, ``p(c | M_k) ∝ L_hit(c)^n_hit · L_free(c)^n_free``,
+evaluated at the centres of the b coverage bins. Entropy and E[C] of every
+count pair below the clamp come from cached tables and equal those of the
+explicit histogram. Counts are clamped like OctoMap's probabilities: when one
+would exceed ``count_cap`` both are halved, keeping the ratio (the pdf's
+location) and bounding the confidence.
 """
 from __future__ import annotations
 
@@ -31,8 +40,9 @@ import numpy as np
 
 from entromap.entropy import voxel_entropy
 
-FREE = 1     # class codes; a larger code wins when a voxel gets both in one scan
+FREE = 1     # measurement class codes of SensorModel.likelihood
 HIT = 2
+EVIDENCE_MODES = ("per-ray", "per-scan")
 
 
 @dataclass(frozen=True)
@@ -49,6 +59,22 @@ class SensorModel:
     """Free evidence is withheld within this many σ in front of the end point."""
     count_cap: int = 255
     """Largest stored count per class (uint8 storage); beyond it both counts halve."""
+    evidence: str = "per-scan"
+    """``"per-ray"``: each ray is an observation of every voxel it meets; ``"per-scan"``: each
+    voxel is observed once per scan, hit winning (see the module docstring)."""
+    max_rays_per_voxel: int = 4
+    """Per-ray mode: most observations of each class one scan adds to one voxel.
+
+    Rays of one scan through one voxel share the pose, the surface patch and (for
+    stereo) the matching window, so they are independent only as far as they sample
+    distinct parts of the voxel. The Scout's camera has 160 px over a 60° field,
+    0.375° a pixel; rays are cast every 4th pixel (``raycast_stride``), and SGBM's
+    5-px block correlates stereo depths over about as much, so independent rays are
+    δ ≈ 1.5° = 0.026 rad apart. A voxel of ε = 0.1 m at distance d is crossed by about
+    (ε / (d·δ))² of them: 15 at 1 m, 3.6 at the 2 m range r of a view (eq. 12). The
+    default, 4, is the number at r: every voxel a view counts on gets the same weight
+    from one scan, and closer voxels, crossed by more and more correlated rays, no more.
+    At ε = 0.05 m the same rule gives 1."""
 
     def __post_init__(self):
         for name in ("p_false_alarm", "p_pass_covered"):
@@ -61,6 +87,16 @@ class SensorModel:
             raise ValueError(f"SensorModel.free_margin_sigmas must be >= 0, got {self.free_margin_sigmas}")
         if not (1 <= int(self.count_cap) <= 255):
             raise ValueError(f"SensorModel.count_cap must be in [1, 255], got {self.count_cap}")
+        if self.evidence not in EVIDENCE_MODES:
+            raise ValueError(f"SensorModel.evidence must be one of {EVIDENCE_MODES}, got {self.evidence!r}")
+        n = self.max_rays_per_voxel
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 255:
+            raise ValueError(f"SensorModel.max_rays_per_voxel must be an integer in [1, 255], got {n!r}")
+
+    @property
+    def rays_per_scan(self) -> int:
+        """Most observations of one class a scan adds to a voxel: 1 per scan, or the per-ray cap."""
+        return self.max_rays_per_voxel if self.evidence == "per-ray" else 1
 
     @property
     def free_margin_m(self) -> float:
