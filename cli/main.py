@@ -42,24 +42,26 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     """
     from labsim.mission.config import MissionConfig, load_config
     from labsim.mission.outputs import check_output_dir, write_outputs
+    from labsim.mission.preflight import check_mission
     from labsim.mission.runner import MissionRunner
 
     try:
         cfg = load_config(config_path) if config_path else MissionConfig()
         cfg = cfg.with_options(world=world, robots=robots, strategy=strategy, sensor=sensor, seed=seed,
                                max_time_s=max_time)
+        spec = check_mission(cfg)
         if out_dir is None:
-            from labsim.world import load_world
-            out_dir = _fresh_dir(Path("runs") / f"{load_world(cfg.world).name}-{cfg.robots}r-{cfg.strategy}-"
-                                                f"{cfg.sensor}-s{cfg.seed}")
+            out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
         check_output_dir(out_dir)
         runner = MissionRunner(cfg)
+        with _Progress(cfg.max_time_s, quiet) as progress:
+            runner.progress = progress
+            result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+        write_outputs(result, out_dir, runner.spec.bounds)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    with _Progress(cfg.max_time_s, quiet) as progress:
-        runner.progress = progress
-        result = runner.run()
-    write_outputs(result, out_dir, runner.spec.bounds)
+    except OSError as exc:            # the disk filled or went read-only during the mission
+        raise click.ClickException(f"cannot write the outputs into {out_dir}: {exc.strerror or exc}") from None
     s = result.summary
     click.echo(f"{s['stop_reason']} at t = {s['mission_time_s']:.0f} s (simulated), wall {s['wall_time_s']:.1f} s; "
                f"entropy {s['initial_entropy_bits']:.0f} -> {s['final_entropy_bits']:.0f} bits "

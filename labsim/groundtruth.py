@@ -24,6 +24,7 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.geometry import VoxelGrid
+from labsim.assets import resolve_reference
 
 SHAPES = ("box", "cylinder", "sphere", "mesh")
 MAX_SAMPLE_SPACING_M = 0.0125
@@ -204,7 +205,10 @@ def _geometry_solid(geometry, T: np.ndarray, path: Path, scale: float, name: str
         filename = shape.get("filename", "")
         if "://" in filename:
             raise ValueError(f"{path}: mesh {filename!r} of {name!r}: only paths relative to the URDF are supported")
-        mesh_path = path.parent / filename
+        try:
+            mesh_path = resolve_reference(path.parent, filename)
+        except ValueError as exc:
+            raise ValueError(f"{path}: mesh of {name!r}: {exc}") from None
         if not mesh_path.is_file():
             raise ValueError(f"{path}: mesh file {filename!r} of {name!r} does not exist ({mesh_path})")
         mesh_scale = _floats(shape.get("scale", "1 1 1"), 3, path, f"{name} mesh scale") * scale

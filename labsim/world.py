@@ -50,6 +50,7 @@ from __future__ import annotations
 import colorsys
 import copy
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,6 +58,7 @@ from pathlib import Path
 import numpy as np
 
 from labsim.groundtruth import ClearanceMap, GroundTruth, Solid, compute_ground_truth, transform, urdf_solids
+from labsim.assets import resolve_reference
 from labsim.textures import texture_path
 
 WORLD_DIR = Path(__file__).resolve().parents[1] / "assets" / "worlds"
@@ -70,6 +72,9 @@ _OBJECT_KEYS = {"box": _COMMON_KEYS | {"size"},
                 "cylinder": _COMMON_KEYS | {"radius", "height"},
                 "urdf": _COMMON_KEYS | {"path", "scale"}}
 _DEFAULT_TEXTURE = {"box": "crate", "cylinder": "plastic", "urdf": "wood"}
+_IDENTIFIER = re.compile(r"[A-Za-z0-9_-]{1,64}")
+MAX_OBJECTS = 1000
+"""Most [[objects]] a world may list: loading and ray casting grow with the count (20 000 boxes took 133 s)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -246,6 +251,8 @@ class _Parser:
         for key, value in (("name", name), ("description", description)):
             if not isinstance(value, str):
                 self.fail(key, f"must be a string, got {value!r}")
+        if not _IDENTIFIER.fullmatch(name):   # it names output folders: no path separators or dots
+            self.fail("name", f"must be letters, digits, '-' and '_' (at most 64), got {name!r}")
         scale = self.positive(raw.get("texture_scale_m", 1.0), "texture_scale_m")
         objects = []
         if "room" in raw:
@@ -253,8 +260,11 @@ class _Parser:
         entries = raw.get("objects", [])
         if not isinstance(entries, list):
             self.fail("objects", "must be an array of tables ([[objects]])")
+        if len(entries) > MAX_OBJECTS:
+            self.fail("objects", f"{len(entries)} objects, more than the {MAX_OBJECTS} a world may hold "
+                                 "(each one is a PyBullet body and a ground-truth solid)")
         for i, entry in enumerate(entries):
-            objects.append(self.object(entry, i, scale))
+            objects.append(self.object(entry, i, scale, bounds))
         seen = set()
         for obj in objects:
             if obj.name in seen:
@@ -301,12 +311,18 @@ class _Parser:
         if not isinstance(value, str) or not value:
             self.fail(where, f"must be a texture name or a PNG path, got {value!r}")
         if value.lower().endswith(".png"):
-            path = (self.path.parent / value).resolve()
+            path = self.reference(value, where)
             if not path.is_file():
                 self.fail(where, f"texture file {value!r} does not exist ({path})")
             return path
         try:
             return texture_path(value)
+        except ValueError as exc:
+            self.fail(where, str(exc))
+
+    def reference(self, name: str, where: str) -> Path:
+        try:
+            return resolve_reference(self.path.parent, name)
         except ValueError as exc:
             self.fail(where, str(exc))
 
@@ -345,7 +361,7 @@ class _Parser:
                 box("wall_y0", (cx, y0 - t / 2, height / 2), (lx, t, height), wall_tex, wall_rgb),
                 box("wall_y1", (cx, y1 + t / 2, height / 2), (lx, t, height), wall_tex, wall_rgb)]
 
-    def object(self, table, i: int, scale: float) -> ObjectSpec:
+    def object(self, table, i: int, scale: float, bounds: np.ndarray) -> ObjectSpec:
         where = f"objects[{i}]"
         if not isinstance(table, dict):
             self.fail(where, f"must be a table, got {table!r}")
@@ -360,6 +376,9 @@ class _Parser:
         if "position" not in table:
             self.fail(where, "missing key 'position'")
         position = self.vector(table["position"], 3, f"{where}.position")
+        if np.any(position[:2] < bounds[0, :2]) or np.any(position[:2] > bounds[1, :2]):
+            self.fail(f"{where}.position", f"{position.tolist()} lies outside the bounds' x-y extent "
+                                           f"{bounds[:, :2].tolist()}")
         rpy = self.vector(table.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy")
         default_tex = _DEFAULT_TEXTURE[kind]
         tex_name = table.get("texture", default_tex)
@@ -379,7 +398,7 @@ class _Parser:
         rel = table["path"]
         if not isinstance(rel, str) or not rel:
             self.fail(f"{where}.path", f"must be a path string, got {rel!r}")
-        path = (self.path.parent / rel).resolve()
+        path = self.reference(rel, f"{where}.path")
         if not path.is_file():
             self.fail(f"{where}.path", f"URDF file {rel!r} does not exist ({path})")
         return ObjectSpec(path=path, scale=self.positive(table.get("scale", 1.0), f"{where}.scale"), **common)
