@@ -114,13 +114,27 @@ def _axis_setup(o, d, idx, eps):
     return 0, np.inf, np.inf
 
 
+_NO_DENSE = np.zeros((0, 2), dtype=np.uint8)
+_NO_BOX = np.zeros(3, dtype=np.int64)
+
+
 @numba.njit(cache=True)
-def _walk(o, d, t0, t1, eps, free_len, out_idx):
+def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX, box_hi=_NO_BOX, cap=0):
     """DDA over [t0, t1] of the unit ray o + t·d; writes visited voxel indices.
 
     Returns the number of voxels written and how many of them the ray leaves
     before ``free_len`` (a prefix, since voxels are visited in order).
+
+    With a non-empty ``dense`` count array over the index box [box_lo, box_hi)
+    (C order), nothing is written: each voxel of the box the ray leaves before
+    ``free_len`` gets a free count, at most ``cap``, and the walk stops there.
+    Counting on the fly saves writing and re-reading every visit, which is most
+    of the cost of short rays.
     """
+    counting = dense.shape[0] > 0
+    ny = box_hi[1] - box_lo[1]
+    nz = box_hi[2] - box_lo[2]
+    limit = int((t1 - t0) / eps * 1.7321) + 4 if counting else out_idx.shape[0]
     tm = t0 + 1e-12 * eps if t1 > t0 else t0
     ix = np.int64(np.floor((o[0] + tm * d[0]) / eps))
     iy = np.int64(np.floor((o[1] + tm * d[1]) / eps))
@@ -131,13 +145,22 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx):
     n = 0
     n_free = 0
     tol = _TIE * eps
-    while n < out_idx.shape[0]:
-        out_idx[n, 0] = ix
-        out_idx[n, 1] = iy
-        out_idx[n, 2] = iz
+    f = ((ix - box_lo[0]) * ny + iy - box_lo[1]) * nz + iz - box_lo[2]     # flat index in the box
+    x0, y0, z0, x1, y1, z1 = box_lo[0], box_lo[1], box_lo[2], box_hi[0], box_hi[1], box_hi[2]
+    free_end = free_len + tol
+    while n < limit:
         t_exit = min(tx, min(ty, tz))
+        if counting:
+            if t_exit > free_end:
+                break
+            if x0 <= ix < x1 and y0 <= iy < y1 and z0 <= iz < z1 and dense[f, _FREE_COL] < cap:
+                dense[f, _FREE_COL] += 1
+        else:
+            out_idx[n, 0] = ix
+            out_idx[n, 1] = iy
+            out_idx[n, 2] = iz
         n += 1
-        if t_exit <= free_len + tol:
+        if t_exit <= free_end:
             n_free = n
         if t_exit >= t1 - tol:
             break
@@ -145,27 +168,26 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx):
         if tx <= t_exit + tol:
             ix += sx
             tx += dx
+            f += sx * ny * nz
         if ty <= t_exit + tol:
             iy += sy
             ty += dy
+            f += sy * nz
         if tz <= t_exit + tol:
             iz += sz
             tz += dz
+            f += sz
     return n, n_free
 
 
-@numba.njit(cache=True)
-def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
-    """Voxels of one measurement ray: writes the free ones to ``buf``.
-
-    Returns ``(n_free, hit, end_index)``: the number of free voxels written,
-    whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
-    """
+@numba.njit(cache=True, inline="always")
+def _ray_setup(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx):
+    """One measurement ray's end voxel, unit direction, clipped interval [t0, t1], free length and hit flag."""
     e = (np.int64(np.floor(end[0] / eps)), np.int64(np.floor(end[1] / eps)), np.int64(np.floor(end[2] / eps)))
     d0, d1, d2 = end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]
     length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if length == 0.0:
-        return 0, False, e
+        return e, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, False
     d = (d0 / length, d1 / length, d2 / length)
     hit = True
     reach = length
@@ -177,6 +199,18 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
     if bounded:
         t0, t1 = _clip(origin, d, reach, lo, hi)
         hit = hit and _in(e, lo_idx, hi_idx)
+    return e, d, t0, t1, free_len, hit
+
+
+@numba.njit(cache=True)
+def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
+    """Voxels of one measurement ray: writes the free ones to ``buf``.
+
+    Returns ``(n_free, hit, end_index)``: the number of free voxels written,
+    whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
+    """
+    e, d, t0, t1, free_len, hit = _ray_setup(origin, end, eps, lo, hi, bounded, max_range, free_margin,
+                                             lo_idx, hi_idx)
     n_free = 0
     if t1 > t0:
         cap = int((t1 - t0) / eps * 1.7321) + 4
@@ -250,16 +284,12 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
     ny = box_hi[1] - box_lo[1]
     nz = box_hi[2] - box_lo[2]
     dense = np.zeros(((box_hi[0] - box_lo[0]) * ny * nz, 2), dtype=np.uint8)
-    buf = np.empty((256, 3), dtype=np.int64)
+    no_buf = np.empty((0, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                         lo_idx, hi_idx, buf)
-        for j in range(n_free):
-            x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
-            if _in((x, y, z), box_lo, box_hi):
-                f = ((x - box_lo[0]) * ny + y - box_lo[1]) * nz + z - box_lo[2]
-                if dense[f, _FREE_COL] < cap:
-                    dense[f, _FREE_COL] += 1
+        e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
+                                                 lo_idx, hi_idx)
+        if t1 > t0:      # the box lies within the bounds, so its test drops what the clip tolerance lets in
+            _walk(origin, d, t0, t1, eps, free_len, no_buf, dense, box_lo, box_hi, cap)
         if hit and _in(e, box_lo, box_hi):
             f = ((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]
             if dense[f, _HIT_COL] < cap:
@@ -351,10 +381,21 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     return keys, _set_lookup(set_keys, set_counts, keys, hit_wins)
 
 
+@numba.njit(cache=True)
+def _hull(points, origin):
+    """Axis-aligned bounds of the points and the origin (numpy's axis-0 min over (N, 3) is slower)."""
+    lo = origin.copy()
+    hi = origin.copy()
+    for i in range(points.shape[0]):
+        for a in range(3):
+            lo[a] = min(lo[a], points[i, a])
+            hi[a] = max(hi[a], points[i, a])
+    return lo, hi
+
+
 def _scan_box(grid, origin, points, max_range):
     """Index box [lo, hi) holding every voxel of the scan: the rays' hull, within max range and bounds."""
-    lo = np.minimum(points.min(axis=0), origin)
-    hi = np.maximum(points.max(axis=0), origin)
+    lo, hi = _hull(points, origin)
     if max_range > 0:
         lo = np.maximum(lo, origin - max_range)
         hi = np.minimum(hi, origin + max_range)

@@ -51,8 +51,8 @@ def explicit_posterior(model, scans):
     return hist
 
 
-@pytest.mark.parametrize("model", [SensorModel(), SensorModel(max_rays_per_voxel=1),
-                                   SensorModel(max_rays_per_voxel=30), SensorModel(evidence="per-scan")])
+@pytest.mark.parametrize("model", [SensorModel(evidence="per-ray"), SensorModel(evidence="per-ray", max_rays_per_voxel=1),
+                                   SensorModel(evidence="per-ray", max_rays_per_voxel=30), SensorModel(evidence="per-scan")])
 def test_map_equals_explicit_bayes_update(model):
     rng = np.random.default_rng(11)
     scans = fan_scans(rng)
