@@ -91,8 +91,12 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
               help="Local worker processes.  [default: number of CPUs]")
 @click.option("--ray-address", help="Run on a Ray cluster at this address ('local' starts one here).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("runs/compare"),
-              show_default=True, help="Output folder; runs already in DIR/runs are not run again.")
-def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir):
+              show_default=True, help="Output folder; runs already in DIR/runs with the same settings are not run "
+                                      "again (failed ones are).")
+@click.option("--force", is_flag=True,
+              help="Rerun the runs DIR/runs holds from other settings instead of refusing the folder.")
+def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir,
+            force):
     """Compare strategies and team sizes over seeds: compare.csv, compare.json, a table and plots.
 
     Every (strategy, team size, seed) mission runs once; each finished run is
@@ -136,13 +140,22 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
             bar.update(1)
             if record["status"] != "ok":
                 click.echo(f"\nrun {key.name} failed: {record['error']}", err=True)
-        records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick)
+        try:
+            records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick, force=force)
+        except ValueError as exc:
+            raise click.ClickException(str(exc)) from None
+        except KeyboardInterrupt:
+            click.echo(f"\ninterrupted: the finished runs are in {out_dir / 'runs'}; the same command resumes",
+                       err=True)
+            raise click.exceptions.Exit(130) from None
     rows = [flatten(r, fractions) for r in records]
     write_tables(rows, records, out_dir, fraction, fractions)
     write_plots(records, rows, out_dir, fractions, fraction)
     click.echo(summary_table(rows, fraction, fractions))
     failed = sum(r["status"] != "ok" for r in records)
     click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
+    if failed:
+        raise click.ClickException(f"{failed} run(s) failed (the same command retries them)")
 
 
 @main.command()
@@ -189,6 +202,49 @@ def import_(tree_path, out, bins, bounds):
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     click.echo(f"read {len(m)} voxels ({len(m.occupied_centers())} occupied) from {tree_path}; wrote {out}")
+
+
+@main.command()
+@click.argument("clouds", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="The map file to write (.npz).")
+@click.option("--voxel-size", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True,
+              help="Voxel edge, m.")
+@click.option("--max-range", type=click.FloatRange(min=0, min_open=True),
+              help="Rays are cut at this range, m (their end is then no hit).  [default: none]")
+@click.option("--bounds", help="Map only inside x0,y0,z0,x1,y1,z1 (m).  [default: unbounded]")
+@click.option("--bins", type=click.IntRange(min=2), default=128, show_default=True, help="Coverage bins per voxel.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def integrate(clouds, out, voxel_size, max_range, bounds, bins, quiet):
+    """Integrate point clouds with sensor poses into a map (OUT.npz).
+
+    Each CLOUD is a manifest (.toml or .csv: one PLY or PCD file per row with its
+    pose x, y, z, roll, pitch, yaw and optional frame = sensor|world) or an
+    OctoMap scan-graph text file (NODE x y z roll pitch yaw, then that scan's
+    points in the sensor frame). A bad file stops with an error naming the file
+    and line, and nothing is written.
+    """
+    import resource
+    import time
+
+    from entromap import VoxelMap
+    from entromap.io.clouds import integrate_scans, scan_sources
+
+    t0 = time.perf_counter()
+    try:
+        m = VoxelMap(voxel_size, bins, _parse_bounds(bounds))
+        sources = [s for path in clouds for s in scan_sources(path)]
+        with click.progressbar(length=len(sources), label=f"{len(sources)} scans", file=sys.stderr,
+                               hidden=quiet) as bar:
+            n = integrate_scans(m, sources, max_range, on_scan=lambda src, k: bar.update(1))
+        m.save(out)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    wall = time.perf_counter() - t0
+    peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    click.echo(f"{len(sources)} scans, {n} points -> {len(m)} voxels ({len(m.occupied_centers())} occupied) "
+               f"in {wall:.2f} s; map {m.nbytes / 2**20:.1f} MiB ({m.nbytes / max(len(m), 1):.1f} bytes/voxel), "
+               f"peak memory {peak_mib:.0f} MiB; wrote {out}")
 
 
 def _parse_bounds(text):
