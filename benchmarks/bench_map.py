@@ -9,15 +9,16 @@ Integrates, in one run and at voxel sizes 0.1 m and 0.05 m:
   87,000 returns each, ranges up to 25 m, sigma = 2 cm) from three origins in a
   40 x 30 x 8 m hall with boxes, so updates accumulate;
 
-into ``entromap.VoxelMap`` and ``octomap.OcTree`` (octomap-python, default
+into ``entromap.VoxelMap`` (in both evidence modes of its sensor model: per-ray,
+the default, and per-scan) and ``octomap.OcTree`` (octomap-python, default
 parameters: hit 0.7, miss 0.4, clamping 0.12/0.97), and prints per cloud and voxel size:
 
 * integration time: median wall time of building a fresh map from all the cloud's
   scans, over n runs (up to 5, fewer where the runs of one measurement pass 25 s;
-  one with ``--quick``), entromap and OctoMap runs interleaved, after a warm-up
-  that loads or compiles entromap's numba kernels (their on-disk cache makes that
-  fast after the first run of a checkout);
-* the time ratio entromap / OctoMap (target <= 0.5);
+  one with ``--quick``), entromap's two modes and OctoMap's runs interleaved, after a
+  warm-up that loads or compiles entromap's numba kernels (their on-disk cache makes
+  that fast after the first run of a checkout);
+* the time ratio entromap / OctoMap for each mode (target <= 0.5);
 * memory per observed voxel: entromap ``m.nbytes / len(m)``; OctoMap
   ``memoryUsage() / getNumLeafNodes()`` (per leaf; pruned leaves stand for several
   voxels, so the table also gives OctoMap's bytes per voxel entromap observed);
@@ -27,7 +28,8 @@ parameters: hit 0.7, miss 0.4, clamping 0.12/0.97), and prints per cloud and vox
   ``isNodeOccupied``; checked against them on a sample); entromap's voxel is
   occupied when E[C] > 0.5, free when E[C] < 0.5 and *undecided* when E[C] is 0.5
   up to rounding (equal hit and free counts), which counts as a disagreement.
-  Target >= 97 %. Where a map has more than ``--sample`` free voxels, the free
+  Target >= 97 %, for the per-ray map (the per-scan map's agreement is printed
+  below the table). Where a map has more than ``--sample`` free voxels, the free
   ones are sampled (seeded) and the agreement is a stratified estimate; occupied
   and undecided voxels are always all checked.
 
@@ -51,6 +53,7 @@ import octomap  # noqa: E402
 
 from clouds import camera_cloud, laser_scans  # noqa: E402
 from entromap import VoxelMap  # noqa: E402
+from entromap.sensor_model import SensorModel  # noqa: E402
 
 VOXEL_SIZES = (0.1, 0.05)
 TIE = 1e-9          # |E[C] - 0.5| below this: undecided (equal evidence either way)
@@ -81,8 +84,11 @@ def _timed_pair(fns, reps: int, budget_s: float):
     return [(float(np.median(t)), len(t), r) for t, r in zip(times, results)]
 
 
-def build_entromap(scans, eps):
-    m = VoxelMap(voxel_size=eps)
+PER_RAY, PER_SCAN = SensorModel(evidence="per-ray"), SensorModel(evidence="per-scan")
+
+
+def build_entromap(scans, eps, model):
+    m = VoxelMap(voxel_size=eps, model=model)
     for s in scans:
         m.integrate(s.points, s.origin)
     return m
@@ -198,36 +204,46 @@ def main(argv=None) -> int:
     rows = []
     for name, scans in clouds.items():
         for eps in VOXEL_SIZES:
-            (te, ne, m), (to, no, tree) = _timed_pair(
-                [lambda: build_entromap(scans, eps), lambda: build_octomap(scans, eps)], reps, budget)
+            (te, ne, m), (ts, ns, m_scan), (to, no, tree) = _timed_pair(
+                [lambda: build_entromap(scans, eps, PER_RAY), lambda: build_entromap(scans, eps, PER_SCAN),
+                 lambda: build_octomap(scans, eps)], reps, budget)
             ag = agreement(m, tree, rng, args.sample)
+            ag_scan = agreement(m_scan, tree, rng, args.sample)
             rows.append(dict(cloud=name, eps=eps, points=sum(len(s.points) for s in scans), voxels=len(m),
-                             te=te, ne=ne, to=to, no=no, e_b=m.nbytes / len(m),
+                             te=te, ne=ne, ts=ts, ns=ns, to=to, no=no, e_b=m.nbytes / len(m),
                              o_b=tree.memoryUsage() / tree.getNumLeafNodes(), o_leaves=tree.getNumLeafNodes(),
-                             o_bv=tree.memoryUsage() / len(m), **ag))
-            del m, tree
+                             o_bv=tree.memoryUsage() / len(m), agree_scan=ag_scan["agree"],
+                             surface_agree_scan=ag_scan["surface_agree"], tie_scan=ag_scan["e_tie"], **ag))
+            del m, m_scan, tree
             gc.collect()
 
-    hdr = (f"{'cloud':<7}{'eps m':>6}{'points':>8}{'voxels':>10}{'entromap s':>12}{'OctoMap s':>11}{'ratio':>7}"
+    hdr = (f"{'cloud':<7}{'eps m':>6}{'points':>8}{'voxels':>10}{'per-ray s':>12}{'per-scan s':>12}"
+           f"{'OctoMap s':>11}{'ratio ray':>10}{'ratio scan':>11}"
            f"{'B/vox E':>9}{'B/leaf O':>10}{'B/vox O':>9}{'both obs':>10}{'agree %':>9}{'surf %':>8}")
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
         print(f"{r['cloud']:<7}{r['eps']:>6.2f}{r['points']:>8}{r['voxels']:>10}"
-              f"{r['te']:>8.3f} ({r['ne']}){r['to']:>7.3f} ({r['no']}){r['te'] / r['to']:>7.2f}"
+              f"{r['te']:>8.3f} ({r['ne']}){r['ts']:>8.3f} ({r['ns']}){r['to']:>7.3f} ({r['no']})"
+              f"{r['te'] / r['to']:>10.2f}{r['ts'] / r['to']:>11.2f}"
               f"{r['e_b']:>9.1f}{r['o_b']:>10.1f}{r['o_bv']:>9.1f}{r['both']:>10.0f}{100 * r['agree']:>9.2f}"
               f"{100 * r['surface_agree']:>8.1f}")
     print()
-    print("disagreements, % of voxels both observed: E occ/O free, E free/O occ, E undecided (E[C]=0.5)")
+    print("per-scan map against OctoMap: agreement %, on surface voxels %, undecided (E[C]=0.5) %")
+    for r in rows:
+        print(f"  {r['cloud']:<7}{r['eps']:.2f}: {100 * r['agree_scan']:6.2f} {100 * r['surface_agree_scan']:6.1f} "
+              f"{100 * r['tie_scan']:6.2f}")
+    print()
+    print("per-ray disagreements, % of voxels both observed: E occ/O free, E free/O occ, E undecided (E[C]=0.5)")
     for r in rows:
         print(f"  {r['cloud']:<7}{r['eps']:.2f}: {100 * r['e_occ_o_free']:6.2f} {100 * r['e_free_o_occ']:6.2f} "
               f"{100 * r['e_tie']:6.2f}   entromap-only voxels {r['e_only']:.0f}, OctoMap leaves {r['o_leaves']}"
               f"{', free voxels sampled' if r['sampled'] else ''}; getLabels vs search mismatches {r['label_check']}")
     print()
-    ok_t = all(r["te"] / r["to"] <= 0.5 for r in rows)
+    ok_t = all(max(r["te"], r["ts"]) / r["to"] <= 0.5 for r in rows)
     ok_m = all(r["e_b"] <= r["o_b"] for r in rows)
     ok_a = all(r["agree"] >= 0.97 for r in rows)
-    print(f"targets: time ratio <= 0.5 {'met' if ok_t else 'MISSED'}; memory per voxel <= OctoMap's "
+    print(f"targets: time ratio <= 0.5 (both modes) {'met' if ok_t else 'MISSED'}; memory per voxel <= OctoMap's "
           f"{'met' if ok_m else 'MISSED'}; agreement >= 97 % {'met' if ok_a else 'MISSED'}")
     print("columns: times are medians over (n) runs, each building a fresh map from all scans; B/vox E = "
           "m.nbytes/len(m); B/leaf O = memoryUsage()/getNumLeafNodes(); B/vox O = memoryUsage()/len(entromap); "
