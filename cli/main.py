@@ -1,6 +1,7 @@
 """The ``entromap`` command line: missions, comparisons, and map files."""
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -32,7 +33,10 @@ def main():
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               help="Output folder (must be new or empty).  [default: a new runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet):
+@click.option("--record", "record_name", metavar="NAME.rrd",
+              help="Also record a rerun 3-D view of the mission as DIR/NAME.rrd (needs entromap[viz]); "
+                   "`entromap view DIR` opens it.")
+def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name):
     """Run one exploration mission and write its maps, summary and pictures.
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
@@ -53,11 +57,19 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
         if out_dir is None:
             out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
         check_output_dir(out_dir)
-        runner = MissionRunner(cfg)
-        with _Progress(cfg.max_time_s, quiet) as progress:
-            runner.progress = progress
-            result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
-        write_outputs(result, out_dir, runner.spec.bounds)
+        recorder = _recorder(out_dir, record_name) if record_name else None
+        runner = MissionRunner(cfg, observer=recorder) if recorder else MissionRunner(cfg)
+        try:
+            with _Progress(cfg.max_time_s, quiet) as progress:
+                runner.progress = progress
+                result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+            write_outputs(result, out_dir, runner.spec.bounds)
+        except BaseException:
+            if recorder:
+                recorder.abort()
+            raise
+        if recorder:                      # the runner's on_end closed it: move it in beside the outputs
+            os.replace(recorder.path, out_dir / record_name)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     except OSError as exc:            # the disk filled or went read-only during the mission
@@ -247,6 +259,28 @@ def integrate(clouds, out, voxel_size, max_range, bounds, bins, quiet):
                f"peak memory {peak_mib:.0f} MiB; wrote {out}")
 
 
+@main.command()
+@click.argument("target", metavar="DIR", type=click.Path(path_type=Path))
+@click.option("--web", is_flag=True, help="Serve rerun's web viewer from here instead of opening a window "
+                                          "(no display needed; Ctrl-C stops it).")
+def view(target, web):
+    """Open a mission's recording (DIR/*.rrd, made by `mission --record`, or an .rrd file) in rerun's viewer."""
+    import subprocess
+
+    from labsim.mission.record import find_recording, viewer_command
+
+    try:
+        rrd = find_recording(target)
+        cmd = viewer_command(rrd, web)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    if web:
+        subprocess.run(cmd, check=False)
+    else:
+        subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        click.echo(f"opened {rrd} in the rerun viewer")
+
+
 def _parse_bounds(text):
     """``x0,y0,z0,x1,y1,z1`` in metres as ((x0, y0, z0), (x1, y1, z1)), or None."""
     if text is None:
@@ -283,6 +317,21 @@ def info(map_path):
     click.echo(f"occupied      {len(m.occupied_centers())} (E[C] > 0.5)")
     click.echo(f"entropy       {m.entropy():.1f} bits")
     click.echo(f"storage       {m.nbytes} bytes")
+
+
+def _recorder(out_dir: Path, name: str):
+    """A rerun recorder writing beside DIR until the outputs are in place (ValueError if it cannot)."""
+    import inspect
+
+    from labsim.mission.record import RerunRecorder
+    from labsim.mission.runner import MissionRunner
+
+    if Path(name).name != name or not name.endswith(".rrd"):
+        raise ValueError(f"--record takes a file name ending in .rrd (written into the output folder), got {name!r}")
+    if "observer" not in inspect.signature(MissionRunner).parameters:
+        raise ValueError("--record needs a MissionRunner that takes observer= (not wired into the runner yet)")
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    return RerunRecorder(out_dir.parent / f".{out_dir.name}.{name}")
 
 
 def _fresh_dir(base: Path) -> Path:
