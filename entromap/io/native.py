@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import struct
+import tokenize
 import zipfile
 import zlib
 from dataclasses import asdict
@@ -94,11 +95,12 @@ def _read_member(path: Path, archive: zipfile.ZipFile, name: str, max_rows: int)
     except KeyError:
         raise _Corrupt(f"{path} is not an entromap map file (no {name!r} array)") from None
     with archive.open(info) as fh:
-        version = np.lib.format.read_magic(fh)
-        if version not in ((1, 0), (2, 0), (3, 0)):
-            raise _Corrupt(f"{path} is corrupt: {name!r} has .npy version {version}")
-        read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-        shape, fortran, found = read_header(fh)
+        try:   # numpy parses the header's dict literal with tokenize and ast: any of their errors
+            version = np.lib.format.read_magic(fh)
+            read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+            shape, fortran, found = read(fh)
+        except (ValueError, TypeError, KeyError, SyntaxError, tokenize.TokenError) as exc:
+            raise _Corrupt(f"{path} is corrupt: {name!r} has a bad .npy header ({type(exc).__name__}: {exc})") from None
         want = (2,) if ndim == 2 else ()
         if found != np.dtype(dtype).newbyteorder("<") or fortran or len(shape) != ndim or tuple(shape[1:]) != want:
             raise _Corrupt(f"{path} is corrupt: {name!r} is {found} of shape {shape}, "

@@ -139,3 +139,42 @@ def test_bad_max_range_raises():
     with pytest.raises(ValueError, match="max_range"):
         m.integrate(END, ORIGIN, max_range=0)
     assert len(m) == 0
+
+
+# -- voxel indices beyond the 21-bit keys are refused, the map untouched (issue 12, items 6 and 11) ----------
+
+REACH = 2 ** 20 * 0.1      # metres per axis an index reaches at 0.1 m voxels
+
+
+@pytest.mark.parametrize("bounds, points, origin", [
+    (None, [[0.0, 0.0, 209_715.3]], [0.0, 0.0, 0.0]),             # wrapped onto voxel (0, 1, 0) as landed
+    (None, [[0.5, 0.5, 0.5], [-REACH - 0.05, 0.0, 0.0]], [0.0, 0.0, 0.0]),
+    (None, [[REACH, 0.0, 0.0]], [0.0, 0.0, 0.0]),                 # index 2**20 is one past the last
+    (None, [[0.5, 0.5, 0.5]], [0.0, 3 * REACH, 0.0]),             # the origin too
+    (((0, 0, 0), (2, 2, 1)), [[1.0, 1.0, 0.5], [1e300, 0.0, 0.0]], [0.1, 0.1, 0.1]),   # dropped with a warning
+], ids=["z 209715 m", "-x beyond", "x at 2**20", "origin", "bounded 1e300"])
+def test_points_beyond_the_keys_reach_are_rejected_and_the_map_is_unchanged(bounds, points, origin):
+    m = VoxelMap(0.1, 32, bounds)
+    m.integrate([[0.55, 0.45, 0.35], [1.2, 0.3, 0.4]], [0.05, 0.05, 0.05])
+    before = (m._keys.tobytes(), m._counts.tobytes())
+    for call in (m.integrate, m.scan, m.ray_information):
+        with pytest.raises(ValueError, match="beyond the map's reach"):
+            call(points, origin)
+    assert (m._keys.tobytes(), m._counts.tobytes()) == before
+    if np.abs(points).max() >= REACH:      # queries of the voxel under a point are refused alike
+        with pytest.raises(ValueError, match="beyond the map's reach"):
+            m.expected_coverage(points)
+
+
+def test_points_just_inside_the_reach_are_mapped_where_they_are():
+    m = VoxelMap(0.1, 32)
+    far = REACH - 0.05
+    m.integrate([[far, 0.0, 0.0]], [far - 0.3, 0.0, 0.0])
+    assert m.observed_indices()[:, 0].max() == 2 ** 20 - 1
+    assert m.expected_coverage([[far, 0.0, 0.0]])[0] > 0.5
+
+
+@pytest.mark.parametrize("bins", [0, 1, 1025, 100_000, 2.5, True])
+def test_bins_outside_2_to_1024_are_refused(bins):
+    with pytest.raises(ValueError, match=r"bins must be an integer in \[2, 1024\]"):
+        VoxelMap(0.1, bins)
