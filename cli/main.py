@@ -281,6 +281,23 @@ def view(target, web):
         click.echo(f"opened {rrd} in the rerun viewer")
 
 
+@main.command()
+@click.argument("run_dir", metavar="DIR", type=click.Path(path_type=Path))
+@click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
+              help="Show voxels whose expected coverage E[C] exceeds this.")
+@click.option("--color-by", type=click.Choice(["coverage", "entropy"]), default="coverage", show_default=True)
+def report(run_dir, threshold, color_by):
+    """Write DIR/report.html: a mission's summary, entropy and mission pictures and an interactive
+    3-D view of its final map, in one self-contained page (no network needed to open it)."""
+    from labsim.mission.html_report import write_report
+
+    try:
+        path = write_report(run_dir, threshold=threshold, color_by=color_by)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    click.echo(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
+
+
 def _parse_bounds(text):
     """``x0,y0,z0,x1,y1,z1`` in metres as ((x0, y0, z0), (x1, y1, z1)), or None."""
     if text is None:
