@@ -47,3 +47,68 @@ def test_missing_config_file(tmp_path):
 def test_config_from_dict_matches_dataclass():
     cfg = MissionConfig(strategy="uncoordinated", sensor="raycast")
     assert config_from_dict(cfg.to_dict()) == cfg
+
+
+# -- settings the landed code accepted silently or crashed on later (issue 12, items 8, 9 and 11) --------------
+
+SILENT = {
+    "bins 0": ("bins = 0\n", r"bins must be an integer in \[2, 1024\]"),
+    "bins 1": ("bins = 1\n", r"bins must be an integer in \[2, 1024\]"),
+    "bins 100000": ("bins = 100000\n", r"bins must be an integer in \[2, 1024\]"),
+    "voxel inf": ("voxel_size_m = inf\n", "voxel_size_m must be a finite number > 0"),
+    "voxel nan": ("voxel_size_m = nan\n", "voxel_size_m must be a finite number > 0"),
+    "max_time inf": ("max_time_s = inf\n", "max_time_s must be a finite number > 0"),
+    "max range 0": ("[agent]\nmax_range_m = 0.0\n", "AgentParams.max_range_m must be a finite number > 0"),
+    "max range -1": ("[agent]\nmax_range_m = -1.0\n", "AgentParams.max_range_m must be a finite number > 0"),
+    "shared points 0": ("[agent]\nmax_shared_points = 0\n", "AgentParams.max_shared_points must be an integer >= 1"),
+    "localization nan": ("[localization]\nnoise_xy_m = nan\n", "localization.noise_xy_m must be a finite number >= 0"),
+    "localization inf": ("[localization]\nnoise_yaw_rad = inf\n", "localization.noise_yaw_rad must be a finite"),
+    "fault noise -1": ("[[faults]]\nrobot = 0\nnoise_xy_m = -1.0\n", r"faults \(robot 0\).noise_xy_m must be"),
+    "fail_at nan": ("[[faults]]\nrobot = 1\nfail_at_s = nan\n", r"faults \(robot 1\).fail_at_s must be a finite"),
+    "fail_at -5": ("[[faults]]\nrobot = 1\nfail_at_s = -5.0\n", r"faults \(robot 1\).fail_at_s must be"),
+    "two faults": ("[[faults]]\nrobot = 1\nfail_at_s = 10.0\n[[faults]]\nrobot = 1\nnoise_xy_m = 0.5\n",
+                   "two faults name robot 1"),
+    "free volume 2": ("free_volume_fraction = 2.0\n", r"free_volume_fraction must be a finite number in \(0, 1\]"),
+    "snapshots 1000": ("snapshots = 1000\n", r"snapshots must be an integer in \[1, 12\]"),
+    "jitter nan": ("start_jitter_m = nan\n", "start_jitter_m must be a finite number >= 0"),
+    "gaze 4": ("[explore]\ngaze_directions = 4\n", r"ExploreParams.gaze_directions must be an integer in \[8, 1440\]"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SILENT))
+def test_bad_settings_are_refused_naming_file_and_field(tmp_path, case):
+    text, message = SILENT[case]
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message) as info:
+        load_config(path)
+    assert str(path) in str(info.value)
+
+
+# -- checks against the world and the machine, before the mission (items 2, 8, 9) ------------------------------
+
+def test_team_larger_than_the_worlds_start_poses_is_refused():
+    from labsim.mission.preflight import check_mission
+
+    with pytest.raises(ValueError, match=r"robots = 5, but world 'box' .* has start poses for 4 robot"):
+        check_mission(MissionConfig(world="box", robots=5))
+    assert check_mission(MissionConfig(world="box", robots=4)).name == "box"
+
+
+def test_voxels_larger_than_the_world_are_refused():
+    from labsim.mission.preflight import check_mission
+
+    with pytest.raises(ValueError, match="voxel_size_m = 10 does not suit world 'box'.*no voxel centre"):
+        check_mission(MissionConfig(world="box", voxel_size_m=10.0))
+
+
+def test_grid_too_large_for_memory_is_refused_with_the_figures():
+    from labsim.mission.preflight import BYTES_PER_VOXEL, available_memory, check_mission
+
+    have = available_memory()
+    assert have and have > 0
+    # box: 2.5 x 2.5 x 0.7 m; choose voxels so the estimate is about twice what is available
+    voxel = (2.5 * 2.5 * 0.7 * BYTES_PER_VOXEL / (2 * have)) ** (1 / 3)
+    with pytest.raises(ValueError, match=r"a mission needs an estimated [\d.]+ GB, [\d.]+ GB is available"):
+        check_mission(MissionConfig(world="box", voxel_size_m=voxel))
+    check_mission(MissionConfig(world="box", voxel_size_m=0.05))

@@ -251,3 +251,86 @@ def test_malformed_urdf_is_rejected(tmp_path):
 def test_unknown_world_name_lists_the_shipped_ones():
     with pytest.raises(ValueError, match=r"unknown world 'atlantis'.*'lab'"):
         load_world("atlantis")
+
+
+# -- world files cannot steer outputs or reads outside their folder (issue 12, items 5, 8 and 11) --------------
+
+CUBE_OBJ = ("v 0 0 0\nv 0.3 0 0\nv 0.3 0.3 0\nv 0 0.3 0\nv 0 0 0.3\nv 0.3 0 0.3\nv 0.3 0.3 0.3\nv 0 0.3 0.3\n"
+            "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n")
+
+
+def _urdf(mesh):
+    return (f'<robot name="cube"><link name="body"><collision><geometry><mesh filename="{mesh}"/></geometry>'
+            '</collision></link></robot>')
+
+
+@pytest.mark.parametrize("name", ["../../../elsewhere/EVIL", "a/b", "..", "lab.v2", "with space", "", "x" * 65])
+def test_world_name_must_be_an_identifier(tmp_path, name):
+    path = write(tmp_path, f"name = {name!r}\n" + BASE)
+    with pytest.raises(ValueError, match="name: must be letters, digits"):
+        load_world(path)
+
+
+def test_identifier_names_are_accepted(tmp_path):
+    assert load_world(write(tmp_path, 'name = "my-lab_2"\n' + BASE)).name == "my-lab_2"
+
+
+@pytest.fixture
+def outside(tmp_path):
+    """A world folder ``w`` and, beside it, a folder ``outside`` holding a PNG, a URDF and a mesh."""
+    (tmp_path / "w").mkdir()
+    out = tmp_path / "outside"
+    out.mkdir()
+    (out / "t.png").write_bytes(textures.texture_path("crate").read_bytes())
+    (out / "cube.obj").write_text(CUBE_OBJ)
+    (out / "cube.urdf").write_text(_urdf("cube.obj"))
+    return tmp_path
+
+
+ESCAPES = {
+    "texture": lambda t: t.replace('name = "crate"', 'name = "crate"\ntexture = "../outside/t.png"'),
+    "floor texture": lambda t: t.replace("wall_height = 1.0", 'wall_height = 1.0\nfloor_texture = "../outside/t.png"'),
+    "urdf": lambda t: t.replace('type = "box"\nname = "crate"\nsize = [0.4, 0.4, 0.4]',
+                                'type = "urdf"\nname = "crate"\npath = "../outside/cube.urdf"'),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ESCAPES))
+def test_relative_paths_may_not_leave_the_world_folder(outside, case):
+    path = write(outside / "w", ESCAPES[case](BASE))
+    with pytest.raises(ValueError, match="outside .* and the shipped assets"):
+        load_world(path)
+
+
+@pytest.mark.parametrize("case", sorted(ESCAPES))
+def test_absolute_paths_are_the_users_explicit_choice(outside, case):
+    text = ESCAPES[case](BASE).replace("../outside/", f"{outside / 'outside'}/")
+    load_world(write(outside / "w", text))
+
+
+def test_urdf_mesh_may_not_leave_the_urdf_folder(outside):
+    (outside / "w" / "cube.urdf").write_text(_urdf("../outside/cube.obj"))
+    path = write(outside / "w", ESCAPES["urdf"](BASE).replace("../outside/cube.urdf", "cube.urdf"))
+    with pytest.raises(ValueError, match="mesh of 'crate/body': '../outside/cube.obj' resolves to .* outside"):
+        load_world(path)
+
+
+def test_shipped_world_urdfs_still_resolve():
+    assert any(obj.kind == "urdf" for obj in load_world("lab").objects)
+
+
+def test_world_with_too_many_objects_is_refused(tmp_path):
+    from labsim.world import MAX_OBJECTS
+
+    boxes = "".join(f'[[objects]]\ntype = "box"\nsize = [0.01, 0.01, 0.01]\nposition = [{1 + (i % 100) * 0.02:.2f}, '
+                    f'{1 + (i // 100) * 0.02:.2f}, 0.3]\n' for i in range(MAX_OBJECTS))     # and the crate
+    text = BASE.replace("[[starts]]", boxes + "[[starts]]", 1)
+    with pytest.raises(ValueError, match=f"{MAX_OBJECTS + 1} objects, more than the {MAX_OBJECTS}"):
+        load_world(write(tmp_path, text))
+
+
+@pytest.mark.parametrize("position", ["[52.0, 2.0, 0.2]", "[2.0, -50.0, 0.2]"])
+def test_object_outside_the_room_is_refused(tmp_path, position):
+    path = write(tmp_path, BASE.replace("position = [2.0, 2.0, 0.2]", f"position = {position}"))
+    with pytest.raises(ValueError, match=r"objects\[0\] \(crate\).position: .* outside the bounds"):
+        load_world(path)
