@@ -1,14 +1,21 @@
 """A sweep runs every (strategy, team size, seed) mission; runs are independent, so it distributes them.
 
 Each finished run is stored as ``DIR/runs/<strategy>-<n>r-s<seed>.json`` the
-moment it ends, so an interrupted sweep resumes from the runs already there.
-A run that raises is recorded with its error and the sweep goes on. The
-engine (a local process pool, or Ray when given an address) only changes
-where runs execute: each run depends on its configuration alone.
+moment it ends, with the hash of its whole resolved configuration, so an
+interrupted sweep resumes from the runs already there; a stored run is reused
+only when its hash matches, and a folder holding results of other settings is
+refused (``force`` reruns them instead). A run that raises is recorded with its
+error and the sweep goes on; it is retried on the next sweep. A run stopped by
+Ctrl-C is no result: it is not stored, and the interrupt stops the sweep. The
+engine (a local process pool, or Ray when given an address) only changes where
+runs execute: each run depends on its configuration alone.
 """
 from __future__ import annotations
 
+import hashlib
 import json
+import math
+import multiprocessing
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -16,6 +23,10 @@ from pathlib import Path
 
 from entromap.io.atomic import atomic_path
 from labsim.mission.config import MissionConfig, config_from_dict
+from labsim.mission.preflight import check_mission
+
+PER_RUN = ("strategy", "robots", "seed")
+"""The settings a sweep varies; every other one is the folder's."""
 
 
 @dataclass(frozen=True)
@@ -29,10 +40,17 @@ class RunKey:
         return f"{self.strategy}-{self.robots}r-s{self.seed}"
 
 
+def config_hash(config: dict) -> str:
+    """SHA-256 of the resolved configuration (as dumped to config.toml), in canonical JSON."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
 def plan(base: MissionConfig, strategies, robots, seeds: int) -> list[tuple[RunKey, dict]]:
-    """Every combination, each with its full configuration as a plain dict (validated here)."""
+    """Every combination, each with its full configuration as a plain dict (validated here, with
+    its world: a team size the world has no start poses for is an error before any run)."""
     runs = []
     for n in robots:
+        check_mission(base.with_options(robots=n))
         for strategy in strategies:
             for seed in range(seeds):
                 cfg = base.with_options(strategy=strategy, robots=n, seed=seed)
@@ -41,29 +59,43 @@ def plan(base: MissionConfig, strategies, robots, seeds: int) -> list[tuple[RunK
 
 
 def run_one(key: RunKey, config: dict) -> dict:
-    """Run one mission and return its record; exceptions become a failed record."""
+    """Run one mission and return its record; exceptions become a failed record, Ctrl-C stops."""
     from labsim.mission.runner import MissionRunner
 
-    record = {"strategy": key.strategy, "robots": key.robots, "seed": key.seed}
+    record = {"strategy": key.strategy, "robots": key.robots, "seed": key.seed,
+              "config_hash": config_hash(config), "config": config}
     try:
         result = MissionRunner(config_from_dict(config, key.name)).run()
     except Exception as exc:   # a failed run is data, not a reason to stop the sweep
+        if isinstance(exc.__context__, KeyboardInterrupt):    # Ctrl-C surfacing through a compiled kernel
+            raise KeyboardInterrupt from exc
         return {**record, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
                 "traceback": traceback.format_exc()}
+    if result.summary["stop_reason"] == "interrupted":
+        raise KeyboardInterrupt(f"run {key.name} was interrupted")
     entropy = [[row[0], row[1]] for row in result.entropy_rows]
     return {**record, "status": "ok", "summary": result.summary, "entropy": entropy}
 
 
-def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = None, on_record=None) -> list[dict]:
-    """Run what is not already in ``out_dir/runs``; returns every record in plan order."""
+def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = None, on_record=None,
+              force: bool = False) -> list[dict]:
+    """Run what ``out_dir/runs`` does not already hold; returns every record in plan order.
+
+    Raises ValueError when a stored run file is damaged, or (unless ``force``) when the folder
+    holds results made with other settings; KeyboardInterrupt when interrupted, after stopping
+    every worker (the runs finished until then are stored).
+    """
     store = out_dir / "runs"
-    store.mkdir(parents=True, exist_ok=True)
+    stored = _stored_records(store)
+    if not force:
+        _check_settings(out_dir, runs, stored)
     done = {}
-    for key, _ in runs:
-        path = store / f"{key.name}.json"
-        if path.exists():
-            done[key] = json.loads(path.read_text())
+    for key, cfg in runs:
+        rec = stored.get(f"{key.name}.json")
+        if rec is not None and rec["status"] == "ok" and rec["config_hash"] == config_hash(cfg):
+            done[key] = rec
     todo = [(k, c) for k, c in runs if k not in done]
+    store.mkdir(parents=True, exist_ok=True)
 
     def keep(key, record):
         _write_json(store / f"{key.name}.json", record)
@@ -77,11 +109,108 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
         for key, cfg in todo:
             keep(key, run_one(key, cfg))
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers)
+        try:
             futures = {pool.submit(run_one, key, cfg): key for key, cfg in todo}
             for fut in as_completed(futures):
                 keep(futures[fut], fut.result())
+        except KeyboardInterrupt:
+            pool.shutdown(wait=False, cancel_futures=True)
+            for child in multiprocessing.active_children():   # the pool's workers: their runs are lost anyway
+                child.terminate()
+            raise
+        pool.shutdown()
     return [done[key] for key, _ in runs]
+
+
+def _stored_records(store: Path) -> dict[str, dict]:
+    """Every run file in ``store`` by file name, each checked (ValueError naming a damaged one)."""
+    if not store.exists():
+        return {}
+    records = {}
+    for path in sorted(store.glob("*.json")):
+        try:
+            record = json.loads(path.read_text())
+            problem = _record_problem(record)
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            problem = f"{type(exc).__name__}: {exc}"
+        if problem:
+            raise ValueError(f"run file {path} is damaged ({problem}); delete it to run that mission again")
+        records[path.name] = record
+    return records
+
+
+def _record_problem(rec) -> str | None:
+    """What makes ``rec`` not a run record as :func:`run_one` writes it, or None."""
+    if not isinstance(rec, dict):
+        return f"expected a JSON object, got {type(rec).__name__}"
+    want = {"strategy": str, "robots": int, "seed": int, "status": str, "config_hash": str, "config": dict}
+    for name, tp in want.items():
+        if not isinstance(rec.get(name), tp) or isinstance(rec.get(name), bool):
+            return f"{name!r} is missing or not a {tp.__name__}"
+    if rec["status"] == "failed":
+        return None if isinstance(rec.get("error"), str) else "a failed run without its 'error' text"
+    if rec["status"] != "ok":
+        return f"unknown status {rec['status']!r}"
+    s = rec.get("summary")
+    if not isinstance(s, dict):
+        return "'summary' is missing"
+    nums = [s.get(k) for k in ("mission_time_s", "final_entropy_fraction")]
+    maybe = [s.get(k) for k in ("overlap_rate", "workload_cv", "wall_time_s")]
+    acc, times, dist, msgs = (s.get(k) for k in ("accuracy", "time_to_entropy_fraction_s", "distance_m", "messages"))
+    if not (isinstance(acc, dict) and isinstance(times, dict) and isinstance(dist, dict) and isinstance(msgs, dict)):
+        return "summary lacks accuracy, time_to_entropy_fraction_s, distance_m or messages"
+    free = [v for k, v in s.items() if k.startswith("time_to_") and k.endswith("_free_observed_s")]
+    maybe += [acc.get(k) for k in ("observed_free_share", "occupied_precision", "occupied_recall")]
+    maybe += [*times.values(), *free]
+    nums += list(dist.values())
+    counts = [c.get(k) if isinstance(c, dict) else None for robot in msgs.values()
+              for c in (robot.values() if isinstance(robot, dict) else [None]) for k in ("count", "bytes")]
+    if not free or not isinstance(s.get("stop_reason"), str):
+        return "summary lacks stop_reason or the free-volume time"
+    if not all(_is_number(v) for v in nums) or not all(v is None or _is_number(v) for v in maybe):
+        return "a summary figure is not a number"
+    if not all(isinstance(c, int) for c in counts):
+        return "message counts are not integers"
+    entropy = rec.get("entropy")
+    if not isinstance(entropy, list) or not all(isinstance(r, list) and len(r) == 2 and all(map(_is_number, r))
+                                                for r in entropy):
+        return "'entropy' is not a list of [time, bits] pairs"
+    return None
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_settings(out_dir: Path, runs, stored: dict) -> None:
+    """Refuse a folder whose results were made with settings other than this sweep's."""
+    if not runs:
+        return
+    ours = _shared(runs[0][1])
+    for name, rec in stored.items():
+        if rec["status"] != "ok":
+            continue      # not a result: it is rerun and replaced
+        theirs = _shared(rec["config"])
+        if theirs != ours:
+            diff = sorted(k for k in ours.keys() | theirs.keys() if ours.get(k) != theirs.get(k))
+            shown = ", ".join(f"{k} {theirs.get(k)!r} -> {ours.get(k)!r}" for k in diff[:4])
+            raise ValueError(f"{out_dir} holds runs made with other settings ({name}: {shown}"
+                             f"{', ...' if len(diff) > 4 else ''}); use another --out, or --force to rerun them")
+
+
+def _shared(config: dict) -> dict:
+    """The configuration's settings other than the per-run ones, flattened to dotted names."""
+    flat = {}
+
+    def walk(d, prefix):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                walk(v, f"{prefix}{k}.")
+            elif prefix or k not in PER_RUN:
+                flat[f"{prefix}{k}"] = v
+    walk(config, "")
+    return flat
 
 
 def _run_ray(todo, address: str, keep) -> None:
@@ -93,10 +222,15 @@ def _run_ray(todo, address: str, keep) -> None:
              include_dashboard=False, log_to_driver=False)
     remote = ray.remote(run_one)
     pending = {remote.remote(key, cfg): key for key, cfg in todo}
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        for ref in ready:
-            keep(pending.pop(ref), ray.get(ref))
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                keep(pending.pop(ref), ray.get(ref))
+    except KeyboardInterrupt:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
 
 
 def _write_json(path: Path, record: dict) -> None:

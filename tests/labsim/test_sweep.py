@@ -95,3 +95,162 @@ def test_compare_command_writes_tables_and_plots(tmp_path):
         assert col in header, col
     doc = json.loads((out / "compare.json").read_text())
     assert len(doc["runs"]) == 4 and doc["fraction"] == 0.9
+
+
+# -- no silently wrong sweeps (issue 12, items 1, 2 and 9) ---------------------------------------------------
+
+SHORT = MissionConfig(world="box", sensor="raycast", max_time_s=10.0)
+SHORT_ARGS = ["--world", "box", "--sensor", "raycast", "--max-time", "10", "--robots", "1",
+              "--strategies", "coordinated", "--seeds", "1", "--workers", "1"]
+
+
+@pytest.fixture(scope="module")
+def short_store(tmp_path_factory):
+    """A sweep folder holding one real finished run of SHORT (returns its folder and record)."""
+    out = tmp_path_factory.mktemp("short")
+    (record,) = run_sweep(plan(SHORT, ["coordinated"], [1], 1), out, workers=1)
+    assert record["status"] == "ok"
+    return out, record
+
+
+def copy_store(short_store, dst):
+    import shutil
+
+    shutil.copytree(short_store[0], dst)
+    return dst
+
+
+@pytest.mark.slow
+def test_stored_run_carries_the_hash_of_its_whole_configuration(short_store):
+    from labsim.experiments.sweep import config_hash
+
+    _, record = short_store
+    (key, cfg), = plan(SHORT, ["coordinated"], [1], 1)
+    assert record["config"] == cfg and record["config_hash"] == config_hash(cfg)
+    assert config_hash({**cfg, "voxel_size_m": 0.2}) != record["config_hash"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change", [{"max_time_s": 20.0}, {"voxel_size_m": 0.2}, {"world": "lab"},
+                                    {"bins": 64}], ids=lambda c: next(iter(c)))
+def test_folder_made_with_other_settings_is_refused_unless_forced(short_store, tmp_path, change):
+    out = copy_store(short_store, tmp_path / "c")
+    runs = plan(SHORT.with_options(**change), ["coordinated"], [1], 1)
+    ran = []
+    with pytest.raises(ValueError, match=f"holds runs made with other settings .*{next(iter(change))}"):
+        run_sweep(runs, out, workers=1, on_record=lambda key, rec: ran.append(key))
+    assert ran == []
+    if "world" in change:
+        return      # rerunning a lab mission is not needed to show --force
+    (record,) = run_sweep(runs, out, workers=1, force=True, on_record=lambda key, rec: ran.append(key))
+    assert ran == [runs[0][0]] and record["config"] == runs[0][1]
+    assert json.loads((out / "runs" / "coordinated-1r-s0.json").read_text())["config"] == runs[0][1]
+
+
+def test_failed_runs_are_retried_on_rerun(tmp_path):
+    (_, cfg), = plan(SHORT, ["coordinated"], [1], 1)
+    bad = [(RunKey("coordinated", 1, 0), {**cfg, "world": str(tmp_path / "missing.toml")})]
+    ran = []
+    for _ in range(2):
+        (record,) = run_sweep(bad, tmp_path / "c", workers=1, on_record=lambda key, rec: ran.append(rec["status"]))
+        assert record["status"] == "failed"
+    assert ran == ["failed", "failed"]
+
+
+def test_team_size_without_start_poses_fails_the_compare(tmp_path):
+    result = CliRunner().invoke(main, ["compare", *SHORT_ARGS[:6], "--robots", "9", "--strategies", "coordinated",
+                                       "--seeds", "1", "--out", str(tmp_path / "c")])
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
+    assert "robots = 9, but world 'box'" in result.output and "runs ok" not in result.output
+    assert not (tmp_path / "c").exists()
+
+
+DAMAGED_RUNS = {"truncated": '{"strategy": "coordinated", "robots": 1, "se', "empty": "", "object": "{}",
+                "list": "[1, 2]", "directory": None}
+
+
+@pytest.mark.parametrize("case", sorted(DAMAGED_RUNS))
+def test_compare_with_a_damaged_run_file_gives_a_one_line_error(tmp_path, case):
+    store = tmp_path / "c" / "runs"
+    store.mkdir(parents=True)
+    path = store / "coordinated-1r-s0.json"
+    if DAMAGED_RUNS[case] is None:
+        path.mkdir()
+    else:
+        path.write_text(DAMAGED_RUNS[case])
+    result = CliRunner().invoke(main, ["compare", *SHORT_ARGS, "--out", str(tmp_path / "c")])
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit), result.output
+    assert f"run file {path} is damaged" in result.output
+    assert not (tmp_path / "c" / "compare.csv").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("field, value", [("mission_time_s", "fast"), ("distance_m", [1, 2]),
+                                          ("messages", {"0": {"map": {"count": "many", "bytes": 1}}})])
+def test_compare_with_a_wrongly_typed_run_file_writes_no_table(short_store, tmp_path, field, value):
+    out = copy_store(short_store, tmp_path / "c")
+    path = out / "runs" / "coordinated-1r-s0.json"
+    record = json.loads(path.read_text())
+    record["summary"][field] = value
+    path.write_text(json.dumps(record))
+    result = CliRunner().invoke(main, ["compare", *SHORT_ARGS, "--out", str(out)])
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit), result.output
+    assert "is damaged" in result.output
+    assert not (out / "compare.csv").exists()
+
+
+@pytest.mark.slow
+def test_compare_refuses_other_settings_and_force_reruns(short_store, tmp_path):
+    out = copy_store(short_store, tmp_path / "c")
+    args = [a if a != "10" else "12" for a in SHORT_ARGS]
+    result = CliRunner().invoke(main, ["compare", *args, "--out", str(out)])
+    assert result.exit_code == 1 and "max_time_s 10.0 -> 12.0" in result.output
+    result = CliRunner().invoke(main, ["compare", *args, "--force", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert json.loads((out / "runs" / "coordinated-1r-s0.json").read_text())["config"]["max_time_s"] == 12.0
+
+
+@pytest.mark.slow
+def test_interrupted_run_is_not_stored_and_stops_the_sweep(tmp_path):
+    """A real SIGINT 1.5 s into the first of two lab missions (each takes longer than that)."""
+    import signal
+
+    runs = plan(BASE.with_options(max_time_s=3000.0, stop_entropy_fraction=0.3), ["coordinated"], [1], 2)
+    ran = []
+    previous = signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(signal.SIGINT))
+    signal.setitimer(signal.ITIMER_REAL, 1.5)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_sweep(runs, tmp_path, workers=1, on_record=lambda key, rec: ran.append(key))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert ran == [] and list((tmp_path / "runs").iterdir()) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("workers, group", [(1, True), (2, True), (2, False)],
+                         ids=["serial Ctrl-C", "pool Ctrl-C", "pool kill -INT parent"])
+def test_ctrl_c_stops_compare_with_exit_130_and_stores_no_interrupted_run(tmp_path, workers, group):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    exe = Path(sys.executable).with_name("entromap")
+    out = tmp_path / "c"
+    proc = subprocess.Popen([str(exe), "compare", "--robots", "1", "--strategies", "coordinated", "--seeds", "2",
+                             "--sensor", "raycast", "--max-time", "3000", "--workers", str(workers), "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    while "2 runs" not in proc.stderr.readline():       # the sweep has started its missions
+        assert proc.poll() is None
+    time.sleep(2.0)
+    (os.killpg if group else os.kill)(proc.pid, signal.SIGINT)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    stored = [json.loads(p.read_text()) for p in (out / "runs").glob("*.json")]
+    assert all(r["summary"]["stop_reason"] != "interrupted" for r in stored)
+    assert len(stored) < 2
