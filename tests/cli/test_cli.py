@@ -117,3 +117,70 @@ def test_help_explains_commands():
         assert cmd in result.output
     result = CliRunner().invoke(main, ["mission", "--help"])
     assert "summary.json" in result.output and "--strategy" in result.output
+
+
+# -- one-line errors before the mission, and outputs of every mission (issue 12, items 3, 5 and 9) ----------
+
+QUICK = ["mission", "--world", "box", "--sensor", "raycast", "--max-time", "20", "--quiet"]
+
+ONE_LINE = {
+    "robots 5 in box": ([], "--robots 5", "robots = 5, but world 'box'"),
+    "bins 0": ("bins = 0\n", "", "bins must be an integer in [2, 1024]"),
+    "bins 1": ("bins = 1\n", "", "bins must be an integer in [2, 1024]"),
+    "voxel inf": ("voxel_size_m = inf\n", "", "voxel_size_m must be a finite number > 0"),
+    "voxel 10": ("voxel_size_m = 10.0\n", "", "voxel_size_m = 10 does not suit world 'box'"),
+    "max range 0": ("[agent]\nmax_range_m = 0.0\n", "", "AgentParams.max_range_m must be"),
+    "max range -1": ("[agent]\nmax_range_m = -1.0\n", "", "AgentParams.max_range_m must be"),
+    "noise nan": ("[localization]\nnoise_xy_m = nan\n", "", "localization.noise_xy_m must be"),
+    "noise inf": ("[localization]\nnoise_yaw_rad = inf\n", "", "localization.noise_yaw_rad must be"),
+    "fault noise": ("[[faults]]\nrobot = 0\nnoise_xy_m = -0.1\n", "", "faults (robot 0).noise_xy_m must be"),
+    "jitter 100": ("start_jitter_m = 100.0\n", "", "no collision-free pose within 100.0 m"),
+    "out in /proc": ("", "--out /proc/entromap-out", "cannot write into /proc"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ONE_LINE))
+def test_mission_problems_are_one_line_errors_before_any_output(tmp_path, monkeypatch, case):
+    toml, extra, message = ONE_LINE[case]
+    monkeypatch.chdir(tmp_path)
+    args = [*QUICK, *extra.split()]
+    if toml:
+        (tmp_path / "c.toml").write_text(toml)
+        args += ["--config", str(tmp_path / "c.toml")]
+    if "--out" not in args:
+        args += ["--out", str(tmp_path / "out")]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit), result.output
+    assert message in result.output and "Traceback" not in result.output
+    assert [p.name for p in tmp_path.iterdir()] == (["c.toml"] if toml else [])
+
+
+def test_world_name_cannot_steer_the_output_folder(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    box = (Path(__file__).parents[2] / "assets" / "worlds" / "box.toml").read_text()
+    world = tmp_path / "evil.toml"
+    world.write_text(box.replace('name = "box"', 'name = "../../../elsewhere/EVIL"'))
+    (tmp_path / "deep" / "er").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path / "deep" / "er")
+    result = CliRunner().invoke(main, ["mission", "--world", str(world), "--sensor", "raycast", "--max-time", "10",
+                                       "--quiet"])
+    assert result.exit_code == 1 and "name: must be letters, digits" in result.output
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["deep", "er", "evil.toml"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("toml", ["acquire_clearance_m = 100.0\n",
+                                  "robots = 2\n[[faults]]\nrobot = 0\nfail_at_s = 0.0\n"
+                                  "[[faults]]\nrobot = 1\nfail_at_s = 0.0\n"],
+                         ids=["never acquires", "both robots fail at t = 0"])
+def test_mission_whose_map_is_empty_writes_every_output(tmp_path, toml):
+    (tmp_path / "c.toml").write_text(toml)
+    out = tmp_path / "run"
+    result = CliRunner().invoke(main, [*QUICK, "--config", str(tmp_path / "c.toml"), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert len(VoxelMap.load(out / "map.npz").occupied_centers()) == 0
+    for name in ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl", "entropy.png",
+                 "mission.png", "robot0_map.npz"):
+        assert (out / name).stat().st_size > 0, name
+    assert len(o3d.io.read_triangle_mesh(str(out / "map.ply")).vertices) == 0
