@@ -190,7 +190,11 @@ def export(map_path, out, threshold, color_by):
         entromap.io.export(m, out, threshold=threshold, color_by=color_by)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    click.echo(f"wrote {len(m.occupied_centers(threshold))} voxels to {out}")
+    occupied = len(m.occupied_centers(threshold))
+    if out.suffix.lower() in (".bt", ".ot"):       # OctoMap trees hold every observed voxel
+        click.echo(f"wrote {len(m)} voxels ({occupied} occupied) to {out}")
+    else:
+        click.echo(f"wrote {occupied} voxels to {out}")
 
 
 @main.command("import")

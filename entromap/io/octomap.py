@@ -32,7 +32,6 @@ a bad file raises a ValueError naming the file and the problem.
 """
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np

@@ -11,19 +11,14 @@ import entromap.io
 from cli.main import main
 from entromap import VoxelMap
 from entromap.io.octomap import COVERAGE_TOLERANCE, EXTRA_HINT, counts_for_coverage
+from room_maps import wall_and_floor_map
 
 octomap = pytest.importorskip("octomap", reason="the octomap extra (octomap-python) is not installed")
 
 
 @pytest.fixture(scope="module")
 def room_map():
-    """A 4 x 4 x 2 m map with a wall and a floor seen from five origins: occupied, free and mixed voxels."""
-    m = VoxelMap(0.1, 128, ((0, 0, 0), (4, 4, 2)))
-    rng = np.random.default_rng(0)
-    for k in range(5):
-        wall = np.column_stack([np.full(3000, 3.55), rng.uniform(0, 4, 3000), rng.uniform(0, 2, 3000)])
-        floor = np.column_stack([rng.uniform(0, 4, 3000), rng.uniform(0, 4, 3000), np.full(3000, 0.05)])
-        m.integrate(np.vstack([wall, floor]), [0.5 + 0.3 * k, 2.0, 1.0])
+    m = wall_and_floor_map()
     assert len(m) > 10_000 and len(m.occupied_centers()) > 500
     return m
 

@@ -17,8 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from cli.main import main  # noqa: E402
-from entromap import VoxelMap  # noqa: E402
 from labsim.mission.plots import entropy_plot  # noqa: E402
+from room_maps import wall_and_floor_map  # noqa: E402
 
 CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -30,12 +30,7 @@ def run_dir(tmp_path_factory):
     """A mission output folder made of real parts: a map, the entropy plot, a picture, a summary."""
     d = tmp_path_factory.mktemp("run") / "lab-2r"
     d.mkdir()
-    m = VoxelMap(0.1, 128, ((0, 0, 0), (4, 4, 2)))
-    rng = np.random.default_rng(0)
-    for k in range(4):
-        wall = np.column_stack([np.full(3000, 3.55), rng.uniform(0, 4, 3000), rng.uniform(0, 2, 3000)])
-        floor = np.column_stack([rng.uniform(0, 4, 3000), rng.uniform(0, 4, 3000), np.full(3000, 0.05)])
-        m.integrate(np.vstack([wall, floor]), [0.5 + 0.4 * k, 2.0, 1.0])
+    m = wall_and_floor_map(scans=4, step_m=0.4)
     m.save(d / "map.npz")
     rows = [(10.0 * k, 1000.0 - 20 * k, 1000.0 - 12 * k, 1000.0 - 11 * k) for k in range(20)]
     entropy_plot(rows, 2, d / "entropy.png", title="test")
