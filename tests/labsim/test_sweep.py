@@ -211,14 +211,15 @@ def test_compare_refuses_other_settings_and_force_reruns(short_store, tmp_path):
 
 
 @pytest.mark.slow
-def test_interrupted_run_is_not_stored_and_stops_the_sweep(tmp_path):
-    """A real SIGINT 1.5 s into the first of two lab missions (each takes longer than that)."""
+def test_interrupted_run_is_not_stored_and_stops_the_sweep(short_store, tmp_path):
+    """A real SIGINT 2.5 s into the first of two lab missions (each takes longer than that); the short
+    sweep before it compiled the kernels, so the signal lands in the mission loop, not in its start."""
     import signal
 
     runs = plan(BASE.with_options(max_time_s=3000.0, stop_entropy_fraction=0.3), ["coordinated"], [1], 2)
     ran = []
     previous = signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(signal.SIGINT))
-    signal.setitimer(signal.ITIMER_REAL, 1.5)
+    signal.setitimer(signal.ITIMER_REAL, 2.5)
     try:
         with pytest.raises(KeyboardInterrupt):
             run_sweep(runs, tmp_path, workers=1, on_record=lambda key, rec: ran.append(key))
