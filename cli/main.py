@@ -352,7 +352,7 @@ def _recorder(out_dir: Path, name: str):
     if "observer" not in inspect.signature(MissionRunner).parameters:
         raise ValueError("--record needs a MissionRunner that takes observer= (not wired into the runner yet)")
     out_dir.parent.mkdir(parents=True, exist_ok=True)
-    return RerunRecorder(out_dir.parent / f".{out_dir.name}.{name}")
+    return RerunRecorder(out_dir.parent / f".{out_dir.name}.{name}", recording_id=out_dir.name)
 
 
 def _fresh_dir(base: Path) -> Path:

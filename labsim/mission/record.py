@@ -28,9 +28,11 @@ from typing import Protocol
 
 import numpy as np
 
+from entromap.io.atomic import current_umask
 from entromap.io.mesh import voxel_colors
 from entromap.map import VoxelMap
 from entromap.pose import Pose
+from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 
 VIZ_HINT = "recording a mission needs the viz extra: pip install 'entromap[viz]'"
 TIMELINE = "sim_time"
@@ -101,10 +103,13 @@ class RerunRecorder:
         Voxels with E[C] above this are logged as occupied.
     hfov_deg, width, height
         The camera's horizontal field of view and image size, for the frustum.
+    recording_id : str, optional
+        The recording's id in rerun (default: random).
     """
 
     def __init__(self, path, map_interval_s: float = 20.0, color_by: str = "entropy", threshold: float = 0.5,
-                 hfov_deg: float = 60.0, width: int = 160, height: int = 120):
+                 hfov_deg: float = CAMERA_HFOV_DEG, width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT,
+                 recording_id: str | None = None):
         rr = _rerun()
         self.path = Path(path)
         if self.path.suffix != ".rrd":
@@ -115,6 +120,8 @@ class RerunRecorder:
             raise ValueError(f"color_by must be 'entropy' or 'coverage', got {color_by!r}")
         if not (np.isfinite(map_interval_s) and map_interval_s >= 0):
             raise ValueError(f"map_interval_s must be >= 0, got {map_interval_s}")
+        if not (0.0 <= threshold <= 1.0):
+            raise ValueError(f"threshold must be in [0, 1], got {threshold}")
         self.map_interval_s = float(map_interval_s)
         self.color_by = color_by
         self.threshold = threshold
@@ -122,7 +129,7 @@ class RerunRecorder:
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".part", dir=self.path.parent)
         os.close(fd)
         self._tmp = Path(tmp)
-        self._rec = rr.RecordingStream("entromap", recording_id=f"mission-{self.path.stem}")
+        self._rec = rr.RecordingStream("entromap", recording_id=recording_id)
         self._rec.save(str(self._tmp))
         self._rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         fov_y = 2 * np.arctan(np.tan(np.radians(hfov_deg) / 2) * height / width)
@@ -159,7 +166,7 @@ class RerunRecorder:
             rec.log("summary", rr.TextDocument(json.dumps(summary, indent=2, default=str)))
         rec.flush()
         rec.disconnect()
-        os.chmod(self._tmp, 0o644)
+        os.chmod(self._tmp, 0o666 & ~current_umask())    # mkstemp made it private
         os.replace(self._tmp, self.path)
         return self.path
 
