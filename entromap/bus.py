@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from entromap.messages import Message, decode, kind_of
+from entromap.validate import non_negative, number, positive
 
 
 @dataclass(frozen=True)
@@ -30,12 +31,9 @@ class ChannelParams:
     """Shared channel rate in bits per second (an 802.11b link in practice)."""
 
     def __post_init__(self):
-        if not (np.isfinite(self.latency_s) and self.latency_s >= 0):
-            raise ValueError(f"latency_s must be >= 0, got {self.latency_s}")
-        if not (0.0 <= self.loss_rate < 1.0):
-            raise ValueError(f"loss_rate must be in [0, 1), got {self.loss_rate}")
-        if not (np.isfinite(self.bandwidth_bps) and self.bandwidth_bps > 0):
-            raise ValueError(f"bandwidth_bps must be > 0, got {self.bandwidth_bps}")
+        non_negative("ChannelParams.latency_s", self.latency_s)
+        number("ChannelParams.loss_rate", self.loss_rate, 0, 1, hi_open=True)
+        positive("ChannelParams.bandwidth_bps", self.bandwidth_bps)
 
 
 class Bus(abc.ABC):

@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 import pybullet as p
 
+from entromap.validate import non_negative
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix
 from labsim.robot import MARKER_HUES_DEG, wrap_angle
 
@@ -202,9 +203,8 @@ class LocalizationServer:
 
 
 def _check_noise(xy, yaw, rng) -> tuple[float, float]:
-    for name, val in (("noise_xy_m", xy), ("noise_yaw_rad", yaw)):
-        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
-            raise ValueError(f"{name} must be a non-negative number, got {val!r}")
+    non_negative("noise_xy_m", xy)
+    non_negative("noise_yaw_rad", yaw)
     if (xy > 0 or yaw > 0) and rng is None:
         raise ValueError("rng (a numpy.random.Generator) is required for non-zero localization noise")
     return float(xy), float(yaw)

@@ -71,6 +71,8 @@ SILENT = {
     "free volume 2": ("free_volume_fraction = 2.0\n", r"free_volume_fraction must be a finite number in \(0, 1\]"),
     "snapshots 1000": ("snapshots = 1000\n", r"snapshots must be an integer in \[1, 12\]"),
     "jitter nan": ("start_jitter_m = nan\n", "start_jitter_m must be a finite number >= 0"),
+    "latency nan": ("[channel]\nlatency_s = nan\n", "ChannelParams.latency_s must be a finite number >= 0"),
+    "bandwidth inf": ("[channel]\nbandwidth_bps = inf\n", "ChannelParams.bandwidth_bps must be a finite number > 0"),
     "gaze 4": ("[explore]\ngaze_directions = 4\n", r"ExploreParams.gaze_directions must be an integer in \[8, 1440\]"),
 }
 
