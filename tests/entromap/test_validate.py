@@ -1,0 +1,33 @@
+"""The one validation layer: each check names the field and the rule in its message."""
+import math
+
+import numpy as np
+import pytest
+
+from entromap.validate import integer, non_negative, number, positive
+
+
+@pytest.mark.parametrize("check, val, message", [
+    (lambda v: positive("A.x", v), 0.0, "A.x must be a finite number > 0, got 0.0"),
+    (lambda v: positive("A.x", v), math.inf, "A.x must be a finite number > 0, got inf"),
+    (lambda v: non_negative("A.x", v), math.nan, "A.x must be a finite number >= 0, got nan"),
+    (lambda v: non_negative("A.x", v), True, "A.x must be a finite number >= 0, got True"),
+    (lambda v: non_negative("A.x", v), "1", "A.x must be a finite number >= 0, got '1'"),
+    (lambda v: number("A.f", v, 0, 1, lo_open=True), 0.0, "A.f must be a finite number in (0, 1], got 0.0"),
+    (lambda v: number("A.f", v, 0, 1, hi_open=True), 1.0, "A.f must be a finite number in [0, 1), got 1.0"),
+    (lambda v: integer("A.n", v, 2, 1024), 1025, "A.n must be an integer in [2, 1024], got 1025"),
+    (lambda v: integer("A.n", v, 1), 2.0, "A.n must be an integer >= 1, got 2.0"),
+])
+def test_bad_values_are_named_with_the_rule(check, val, message):
+    with pytest.raises(ValueError) as err:
+        check(val)
+    assert str(err.value) == message
+
+
+@pytest.mark.parametrize("check, val", [
+    (lambda v: positive("x", v), 1e-300), (lambda v: non_negative("x", v), 0), (lambda v: non_negative("x", v),
+                                                                               np.float32(2.5)),
+    (lambda v: number("f", v, 0, 1, lo_open=True), 1.0), (lambda v: integer("n", v, 2, 1024), np.int64(1024)),
+])
+def test_good_values_pass(check, val):
+    check(val)
