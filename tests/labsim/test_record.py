@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import inspect
+import json
 
 import numpy as np
 import pytest
@@ -150,11 +151,10 @@ def test_default_mission_recording_reads_back_and_stays_under_50_mb(tmp_path):
     assert rrd.stat().st_size < 50e6
     table = _read(rrd)
     times = _seconds(table.column("sim_time"))
-    import json
     summary = json.loads((out / "summary.json").read_text())
     assert max(times) == pytest.approx(summary["mission_time_s"])
     cols = set(table.column_names)
     assert "/world/map/occupied:Boxes3D:centers" in cols and "/entropy/team:Scalars:scalars" in cols
-    for i in range(summary["robots"] if isinstance(summary["robots"], int) else len(summary["robots"])):
+    for i in range(summary["robots"]):
         assert f"/world/robots/{i}/camera:Pinhole:image_from_camera" in cols
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
