@@ -1,10 +1,19 @@
 """The robot's survey controller (paper Fig. 1 and Fig. 5): one agent per robot, with its own map.
 
 A cycle, driven by the platform that owns the sensor:
-integrate a batch V_{k+1} → choose the useful subset U_k and share S_k = (x_k, U_k)
-→ integrate the batches R_k received from teammates → re-estimate (r̂, α̂), eq. (14)
-→ select the next viewpoint, eq. (33), from the teammates' last announced (Y_s, r, α)
-→ announce its own (Y_s, r, α).
+read the teammates' messages (their announced (Y_s, r, α) and positions, and
+their batches R_k) → integrate a batch V_{k+1} (points on teammates' bodies
+dropped) → choose the useful subset U_k and share S_k = (x_k, U_k)
+→ re-estimate (r̂, α̂), eq. (14) → select the next viewpoint, eq. (33), and the
+path there → announce its own (Y_s, r, α) and where it stands.
+
+When the strategy finds nothing, the robot goes where it can see the 3-D
+frontier; a frontier voxel it went to see twice and still has not observed
+(out of the camera's real field, say) is left out from then on, as
+explore_lite blacklists a goal it cannot reach. A robot with no view of the
+frontier left is *done*; it keeps reading
+its teammates' batches, so its map never freezes, and it is no longer done
+as soon as a selection finds something to do.
 """
 from __future__ import annotations
 
@@ -12,14 +21,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import outside_bodies
+from entromap.geometry import outside_bodies, pack_keys
 from entromap.map import VoxelMap
+from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
 from entromap.stereo import measured_visibility
 from entromap.validate import integer, non_negative, positive
+
+
+FALLBACK_TRIES = 2
+"""Visits after which a frontier voxel the robot went to see and did not is left out."""
 
 
 @dataclass(frozen=True)
@@ -38,9 +53,6 @@ class AgentParams:
     """Visibility half-angle α before the first batch, rad."""
     teammate_margin_m: float = 0.05
     """Points within a teammate's body radius plus this margin are dropped."""
-    patience: int = 3
-    """Consecutive selections without a viewpoint before the robot is done. Under coordination
-    an empty selection can be temporary: teammates may have announced every nearby frontier."""
 
     def __post_init__(self):
         non_negative("AgentParams.useful_threshold_bits", self.useful_threshold_bits)
@@ -48,25 +60,29 @@ class AgentParams:
         for name in ("max_range_m", "initial_r_m", "initial_alpha_rad"):
             positive(f"AgentParams.{name}", getattr(self, name))
         non_negative("AgentParams.teammate_margin_m", self.teammate_margin_m)
-        integer("AgentParams.patience", self.patience, 1)
 
 
 class SurveyController:
     """One robot's mapping and exploration software."""
 
-    def __init__(self, robot_id: int, voxel_map: VoxelMap, body_radius: float,
+    def __init__(self, robot_id: int, voxel_map: VoxelMap, body: RobotBody,
                  strategy: str = "coordinated", explore: ExploreParams | None = None,
                  params: AgentParams | None = None):
+        if not isinstance(body, RobotBody):
+            raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
         self.id = robot_id
         self.map = voxel_map
-        self.body_radius = float(body_radius)
+        self.body = body
         self.strategy = strategy
         self.explore = explore or ExploreParams()
         self.params = params or AgentParams()
         self.r = self.params.initial_r_m
         self.alpha = self.params.initial_alpha_rad
         self.teammates: dict[int, Teammate] = {}
-        self.idle = 0
+        self.obstacles: list[Obstacle] = []
+        self.unseeable: set[int] = set()
+        self._tries: dict[int, int] = {}
+        self._aimed_at = np.empty(0, dtype=np.int64)
         self.done = False
 
     # -- map updating ------------------------------------------------------------
@@ -87,28 +103,52 @@ class SurveyController:
         """Handle a teammate's message: integrate R_k, or note its announced viewpoint."""
         content = message.content
         if isinstance(content, ViewpointAnnouncement):
-            self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius)
+            self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius,
+                                                      np.asarray(content.position))
         else:
             pts = self.drop_teammate_points(content.points)
             if len(pts):
                 self.map.integrate(pts, content.origin, max_range=self.params.max_range_m)
 
     def drop_teammate_points(self, points: np.ndarray) -> np.ndarray:
-        """Remove points inside a teammate's body (known from its announced pose)."""
+        """Remove points inside a teammate's body: where it stood as it announced, up to its sensor."""
         pts = np.asarray(points, dtype=np.float64)
         margin = self.params.teammate_margin_m
-        bodies = [(m.pose.position[:2], m.body_radius + margin, m.pose.position[2] + margin)
+        bodies = [(m.position, m.body_radius + margin, m.pose.position[2] + margin)
                   for m in self.teammates.values()]
         return pts[outside_bodies(pts, bodies)]
 
+    def note_obstacle(self, xy) -> None:
+        """Remember where the platform's sonars stopped a drive: the planner avoids it from then on
+        (an obstacle the camera has not mapped, a table leg thinner than a voxel, say)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(2)
+        if all(np.hypot(*(xy - o.xy)) > 0.5 * self.map.voxel_size for o in self.obstacles):
+            self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), 0.5 * self.map.voxel_size))
+
+    def _note_unseen(self) -> None:
+        """Count the voxels the last fallback went to see that are still unobserved; give up on a
+        voxel at its second miss."""
+        if len(self._aimed_at) == 0:
+            return
+        missed = self._aimed_at[~np.isin(self._aimed_at, pack_keys(self.map.observed_indices()))]
+        for key in missed.tolist():
+            self._tries[key] = self._tries.get(key, 0) + 1
+            if self._tries[key] >= FALLBACK_TRIES:
+                self.unseeable.add(key)
+        self._aimed_at = np.empty(0, dtype=np.int64)
+
     # -- exploration ------------------------------------------------------------
     def select_next(self, sensor_pose: Pose) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
-        """Select the next viewpoint, eq. (33), and the announcement (Y_s, r, α) to broadcast."""
+        """Select the next viewpoint (eq. 33, or the best reachable frontier) with the path there, and the
+        announcement to broadcast; (None, None) and :attr:`done` when nothing is left to reach."""
+        self._note_unseen()
         vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
-                              params=self.explore, strategy=self.strategy)
-        if vp is None:
-            self.idle += 1
-            self.done = self.idle >= self.params.patience
+                              params=self.explore, strategy=self.strategy, body=self.body, obstacles=self.obstacles,
+                              ignore=self.unseeable)
+        self.done = vp is None or vp.path is None
+        if not self.done and vp.targets is not None:
+            self._aimed_at = vp.targets
+        if self.done:
             return None, None
-        self.idle = 0
-        return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body_radius)
+        here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
+        return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body.radius_m, (float(here[0]), float(here[1])))

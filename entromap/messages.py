@@ -15,7 +15,7 @@ from entromap.explore.useful import MeasurementBatch
 from entromap.pose import Pose
 
 _MAGIC = b"EM"
-_VERSION = 1
+_VERSION = 2
 _ENVELOPE = struct.Struct("<2sBBHxxd")          # magic, version, kind, sender, pad, time (s)
 VIEWPOINT, MEASUREMENTS = 1, 2
 KIND_NAMES = {VIEWPOINT: "viewpoint", MEASUREMENTS: "measurements"}
@@ -23,23 +23,28 @@ KIND_NAMES = {VIEWPOINT: "viewpoint", MEASUREMENTS: "measurements"}
 
 @dataclass(frozen=True)
 class ViewpointAnnouncement:
-    """The tuple (Y_s, r, α) a robot announces when it selects a viewpoint, and its body radius."""
+    """The tuple (Y_s, r, α) a robot announces when it selects a viewpoint, with its body radius and
+    where its base stands as it announces (x, y), m: the body its teammates' planners avoid."""
 
     pose: Pose
     r: float
     alpha: float
     body_radius: float
+    position: tuple[float, float]
 
-    _FORMAT = struct.Struct("<9d")
+    _FORMAT = struct.Struct("<11d")
 
     def to_bytes(self) -> bytes:
         p = self.pose
-        return self._FORMAT.pack(*p.position, p.yaw, p.pitch, p.roll, self.r, self.alpha, self.body_radius)
+        return self._FORMAT.pack(*p.position, p.yaw, p.pitch, p.roll, self.r, self.alpha, self.body_radius,
+                                 *self.position)
 
     @classmethod
     def from_bytes(cls, data: bytes) -> "ViewpointAnnouncement":
-        x, y, z, yaw, pitch, roll, r, alpha, body = cls._FORMAT.unpack(data)
-        return cls(Pose(np.array([x, y, z]), yaw, pitch, roll), r, alpha, body)
+        if len(data) != cls._FORMAT.size:
+            raise ValueError(f"viewpoint payload of {len(data)} bytes, expected {cls._FORMAT.size}")
+        x, y, z, yaw, pitch, roll, r, alpha, body, bx, by = cls._FORMAT.unpack(data)
+        return cls(Pose(np.array([x, y, z]), yaw, pitch, roll), r, alpha, body, (bx, by))
 
 
 _PAYLOADS = {VIEWPOINT: ViewpointAnnouncement, MEASUREMENTS: MeasurementBatch}

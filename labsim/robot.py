@@ -2,11 +2,13 @@
 
 The robot's geometry is read from ``assets/robots/scout.urdf``: the footprint
 from the base link's collision cylinder, the stereo rig, cameras, sonars and
-markers from their link frames. Motion is kinematic, as the mission only needs
-where the robot ends up and how long it took: turn in place towards the
-target, drive straight, turn to the gaze. The straight drive is checked with a
-swept circle against the world's floor clearance map (static obstacles) and
-against the discs of the other robots, and stops ``sonar_stop_m`` short of the
+markers from their link frames. Motion is kinematic and happens in simulated
+time: the platform follows a path waypoint by waypoint — turn in place towards
+the next waypoint, drive straight, and at the end turn to the gaze — and its
+:class:`~labsim.trajectory.Trajectory` says where it is at every instant. Each
+straight drive is checked with a swept circle against the world's floor
+clearance map (static obstacles) and against the other robots where their
+trajectories have them at that time, and stops ``sonar_stop_m`` short of the
 first contact, where the forward sonars would have stopped the real platform.
 A final PyBullet contact query at the end pose guards against obstacles
 thinner than the clearance raster.
@@ -21,9 +23,11 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from entromap.body import RobotBody
 from entromap.pose import Pose
 from labsim.groundtruth import urdf_solids
 from labsim.sonar import MAX_RANGE_M, SonarRing
+from labsim.trajectory import Trajectory
 
 SCOUT_URDF = Path(__file__).resolve().parents[1] / "assets" / "robots" / "scout.urdf"
 N_SONARS = 16
@@ -92,6 +96,9 @@ class MoveResult:
 
     ``reason`` is ``"reached"``, ``"obstacle"`` (a static obstacle stopped the
     drive) or ``"robot"`` (a teammate did). The gaze turn is made either way.
+    ``time_s`` runs from the start of the motion to the end of the gaze turn.
+    ``blocked_at`` is where the body would have touched the static obstacle that
+    stopped it (x, y), as the forward sonars place it; None otherwise.
     """
 
     reached: bool
@@ -100,6 +107,7 @@ class MoveResult:
     turned_rad: float
     final_pose: tuple[float, float, float]
     reason: str
+    blocked_at: tuple[float, float] | None = None
 
 
 class Robot:
@@ -152,14 +160,25 @@ class Robot:
         self._range = None
         self.set_base_pose(*pose)
 
+    @property
+    def body(self) -> RobotBody:
+        """The platform as the robot software knows it: footprint, height, sensor mount."""
+        half_fov = math.atan(math.tan(math.radians(CAMERA_HFOV_DEG) / 2) * CAMERA_HEIGHT / CAMERA_WIDTH)
+        return RobotBody(self.body_radius, self.height, float(self._rig_offset[0]), float(self._rig_offset[2]),
+                         self.head_pitch_rad, half_fov)
+
     # --- pose -------------------------------------------------------------------------------
     def base_pose(self) -> tuple[float, float, float]:
         """Ground-truth base pose (x, y, yaw) in m, m, rad."""
         return self._pose
 
     def set_base_pose(self, x: float, y: float, yaw: float) -> None:
-        """Place the robot (no collision check; :meth:`move_to` is the checked way to move)."""
-        x, y, yaw = _finite3(x, y, yaw, "set_base_pose")
+        """Place the robot there from now on (no collision check; :meth:`follow` is the checked way to move)."""
+        self._put(*_finite3(x, y, yaw, "set_base_pose"))
+        self.trajectory = Trajectory(getattr(self, "trajectory", Trajectory(0.0, self._pose)).end_time, self._pose)
+
+    def _put(self, x: float, y: float, yaw: float) -> None:
+        """Put the body at a pose in PyBullet, leaving the trajectory alone."""
         self._pose = (x, y, wrap_angle(yaw))
         p.resetBasePositionAndOrientation(self.body_id, [x, y, 0.0], p.getQuaternionFromEuler([0, 0, yaw]),
                                           physicsClientId=self.sim.client)
@@ -218,37 +237,74 @@ class Robot:
 
     # --- platform ---------------------------------------------------------------------------
     def move_to(self, x: float, y: float, gaze_yaw: float, params: RobotParams | None = None) -> MoveResult:
-        """Turn towards (x, y), drive straight until there or stopped, then turn to ``gaze_yaw``.
+        """Turn towards (x, y), drive straight until there or stopped, then turn to ``gaze_yaw``:
+        :meth:`follow` on a one-leg path, from the end of the trajectory."""
+        x, y, gaze_yaw = _finite3(x, y, gaze_yaw, "move_to")
+        return self.follow([(x, y)], gaze_yaw, self.trajectory.end_time, params)
 
-        Time is ``distance / linear_speed + |turns| / angular_speed``. A drive
+    def follow(self, waypoints, gaze_yaw: float, start_s: float, params: RobotParams | None = None) -> MoveResult:
+        """Drive along ``waypoints`` (K, 2) from where the robot is at ``start_s``, then turn to ``gaze_yaw``.
+
+        Each leg turns in place towards its waypoint and drives straight;
+        time is ``distance / linear_speed + |turns| / angular_speed``. A drive
         stops ``sonar_stop_m`` short of the first contact with a static obstacle
-        or a teammate; ``reached`` is False then.
+        or with a teammate where it is at that instant; the rest of the path is
+        dropped and ``reached`` is False. The motion is appended to
+        :attr:`trajectory`, which must not extend past ``start_s``.
         """
         params = self.params if params is None else params
         if not isinstance(params, RobotParams):
             raise ValueError(f"params must be a RobotParams, got {type(params).__name__}")
-        x, y, gaze_yaw = _finite3(x, y, gaze_yaw, "move_to")
-        x0, y0, yaw = self._pose
-        dist = math.hypot(x - x0, y - y0)
-        turned, travel, reason = 0.0, 0.0, "reached"
-        if dist > 1e-9:
+        pts = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2) if len(waypoints) else np.empty((0, 2))
+        if not np.isfinite(pts).all():
+            raise ValueError(f"follow: waypoints must be finite, got {pts.tolist()}")
+        gaze_yaw = _finite3(0.0, 0.0, gaze_yaw, "follow")[2]
+        if start_s < self.trajectory.end_time:
+            raise ValueError(f"follow: the robot is busy until {self.trajectory.end_time} s, not free at {start_s} s")
+        x0, y0, yaw = self.trajectory.end_pose
+        t = float(start_s)
+        self.trajectory.append(t, x0, y0, yaw)
+        turned = travelled = 0.0
+        reason, blocked_at = "reached", None
+        for x, y in pts:
+            dist = math.hypot(x - x0, y - y0)
+            if dist <= 1e-9:
+                continue
             heading = math.atan2(y - y0, x - x0)
-            turned += abs(wrap_angle(heading - yaw))
-            yaw = heading
-            travel, reason = self._free_travel(x0, y0, heading, dist, params)
+            turn = abs(wrap_angle(heading - yaw))
+            t += turn / params.angular_speed_radps
+            turned, yaw = turned + turn, heading
+            self.trajectory.append(t, x0, y0, yaw)
+            travel, reason = self._free_travel(x0, y0, heading, dist, params, t)
             travel = self._settle(x0, y0, heading, travel, params)
-            if travel < dist:
-                reason = reason if reason != "reached" else "obstacle"
+            if travel < dist and reason == "reached":
+                reason = "obstacle"
+            if reason == "reached":
+                x0, y0 = float(x), float(y)
+            else:
+                x0, y0 = x0 + travel * math.cos(yaw), y0 + travel * math.sin(yaw)
+                if reason == "obstacle":
+                    ahead = self.body_radius + params.sonar_stop_m
+                    blocked_at = (x0 + ahead * math.cos(yaw), y0 + ahead * math.sin(yaw))
+            t += travel / params.linear_speed_mps
+            travelled += travel
+            self.trajectory.append(t, x0, y0, yaw)
+            if reason != "reached":
+                break
         final_yaw = wrap_angle(gaze_yaw)
-        turned += abs(wrap_angle(final_yaw - yaw))
-        xf, yf = x0 + travel * math.cos(yaw), y0 + travel * math.sin(yaw)
-        if reason == "reached":
-            xf, yf = x, y
-        self.set_base_pose(xf, yf, final_yaw)
-        time_s = travel / params.linear_speed_mps + turned / params.angular_speed_radps
-        return MoveResult(reason == "reached", float(time_s), float(travel), float(turned), self._pose, reason)
+        turn = abs(wrap_angle(final_yaw - yaw))
+        t += turn / params.angular_speed_radps
+        turned += turn
+        self.trajectory.append(t, x0, y0, final_yaw)
+        self._put(x0, y0, final_yaw)
+        return MoveResult(reason == "reached", float(t - start_s), float(travelled), float(turned), self._pose, reason,
+                          blocked_at)
 
-    def _free_travel(self, x0, y0, heading, dist, params) -> tuple[float, str]:
+    def place_at(self, time_s: float) -> None:
+        """Put the body where its trajectory has it at ``time_s``."""
+        self._put(*self.trajectory.pose_at(time_s))
+
+    def _free_travel(self, x0, y0, heading, dist, params, t0: float) -> tuple[float, str]:
         """How far the straight drive may go, and why it ends ("reached", "obstacle", "robot")."""
         u = np.array([math.cos(heading), math.sin(heading)])
         p0 = np.array([x0, y0])
@@ -266,7 +322,8 @@ class Robot:
             # Where the clearance crosses the contact distance, between samples k-1 and k.
             frac = np.clip((c[k - 1] - reach) / (c[k - 1] - c[k]), 0.0, 1.0)
             hit_static = float(s[k - 1] + frac * (s[k] - s[k - 1]))
-        hit_robot = self._teammate_contact(p0, u, 2 * self.body_radius + params.step_m / 2)
+        hit_robot = self._teammate_contact(p0, u, 2 * self.body_radius + params.step_m / 2, s,
+                                           t0 + s / params.linear_speed_mps)
         contact = min(hit_static, hit_robot)
         if contact - params.sonar_stop_m >= dist:
             return dist, "reached"
@@ -275,35 +332,41 @@ class Robot:
         travel = travel if travel >= MIN_MOTION_M else 0.0
         return travel, ("robot" if hit_robot < hit_static else "obstacle")
 
-    def _teammate_contact(self, p0: np.ndarray, u: np.ndarray, reach: float) -> float:
-        """Distance along the ray p0 + s·u at which the robot's centre comes within ``reach`` of a teammate's."""
-        others = np.array([r._pose[:2] for r in self.sim.robots if r is not self]).reshape(-1, 2)
-        if len(others) == 0:
-            return math.inf
-        w = p0 - others
-        b = w @ u
-        disc = b * b - (np.einsum("ij,ij->i", w, w) - reach * reach)
-        s_in = -b - np.sqrt(np.maximum(disc, 0.0))
-        inside = np.einsum("ij,ij->i", w, w) < reach * reach
-        s_in = np.where(inside, np.where(b < 0, 0.0, np.inf), s_in)     # overlapping: only moving away is free
-        s_in = np.where((disc < 0) | (s_in < 0), np.inf, s_in)
-        return float(s_in.min())
+    def _teammate_contact(self, p0: np.ndarray, u: np.ndarray, reach: float, s: np.ndarray,
+                          times: np.ndarray) -> float:
+        """Distance along the drive p0 + s·u, at the samples ``s`` reached at ``times``, at which the robot's
+        centre comes within ``reach`` of a teammate's where that one is then; closing in only (a robot
+        wedged against another may still drive away)."""
+        ours = p0 + s[:, None] * u
+        first = math.inf
+        for other in self.sim.robots:
+            if other is self:
+                continue
+            d = np.linalg.norm(ours - other.trajectory.poses_at(times)[:, :2], axis=1)
+            blocked = (d < reach) & (np.diff(d, prepend=d[0] + 1.0) < 0)
+            if blocked.any():
+                first = min(first, float(s[int(np.argmax(blocked))]))
+        return first
 
     def _settle(self, x0, y0, heading, travel, params) -> float:
         """Back off along the path until PyBullet reports no penetration at the end pose."""
         c, s = math.cos(heading), math.sin(heading)
         while True:
-            self.set_base_pose(x0 + travel * c, y0 + travel * s, heading)
-            if not self._in_contact() or travel <= 0.0:
+            self._put(x0 + travel * c, y0 + travel * s, heading)
+            if not self._in_contact(static_only=True) or travel <= 0.0:
                 return travel
             travel = max(0.0, travel - params.step_m)
 
-    def _in_contact(self, tolerance_m: float = 1e-3) -> bool:
+    def _in_contact(self, tolerance_m: float = 1e-3, static_only: bool = False) -> bool:
+        """Whether PyBullet finds the body penetrating another (the world's only, with ``static_only``:
+        teammates are where their trajectories have them, which the drive checks itself)."""
         client = self.sim.client
         lo, hi = p.getAABB(self.body_id, physicsClientId=client)     # the base link's box...
         hi = (hi[0], hi[1], self.height)                                  # ...raised to cover the head
         near = p.getOverlappingObjects(lo, hi, physicsClientId=client) or []
         bodies = {b for b, _ in near} - {self.body_id, self.sim.floor_body}
+        if static_only:
+            bodies -= {r.body_id for r in self.sim.robots}
         for body in bodies:
             pts = p.getClosestPoints(self.body_id, body, 0.0, physicsClientId=client)
             if any(pt[8] < -tolerance_m for pt in pts):

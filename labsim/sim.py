@@ -74,6 +74,11 @@ class Simulation:
             self.close()
             raise
 
+    def place_at(self, time_s: float) -> None:
+        """Put every robot's body where its trajectory has it at simulated ``time_s``."""
+        for robot in self.robots:
+            robot.place_at(time_s)
+
     def close(self) -> None:
         """Disconnect the PyBullet client (idempotent)."""
         if getattr(self, "client", None) is not None:

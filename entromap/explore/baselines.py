@@ -36,174 +36,15 @@ References
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import NamedTuple
-
 import numpy as np
 
 from entromap.explore.context import SelectionContext
+from entromap.explore.cost import cost_factor
+from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
-from entromap.explore.plane import project_on_plane
 from entromap.explore.selection import register_strategy, utility
 from entromap.explore.viewpoint import Viewpoint
-
-FREE_BELOW = 0.5
-"""E[C] below which an observed voxel is known free (the occupancy threshold of the map scores)."""
-
-CLEAR_RHO = 0.5
-"""A target is reachable when ρ (eq. 30) is at least this: the straight sweep to it
-crosses no voxel believed covered (E[C] > 0.5), only free or unobserved ones, and
-no teammate's body (ρ = 0)."""
-
-# In-plane grid neighbours of a voxel (4-connectivity on a level Γ).
-_NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], dtype=np.int64)
-
-
-class Frontiers(NamedTuple):
-    """Frontier voxels among the candidates, with the gaze towards the unobserved side."""
-
-    which: np.ndarray   # (n,) candidate numbers (rows of ctx.candidates)
-    gaze: np.ndarray    # (n, 3) unit directions in Γ
-
-
-def frontiers(ctx: SelectionContext) -> Frontiers:
-    """Frontier voxels on Γ: known free candidates with an unobserved grid neighbour in the plane.
-
-    A candidate l is a frontier voxel when it has been observed with
-    E[C_l] < 0.5 and one of its four horizontal neighbours l ± x̂, l ± ŷ has
-    not been observed [1]_. Its gaze is the mean direction to those
-    neighbours, projected on Γ; where they cancel (unobserved on opposite
-    sides) it is the candidate's :attr:`~SelectionContext.gaze`.
-    """
-    loc = ctx.candidates.local
-    at = tuple(loc.T)
-    known_free = ctx.observed[at] & (ctx.expected_coverage[at] < FREE_BELOW)
-    # The region reaches r beyond the farthest candidate, so padding only stands in
-    # for neighbours beyond the grid's bounds, which are no voxels.
-    unknown = np.pad(~ctx.observed, ((1, 1), (1, 1), (0, 0)), constant_values=False)
-    nb = loc[:, None, :] + _NEIGHBOURS[None] + np.array([1, 1, 0])
-    beside = unknown[nb[..., 0], nb[..., 1], nb[..., 2]]                  # (N, 4)
-    which = np.flatnonzero(known_free & beside.any(axis=1))
-    toward = gaze_direction(project_on_plane(beside[which] @ _NEIGHBOURS, ctx.p, ctx.q))
-    undefined = ~toward.any(axis=1)
-    toward[undefined] = ctx.gaze[which[undefined]]
-    return Frontiers(which, toward)
-
-
-def reachable(ctx: SelectionContext, which) -> tuple[np.ndarray, np.ndarray]:
-    """Which candidates ``which`` the baselines may go to, and their ρ (eq. 30, teammates as obstacles).
-
-    A target is reachable when the body swept along the straight path to it
-    (``body_radius + standoff_m`` of the context's parameters, as in ρ)
-    meets no probably covered voxel, no teammate and nothing beyond the
-    bounds: ρ >= :data:`CLEAR_RHO`. What the body already overlaps where it
-    stands (covered voxels, a teammate's announced body) is let pass, so that
-    a robot closer than the standoff to an obstacle or a teammate can leave.
-    """
-    which = np.asarray(which, dtype=np.int64)
-    if len(which) == 0:
-        return np.zeros(0, dtype=bool), np.zeros(0)
-    x = ctx.pose.position
-    cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
-    cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
-    here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.clearance_radius ** 2
-    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, FREE_BELOW), ctx.expected_coverage)
-    bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
-    rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
-    return rho >= CLEAR_RHO, rho
-
-
-class Targets(NamedTuple):
-    """Viewpoints from which the robot looks at frontier voxels."""
-
-    which: np.ndarray      # (n,) candidate numbers of the viewpoints
-    gaze: np.ndarray       # (n, 3) unit gazes in Γ, at the frontier's unobserved side
-    frontier: np.ndarray   # (n,) candidate numbers of the frontier voxels they look at
-    rho: np.ndarray        # (n,) ρ (eq. 30) of the path to each viewpoint
-
-
-def frontier_targets(ctx: SelectionContext) -> Targets:
-    """Where to look at each frontier voxel from: itself, or the nearest reachable spot behind it.
-
-    For frontier voxel f (:func:`frontiers`) with gaze ĝ, the viewpoint is the
-    first of the candidates at w(f) − d·ĝ, d = 0, ε, 2ε, … up to the body's
-    diameter, that is :func:`reachable`: the robot drives to the frontier,
-    stopping short where it has no room, and looks across it. Frontiers with
-    no such viewpoint, or hidden from it behind a probably covered voxel
-    (:func:`clear_sight`), are left out.
-    """
-    found = frontiers(ctx)
-    back = np.arange(int(np.floor(2 * ctx.clearance_radius / ctx.voxel_size + 1e-9)) + 1) * ctx.voxel_size
-    spots = ctx.candidates.centres[found.which][:, None, :] - back[None, :, None] * found.gaze[:, None, :]
-    number = candidate_at(ctx, spots.reshape(-1, 3)).reshape(len(found.which), len(back))
-    uniq = np.unique(number[number >= 0])
-    ok_u, rho_u = reachable(ctx, uniq)
-    at = np.searchsorted(uniq, np.maximum(number, 0))
-    ok = (number >= 0) & ok_u[np.minimum(at, len(uniq) - 1)] if len(uniq) else np.zeros(number.shape, dtype=bool)
-    rows = np.flatnonzero(ok.any(axis=1))
-    which = number[rows, np.argmax(ok[rows], axis=1)]
-    # Backing off must not put a probably covered voxel between the robot and the frontier
-    # (a stray free voxel inside an obstacle makes a frontier no viewpoint can see).
-    seen = clear_sight(ctx, ctx.candidates.centres[which], ctx.candidates.centres[found.which[rows]])
-    rows, which = rows[seen], which[seen]
-    return Targets(which, found.gaze[rows], found.which[rows], rho_u[np.searchsorted(uniq, which)])
-
-
-def clear_sight(ctx: SelectionContext, starts, ends) -> np.ndarray:
-    """Whether each segment from ``starts`` to ``ends`` (N, 3) crosses no probably covered voxel (E[C] > 1/2).
-
-    The segments are sampled every quarter voxel; points outside the
-    context's region count as blocking.
-    """
-    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 3)
-    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 3)
-    if len(starts) == 0:
-        return np.zeros(0, dtype=bool)
-    n = max(int(np.ceil(4 * np.linalg.norm(ends - starts, axis=1).max() / ctx.voxel_size)), 1)
-    t = np.arange(1, n + 1) / n
-    pts = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
-    loc, inside = _in_region(ctx, pts.reshape(-1, 3))
-    covered = np.ones(len(loc), dtype=bool)
-    covered[inside] = ctx.expected_coverage[tuple(loc[inside].T)] > FREE_BELOW
-    return ~covered.reshape(len(starts), n).any(axis=1)
-
-
-def candidate_at(ctx: SelectionContext, points) -> np.ndarray:
-    """The candidate number of the voxel holding each point (N, 3), or −1 where that is no candidate."""
-    lookup = np.full(ctx.shape, -1, dtype=np.int64)
-    lookup[tuple(ctx.candidates.local.T)] = np.arange(len(ctx.candidates.index))
-    loc, inside = _in_region(ctx, points)
-    out = np.full(len(loc), -1, dtype=np.int64)
-    out[inside] = lookup[tuple(loc[inside].T)]
-    return out
-
-
-def _in_region(ctx: SelectionContext, points) -> tuple[np.ndarray, np.ndarray]:
-    """Indices into the context's dense arrays of the voxels holding ``points`` (N, 3), and which lie inside."""
-    loc = ctx.grid.index(np.asarray(points, dtype=np.float64).reshape(-1, 3)) - ctx.lo
-    return loc, np.all((loc >= 0) & (loc < np.array(ctx.shape)), axis=1)
-
-
-def cone_voxels(ctx: SelectionContext) -> float:
-    """|V(r, α)| / ε³: the number of voxels of a whole visible cone (eq. 12), (2π/3)(1 − cos α)(r/ε)³.
-
-    Dividing a count of voxels in a view by it gives a share in [0, 1] (a
-    view clipped by the mapped volume holds fewer), the scale of the paper's
-    normalised gradient (eq. 27) against which κ (eq. 33) is set.
-    """
-    return 2.0 * np.pi / 3.0 * (1.0 - np.cos(ctx.alpha)) * (ctx.r / ctx.voxel_size) ** 3
-
-
-def map_radius(m, position) -> float:
-    """Distance from ``position`` to the farthest corner of a bounded map's volume, or to the
-    farthest observed voxel of an unbounded one, m: a search radius that covers the whole map."""
-    x = np.asarray(position, dtype=np.float64)
-    if m.grid.bounds is not None:
-        corners = np.array(np.meshgrid(*m.grid.bounds.T, indexing="ij")).reshape(3, -1).T
-    else:
-        corners = m.grid.center(m.observed_indices())
-    return float(np.linalg.norm(corners - x, axis=1).max(initial=0.0)) + m.voxel_size
-
 
 def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     """The same selection problem as the baselines see it.
@@ -221,7 +62,7 @@ def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     return SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, params, search_radius=radius)
 
 
-@register_strategy("nearest-frontier")
+@register_strategy("nearest-frontier", team_aware=False)
 def nearest_frontier(ctx: SelectionContext) -> Viewpoint | None:
     """Yamauchi's frontier-based exploration [1]_: go to the nearest reachable frontier.
 
@@ -242,11 +83,12 @@ def _nearest_frontier(ctx: SelectionContext) -> Viewpoint | None:
     targets = frontier_targets(ctx)
     if len(targets.which) == 0:
         return None
-    k = int(np.argmin(ctx.candidates.distance[targets.which]))
+    k = int(np.argmin(targets.distance))
     i = int(targets.which[k])
-    terms = {"rho": float(targets.rho[k]), "cost": float(ctx.cost[i]),
-             "distance_m": float(ctx.candidates.distance[i]), "frontier_targets": int(len(targets.which))}
-    return ctx.viewpoint(i, 1.0 / (1.0 + float(ctx.cost[i])), terms, gaze=targets.gaze[k])
+    cost = float(cost_factor(targets.distance[k], ctx.r))
+    terms = {"rho": float(targets.rho[k]), "cost": cost,
+             "distance_m": float(targets.distance[k]), "frontier_targets": int(len(targets.which))}
+    return ctx.viewpoint(i, 1.0 / (1.0 + cost), terms, gaze=targets.gaze[k])
 
 
 def coverage_reduction(centres, teammates) -> np.ndarray:
@@ -302,11 +144,12 @@ def _utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     if not worth.any():
         return None
     reduced = info - coverage_reduction(ctx.candidates.centres[targets.which], ctx.teammates)
-    value = np.where(worth, reduced - ctx.params.utility_cost_beta * ctx.cost[targets.which], -np.inf)
+    cost = cost_factor(targets.distance, ctx.r)
+    value = np.where(worth, reduced - ctx.params.utility_cost_beta * cost, -np.inf)
     k = int(np.argmax(value))
     i = int(targets.which[k])
     terms = {"information": float(info[k]), "reduction": float(info[k] - reduced[k]), "rho": float(targets.rho[k]),
-             "cost": float(ctx.cost[i]), "unobserved_voxels": float(sums[k, 0])}
+             "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0])}
     return ctx.viewpoint(i, float(value[k]), terms, gaze=targets.gaze[k])
 
 
@@ -340,26 +183,27 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
 
 
 def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
-    keep, rho = reachable(ctx, np.arange(len(ctx.candidates.index)))
-    cand = np.flatnonzero(keep)
-    if len(cand) == 0:
-        return None
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
-    which = np.repeat(cand, len(fan))
-    gaze = np.tile(fan, (len(cand), 1))
+    n = len(ctx.candidates.index)
+    which, gaze = np.repeat(np.arange(n), len(fan)), np.tile(fan, (n, 1))
+    keep, rho = reachable(ctx, which, gaze)
+    if not keep.any():
+        return None
+    which, gaze, rho = which[keep], gaze[keep], rho[keep]
+    cost = cost_factor(ctx.travel(which, gaze), ctx.r)
     unobserved = ~ctx.observed
     weights = np.stack([unobserved, unobserved & ctx.team_visible]).astype(np.float64)
     sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze)
     lam = non_redundancy(np.log2(ctx.map.bins) * sums[:, 1], ctx.params.xi_bits)
     eta = ctx.interference(flags, which, gaze=gaze)
     share = sums[:, 0] / cone_voxels(ctx)
-    u = utility(share, lam, np.repeat(rho[cand], len(fan)), eta, ctx.cost[which], ctx.params.kappa)
+    u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
     u[share < ctx.params.coverage_min_share] = -np.inf
     k = int(np.argmax(u))
     if u[k] <= 0:
         return None
     i = int(which[k])
-    terms = {"coverage": float(share[k]), "lambda": float(lam[k]), "rho": float(rho[i]), "eta": float(eta[k]),
-             "cost": float(ctx.cost[i]), "unobserved_voxels": float(sums[k, 0]),
+    terms = {"coverage": float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
+             "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0]),
              "shared_unobserved_voxels": float(sums[k, 1])}
     return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k])

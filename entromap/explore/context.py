@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from entromap.body import RobotBody
 from entromap.explore.cones import GazeRing, cone_mask, cone_sums, cone_table
 from entromap.explore.cost import cost_factor
 from entromap.explore.gradient import entropy_gradient, gaze_direction, normalised_magnitude, plane_gradient
@@ -26,6 +27,7 @@ from entromap.explore.reachability import reachability, swept_maxima
 from entromap.explore.team import Teammate, body_centre, body_layers
 from entromap.explore.viewpoint import Viewpoint
 from entromap.explore.visibility import check_visibility, visible_voxels
+from entromap.navigation import Obstacle, Path, PathField, Traversability
 from entromap.pose import Pose
 
 MAX_TEAMMATES = 62   # one bit each in an int64 flag word
@@ -83,10 +85,16 @@ class SelectionContext:
         Radius of the candidate neighbourhood, m: r by default (eq. 24), more
         for strategies that look for targets beyond the range (the frontier
         baselines). Views, the cost (eq. 32) and η (eq. 31) keep using r.
+    body : RobotBody, optional
+        The robot's body, for the planner (``ExploreParams.path = "planned"``); by
+        default a Scout of radius ``ExploreParams.body_radius``.
+    obstacles : sequence of entromap.navigation.Obstacle
+        Obstacles the planner avoids beyond the map and the teammates (those
+        the platform's sonars stopped it at, say).
     """
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
-                 search_radius: float | None = None):
+                 search_radius: float | None = None, body: RobotBody | None = None, obstacles=()):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
@@ -107,6 +115,12 @@ class SelectionContext:
         if not all(hasattr(m, a) for a in ("grid", "bins", "dense_entropy", "dense_expected_coverage")):
             raise ValueError(f"m must be a VoxelMap, got {type(m).__name__}")
         self.map, self.pose, self.teammates, self.params = m, pose, teammates, params
+        if body is not None and not isinstance(body, RobotBody):
+            raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
+        self.body = RobotBody(radius_m=params.body_radius) if body is None else body
+        self.obstacles = list(obstacles)
+        if not all(isinstance(o, Obstacle) for o in self.obstacles):
+            raise ValueError("obstacles must be entromap.navigation.Obstacle discs")
         self.grid = m.grid
         self.voxel_size = m.voxel_size
         bounded = self.grid.bounds is not None
@@ -188,8 +202,43 @@ class SelectionContext:
 
     @cached_property
     def cost(self) -> np.ndarray:
-        """ϑ(x, l) of each candidate, eq. (32)."""
-        return cost_factor(self.candidates.distance, self.r)
+        """ϑ(x, l) of each candidate, eq. (32), with the length of the way there (:meth:`travel`)."""
+        return cost_factor(self.travel(), self.r)
+
+    def travel(self, which=None, gaze=None) -> np.ndarray:
+        """Length of the way to candidates ``which``, m: ‖u(x, l)‖ (eq. 23) on the straight path,
+        the planned path's length (inf where there is none) on ``"planned"``; ``gaze`` as in
+        :meth:`cone_sums` (the platform stands behind its sensor, so the gaze moves the goal)."""
+        which = self._which(which)
+        if self.params.path == "straight":
+            return self.candidates.distance[which]
+        return self.path_field.distance_to(self.base_goals(which, gaze))
+
+    # -- navigation over the robot's own map -------------------------------------------
+    @property
+    def base(self) -> np.ndarray:
+        """Where the robot's base stands, (x, y) m: behind its sensor."""
+        return self.body.base_of(self.pose.position, self.pose.yaw)
+
+    def base_goals(self, which, gaze=None) -> np.ndarray:
+        """Base positions (n, 2) that put the sensor on candidates ``which`` gazing at their gaze."""
+        return self.body.base_from_sensor(self.candidates.centres[which, :2], self._gazes(which, gaze)[:, :2])
+
+    @cached_property
+    @_timed
+    def path_field(self) -> PathField:
+        """Geodesic distances from the robot's base over its traversability grid
+        (:mod:`entromap.navigation`): the whole bounds, or the region when unbounded.
+        Teammates' bodies stand at their reported positions, beside :attr:`obstacles`."""
+        region = None if self.grid.bounds is not None else (self.lo[:2], self.hi[:2])
+        grid = Traversability(self.map, self.body, self.params.standoff_m, self.params.ground_clearance,
+                              position=self.base, region=region, unknown=self.params.unknown_cells,
+                              obstacles=[Obstacle(tuple(t.position), t.body_radius) for t in self.teammates]
+                              + self.obstacles)
+        start = self.base
+        if not grid.cells(start)[1][0]:      # a base beyond the bounds plans from the nearest cell
+            start = np.clip(start, (grid.lo + 0.5) * grid.cell_m, (grid.lo + np.array(grid.shape) - 0.5) * grid.cell_m)
+        return PathField(grid, start)
 
     # -- visible regions (eqs. 12, 15) -------------------------------------------------
     @cached_property
@@ -275,18 +324,28 @@ class SelectionContext:
         return self.params.body_radius + self.params.standoff_m
 
     @_timed
-    def reachability(self, which=None, teammates: bool = True, coverage=None, bodies=None) -> np.ndarray:
-        """ρ(x, l), eq. (30), along the straight path the body sweeps to each candidate.
+    def reachability(self, which=None, teammates: bool = True, coverage=None, bodies=None, gaze=None) -> np.ndarray:
+        """ρ(x, l), eq. (30), over the voxels the body sweeps on its way to each candidate.
 
-        The body is ``ExploreParams.standoff_m`` wider than ``body_radius``: the platform
+        On ``ExploreParams.path = "planned"`` the way is the planned path
+        (:attr:`path_field`), which keeps out of covered voxels and teammates'
+        bodies: ρ is 1 − the largest E[C] the body sweeps on it, 0 where there
+        is no path. ``gaze`` as in :meth:`cone_sums`. The other arguments
+        concern the straight path only.
+
+        On ``"straight"`` (the paper's) the body sweeps the straight line. It is
+        ``ExploreParams.standoff_m`` wider than ``body_radius``: the platform
         stops short of obstacles, and a target it cannot reach would be chosen again.
-
         ``teammates=False`` ignores the teammates' bodies (the uncoordinated method).
         ``coverage`` and ``bodies`` (arrays of the region's shape) replace
         :attr:`expected_coverage` and :attr:`team_bodies` for strategies that
         let some voxels pass.
         """
         which = self._which(which)
+        if self.params.path == "planned":
+            goals = self.base_goals(which, gaze)
+            swept = self.path_field.swept_coverage(goals)
+            return reachability(swept, ~np.isfinite(self.path_field.distance_to(goals)))
         eps, lo = self.voxel_size, self.lo
         x = self.pose.position
         centres = self.candidates.centres[which]
@@ -315,12 +374,37 @@ class SelectionContext:
         """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) (or ``gaze`` (3,), in Γ) and the sensor pose on arrival."""
         position = self.candidates.centres[i].copy()
         gaze = self._gazes(np.array([i]), None if gaze is None else np.reshape(gaze, (1, 3)))[0].copy()
+        return self._viewpoint(position, gaze, utility, terms, self.candidates.index[i].copy(),
+                               self.body.base_of(position, float(np.arctan2(gaze[1], gaze[0]))))
+
+    def viewpoint_from(self, base, gaze, utility: float, terms: dict, targets=None) -> Viewpoint:
+        """The Viewpoint of the robot's base standing at ``base`` (2,) with its sensor (at its current
+        height) gazing along ``gaze`` (3,), in Γ; ``targets`` as :attr:`Viewpoint.targets`."""
+        gaze = np.asarray(gaze, dtype=np.float64) / np.linalg.norm(gaze)
+        position = np.append(np.asarray(base, dtype=np.float64) + self.body.sensor_forward_m * gaze[:2],
+                             self.pose.position[2])
+        index = self.grid.index(position[None])[0]
+        return self._viewpoint(position, gaze, utility, terms, index, np.asarray(base, dtype=np.float64), targets)
+
+    def _viewpoint(self, position, gaze, utility, terms, index, base, targets=None) -> Viewpoint:
         yaw = float(np.arctan2(gaze[1], gaze[0]))
         if self.params.plane == "level":
             pose = Pose(position, yaw, self.pose.pitch, self.pose.roll)
         else:
             pose = Pose(position, yaw, float(-np.arcsin(np.clip(gaze[2], -1, 1))), self.pose.roll)
-        return Viewpoint(position, gaze, yaw, pose, float(utility), dict(terms), self.candidates.index[i].copy())
+        t0 = time.perf_counter()
+        path = self.path_to(base)
+        terms = dict(terms)
+        if self.params.path == "planned":      # the grid, the costs and this path, for the mission summary
+            terms["planning_ms"] = 1000 * (self.timings.get("path_field", 0.0) + time.perf_counter() - t0)
+        return Viewpoint(position, gaze, yaw, pose, float(utility), terms, index, path, targets)
+
+    def path_to(self, goal) -> Path | None:
+        """The base's way from where it stands to ``goal`` (2,): planned, or straight on ``"straight"``."""
+        if self.params.path == "planned":
+            return self.path_field.path_to(goal)
+        start = self.base
+        return Path(np.stack([start, goal]), float(np.linalg.norm(goal - start)))
 
     def _which(self, which):
         return np.arange(len(self.candidates.index)) if which is None else np.asarray(which, dtype=np.int64)

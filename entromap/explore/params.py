@@ -5,9 +5,11 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from entromap.navigation.traversability import UNKNOWN_CELLS
 from entromap.validate import integer, non_negative, number, positive
 
 PLANES = ("level", "sensor")
+PATHS = ("planned", "straight")
 
 
 @dataclass(frozen=True)
@@ -15,21 +17,30 @@ class ExploreParams:
     """Everything the viewpoint selection (eqs. 24-33) can be tuned with.
 
     The defaults suit the paper's setting (Scout robots, ε = 0.1 m, b = 128,
-    r ≈ 2 m, α ≈ 0.5 rad, a 0.7 m high volume) and this project's sensor model,
-    under which one observation lowers a voxel's entropy by only ~0.2 bits
-    (7 → 6.8), so frontier gradients (eq. 27) are typically 0.02-0.3.
+    r ≈ 2 m, α ≈ 0.5 rad, a 0.7 m high volume) and this project's sensor model
+    with per-ray evidence, under which one scan lowers an unexplored voxel's
+    entropy by 1.09 bits (7 → 5.91: four observations), so a frontier seen once
+    has a gradient (eq. 27) of 0.11.
     """
 
     xi_bits: float = 2000.0
     """ξ of eq. (29), bits. A view of r = 2 m, α = 0.5 rad holds ~1000-1250 voxels of a
     0.7 m high lab at ε = 0.1 m, ~7000-8700 bits while unexplored: sharing a fifth of
-    it with teammates halves the utility, sharing half of it leaves a sixth."""
+    it with teammates halves the utility, sharing half of it leaves a sixth. The
+    evidence mode does not move this: I (eq. 9) sums the entropy of the shared voxels,
+    7 bits each while unexplored in either mode, and a teammate's scan takes the same
+    share of a shared view's gain whatever one scan is worth. (Once observed, a view
+    holds fewer bits per voxel under per-ray evidence, 5.9 after one scan against 6.8,
+    so λ penalises overlap in explored space somewhat less.)"""
 
-    kappa: float = 0.005
-    """κ of eq. (33), cost sensitivity (utility per unit of ϑ). A frontier seen once
-    (gradient 0.022) behind an unexplored voxel (ρ = 0.5) has utility 0.011; travelling
-    the whole range r costs under half that, so cost breaks ties between similar
-    frontiers but never vetoes one within reach."""
+    kappa: float = 0.025
+    """κ of eq. (33), cost sensitivity (utility per unit of ϑ). A frontier seen in one
+    scan beside unexplored space has a gradient of (7 − 5.91) / (√2 · 7) = 0.11 (eq. 27:
+    one scan gives an unexplored voxel four observations, ``max_rays_per_voxel``, under
+    per-ray evidence); behind an unexplored voxel (ρ = 0.5) its utility is 0.055, and
+    travelling the whole range r (ϑ = 1, eq. 32) costs under half that, so cost breaks
+    ties between similar frontiers but never vetoes one within reach. The same rule
+    gives 0.005 for per-scan evidence (one observation, 7 → 6.78 bits, gradient 0.022)."""
 
     body_radius: float = 0.205
     """Radius of the robot's body (a vertical cylinder), m; the Nomad Scout's 0.41 m diameter."""
@@ -87,7 +98,22 @@ class ExploreParams:
     """Ablation switch: False sets η (eq. 31) to 1 in the coordinated selection, keeping λ and
     the teammates' bodies in ρ, to measure what the interference term costs or gains."""
 
+    path: str = "planned"
+    """How reachability ρ (eq. 30) and cost ϑ (eq. 32) see the way to a candidate. ``"planned"``
+    (beyond the paper): along the path the robot's planner finds over its own map
+    (:mod:`entromap.navigation`), ρ over the voxels the body sweeps on it and ϑ with its length,
+    so a viewpoint behind an obstacle is reachable around it. ``"straight"``: the paper's
+    literal straight line from the robot to the candidate."""
+
+    unknown_cells: str = "traversable"
+    """Planner: floor cells with no observed voxel in the body's height band are ``"traversable"``
+    (optimistic: the path is replanned every cycle as the map fills) or ``"blocked"``."""
+
     def __post_init__(self):
+        if self.path not in PATHS:
+            raise ValueError(f"ExploreParams.path must be one of {PATHS}, got {self.path!r}")
+        if self.unknown_cells not in UNKNOWN_CELLS:
+            raise ValueError(f"ExploreParams.unknown_cells must be one of {UNKNOWN_CELLS}, got {self.unknown_cells!r}")
         if not isinstance(self.non_interference, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.non_interference must be a bool, got {self.non_interference!r}")
         for name in ("xi_bits", "body_radius"):

@@ -5,6 +5,11 @@ name; :func:`select_viewpoint` builds the :class:`SelectionContext` and calls
 it. The paper's two methods are registered here: ``"coordinated"`` (eq. 33
 with every term) and ``"uncoordinated"`` (its earlier method: no λ, no η,
 teammates ignored). Other strategies plug in with :func:`register_strategy`.
+
+Beyond the paper, when a strategy finds nothing to do (eq. 33 no candidate
+of positive utility in N_Γ(x, r)), the robot goes where it can see most of
+the 3-D frontier anywhere in its map (:func:`~entromap.explore.frontier.view_frontier`);
+only a robot that can reach no view of the frontier selects nothing.
 """
 from __future__ import annotations
 
@@ -12,7 +17,9 @@ from typing import Callable
 
 import numpy as np
 
+from entromap.body import RobotBody
 from entromap.explore.context import SelectionContext
+from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
 from entromap.explore.viewpoint import Viewpoint
@@ -20,12 +27,15 @@ from entromap.pose import Pose
 
 Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
+TEAM_AWARE: set[str] = set()
+"""Strategies that leave teammates' announced views to them (their fallback does too)."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
 
 
-def register_strategy(name: str):
-    """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``."""
+def register_strategy(name: str, team_aware: bool = True):
+    """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``; ``team_aware``
+    when it takes the teammates' announced views into account (see :data:`TEAM_AWARE`)."""
     if not isinstance(name, str) or not name:
         raise ValueError(f"strategy name must be a non-empty string, got {name!r}")
 
@@ -33,13 +43,16 @@ def register_strategy(name: str):
         if name in STRATEGIES:
             raise ValueError(f"strategy {name!r} is already registered")
         STRATEGIES[name] = fn
+        if team_aware:
+            TEAM_AWARE.add(name)
         return fn
     return decorate
 
 
 def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
-                     strategy: str = "coordinated") -> Viewpoint | None:
-    """The robot's next viewpoint, or None when no candidate has positive utility.
+                     strategy: str = "coordinated", body: RobotBody | None = None, obstacles=(),
+                     ignore=()) -> Viewpoint | None:
+    """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
     ----------
@@ -54,10 +67,17 @@ def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params
     params : ExploreParams, optional
     strategy : str
         A name in :data:`STRATEGIES`.
+    body : RobotBody, optional
+        The robot's body, for the planner (see :class:`SelectionContext`).
+    obstacles : sequence of entromap.navigation.Obstacle
+        More obstacles for the planner (see :class:`SelectionContext`).
+    ignore : collection of int
+        Packed keys of voxels the fallback no longer tries to see.
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
-    return STRATEGIES[strategy](SelectionContext(m, pose, r, alpha, teammates, params))
+    ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles)
+    return STRATEGIES[strategy](ctx) or view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore)
 
 
 def utility(gradient, lam, rho, eta, cost, kappa: float) -> np.ndarray:
@@ -71,17 +91,20 @@ def coordinated(ctx: SelectionContext) -> Viewpoint | None:
     return _entropy_gradient(ctx, coordinate=True)
 
 
-@register_strategy("uncoordinated")
+@register_strategy("uncoordinated", team_aware=False)
 def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
     return _entropy_gradient(ctx, coordinate=False)
 
 
 def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
+    """Eq. (33) over N_Γ(x, r), or None when no candidate has positive utility."""
     kappa = ctx.params.kappa
     grad, cost = ctx.gradient.magnitude, ctx.cost
     # λ, ρ, η <= 1, so gradient − κϑ bounds the utility: the rest can never win.
-    cand = np.flatnonzero(grad - kappa * cost > 0)
+    # (Candidates with no path there have an infinite cost.)
+    reachable = np.isfinite(cost)
+    cand = np.flatnonzero(reachable & (grad - kappa * np.where(reachable, cost, 0.0) > 0))
     if len(cand) == 0:
         return None
     coordinate = coordinate and bool(ctx.teammates)

@@ -25,12 +25,16 @@ class Teammate:
         Its half-angle α_j, rad.
     body_radius : float
         Radius of its body, m: a vertical cylinder from the floor up to the sensor.
+    position : (2,) array, optional
+        Where its base stood when it announced (x, y), m: the body the planner
+        avoids. Without it, the announced pose's (x, y).
     """
 
     pose: Pose
     r: float
     alpha: float
     body_radius: float = 0.205
+    position: np.ndarray | None = None
 
     def __post_init__(self):
         if not isinstance(self.pose, Pose):
@@ -42,6 +46,11 @@ class Teammate:
         if not np.isfinite(radius) or radius <= 0:
             raise ValueError(f"Teammate.body_radius must be a positive number of metres, got {self.body_radius!r}")
         object.__setattr__(self, "body_radius", radius)
+        xy = self.pose.position[:2] if self.position is None else self.position
+        xy = np.array(xy, dtype=np.float64).reshape(-1)
+        if xy.shape != (2,) or not np.isfinite(xy).all():
+            raise ValueError(f"Teammate.position must be a finite (x, y), got {self.position!r}")
+        object.__setattr__(self, "position", xy)
 
     def centre_of_mass(self, floor: float) -> np.ndarray:
         """Centre of its body cylinder, m."""

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from entromap.navigation import Path
 from entromap.pose import Pose
 
 
@@ -31,6 +32,13 @@ class Viewpoint:
         and ``visible_entropy`` (bits, eqs. 9 and 17).
     index : (3,) int64
         The voxel l_s.
+    path : Path or None
+        The way for the robot's base from where it stands to where it puts the
+        sensor at x_s gazing along p̂: the planned path, or the straight segment
+        (``ExploreParams.path``); None when the planner finds none.
+    targets : (K,) int64 or None
+        Packed keys of the unobserved voxels the viewpoint was chosen to see
+        (:func:`entromap.explore.frontier.view_frontier`), None for the others.
     """
 
     position: np.ndarray
@@ -40,3 +48,5 @@ class Viewpoint:
     utility: float
     terms: dict = field(default_factory=dict)
     index: np.ndarray | None = None
+    path: Path | None = None
+    targets: np.ndarray | None = None

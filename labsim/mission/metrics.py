@@ -118,15 +118,31 @@ class MapScorer:
 
 
 class FreeVolumeTracker:
-    """When the map first observed a given share of the ground truth's free voxels."""
+    """When a map first observed a given share of some of the ground truth's voxels (the free ones, say).
 
-    def __init__(self, scorer: MapScorer, fraction: float):
-        self.scorer = scorer
+    Parameters
+    ----------
+    grid : entromap.geometry.VoxelGrid
+        The ground truth's bounded grid.
+    voxels : (X, Y, Z) bool array
+        The voxels over the grid's bounds to be observed.
+    fraction : float
+        The share whose first time is recorded in :attr:`reached_at`.
+    """
+
+    def __init__(self, grid, voxels, fraction: float):
+        self.lo, self.hi = grid.lo_index, grid.hi_index
+        self.voxels = np.asarray(voxels, dtype=bool)
+        self.n = max(int(self.voxels.sum()), 1)
         self.fraction = fraction
         self.reached_at: float | None = None
 
+    def share(self, m) -> float:
+        """Share of the voxels the map ``m`` has observed."""
+        return float((m.dense_observed(self.lo, self.hi) & self.voxels).sum() / self.n)
+
     def update(self, m, time_s: float) -> None:
-        if self.reached_at is None and self.scorer.observed_free_share(m) >= self.fraction:
+        if self.reached_at is None and self.share(m) >= self.fraction:
             self.reached_at = time_s
 
 

@@ -3,15 +3,27 @@
 Each robot runs its own :class:`entromap.agent.SurveyController` with its own
 map; they talk only through the bus. Events are robot cycles ordered by
 simulated time (ties by robot id), so the same configuration and seed give
-the same mission, event for event. A cycle costs the acquisition time, then
-the platform's motion time (path length over speed plus turns over angular
-speed).
+the same mission, event for event. A cycle follows the paper's Fig. 5: read the
+bus, acquire and share a batch (the acquisition time), select a viewpoint and
+the path there, announce it, and drive the path (the platform's motion time).
+Motion happens in simulated time: at every event each robot's body stands
+where its trajectory has it then, for the sensors, the ceiling camera, the
+teammates' drives and the pictures.
+
+A robot with no reachable frontier left is done: it does not acquire, but it
+keeps reading the bus every ``acquisition_time_s`` and wakes when its map
+(filled by its teammates' batches) offers work again. The mission ends at the
+entropy fraction, when every robot is done, at the time limit, or on Ctrl-C
+(checked between cycles, so the outputs are still written).
 """
 from __future__ import annotations
 
 import heapq
 import math
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,12 +35,18 @@ from entromap.map import VoxelMap
 from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer
 from labsim.rangecam import RangeCamera, RangeNoise
-from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
+from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
 from labsim.mission.config import MissionConfig
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
+from labsim.mission.preflight import check_mission
+from labsim.mission.record import MissionView, RobotView
+from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
 from labsim.sim import Simulation
-from labsim.world import load_world
+
+
+WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
+"""Summary fields measured on the machine's clock: the only ones a rerun with the same seed changes."""
 
 
 @dataclass
@@ -41,6 +59,10 @@ class RobotLog:
     acquisitions: int = 0
     failed_at_s: float | None = None
     done_at_s: float | None = None
+    """When it last became done (None if it was not done at the end)."""
+    idle_s: float = 0.0
+    """Simulated seconds it was done or could not move."""
+    planning_ms: list = field(default_factory=list)
 
 
 @dataclass
@@ -69,14 +91,42 @@ class MissionResult:
     """Ground-truth obstacle footprint over the bounds' x-y cells (for pictures)."""
 
 
-class MissionRunner:
-    """Runs one mission; ``progress(time_s, entropy_fraction)`` is called after every cycle."""
+@dataclass
+class _Run:
+    """The state of one running mission."""
 
-    def __init__(self, config: MissionConfig, progress=None):
+    sim: Simulation
+    loc: LocalizationServer
+    bus: SimulatedWireless
+    team: MapCollector
+    own: list
+    agents: list
+    logs: list
+    rng: np.random.Generator
+    scorer: MapScorer
+    free_seen: FreeVolumeTracker
+    reachable: FreeVolumeTracker
+    fail_at: dict
+    rows: list = field(default_factory=list)
+    reached: dict = field(default_factory=dict)
+    snapshots: list = field(default_factory=list)
+    levels: list = field(default_factory=list)
+    odometry: dict = field(default_factory=dict)
+    range_cameras: list = field(default_factory=list)
+
+
+class MissionRunner:
+    """Runs one mission; ``progress(time_s, entropy_fraction)`` is called after every cycle, and
+    ``observer.on_cycle(view)`` (a :class:`labsim.mission.record.MissionView`) too, then
+    ``observer.on_end(result)`` once the mission has stopped (see :mod:`labsim.mission.record`)."""
+
+    def __init__(self, config: MissionConfig, progress=None, observer=None):
         self.config = config
         self.progress = progress
-        self.spec = load_world(config.world)
+        self.observer = observer
+        self.spec = check_mission(config)
         self.master = MasterController()
+        self._interrupted = False
 
     def run(self) -> MissionResult:
         cfg = self.config
@@ -84,115 +134,164 @@ class MissionRunner:
         rng = np.random.default_rng(cfg.seed)
         sim_rng, sensor_rng, loc_rng, bus_rng = rng.spawn(4)
         with Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng, start_jitter_m=cfg.start_jitter_m,
-                        params=cfg.robot) as sim:
-            loc = LocalizationServer(sim, mode=cfg.localization.mode, noise_xy_m=cfg.localization.noise_xy_m,
-                                     noise_yaw_rad=cfg.localization.noise_yaw_rad, rng=loc_rng)
-            for fault in cfg.faults:
-                if fault.noise_xy_m is not None or fault.noise_yaw_rad is not None:
-                    xy, yaw = fault.noise_xy_m, fault.noise_yaw_rad
-                    loc.set_noise(fault.robot, cfg.localization.noise_xy_m if xy is None else xy,
-                                  cfg.localization.noise_yaw_rad if yaw is None else yaw)
-            bus = SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng)
-            self._range_cameras = [self._range_camera(sim, r) for r in sim.robots] if cfg.sensor == "raycast" else []
-            self._odometry = {}
-            team = MapCollector(self._new_map(), cfg.agent.max_range_m)
-            own = [MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots]
-            scorer = MapScorer(self.spec, cfg.voxel_size_m)
-            free_seen = FreeVolumeTracker(scorer, cfg.free_volume_fraction)
-            agents = [SurveyController(i, self._new_map(), r.body_radius, cfg.strategy, cfg.explore, cfg.agent)
-                      for i, r in enumerate(sim.robots)]
-            logs = [RobotLog() for _ in sim.robots]
-            fail_at = {f.robot: f.fail_at_s for f in cfg.faults if f.fail_at_s is not None}
-            rows = [self._entropy_row(0.0, team, agents)]
-            reached = {}
-            snapshots = []
-            levels = list(np.linspace(1.0, cfg.stop_entropy_fraction, cfg.snapshots + 1)[1:-1])
-            for i, r in enumerate(sim.robots):
-                x, y, _ = r.base_pose()
-                logs[i].path.append((0.0, x, y))
+                        params=cfg.robot) as sim, self._sigint_at_the_loop():
+            run = self._start(sim, sensor_rng, loc_rng, bus_rng)
             events = [(0.0, i) for i in range(cfg.robots)]
             heapq.heapify(events)
             self.master.start()
             try:
                 while events and self.master.active:
                     self.master.wait_while_paused()
+                    if self._interrupted:
+                        self.master.stop("interrupted")
                     if not self.master.running:
                         break
                     now, i = heapq.heappop(events)
                     if now > cfg.max_time_s:
                         self.master.stop("time_limit")
                         break
-                    if i in fail_at and now + cfg.acquisition_time_s > fail_at[i]:
-                        logs[i].failed_at_s = fail_at[i]      # it fails before this cycle's batch
+                    if i in run.fail_at and now + cfg.acquisition_time_s > run.fail_at[i]:
+                        run.logs[i].failed_at_s = run.fail_at[i]      # it fails before this cycle's batch
                         continue
-                    duration = self._cycle(i, now, sim, loc, bus, team, own[i], agents, logs, sensor_rng)
-                    t_batch = now + cfg.acquisition_time_s
-                    free_seen.update(team.map, t_batch)
-                    rows.append(self._entropy_row(t_batch, team, agents))
-                    frac = rows[-1][1] / team.initial_entropy
-                    for f in cfg.report_fractions:
-                        if f not in reached and frac <= f:
-                            reached[f] = t_batch
-                    while levels and frac <= levels[0]:
-                        levels.pop(0)
-                        snapshots.append(self._snapshot(t_batch, team, agents, logs, sim))
-                    if self.progress:
-                        self.progress(t_batch, frac)
-                    if frac <= cfg.stop_entropy_fraction:
+                    t_seen, duration = self._cycle(run, i, now)
+                    if self._account(run, t_seen):
                         self.master.stop("entropy_fraction")
-                    elif agents[i].done:
-                        logs[i].done_at_s = t_batch
+                    elif self._all_done(run, i, now):
+                        self.master.stop("all_done")
                     else:
                         heapq.heappush(events, (now + duration, i))
                 if self.master.running:
                     self.master.stop("all_done")
             except KeyboardInterrupt:
                 self.master.stop("interrupted")
-            end_time = min(max(r[0] for r in rows), cfg.max_time_s)
-            snapshots.append(self._snapshot(end_time, team, agents, logs, sim))
-            summary = self._summary(team, own, agents, logs, bus, reached, end_time, scorer, free_seen,
-                                    time.perf_counter() - wall0)
-            return MissionResult(cfg, summary, rows, team.map, [a.map for a in agents], logs, snapshots,
-                                 scorer.truth.occupied.any(axis=2))
+            end_time = min(max(r[0] for r in run.rows), cfg.max_time_s)
+            run.snapshots.append(self._snapshot(run, end_time))
+            for robot, log in zip(sim.robots, run.logs):
+                log.path = [w for w in robot.trajectory.waypoints() if w[0] <= end_time]
+            summary = self._summary(run, end_time, time.perf_counter() - wall0)
+            result = MissionResult(cfg, summary, run.rows, run.team.map, [a.map for a in run.agents], run.logs,
+                                   run.snapshots, run.scorer.truth.occupied.any(axis=2))
+            if self.observer is not None:
+                self.observer.on_end(result)
+            return result
 
-    # -- one robot cycle ----------------------------------------------------------------
-    def _cycle(self, i, now, sim, loc, bus, team, own, agents, logs, rng) -> float:
-        """Acquire, share, receive, select, announce, move. Returns the cycle's duration (s)."""
+    def _start(self, sim, sensor_rng, loc_rng, bus_rng) -> _Run:
         cfg = self.config
-        robot, agent, log = sim.robots[i], agents[i], logs[i]
-        base = self._locate(loc, i, robot)
+        loc = LocalizationServer(sim, mode=cfg.localization.mode, noise_xy_m=cfg.localization.noise_xy_m,
+                                 noise_yaw_rad=cfg.localization.noise_yaw_rad, rng=loc_rng)
+        for fault in cfg.faults:
+            if fault.noise_xy_m is not None or fault.noise_yaw_rad is not None:
+                xy, yaw = fault.noise_xy_m, fault.noise_yaw_rad
+                loc.set_noise(fault.robot, cfg.localization.noise_xy_m if xy is None else xy,
+                              cfg.localization.noise_yaw_rad if yaw is None else yaw)
+        scorer = MapScorer(self.spec, cfg.voxel_size_m)
+        visible = reachable_free(scorer.truth, sim.clearance, sim.robots[0].body,
+                                 [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m)
+        run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng),
+                   team=MapCollector(self._new_map(), cfg.agent.max_range_m),
+                   own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
+                   agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
+                           for i, r in enumerate(sim.robots)],
+                   logs=[RobotLog() for _ in sim.robots], rng=sensor_rng, scorer=scorer,
+                   free_seen=FreeVolumeTracker(scorer.truth.grid, scorer.truth.free, cfg.free_volume_fraction),
+                   reachable=FreeVolumeTracker(scorer.truth.grid, visible, REACHABLE_FRACTION),
+                   fail_at={f.robot: f.fail_at_s for f in cfg.faults if f.fail_at_s is not None},
+                   levels=list(np.linspace(1.0, cfg.stop_entropy_fraction, cfg.snapshots + 1)[1:-1]))
+        if cfg.sensor == "raycast":
+            run.range_cameras = [self._range_camera(sim, r) for r in sim.robots]
+        run.rows.append(self._entropy_row(0.0, run))
+        return run
+
+    # -- one robot cycle (Fig. 5) ---------------------------------------------------------
+    def _cycle(self, run: _Run, i: int, now: float) -> tuple[float, float]:
+        """Read, acquire, share, select, announce, drive. Returns (time the cycle's batch is in the
+        maps, the cycle's duration), s."""
+        cfg = self.config
+        robot, agent, log = run.sim.robots[i], run.agents[i], run.logs[i]
+        run.sim.place_at(now)
+        base = self._locate(run, i, robot)
         believed = robot.sensor_pose_from_base(*base)
-        t_batch = now + cfg.acquisition_time_s
-        sonar = robot.sonar(rng)
-        if sonar.min() >= cfg.acquire_clearance_m:
-            points = self._acquire(robot, believed, rng)
-            team.integrate(points, believed.position, self._bodies(sim), also=[own])
-            batch = agent.integrate_batch(points, believed)
-            log.acquisitions += 1
-            if len(batch.points):
-                bus.broadcast(i, encode(i, t_batch, batch), t_batch)
-        for message in bus.receive(i, t_batch):
+        for message in run.bus.receive(i, now):
             agent.receive(message)
+        t_select, sonar = now, None
+        if not agent.done:
+            t_select = now + cfg.acquisition_time_s
+            sonar = robot.sonar(run.rng)
+            if sonar.min() >= cfg.acquire_clearance_m:
+                points = self._acquire(run, robot, believed)
+                run.team.integrate(points, believed.position, self._bodies(run.sim), also=[run.own[i]])
+                batch = agent.integrate_batch(points, believed)
+                log.acquisitions += 1
+                if len(batch.points):
+                    run.bus.broadcast(i, encode(i, t_select, batch), t_select)
+            for message in run.bus.receive(i, t_select):
+                agent.receive(message)
+        was_done = agent.done
         vp, announcement = agent.select_next(believed)
         if vp is None:
-            return cfg.acquisition_time_s
-        bus.broadcast(i, encode(i, t_batch, announcement), t_batch)
-        if sonar.min() < cfg.acquire_clearance_m:
+            if not was_done:
+                log.done_at_s = t_select
+            else:
+                log.idle_s += cfg.acquisition_time_s
+            return t_select, t_select - now + (cfg.acquisition_time_s if was_done else 0.0)
+        log.done_at_s = None
+        log.planning_ms.append(vp.terms.get("planning_ms", math.nan))
+        run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
+        waypoints = vp.path.waypoints[1:]
+        if sonar is not None and sonar.min() < cfg.acquire_clearance_m:
             # too close to acquire: back away from the nearest echo before heading on
             away = base[2] + math.pi + 2 * math.pi * int(np.argmin(sonar)) / len(sonar)
-            bx, by = base[0] + cfg.acquire_clearance_m * math.cos(away), base[1] + cfg.acquire_clearance_m * math.sin(away)
-        else:
-            bx, by = self._base_target(robot, vp.position, vp.yaw)
-        start = robot.base_pose()
-        move = robot.move_to(bx, by, vp.yaw)
-        self._odometry[i] = (base, start, move.final_pose)
-        x, y, _ = robot.base_pose()
+            waypoints = [(base[0] + cfg.acquire_clearance_m * math.cos(away),
+                          base[1] + cfg.acquire_clearance_m * math.sin(away))]
+        start = robot.trajectory.end_pose
+        move = robot.follow(waypoints, vp.yaw, t_select)
+        run.odometry[i] = (base, start, move.final_pose)
+        if move.blocked_at is not None:
+            agent.note_obstacle(move.blocked_at)
         log.distance_m += move.distance_m
-        log.path.append((t_batch + move.time_s, x, y))
-        log.viewpoints.append((t_batch, vp.position.copy(), vp.gaze.copy()))
-        return cfg.acquisition_time_s + move.time_s
+        log.viewpoints.append((t_select, vp.position.copy(), vp.gaze.copy()))
+        if not move.reached and move.distance_m < MIN_MOTION_M:
+            log.idle_s += t_select - now + move.time_s
+        return t_select, t_select - now + move.time_s
 
-    def _acquire(self, robot, believed, rng) -> np.ndarray:
+    def _account(self, run: _Run, t: float) -> bool:
+        """Entropy, fractions reached, snapshots and progress after a cycle; whether to stop."""
+        cfg = self.config
+        run.free_seen.update(run.team.map, t)
+        run.reachable.update(run.team.map, t)
+        run.rows.append(self._entropy_row(t, run))
+        frac = run.rows[-1][1] / run.team.initial_entropy
+        for f in cfg.report_fractions:
+            if f not in run.reached and frac <= f:
+                run.reached[f] = t
+        while run.levels and frac <= run.levels[0]:
+            run.levels.pop(0)
+            run.snapshots.append(self._snapshot(run, t))
+        if self.progress:
+            self.progress(t, frac)
+        if self.observer is not None:
+            self.observer.on_cycle(self._view(run, t))
+        return frac <= cfg.stop_entropy_fraction
+
+    @staticmethod
+    def _view(run: _Run, t: float) -> MissionView:
+        """The mission at ``t`` for an observer: every robot where it is then."""
+        robots = []
+        for robot, log, agent in zip(run.sim.robots, run.logs, run.agents):
+            base = robot.trajectory.pose_at(t)
+            robots.append(RobotView(base_pose=base, sensor_pose=robot.sensor_pose_from_base(*base),
+                                    path=[w for w in robot.trajectory.waypoints() if w[0] <= t],
+                                    viewpoint=log.viewpoints[-1] if log.viewpoints else None,
+                                    r=agent.r, alpha=agent.alpha))
+        return MissionView(time_s=t, team_map=run.team.map, entropy_row=tuple(run.rows[-1]), robots=robots)
+
+    @staticmethod
+    def _all_done(run: _Run, i: int, now: float) -> bool:
+        """Every robot still running is done and standing still: nothing will change any more."""
+        alive = [j for j in range(len(run.agents)) if run.logs[j].failed_at_s is None]
+        return all(run.agents[j].done and run.sim.robots[j].trajectory.end_time <= now for j in alive)
+
+    def _acquire(self, run: _Run, robot, believed) -> np.ndarray:
         """One batch V_k in the world frame as the robot believes it (through its localized pose)."""
         T_true = robot.T_world_optical()
         T_believed = robot.T_world_optical(believed)
@@ -200,19 +299,20 @@ class MissionRunner:
             left, right = robot.capture()
             rig = robot.stereo_camera.rig
             return rig.points(rig.disparity(left, right), T_believed)
-        pts = self._range_cameras[robot.id].scan(T_true, rng)
+        pts = run.range_cameras[robot.id].scan(T_true, run.rng)
         correction = T_believed @ np.linalg.inv(T_true)
         return pts @ correction[:3, :3].T + correction[:3, 3]
 
-    def _locate(self, loc, i, robot) -> tuple[float, float, float]:
+    @staticmethod
+    def _locate(run: _Run, i: int, robot) -> tuple[float, float, float]:
         """The localization server's fix; where the ceiling camera cannot see the robot,
         its last fix advanced by the platform's odometry of the last move."""
         try:
-            return loc.locate(i)
+            return run.loc.locate(i)
         except LocalizationError:
-            if i not in self._odometry:
+            if i not in run.odometry:
                 raise
-            believed, start, end = self._odometry[i]
+            believed, start, end = run.odometry[i]
             # the last move's displacement in the robot's own frame, applied to the last belief
             c, s = math.cos(start[2]), math.sin(start[2])
             dx, dy = end[0] - start[0], end[1] - start[1]
@@ -229,12 +329,6 @@ class MissionRunner:
                            max_range=self.config.agent.max_range_m, noise=noise, stride=self.config.raycast_stride)
 
     @staticmethod
-    def _base_target(robot, sensor_position, yaw) -> tuple[float, float]:
-        """Base position that puts the sensor at ``sensor_position`` with heading ``yaw``."""
-        offset = robot.sensor_pose_from_base(0.0, 0.0, yaw).position
-        return float(sensor_position[0] - offset[0]), float(sensor_position[1] - offset[1])
-
-    @staticmethod
     def _bodies(sim):
         return [(np.array(r.base_pose()[:2]), r.body_radius + 0.03, r.height + 0.03) for r in sim.robots]
 
@@ -243,22 +337,26 @@ class MissionRunner:
         return VoxelMap(cfg.voxel_size_m, cfg.bins, self.spec.bounds, cfg.sensor_model)
 
     @staticmethod
-    def _entropy_row(t, team, agents):
-        return (t, team.map.entropy(), *[a.map.entropy() for a in agents])
+    def _entropy_row(t, run: _Run):
+        return (t, run.team.map.entropy(), *[a.map.entropy() for a in run.agents])
 
-    def _snapshot(self, t, team, agents, logs, sim) -> Snapshot:
+    def _snapshot(self, run: _Run, t: float) -> Snapshot:
         k = 0
-        pose = sim.robots[k].sensor_pose()
-        return Snapshot(t, team.map.entropy(), team.map.copy(), [list(l.path) for l in logs],
-                        [list(l.viewpoints) for l in logs], k, gradient_field(agents[k].map, pose))
+        robots = run.sim.robots
+        pose = robots[k].sensor_pose_from_base(*robots[k].trajectory.pose_at(t))
+        paths = [[w for w in r.trajectory.waypoints() if w[0] <= t] + [(t, *r.trajectory.pose_at(t)[:2])]
+                 for r in robots]
+        return Snapshot(t, run.team.map.entropy(), run.team.map.copy(), paths,
+                        [list(l.viewpoints) for l in run.logs], k, gradient_field(run.agents[k].map, pose))
 
-    def _summary(self, team, own, agents, logs, bus, reached, end_time, scorer, free_seen, wall) -> dict:
+    def _summary(self, run: _Run, end_time: float, wall: float) -> dict:
         cfg = self.config
-        stats = bus.stats()
+        stats = run.bus.stats()
         messages = {}
         for i in range(cfg.robots):
             per = stats.get(i, {})
             messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements")}
+        logs = run.logs
         return {
             "robots": cfg.robots,
             "strategy": cfg.strategy,
@@ -267,21 +365,47 @@ class MissionRunner:
             "world": self.spec.name,
             "voxel_size_m": cfg.voxel_size_m,
             "bins": cfg.bins,
-            "initial_entropy_bits": team.initial_entropy,
-            "final_entropy_bits": team.map.entropy(),
-            "final_entropy_fraction": team.entropy_fraction(),
+            "initial_entropy_bits": run.team.initial_entropy,
+            "final_entropy_bits": run.team.map.entropy(),
+            "final_entropy_fraction": run.team.entropy_fraction(),
             "mission_time_s": end_time,
-            "time_to_entropy_fraction_s": {f"{f:g}": reached.get(f) for f in cfg.report_fractions},
+            "time_to_entropy_fraction_s": {f"{f:g}": run.reached.get(f) for f in cfg.report_fractions},
             "viewpoints": {str(i): len(l.viewpoints) for i, l in enumerate(logs)},
             "acquisitions": {str(i): l.acquisitions for i, l in enumerate(logs)},
             "distance_m": {str(i): l.distance_m for i, l in enumerate(logs)},
-            "robot_final_entropy_bits": {str(i): a.map.entropy() for i, a in enumerate(agents)},
+            "idle_s": {str(i): l.idle_s for i, l in enumerate(logs)},
+            "done_at_s": {str(i): l.done_at_s for i, l in enumerate(logs) if l.done_at_s is not None},
+            "path_planning_ms": {str(i): _median(l.planning_ms) for i, l in enumerate(logs)},
+            "robot_final_entropy_bits": {str(i): a.map.entropy() for i, a in enumerate(run.agents)},
             "failed_at_s": {str(i): l.failed_at_s for i, l in enumerate(logs) if l.failed_at_s is not None},
             "messages": messages,
-            "messages_dropped": bus.dropped,
-            "accuracy": scorer.score(team.map),
-            f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": free_seen.reached_at,
-            **team_metrics([len(o.map) for o in own], len(team.map)),
+            "messages_dropped": run.bus.dropped,
+            "accuracy": run.scorer.score(run.team.map),
+            f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": run.free_seen.reached_at,
+            "reachable_free_share": run.reachable.share(run.team.map),
+            f"time_to_{REACHABLE_FRACTION:g}_reachable_free_observed_s": run.reachable.reached_at,
+            **team_metrics([len(o.map) for o in run.own], len(run.team.map)),
             "stop_reason": self.master.stop_reason,
             "wall_time_s": wall,
         }
+
+    @contextmanager
+    def _sigint_at_the_loop(self):
+        """While the mission runs (in the main thread), Ctrl-C sets a flag the loop checks between
+        cycles instead of raising inside a compiled kernel or a half-written output."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def interrupt(signum, frame):
+            self._interrupted = True
+        previous = signal.signal(signal.SIGINT, interrupt)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _median(values) -> float | None:
+    values = [v for v in values if np.isfinite(v)]
+    return float(np.median(values)) if values else None

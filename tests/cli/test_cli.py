@@ -7,6 +7,7 @@ from click.testing import CliRunner
 
 from cli.main import main
 from entromap import VoxelMap
+from labsim.mission.runner import WALL_CLOCK_FIELDS
 
 SUMMARY_FIELDS = ["robots", "strategy", "sensor", "seed", "world", "voxel_size_m", "bins", "initial_entropy_bits",
                   "final_entropy_bits", "mission_time_s", "time_to_entropy_fraction_s", "viewpoints", "distance_m",
@@ -57,7 +58,8 @@ def test_config_toml_reruns_the_same_mission(mission_dir, tmp_path):
     assert result.exit_code == 0, result.output
     a = json.loads((mission_dir / "summary.json").read_text())
     b = json.loads((out / "summary.json").read_text())
-    a.pop("wall_time_s"), b.pop("wall_time_s")
+    for key in WALL_CLOCK_FIELDS:
+        a.pop(key), b.pop(key)
     assert a == b
 
 

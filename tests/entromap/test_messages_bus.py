@@ -8,7 +8,8 @@ from entromap.pose import Pose
 
 
 def announcement():
-    return ViewpointAnnouncement(Pose([1.0, 2.0, 0.4], yaw=0.3, pitch=0.2), r=1.8, alpha=0.5, body_radius=0.205)
+    return ViewpointAnnouncement(Pose([1.0, 2.0, 0.4], yaw=0.3, pitch=0.2), r=1.8, alpha=0.5, body_radius=0.205,
+                                 position=(0.9, 2.0))
 
 
 def test_viewpoint_round_trip_is_exact():
@@ -16,7 +17,7 @@ def test_viewpoint_round_trip_is_exact():
     msg = decode(data)
     assert msg.sender == 3 and msg.time == 12.5 and kind_of(data) == "viewpoint"
     assert msg.content == announcement()
-    assert len(data) == 16 + 72
+    assert len(data) == 16 + 88
 
 
 def test_measurement_batch_round_trip():
@@ -38,18 +39,18 @@ def test_decode_rejects_foreign_bytes():
 def test_wireless_delivers_after_latency_and_transmission_time():
     bus = SimulatedWireless(range(3), ChannelParams(latency_s=0.1, loss_rate=0.0, bandwidth_bps=8000),
                             np.random.default_rng(0))
-    data = encode(0, 0.0, announcement())          # 88 bytes = 704 bits = 0.088 s at 8 kbit/s
+    data = encode(0, 0.0, announcement())          # 104 bytes = 832 bits = 0.104 s at 8 kbit/s
     bus.broadcast(0, data, 1.0)
-    assert bus.receive(1, 1.15) == []
-    got = bus.receive(1, 1.19)
+    assert bus.receive(1, 1.19) == []
+    got = bus.receive(1, 1.21)
     assert len(got) == 1 and got[0].sender == 0
     assert bus.receive(0, 5.0) == []                 # no echo to the sender
     assert len(bus.receive(2, 5.0)) == 1
-    assert bus.stats()[0]["viewpoint"] == {"count": 1, "bytes": 88}
+    assert bus.stats()[0]["viewpoint"] == {"count": 1, "bytes": 104}
 
 
 def test_shared_channel_queues_broadcasts():
-    bus = SimulatedWireless(range(2), ChannelParams(latency_s=0.0, bandwidth_bps=704), np.random.default_rng(0))
+    bus = SimulatedWireless(range(2), ChannelParams(latency_s=0.0, bandwidth_bps=832), np.random.default_rng(0))
     data = encode(0, 0.0, announcement())            # one second of channel each
     bus.broadcast(0, data, 0.0)
     bus.broadcast(0, data, 0.0)

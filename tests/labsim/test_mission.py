@@ -6,7 +6,7 @@ import pytest
 
 from entromap.bus import ChannelParams
 from labsim.mission.config import Fault, MissionConfig
-from labsim.mission.runner import MissionRunner
+from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
 
 QUICK = dict(sensor="raycast", max_time_s=900.0, stop_entropy_fraction=0.75)
 
@@ -54,7 +54,8 @@ def test_robots_share_viewpoints_and_measurements(two_robots):
 def test_same_seed_gives_the_same_mission(two_robots):
     again = run(robots=2)
     a, b = dict(two_robots.summary), dict(again.summary)
-    a.pop("wall_time_s"), b.pop("wall_time_s")
+    for key in WALL_CLOCK_FIELDS:
+        a.pop(key), b.pop(key)
     assert a == b
     assert two_robots.entropy_rows == again.entropy_rows
 

@@ -8,6 +8,7 @@ from cli.main import main
 from labsim.experiments.report import flatten, summary_table, team_percent
 from labsim.experiments.sweep import RunKey, plan, run_sweep
 from labsim.mission.config import MissionConfig
+from labsim.mission.runner import WALL_CLOCK_FIELDS
 
 BASE = MissionConfig(sensor="raycast", max_time_s=300.0, stop_entropy_fraction=0.88)
 
@@ -16,7 +17,8 @@ def strip(records):
     out = []
     for r in records:
         r = json.loads(json.dumps(r))
-        r.get("summary", {}).pop("wall_time_s", None)
+        for key in WALL_CLOCK_FIELDS:
+            r.get("summary", {}).pop(key, None)
         out.append(r)
     return out
 

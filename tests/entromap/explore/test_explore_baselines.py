@@ -5,6 +5,7 @@ import pytest
 from entromap import VoxelMap
 from entromap.explore import STRATEGIES, ExploreParams, Pose, SelectionContext, Teammate, select_viewpoint
 from entromap.explore.baselines import coverage_reduction, frontiers, reachable, rebuilt
+from entromap.explore.frontier import frontier_targets
 
 from explore_maps import EPS, explore_columns
 
@@ -37,12 +38,14 @@ def test_frontier_voxels_are_known_free_next_to_unobserved_space(band_map):
     assert np.allclose(found.gaze[x < 2], [-1, 0, 0]) and np.allclose(found.gaze[x > 2], [1, 0, 0])
 
 
+@pytest.mark.parametrize("path", ["planned", "straight"])
 @pytest.mark.parametrize("start, side", [(1.55, -1.0), (2.45, 1.0)])
-def test_nearest_frontier_goes_to_the_nearest_frontier_and_looks_across_it(band_map, start, side):
+def test_nearest_frontier_goes_to_the_nearest_frontier_and_looks_across_it(band_map, start, side, path):
     pose = Pose([start, 1.25, 0.35], yaw=-np.pi / 2)           # looking along the band, at neither
-    vp = select_viewpoint(band_map, pose, R, ALPHA, strategy="nearest-frontier")
+    vp = select_viewpoint(band_map, pose, R, ALPHA, params=ExploreParams(path=path), strategy="nearest-frontier")
     assert vp.position[0] == pytest.approx(1.05 if side < 0 else 2.95)
-    assert vp.position[1] == pytest.approx(1.25)                 # straight across, the shortest way
+    # straight across, the shortest way: for the sensor, or (planned) for the base 0.1 m behind it
+    assert vp.position[1] == pytest.approx(1.25 if path == "straight" else 1.35)
     assert vp.gaze @ [side, 0, 0] > 0.99 and vp.position[2] == pytest.approx(0.35)
     assert 0 < vp.utility <= 1 and vp.terms["rho"] >= 0.5
 
@@ -60,7 +63,10 @@ def test_nearest_frontier_ignores_teammates_views_but_not_their_bodies(band_map)
     assert np.allclose(same.position, alone.position) and np.allclose(same.gaze, alone.gaze)
     blocker = Teammate(Pose(alone.position, yaw=np.pi), R, ALPHA)          # standing on it
     other = select_viewpoint(band_map, pose, R, ALPHA, [blocker], strategy="nearest-frontier")
-    assert np.linalg.norm(other.position[:2] - alone.position[:2]) > 0.4
+    # the base (0.1 m behind the sensor) comes no nearer the teammate than where it stands
+    base, start = other.position[:2] - 0.1 * other.gaze[:2], pose.position[:2] - [0.1, 0.0]
+    assert np.linalg.norm(base - alone.position[:2]) >= np.linalg.norm(start - alone.position[:2]) - 1e-9
+    assert not np.allclose(other.position, alone.position)
 
 
 def test_a_frontier_without_room_is_looked_at_from_behind(band_map):
@@ -81,7 +87,7 @@ def test_a_frontier_without_room_is_looked_at_from_behind(band_map):
     assert vp.position[0] < 2.95                                  # from behind it
     assert np.linalg.norm(np.array(box)[:, :2] - vp.position[:2], axis=1).min() > clearance
     assert reachable(ctx, [number(vp.position)])[0][0]
-    assert vp.terms["distance_m"] < 0.5                           # nearer than any frontier voxel with room
+    assert vp.terms["distance_m"] == pytest.approx(frontier_targets(ctx).distance.min())   # the nearest target
 
 
 def test_coverage_reduction_falls_linearly_within_the_teammates_range():

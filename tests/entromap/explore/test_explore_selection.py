@@ -37,19 +37,21 @@ def test_frontier_on_the_other_side_is_found_too(mirrored_half_map):
 
 
 def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadrant_map):
+    """The paper's terms on its straight paths (a planned path also avoids the teammate's body)."""
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
-    alone = select_viewpoint(quadrant_map, pose, R, ALPHA)
+    straight = ExploreParams(path="straight", kappa=0.0)         # no cost: the two frontiers tie
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=straight)
     on_x = alone.gaze @ [1.0, 0, 0] > 0.99
     assert on_x or alone.gaze @ [0, 1.0, 0] > 0.99              # one of the two symmetric frontiers
     mate = Teammate(alone.pose, R, ALPHA, 0.205)                 # already looking there
 
-    other = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], strategy="coordinated")
+    other = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], params=straight, strategy="coordinated")
     assert abs(other.gaze @ alone.gaze) < 0.01                   # the other frontier
     assert other.position[1 if on_x else 0] == pytest.approx(2.05)
     assert other.terms["mutual_information"] == 0.0 and other.terms["lambda"] == 1.0
     assert other.utility == pytest.approx(alone.utility)         # the mirror image of the first choice
 
-    same = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], strategy="uncoordinated")
+    same = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], params=straight, strategy="uncoordinated")
     assert np.array_equal(same.position, alone.position) and np.allclose(same.gaze, alone.gaze)
     assert same.utility == pytest.approx(alone.utility)
 
@@ -115,7 +117,7 @@ def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
 def test_occlusion_aware_selection_prefers_views_not_behind_walls(wall_map):
     pose = Pose([1.05, 0.55, 0.35])
     for aware in (False, True):
-        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(occlusion_aware=aware))
+        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(occlusion_aware=aware, path="straight"))
         assert vp is not None and vp.terms["visible_entropy"] > 0
 
 
@@ -191,14 +193,16 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
 
 def test_interference_switch_keeps_eta_at_one(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)
-    big_xi = ExploreParams(xi_bits=1e9)                           # λ ≈ 1: only η and ρ see the teammate
+    big_xi = ExploreParams(xi_bits=1e9, kappa=0.0)                # λ ≈ 1: only η and ρ see the teammate
     alone = select_viewpoint(half_map, pose, R, ALPHA, params=big_xi)
     mate = Teammate(Pose(alone.position + 1.0 * alone.gaze), R, ALPHA, 0.205)   # in that view, off the path
     with_eta = select_viewpoint(half_map, pose, R, ALPHA, [mate], params=big_xi)
     without = select_viewpoint(half_map, pose, R, ALPHA, [mate],
-                               params=ExploreParams(xi_bits=1e9, non_interference=False))
+                               params=ExploreParams(xi_bits=1e9, kappa=0.0, non_interference=False))
     assert without.terms["eta"] == 1.0
     assert without.utility == pytest.approx(alone.utility, rel=1e-4)   # λ is 1 to within MI / ξ
-    assert with_eta.utility < alone.utility
+    # with η the view holding the teammate loses: another is taken, or it is taken at a lower utility
+    assert with_eta.utility < alone.utility or not np.allclose(with_eta.position, alone.position)
+    assert with_eta.utility <= alone.utility
     with pytest.raises(ValueError, match="non_interference"):
         ExploreParams(non_interference="no")

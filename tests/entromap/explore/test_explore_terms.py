@@ -90,12 +90,12 @@ def test_reachability_is_near_zero_behind_a_wall_and_zero_through_a_teammate(wal
     m = walled_map
     pose = Pose([1.05, 1.05, 0.35])
     seen_once = 1 - m.expected_coverage([[0.15, 0.15, 0.35]])[0]     # free evidence from one ray
-    ctx = SelectionContext(m, pose, 2.0, 0.5, [], ExploreParams(standoff_m=0.0))
+    ctx = SelectionContext(m, pose, 2.0, 0.5, [], ExploreParams(standoff_m=0.0, path="straight"))
     assert _rho_to(ctx, [1.55, 1.05, 0.35]) == pytest.approx(seen_once)
     behind = _rho_to(ctx, [2.85, 1.05, 0.35])
     assert behind <= 1 - m.expected_coverage([[2.05, 1.05, 0.35]])[0] + 1e-12 and behind < 0.1
     mate = Teammate(Pose([1.05, 1.55, 0.35]), 2.0, 0.5, 0.205)
-    ctx = SelectionContext(m, pose, 2.0, 0.5, [mate], ExploreParams(standoff_m=0.0))
+    ctx = SelectionContext(m, pose, 2.0, 0.5, [mate], ExploreParams(standoff_m=0.0, path="straight"))
     assert _rho_to(ctx, [1.05, 1.75, 0.35]) == 0.0                     # straight through the teammate
     assert _rho_to(ctx, [1.05, 1.75, 0.35], teammates=False) > 0.5     # ignoring it (uncoordinated)
     assert _rho_to(ctx, [1.55, 1.05, 0.35]) == pytest.approx(seen_once)

@@ -1,0 +1,60 @@
+"""What the robot software knows of its own platform: a vertical cylinder carrying the sensor.
+
+One description serves the planner (footprint and height band), reachability
+(eq. 30) and the body filters; the simulator builds it from the platform's URDF
+(:func:`labsim.robot.scout_body`), a real robot from its datasheet.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from entromap.validate import number, positive
+
+
+@dataclass(frozen=True)
+class RobotBody:
+    """A ground robot's body and sensor mount (SI units).
+
+    The defaults are the Nomad Scout with its stereo head, as modelled in
+    ``assets/robots/scout.urdf``.
+    """
+
+    radius_m: float = 0.205
+    """Radius of the footprint (the body is a vertical cylinder standing on the floor), m."""
+    height_m: float = 0.475
+    """Top of the body above the floor, m."""
+    sensor_forward_m: float = 0.1
+    """How far ahead of the base centre the sensor sits, along the heading, m."""
+    sensor_height_m: float = 0.44
+    """Height of the sensor above the floor, m."""
+    sensor_pitch_rad: float = 0.2094
+    """Tilt of the sensor towards the floor (the Scout's stereo head: 12°), rad."""
+    vertical_half_fov_rad: float = 0.4086
+    """Half the camera's vertical field of view (160x120 px at 60° horizontal: 23.4°), rad."""
+
+    def __post_init__(self):
+        positive("RobotBody.radius_m", self.radius_m)
+        positive("RobotBody.height_m", self.height_m)
+        number("RobotBody.sensor_forward_m", self.sensor_forward_m, -self.radius_m, self.radius_m)
+        positive("RobotBody.sensor_height_m", self.sensor_height_m)
+        number("RobotBody.sensor_pitch_rad", self.sensor_pitch_rad, -np.pi / 2, np.pi / 2)
+        number("RobotBody.vertical_half_fov_rad", self.vertical_half_fov_rad, 0.0, np.pi / 2, lo_open=True)
+
+    def elevation_range(self) -> tuple[float, float]:
+        """Lowest and highest elevation the sensor sees (rad): its pitch ± half its vertical field."""
+        return -self.sensor_pitch_rad - self.vertical_half_fov_rad, -self.sensor_pitch_rad + self.vertical_half_fov_rad
+
+    def base_from_sensor(self, sensor_xy, gaze_xy) -> np.ndarray:
+        """Base centres (N, 2) that put the sensor at ``sensor_xy`` (N, 2) looking along ``gaze_xy`` (N, 2)."""
+        sensor_xy = np.asarray(sensor_xy, dtype=np.float64).reshape(-1, 2)
+        g = np.asarray(gaze_xy, dtype=np.float64).reshape(-1, 2)
+        norm = np.linalg.norm(g, axis=1, keepdims=True)
+        unit = np.divide(g, norm, out=np.zeros_like(g), where=norm > 0)
+        return sensor_xy - self.sensor_forward_m * unit
+
+    def base_of(self, sensor_position, yaw: float) -> np.ndarray:
+        """The base centre (2,) under a sensor at ``sensor_position`` with heading ``yaw``."""
+        return self.base_from_sensor(np.asarray(sensor_position, dtype=np.float64)[:2],
+                                     [np.cos(yaw), np.sin(yaw)])[0]

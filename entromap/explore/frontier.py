@@ -1,0 +1,265 @@
+"""Frontiers between the known free space and the unobserved, and the viewpoints that look at them.
+
+A frontier voxel of Γ (Yamauchi 1998) is an observed, probably free voxel of
+the sensor's plane next to an unobserved one; the frontier baselines go to
+them and look across. In 3-D the frontier is wider: every unobserved voxel
+next to an observed, probably free one, above or below the plane too.
+:func:`view_frontier` finds, anywhere in the robot's map, the place the robot
+can reach from which its camera sees most of those — what every strategy
+falls back on when it finds nothing else to do. A robot for which that too
+finds nothing is done.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from entromap.explore.context import SelectionContext
+from entromap.explore.cost import cost_factor
+from entromap.explore.gradient import gaze_direction
+from entromap.explore.plane import project_on_plane
+from entromap.explore.sight import sees, visible_counts
+from entromap.explore.viewpoint import Viewpoint
+from entromap.geometry import pack_keys
+
+FREE_BELOW = 0.5
+"""E[C] below which an observed voxel is known free (the occupancy threshold of the map scores)."""
+
+CLEAR_RHO = 0.5
+"""A target is reachable when ρ (eq. 30) is at least this: the straight sweep to it
+crosses no voxel believed covered (E[C] > 0.5), only free or unobserved ones, and
+no teammate's body (ρ = 0)."""
+
+# In-plane grid neighbours of a voxel (4-connectivity on a level Γ).
+_NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], dtype=np.int64)
+
+
+class Frontiers(NamedTuple):
+    """Frontier voxels among the candidates, with the gaze towards the unobserved side."""
+
+    which: np.ndarray   # (n,) candidate numbers (rows of ctx.candidates)
+    gaze: np.ndarray    # (n, 3) unit directions in Γ
+
+
+def frontiers(ctx: SelectionContext) -> Frontiers:
+    """Frontier voxels on Γ: known free candidates with an unobserved grid neighbour in the plane.
+
+    A candidate l is a frontier voxel when it has been observed with
+    E[C_l] < 0.5 and one of its four horizontal neighbours l ± x̂, l ± ŷ has
+    not been observed [1]_. Its gaze is the mean direction to those
+    neighbours, projected on Γ; where they cancel (unobserved on opposite
+    sides) it is the candidate's :attr:`~SelectionContext.gaze`.
+    """
+    loc = ctx.candidates.local
+    at = tuple(loc.T)
+    known_free = ctx.observed[at] & (ctx.expected_coverage[at] < FREE_BELOW)
+    # The region reaches r beyond the farthest candidate, so padding only stands in
+    # for neighbours beyond the grid's bounds, which are no voxels.
+    unknown = np.pad(~ctx.observed, ((1, 1), (1, 1), (0, 0)), constant_values=False)
+    nb = loc[:, None, :] + _NEIGHBOURS[None] + np.array([1, 1, 0])
+    beside = unknown[nb[..., 0], nb[..., 1], nb[..., 2]]                  # (N, 4)
+    which = np.flatnonzero(known_free & beside.any(axis=1))
+    toward = gaze_direction(project_on_plane(beside[which] @ _NEIGHBOURS, ctx.p, ctx.q))
+    undefined = ~toward.any(axis=1)
+    toward[undefined] = ctx.gaze[which[undefined]]
+    return Frontiers(which, toward)
+
+
+def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.ndarray]:
+    """Which candidates ``which`` a robot may go to, and their ρ (eq. 30, teammates as obstacles).
+
+    On ``ExploreParams.path = "planned"``: those the planner finds a path to
+    (gazing at ``gaze``, as in :meth:`SelectionContext.cone_sums`), whose ρ
+    is then at least :data:`CLEAR_RHO` (the path keeps out of covered voxels).
+
+    On ``"straight"``: a target is reachable when the body swept along the straight path to it
+    (``body_radius + standoff_m`` of the context's parameters, as in ρ)
+    meets no probably covered voxel, no teammate and nothing beyond the
+    bounds: ρ >= :data:`CLEAR_RHO`. What the body already overlaps where it
+    stands (covered voxels, a teammate's announced body) is let pass, so that
+    a robot closer than the standoff to an obstacle or a teammate can leave.
+    """
+    which = np.asarray(which, dtype=np.int64)
+    if len(which) == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0)
+    if ctx.params.path == "planned":
+        rho = ctx.reachability(which, gaze=gaze)
+        return rho >= CLEAR_RHO, rho
+    x = ctx.pose.position
+    cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
+    cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
+    here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.clearance_radius ** 2
+    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, FREE_BELOW), ctx.expected_coverage)
+    bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
+    rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
+    return rho >= CLEAR_RHO, rho
+
+
+class Targets(NamedTuple):
+    """Viewpoints from which the robot looks at frontier voxels."""
+
+    which: np.ndarray      # (n,) candidate numbers of the viewpoints
+    gaze: np.ndarray       # (n, 3) unit gazes in Γ, at the frontier's unobserved side
+    frontier: np.ndarray   # (n,) candidate numbers of the frontier voxels they look at
+    rho: np.ndarray        # (n,) ρ (eq. 30) of the path to each viewpoint
+    distance: np.ndarray   # (n,) length of the way there, m (SelectionContext.travel)
+
+
+def frontier_targets(ctx: SelectionContext) -> Targets:
+    """Where to look at each frontier voxel from: itself, or the nearest reachable spot behind it.
+
+    For frontier voxel f (:func:`frontiers`) with gaze ĝ, the viewpoint is the
+    first of the candidates at w(f) − d·ĝ, d = 0, ε, 2ε, … up to the body's
+    diameter, that is :func:`reachable` gazing at ĝ: the robot drives to the
+    frontier, stopping short where it has no room, and looks across it.
+    Frontiers with no such viewpoint, or hidden from it behind a probably
+    covered voxel (:func:`clear_sight`), are left out.
+    """
+    found = frontiers(ctx)
+    back = np.arange(int(np.floor(2 * ctx.clearance_radius / ctx.voxel_size + 1e-9)) + 1) * ctx.voxel_size
+    spots = ctx.candidates.centres[found.which][:, None, :] - back[None, :, None] * found.gaze[:, None, :]
+    number = candidate_at(ctx, spots.reshape(-1, 3)).reshape(len(found.which), len(back))
+    gazes = np.repeat(found.gaze[:, None, :], len(back), axis=1)
+    ok = np.zeros(number.shape, dtype=bool)
+    rho = np.zeros(number.shape)
+    valid = number >= 0
+    ok[valid], rho[valid] = reachable(ctx, number[valid], gazes[valid])
+    rows = np.flatnonzero(ok.any(axis=1))
+    first = np.argmax(ok[rows], axis=1)
+    which = number[rows, first]
+    # Backing off must not put a probably covered voxel between the robot and the frontier
+    # (a stray free voxel inside an obstacle makes a frontier no viewpoint can see).
+    seen = clear_sight(ctx, ctx.candidates.centres[which], ctx.candidates.centres[found.which[rows]])
+    rows, which, first = rows[seen], which[seen], first[seen]
+    gaze = found.gaze[rows]
+    return Targets(which, gaze, found.which[rows], rho[rows, first], ctx.travel(which, gaze))
+
+
+def clear_sight(ctx: SelectionContext, starts, ends) -> np.ndarray:
+    """Whether each segment from ``starts`` to ``ends`` (N, 3) crosses no probably covered voxel (E[C] > 1/2).
+
+    The segments are sampled every quarter voxel; points outside the
+    context's region count as blocking.
+    """
+    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 3)
+    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 3)
+    if len(starts) == 0:
+        return np.zeros(0, dtype=bool)
+    n = max(int(np.ceil(4 * np.linalg.norm(ends - starts, axis=1).max() / ctx.voxel_size)), 1)
+    t = np.arange(1, n + 1) / n
+    pts = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
+    loc, inside = _in_region(ctx, pts.reshape(-1, 3))
+    covered = np.ones(len(loc), dtype=bool)
+    covered[inside] = ctx.expected_coverage[tuple(loc[inside].T)] > FREE_BELOW
+    return ~covered.reshape(len(starts), n).any(axis=1)
+
+
+def candidate_at(ctx: SelectionContext, points) -> np.ndarray:
+    """The candidate number of the voxel holding each point (N, 3), or −1 where that is no candidate."""
+    lookup = np.full(ctx.shape, -1, dtype=np.int64)
+    lookup[tuple(ctx.candidates.local.T)] = np.arange(len(ctx.candidates.index))
+    loc, inside = _in_region(ctx, points)
+    out = np.full(len(loc), -1, dtype=np.int64)
+    out[inside] = lookup[tuple(loc[inside].T)]
+    return out
+
+
+def _in_region(ctx: SelectionContext, points) -> tuple[np.ndarray, np.ndarray]:
+    """Indices into the context's dense arrays of the voxels holding ``points`` (N, 3), and which lie inside."""
+    loc = ctx.grid.index(np.asarray(points, dtype=np.float64).reshape(-1, 3)) - ctx.lo
+    return loc, np.all((loc >= 0) & (loc < np.array(ctx.shape)), axis=1)
+
+
+def map_radius(m, position) -> float:
+    """Distance from ``position`` to the farthest corner of a bounded map's volume, or to the
+    farthest observed voxel of an unbounded one, m: a search radius that covers the whole map."""
+    x = np.asarray(position, dtype=np.float64)
+    if m.grid.bounds is not None:
+        corners = np.array(np.meshgrid(*m.grid.bounds.T, indexing="ij")).reshape(3, -1).T
+    else:
+        corners = m.grid.center(m.observed_indices())
+    return float(np.linalg.norm(corners - x, axis=1).max(initial=0.0)) + m.voxel_size
+
+
+def cone_voxels(ctx: SelectionContext) -> float:
+    """|V(r, α)| / ε³: the number of voxels of a whole visible cone (eq. 12), (2π/3)(1 − cos α)(r/ε)³.
+
+    Dividing a count of voxels in a view by it gives a share in [0, 1] (a
+    view clipped by the mapped volume holds fewer), the scale of the paper's
+    normalised gradient (eq. 27) against which κ (eq. 33) is set.
+    """
+    return 2.0 * np.pi / 3.0 * (1.0 - np.cos(ctx.alpha)) * (ctx.r / ctx.voxel_size) ** 3
+
+
+MAX_SPOTS = 4000
+"""Most floor cells :func:`view_frontier` tries as places to look from; beyond, every other cell."""
+
+_FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
+
+
+def frontier_voxels(ctx: SelectionContext) -> np.ndarray:
+    """The 3-D frontier of the context's region: unobserved voxels with an observed, probably free
+    face neighbour, as indices (T, 3) into the context's dense arrays."""
+    free = np.pad(ctx.observed & (ctx.expected_coverage < FREE_BELOW), 1, constant_values=False)
+    beside = np.zeros(ctx.shape, dtype=bool)
+    n = np.array(ctx.shape)
+    for d in _FACES:
+        beside |= free[tuple(slice(1 + d[a], 1 + d[a] + n[a]) for a in range(3))]
+    return np.argwhere(beside & ~ctx.observed)
+
+
+def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoint | None:
+    """Beyond the paper: where in all the map the camera would see most of the 3-D frontier, for less cost.
+
+    The places are the floor cells the robot's planner reaches with room for its
+    body (:attr:`SelectionContext.path_field`), with the sensor at its current
+    height; a frontier voxel is seen from one when it lies within r and the
+    camera's vertical field (at the heading that faces it: the platform turns)
+    with a line of sight crossing no probably covered voxel
+    (:mod:`entromap.explore.sight`). The place maximises
+    n / |V(r, α)| − κ·ϑ: the frontier voxels seen, as a share of a whole view
+    (:func:`cone_voxels`), less the cost of eq. (32) along the path; the robot
+    gazes at the mean direction of those it sees. With ``coordinate``, frontier
+    voxels in a teammate's announced visible region W_i (eq. 18) are left to
+    it while others remain; ``ignore`` (packed voxel keys) are left out — voxels
+    the robot went to see and could not. None when no place sees any.
+    """
+    whole = SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, ctx.params,
+                             search_radius=max(ctx.r, map_radius(ctx.map, ctx.pose.position)), body=ctx.body,
+                             obstacles=ctx.obstacles)
+    local = frontier_voxels(whole)
+    if len(local) and len(ignore):
+        local = local[~np.isin(pack_keys(local + whole.lo), np.asarray(list(ignore), dtype=np.int64))]
+    if coordinate and len(local):
+        announced = whole.team_visible[tuple(local.T)]
+        if not announced.all():
+            local = local[~announced]
+    if len(local) == 0:
+        return None
+    field = whole.path_field
+    grid = field.grid
+    cells = np.argwhere(np.isfinite(field.distance) & (grid.cost == 1.0))
+    if len(cells) > MAX_SPOTS:
+        cells = cells[(cells[:, 0] + cells[:, 1]) % 2 == 0]
+    if len(cells) == 0:
+        return None
+    eps = whole.voxel_size
+    z = ctx.pose.position[2]
+    spots = np.column_stack([(cells + grid.lo + 0.5) * eps, np.full(len(cells), z)])
+    targets = whole.grid.center(local + whole.lo)
+    blocked = whole.expected_coverage > FREE_BELOW
+    origin = whole.lo * eps
+    tan_low, tan_high = np.tan(ctx.body.elevation_range())
+    counts = visible_counts(spots, targets, blocked, origin, eps, ctx.r, tan_low, tan_high)
+    if counts.max() == 0:
+        return None
+    distance = field.distance[cells[:, 0], cells[:, 1]]
+    value = np.where(counts > 0, counts / cone_voxels(ctx) - ctx.params.kappa * cost_factor(distance, ctx.r), -np.inf)
+    k = int(np.argmax(value))
+    seen = np.array([sees(spots[k], t, blocked, origin, eps, ctx.r, tan_low, tan_high) for t in targets])
+    toward = (targets[seen] - spots[k])[:, :2].mean(axis=0)
+    gaze = np.append(toward / max(np.linalg.norm(toward), 1e-12), 0.0)
+    terms = {"frontier_share": float(counts[k] / cone_voxels(ctx)), "frontier_voxels": float(counts[k]),
+             "cost": float(cost_factor(distance[k], ctx.r)), "distance_m": float(distance[k]), "fallback": 1.0}
+    return whole.viewpoint_from(spots[k, :2], gaze, float(value[k]), terms, pack_keys(local[seen] + whole.lo))

@@ -1,0 +1,137 @@
+"""Geodesic costs and paths over a traversability grid (scikit-image's minimum-cost paths).
+
+One pass of :class:`skimage.graph.MCP_Geometric` from the robot's cell gives
+the path length to every cell (8-connected moves, diagonals √2 long); a path is
+traced back from its goal and shortened by line of sight to a few waypoints.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from entromap.navigation.traversability import Traversability
+
+_LOS_STEP = 0.25    # line-of-sight samples per cell
+
+
+@dataclass(frozen=True)
+class Path:
+    """A planned path: waypoints (K, 2) from the start to the goal, m, and its length, m."""
+
+    waypoints: np.ndarray
+    length_m: float
+
+
+class PathField:
+    """Geodesic distances from one start over a :class:`Traversability` grid.
+
+    Parameters
+    ----------
+    grid : Traversability
+    start : (2,) array
+        The robot's base position, m; it must lie on the grid.
+
+    Attributes
+    ----------
+    distance : (X, Y) float64
+        Path length from the start to each cell's centre, m; inf where no path exists.
+    """
+
+    def __init__(self, grid: Traversability, start):
+        start = np.asarray(start, dtype=np.float64).reshape(-1)
+        if start.shape != (2,) or not np.isfinite(start).all():
+            raise ValueError(f"start must be a finite (x, y) position, got {start.tolist()}")
+        cell, inside = grid.cells(start)
+        if not inside[0]:
+            raise ValueError(f"start {start.tolist()} lies outside the planning grid")
+        self.grid = grid
+        self.start = start
+        self._start_cell = tuple(int(v) for v in cell[0])
+        cost = grid.cost.copy()
+        if not np.isfinite(cost[self._start_cell]):
+            cost[self._start_cell] = 1.0      # a robot standing where it does not fit may still leave
+        self._mcp = MCP_Geometric(cost, fully_connected=True)
+        cumulative, traceback = self._mcp.find_costs([self._start_cell])
+        self.distance = np.where(np.isfinite(cumulative), cumulative * grid.cell_m, np.inf)
+        self._traceback = traceback
+        self._bottleneck = None
+
+    def distance_to(self, xy) -> np.ndarray:
+        """Path length (N,) from the start to goals at points (N, 2), m; inf off the grid, unreachable,
+        or where the body does not fit (cells passable only to leave the robot's spot are no goals)."""
+        idx, inside = self.grid.cells(xy)
+        out = np.full(len(idx), np.inf)
+        i, j = idx[inside, 0], idx[inside, 1]
+        goal = (self.grid.cost[i, j] == 1.0) | ((i == self._start_cell[0]) & (j == self._start_cell[1]))
+        out[inside] = np.where(goal, self.distance[i, j], np.inf)
+        return out
+
+    def swept_coverage(self, xy) -> np.ndarray:
+        """max E[C] (N,) the body sweeps along the path to each point's cell: over the body's band
+        and footprint on every cell of the path (1 where there is no path)."""
+        if self._bottleneck is None:
+            self._bottleneck = self._path_maxima()
+        idx, inside = self.grid.cells(xy)
+        out = np.ones(len(idx))
+        out[inside] = self._bottleneck[idx[inside, 0], idx[inside, 1]]
+        return np.where(np.isfinite(self.distance_to(xy)), out, 1.0)
+
+    def _path_maxima(self) -> np.ndarray:
+        """Max of the grid's swept coverage along each cell's traced-back path, by pointer doubling."""
+        shape = self.grid.shape
+        flat = np.arange(int(np.prod(shape)))
+        offsets = np.asarray(self._mcp.offsets, dtype=np.int64)
+        tb = self._traceback.reshape(-1).astype(np.int64)
+        pred = flat.copy()
+        step = tb >= 0
+        ij = np.stack(np.unravel_index(flat[step], shape), axis=1) - offsets[tb[step]]
+        pred[step] = np.ravel_multi_index(ij.T, shape)
+        best = self.grid.coverage.reshape(-1).copy()
+        while True:
+            nxt = pred[pred]
+            best = np.maximum(best, best[pred])
+            if np.array_equal(nxt, pred):
+                return best.reshape(shape)
+            pred = nxt
+
+    def path_to(self, goal) -> Path | None:
+        """The path to ``goal`` (2,) m, shortened to a few waypoints, or None when there is none."""
+        goal = np.asarray(goal, dtype=np.float64).reshape(-1)
+        if goal.shape != (2,) or not np.isfinite(goal).all():
+            raise ValueError(f"goal must be a finite (x, y) position, got {goal.tolist()}")
+        if not np.isfinite(self.distance_to(goal)[0]):
+            return None
+        idx, _ = self.grid.cells(goal)
+        cells = np.array(self._mcp.traceback(tuple(int(v) for v in idx[0])), dtype=np.int64)
+        centres = (cells + self.grid.lo + 0.5) * self.grid.cell_m
+        centres[0], centres[-1] = self.start, goal
+        waypoints = shorten(centres, self.grid)
+        return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
+
+
+def shorten(points, grid: Traversability) -> np.ndarray:
+    """Keep the points of a path (K, 2) where line of sight over passable cells breaks.
+
+    From each kept point the path jumps to the farthest later point it sees, so
+    a path of cell centres becomes a few straight legs through passable cells.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    kept = [0]
+    j = 1
+    while j < len(points):
+        anchor = kept[-1]
+        k = j
+        while k + 1 < len(points) and line_of_sight(grid, points[anchor], points[k + 1]):
+            k += 1
+        kept.append(k)
+        j = k + 1
+    return points[kept]
+
+
+def line_of_sight(grid: Traversability, a, b) -> bool:
+    """Whether the straight leg from ``a`` to ``b`` crosses only passable cells."""
+    n = max(int(np.ceil(np.linalg.norm(np.subtract(b, a)) / (grid.cell_m * _LOS_STEP))), 1)
+    t = np.linspace(0.0, 1.0, n + 1)[:, None]
+    return bool(grid.passable(a + t * (np.subtract(b, a))).all())

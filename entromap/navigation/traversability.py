@@ -1,0 +1,152 @@
+"""Where the robot's body fits: a 2-D traversability grid over the floor, from the robot's own map.
+
+A floor cell (a voxel column of the map) is an obstacle when a voxel of the
+body's height band — above ``ground_clearance``, below the body's top — is
+probably covered (E[C] > 1/2), or when a teammate's body stands on it (at its
+reported current position). The body fits on a cell when no obstacle cell lies
+within ``radius + margin`` of it (a distance transform of the obstacles); the
+map's bounds are walls. Unobserved columns are traversable (optimistic: the
+plan is remade as the map fills) or obstacles, by parameter.
+
+The robot's own footprint never blocks itself: evidence inside the body where
+it stands is the robot's own noise (or a teammate's scan of it), so it is
+ignored, and cells that the inflation alone blocks around the robot stay
+passable at a higher cost, so that a robot closer than the margin to an
+obstacle can leave.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from entromap.body import RobotBody
+
+UNKNOWN_CELLS = ("traversable", "blocked")
+COVERED_ABOVE = 0.5
+"""E[C] above which a voxel is probably covered: an obstacle for the body."""
+ESCAPE_COST = 4.0
+"""Cost per metre, relative to free cells, of the cells around the robot that only the margin blocks."""
+_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A disc the body must keep out of: a teammate's body at its reported position (m)."""
+
+    xy: tuple[float, float]
+    radius_m: float
+
+
+class Traversability:
+    """The floor grid of a map for one body.
+
+    Parameters
+    ----------
+    m : entromap.VoxelMap
+        The robot's own map.
+    body : RobotBody
+    margin_m : float
+        Clearance kept beyond the body's radius, m.
+    ground_clearance_m : float
+        Height above the floor below which voxels do not obstruct the body, m.
+    position : (2,) array, optional
+        Where the robot's base stands now (its footprint never blocks itself).
+    obstacles : sequence of Obstacle
+        Teammates' bodies.
+    unknown : str
+        ``"traversable"`` or ``"blocked"``, for columns with no observed voxel in the band.
+    region : ((i0, j0), (i1, j1)), optional
+        Cell index box (``i1, j1`` exclusive); the map's bounds by default (required when unbounded).
+
+    Attributes
+    ----------
+    lo : (2,) int64
+        Global cell index of cell [0, 0] (the map's voxel columns).
+    obstacle : (X, Y) bool
+        Cells holding an obstacle.
+    clearance : (X, Y) float64
+        Distance from each cell's centre to the nearest obstacle cell's centre, m.
+    cost : (X, Y) float64
+        Cost per metre of crossing a cell: 1 where the body fits, :data:`ESCAPE_COST`
+        around the robot where only the margin blocks it, inf elsewhere.
+    coverage : (X, Y) float64
+        max E[C] over the band of the cells within ``radius + margin``: what the body
+        sweeps standing on the cell (for eq. 30).
+    """
+
+    def __init__(self, m, body: RobotBody, margin_m: float, ground_clearance_m: float, position=None,
+                 obstacles=(), unknown: str = "traversable", region=None):
+        if unknown not in UNKNOWN_CELLS:
+            raise ValueError(f"unknown cells must be one of {UNKNOWN_CELLS}, got {unknown!r}")
+        grid = m.grid
+        eps = grid.voxel_size
+        self.cell_m = eps
+        self.body = body
+        self.reach_m = body.radius_m + margin_m
+        if region is None:
+            if grid.bounds is None:
+                raise ValueError("an unbounded map needs an explicit planning region")
+            region = (grid.lo_index[:2], grid.hi_index[:2])
+        lo2, hi2 = (np.asarray(v, dtype=np.int64).reshape(2) for v in region)
+        if np.any(hi2 <= lo2):
+            raise ValueError(f"planning region {lo2.tolist()}..{hi2.tolist()} holds no cell")
+        self.lo, self.shape = lo2, tuple(int(n) for n in hi2 - lo2)
+        floor = float(grid.bounds[0, 2]) if grid.bounds is not None else 0.0
+        k0 = int(np.floor((floor + ground_clearance_m) / eps + _TOL))
+        k1 = int(np.floor((floor + body.height_m) / eps - _TOL))
+        if grid.bounds is not None:
+            k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
+        k1 = max(k0, k1)
+        lo3, hi3 = np.append(lo2, k0), np.append(hi2, k1 + 1)
+        coverage = m.dense_expected_coverage(lo3, hi3).max(axis=2)
+        observed = m.dense_observed(lo3, hi3).any(axis=2)
+        centres = self.centres()
+        here = np.zeros(self.shape, dtype=bool)
+        if position is not None:
+            p = np.asarray(position, dtype=np.float64).reshape(2)
+            if not np.isfinite(p).all():
+                raise ValueError(f"position must be finite, got {p.tolist()}")
+            here = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= body.radius_m * (1 + _TOL)
+            coverage = np.where(here, np.minimum(coverage, COVERED_ABOVE), coverage)
+        obstacle = coverage > COVERED_ABOVE
+        if unknown == "blocked":
+            obstacle |= ~observed & ~here
+        for ob in obstacles:
+            obstacle |= np.hypot(centres[..., 0] - ob.xy[0], centres[..., 1] - ob.xy[1]) <= ob.radius_m * (1 + _TOL)
+        self.obstacle = obstacle
+        # The bounds are walls: pad with obstacle cells before measuring clearance.
+        free = np.pad(~obstacle, 1, constant_values=False)
+        self.clearance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * eps
+        fits = self.clearance > self.reach_m * (1 + _TOL)
+        self.cost = np.where(fits, 1.0, np.inf)
+        if position is not None:
+            around = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= self.reach_m * (1 + _TOL)
+            self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
+        r = int(np.floor(self.reach_m / eps + _TOL))
+        di, dj = np.mgrid[-r:r + 1, -r:r + 1]
+        disc = np.hypot(di, dj) * eps <= self.reach_m * (1 + _TOL)
+        self.coverage = ndimage.maximum_filter(coverage, footprint=disc, mode="constant", cval=1.0)
+
+    def centres(self) -> np.ndarray:
+        """Cell centres (X, Y, 2), m."""
+        i = (np.arange(self.shape[0]) + self.lo[0] + 0.5) * self.cell_m
+        j = (np.arange(self.shape[1]) + self.lo[1] + 0.5) * self.cell_m
+        return np.stack(np.meshgrid(i, j, indexing="ij"), axis=-1)
+
+    def cells(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """Local cell indices (N, 2) of points (N, 2), and which of them lie on the grid."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        finite = np.isfinite(xy).all(axis=1)
+        idx = np.zeros((len(xy), 2), dtype=np.int64)
+        idx[finite] = np.floor(xy[finite] / self.cell_m).astype(np.int64) - self.lo
+        inside = finite & np.all((idx >= 0) & (idx < np.array(self.shape)), axis=1)
+        return idx, inside
+
+    def passable(self, xy) -> np.ndarray:
+        """Whether the body may stand on each point (N, 2): on the grid with a finite cost."""
+        idx, inside = self.cells(xy)
+        out = np.zeros(len(idx), dtype=bool)
+        out[inside] = np.isfinite(self.cost[idx[inside, 0], idx[inside, 1]])
+        return out

@@ -1,0 +1,59 @@
+"""Where a robot's base is at every simulated time: keyframes, linear between them.
+
+The platform turns in place and drives straight legs, so its pose is linear in
+time between keyframes (yaw unwrapped, so a turn interpolates the short way it
+was made). Before the first keyframe the robot is at it; after the last, it
+stays there.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class Trajectory:
+    """Keyframes (t, x, y, yaw) of one robot's base, in time order."""
+
+    def __init__(self, t0: float, pose: tuple[float, float, float]):
+        self._t = [float(t0)]
+        self._xyz = [(float(pose[0]), float(pose[1]), float(pose[2]))]
+
+    @property
+    def end_time(self) -> float:
+        return self._t[-1]
+
+    @property
+    def end_pose(self) -> tuple[float, float, float]:
+        x, y, yaw = self._xyz[-1]
+        return x, y, math.remainder(yaw, 2 * math.pi)
+
+    def append(self, t: float, x: float, y: float, yaw: float) -> None:
+        """Add a keyframe at ``t`` (not before the last); ``yaw`` is reached by the shorter turn."""
+        t = float(t)
+        if t < self._t[-1]:
+            raise ValueError(f"keyframe at {t} s precedes the last one at {self._t[-1]} s")
+        last = self._xyz[-1][2]
+        self._t.append(t)
+        self._xyz.append((float(x), float(y), last + math.remainder(float(yaw) - last, 2 * math.pi)))
+
+    def poses_at(self, times) -> np.ndarray:
+        """(x, y, yaw) (N, 3) at simulated ``times`` (N,), yaw wrapped to [-π, π]."""
+        times = np.asarray(times, dtype=np.float64).reshape(-1)
+        t = np.asarray(self._t)
+        xyz = np.asarray(self._xyz)
+        out = np.stack([np.interp(times, t, xyz[:, k]) for k in range(3)], axis=1)
+        out[:, 2] = np.remainder(out[:, 2] + np.pi, 2 * np.pi) - np.pi
+        return out
+
+    def pose_at(self, time_s: float) -> tuple[float, float, float]:
+        x, y, yaw = self.poses_at([time_s])[0]
+        return float(x), float(y), float(yaw)
+
+    def waypoints(self) -> list[tuple[float, float, float]]:
+        """(t, x, y) of every keyframe where the position changes, the first included."""
+        out = [(self._t[0], *self._xyz[0][:2])]
+        for t, (x, y, _) in zip(self._t[1:], self._xyz[1:]):
+            if (x, y) != out[-1][1:]:
+                out.append((t, x, y))
+        return out
