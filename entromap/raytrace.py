@@ -119,7 +119,8 @@ _NO_BOX = np.zeros(3, dtype=np.int64)
 
 
 @numba.njit(cache=True)
-def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX, box_hi=_NO_BOX, cap=0):
+def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX, box_hi=_NO_BOX, cap=0,
+          end=(0, 0, 0)):
     """DDA over [t0, t1] of the unit ray o + t·d; writes visited voxel indices.
 
     Returns the number of voxels written and how many of them the ray leaves
@@ -127,7 +128,9 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX,
 
     With a non-empty ``dense`` count array over the index box [box_lo, box_hi)
     (C order), nothing is written: each voxel of the box the ray leaves before
-    ``free_len`` gets a free count, at most ``cap``, and the walk stops there.
+    ``free_len`` gets a free count, at most ``cap``, except the ray's ``end`` voxel
+    (a ray ending on a voxel's far face ends in it, it does not cross it), and the
+    walk stops there.
     Counting on the fly saves writing and re-reading every visit, which is most
     of the cost of short rays.
     """
@@ -153,7 +156,8 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX,
         if counting:
             if t_exit > free_end:
                 break
-            if x0 <= ix < x1 and y0 <= iy < y1 and z0 <= iz < z1 and dense[f, _FREE_COL] < cap:
+            if (x0 <= ix < x1 and y0 <= iy < y1 and z0 <= iz < z1 and dense[f, _FREE_COL] < cap
+                    and not (ix == end[0] and iy == end[1] and iz == end[2])):
                 dense[f, _FREE_COL] += 1
         else:
             out_idx[n, 0] = ix
@@ -219,7 +223,8 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
         n, n_walk = _walk(origin, d, t0, t1, eps, free_len, buf)
         for j in range(n_walk):          # drop the few boundary voxels the clip tolerance lets in
             x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
-            if not bounded or _in((x, y, z), lo_idx, hi_idx):
+            # and the end voxel, which a ray ending on its far face leaves at the end
+            if (not bounded or _in((x, y, z), lo_idx, hi_idx)) and not (x == e[0] and y == e[1] and z == e[2]):
                 buf[n_free, 0] = x
                 buf[n_free, 1] = y
                 buf[n_free, 2] = z
@@ -289,7 +294,7 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
         e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
                                                  lo_idx, hi_idx)
         if t1 > t0:      # the box lies within the bounds, so its test drops what the clip tolerance lets in
-            _walk(origin, d, t0, t1, eps, free_len, no_buf, dense, box_lo, box_hi, cap)
+            _walk(origin, d, t0, t1, eps, free_len, no_buf, dense, box_lo, box_hi, cap, e)
         if hit and _in(e, box_lo, box_hi):
             f = ((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]
             if dense[f, _HIT_COL] < cap:

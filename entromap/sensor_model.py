@@ -17,7 +17,7 @@ How many observations one scan makes of a voxel is the ``evidence`` mode:
   observation and every ray that ends in it one hit (the counting, or
   reflection, model: the share of entering rays that stop estimates the
   covered share), at most ``max_rays_per_voxel`` of each class per scan;
-* ``"per-scan"`` — one observation per voxel per scan, hit winning where both
+* ``"per-scan"`` (the default) — one observation per voxel per scan, hit winning where both
   occur (OctoMap's rule for occupancy).
 
 Range noise of standard deviation σ makes the voxels just in front of the end
@@ -61,7 +61,16 @@ class SensorModel:
     """Largest stored count per class (uint8 storage); beyond it both counts halve."""
     evidence: str = "per-scan"
     """``"per-ray"``: each ray is an observation of every voxel it meets; ``"per-scan"``: each
-    voxel is observed once per scan, hit winning (see the module docstring)."""
+    voxel is observed once per scan, hit winning (see the module docstring).
+
+    ``benchmarks/bench_evidence.py`` (README, "The map's evidence") finds per-ray maps the
+    more accurate on the default stereo mission: coverage error 0.061 against 0.088,
+    calibration error 0.036 against 0.076 (per-scan maps call voxels 0.96 covered whose
+    true coverage is 0.56), occupied recall within one voxel 0.90 against 0.99. Per-scan
+    stays the default for now because the path planner treats a voxel as an obstacle only
+    above E[C] = 0.5 (``entromap.navigation.COVERED_ABOVE``), and per-ray maps, which
+    rate a partly covered surface voxel at its partial coverage, leave obstacle faces
+    below it: a robot then plans through them and stalls."""
     max_rays_per_voxel: int = 4
     """Per-ray mode: most observations of each class one scan adds to one voxel.
 

@@ -16,9 +16,13 @@ import numpy as np
 from entromap.geometry import as_point, as_points
 
 DEFAULT_THRESHOLD_BITS = 1.0
-"""A ray must remove more than this (bits). One free observation of an unexplored
-voxel removes ~0.22 bits and a first hit about the same, so 1 bit asks a ray to
-reach about five voxels the map knows little about."""
+"""A ray must remove more than this (bits). A ray is one observation of each voxel
+it meets (:meth:`VoxelMap.ray_information`), in either evidence mode: it removes
+0.22 bits from an unexplored voxel, 0.33, 0.29 and 0.22 from one observed 1, 2 and 4
+times, and 0.14 at 8. Under per-ray evidence one scan observes a voxel up to four
+times, so 1 bit asks a ray to reach about five voxels that at most one scan has
+seen, or eight that two scans have; rays through space more scans have covered
+fall below it and stay unshared, which is what keeps the traffic small."""
 
 DEFAULT_MAX_POINTS = 2000
 """Cap per batch: 2000 points are 24 kB as float32, about a tenth of a 160x120

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 from entromap import VoxelMap
 from entromap.geometry import pack_keys
+from entromap.sensor_model import SensorModel
 
 EPS = 0.125                        # binary-exact voxels and coordinates: ties are exact, never near misses
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -59,7 +60,7 @@ def reference_scan(origin, ends, lo_idx=None, hi_idx=None) -> dict:
 @SETTINGS
 @given(b=bounds, origin=point, scans=st.lists(st.lists(point, min_size=1, max_size=12), min_size=1, max_size=3))
 def test_integrate_counts_equal_the_reference_traversal(b, origin, scans):
-    m = VoxelMap(EPS, 16, b)
+    m = VoxelMap(EPS, 16, b, SensorModel(evidence="per-scan"))      # the reference's one class per voxel and scan
     expected = {}
     lo, hi = (None, None) if b is None else (m.grid.lo_index, m.grid.hi_index)
     for ends in scans:

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from entromap import VoxelMap
+from entromap.explore import ExploreParams
 from entromap.entropy import voxel_entropy
 from entromap.raytrace import ray_voxels
 from entromap.sensor_model import FREE, HIT, SensorModel, bin_centres
@@ -102,3 +103,31 @@ def test_rays_per_scan():
 def test_bad_parameters_name_the_field(kwargs, field):
     with pytest.raises(ValueError, match=f"SensorModel.{field}"):
         SensorModel(**kwargs)
+
+
+@pytest.mark.parametrize("hashed", [False, True])
+def test_a_ray_ending_on_a_far_face_is_a_hit_there_not_also_free(monkeypatch, hashed):
+    import entromap.raytrace as rt
+
+    if hashed:
+        monkeypatch.setattr(rt, "DENSE_SCAN_LIMIT", 0)
+    m = VoxelMap(0.125, 16, model=SensorModel(evidence="per-ray"))
+    # from +x to x = 0: the ray crosses voxel 0 whole and ends on its face, inside it by floor()
+    m.integrate(np.array([[0.0, 0.0625, 0.0625], [0.0, 0.0625, 0.0625]]), [0.3, 0.0625, 0.0625])
+    counts = dict(zip(map(tuple, m.observed_indices()), m._counts.tolist()))
+    assert counts == {(0, 0, 0): [2, 0], (1, 0, 0): [0, 2], (2, 0, 0): [0, 2]}
+
+
+def test_one_scan_is_worth_what_the_explore_defaults_assume():
+    """ExploreParams.kappa and DEFAULT_THRESHOLD_BITS are derived from these figures."""
+    entropy, _ = SensorModel().tables(BINS)
+    per_ray = SensorModel(evidence="per-ray")
+    assert per_ray.rays_per_scan == 4 and SensorModel().rays_per_scan == 1
+    assert entropy[0, 4] == pytest.approx(5.906, abs=1e-3)           # one per-ray scan of an unexplored voxel
+    assert entropy[0, 1] == pytest.approx(6.781, abs=1e-3)           # one per-scan observation
+    drops = [entropy[0, n] - entropy[0, n + 1] for n in (0, 1, 2, 4, 8)]
+    np.testing.assert_allclose(drops, [0.219, 0.331, 0.294, 0.215, 0.136], atol=1e-3)
+    # κ: travelling the range r costs under half the utility of a frontier seen in one scan (ρ = 0.5)
+    gradient = (7 - entropy[0, SensorModel().rays_per_scan]) / (np.sqrt(2) * 7)
+    assert gradient == pytest.approx(0.022, abs=1e-3)
+    assert 0.4 * 0.5 * gradient < ExploreParams().kappa < 0.5 * 0.5 * gradient

@@ -8,12 +8,15 @@ SENSOR_Z = 0.35
 
 
 def explore_columns(m: VoxelMap, columns, times: int = 1) -> VoxelMap:
-    """Integrate, at each (i, j) column, one ray down to the floor and one up to the top layer.
+    """Integrate, at each (i, j) column, ``times`` scans of rays down to the floor and up to the top layer.
 
-    Every voxel of the column is then observed: layers 1-5 free, 0 and 6 hit.
+    Every voxel of the column is then observed: layers 1-5 free, 0 and 6 hit. A scan holds
+    as many rays through each voxel as the sensor model counts (``rays_per_scan``: one per
+    scan, or the per-ray cap), as a real scan at the view range does.
     """
+    rays = m.model.rays_per_scan
     for _ in range(times):
         for i, j in columns:
             x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
-            m.integrate(np.array([[x, y, 0.01], [x, y, 0.69]]), [x, y, SENSOR_Z])
+            m.integrate(np.repeat(np.array([[x, y, 0.01], [x, y, 0.69]]), rays, axis=0), [x, y, SENSOR_Z])
     return m

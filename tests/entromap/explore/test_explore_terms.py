@@ -72,12 +72,18 @@ def test_body_of_a_teammate_is_a_cylinder_from_the_floor_to_its_sensor():
 
 @pytest.fixture(scope="module")
 def walled_map():
-    """4 x 2 x 0.7 m, explored free everywhere (20 times), with a wall at x in [2, 2.1) seen 20 times."""
+    """4 x 2 x 0.7 m, explored free everywhere (20 times), with a wall at x in [2, 2.1) seen 20 times.
+
+    The wall is seen face on (rays along x, as many per voxel and scan as the sensor model
+    counts), so no ray grazes a wall voxel it does not end in: per-ray evidence would count
+    such a ray as free evidence there.
+    """
     m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 2.0, 0.7)))
     explore_columns(m, [(i, j) for i in range(40) for j in range(20)], times=1)
     wall = np.array([[2.05, (j + 0.5) * 0.1, z] for j in range(20) for z in (0.15, 0.25, 0.35, 0.45, 0.55)])
     for _ in range(20):
-        m.integrate(wall, [1.0, 1.0, 0.35])
+        for p in wall:
+            m.integrate(np.repeat(p[None], m.model.rays_per_scan, axis=0), [1.0, p[1], p[2]])
     return m
 
 

@@ -1,0 +1,161 @@
+"""The map's evidence modes on the default stereo mission, against the paper's entropy curve.
+
+Runs the default mission (the lab, 2 robots, coordinated, stereo) for several
+seeds with each evidence mode of the sensor model (``per-ray``, ``per-scan``),
+to ``--max-time`` (default 5 844 s, the paper's Fig. 6 mission) with a stop
+fraction low enough never to stop it early.
+
+Each mode runs with the cost sensitivity κ derived for it (``ExploreParams.kappa``:
+0.025 per-ray, 0.005 per-scan; ``--kappa`` sets one for both). It prints:
+
+* the team map's normalised entropy H/H0 at the paper's instants (149, 521,
+  885, 1 149 and 5 844 s; the value at t is the last one reached by then, so a
+  mission whose robots have all finished keeps its final value), mean ± standard
+  deviation over seeds, beside the paper's 0.886, 0.644, 0.589, 0.489, 0.240;
+* how the missions ended (mean simulated end time, stop reasons);
+* accuracy of the final team maps (``MapScorer``: coverage error |E[C] − c| of
+  observed surface and free voxels, calibration error, occupied precision and
+  recall within one voxel and strict), and the calibration table pooled over seeds.
+
+Run: ``.venv/bin/python benchmarks/bench_evidence.py [--seeds 5] [--workers 2] [--quick]``
+(``--quick``: 2 seeds). Missions run in a process pool of at most 2 workers.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from entromap.explore import ExploreParams  # noqa: E402
+from entromap.sensor_model import EVIDENCE_MODES, SensorModel  # noqa: E402
+from labsim.mission.config import MissionConfig  # noqa: E402
+from labsim.mission.runner import MissionRunner  # noqa: E402
+
+PAPER_TIMES_S = (149.0, 521.0, 885.0, 1149.0, 5844.0)
+PAPER_FRACTIONS = (0.886, 0.644, 0.589, 0.489, 0.240)
+"""The paper's Fig. 6 mission: 114 674 / 83 307 / 76 167 / 63 299 / 31 000 of 129 360 bits."""
+MAX_WORKERS = 2
+KAPPA_FOR_MODE = {"per-ray": 0.025, "per-scan": 0.005}
+"""κ (eq. 33) as ``ExploreParams.kappa``'s docstring derives it for each mode's per-scan information;
+each mode runs with its own (``--kappa`` overrides both)."""
+
+
+def entropy_at(rows, initial: float, times) -> list[float]:
+    """H/H0 of the team map at each time: the last entropy row at or before it."""
+    t = np.array([r[0] for r in rows])
+    h = np.array([r[1] for r in rows])
+    return [float(h[np.searchsorted(t, when, side="right") - 1] / initial) for when in times]
+
+
+def run_one(job) -> dict:
+    mode, seed, max_time, fraction, kappa = job
+    cfg = MissionConfig(world="lab", robots=2, sensor="stereo", seed=seed, max_time_s=max_time,
+                        stop_entropy_fraction=fraction, sensor_model=SensorModel(evidence=mode),
+                        explore=ExploreParams(kappa=KAPPA_FOR_MODE[mode] if kappa is None else kappa))
+    t0 = time.perf_counter()
+    result = MissionRunner(cfg).run()
+    s = result.summary
+    return {"mode": mode, "seed": seed, "wall_s": time.perf_counter() - t0,
+            "fractions": entropy_at(result.entropy_rows, s["initial_entropy_bits"], PAPER_TIMES_S),
+            "final_fraction": s["final_entropy_fraction"], "mission_time_s": s["mission_time_s"], "stop_reason": s["stop_reason"], "accuracy": s["accuracy"]}
+
+
+def _mean_sd(values) -> str:
+    v = np.array([x for x in values if x is not None], dtype=float)
+    if len(v) == 0:
+        return "—"
+    return f"{v.mean():.3f} ± {v.std(ddof=1):.3f}" if len(v) > 1 else f"{v[0]:.3f}"
+
+
+def report(runs: list[dict], modes) -> None:
+    print("H/H0 of the team map (mean ± sd over seeds)")
+    print(f"{'mode':<10}" + "".join(f"{f't={t:.0f} s':>18}" for t in PAPER_TIMES_S))
+    print(f"{'paper':<10}" + "".join(f"{f:>18.3f}" for f in PAPER_FRACTIONS))
+    for mode in modes:
+        rs = [r for r in runs if r["mode"] == mode]
+        print(f"{mode:<10}" + "".join(f"{_mean_sd(r['fractions'][k] for r in rs):>18}"
+                                       for k in range(len(PAPER_TIMES_S))))
+    print()
+    print("missions: mean end (simulated s), stop reasons, mean wall s; the final H/H0 held by voxels never "
+          "observed (7 bits each: 1 - observed share) and by the observed ones")
+    for mode in modes:
+        rs = [r for r in runs if r["mode"] == mode]
+        reasons = Counter(r["stop_reason"] for r in rs)
+        unobserved = [1.0 - r["accuracy"]["observed_share"] for r in rs]
+        print(f"  {mode:<10}{np.mean([r['mission_time_s'] for r in rs]):8.0f}  {dict(reasons)}  "
+              f"{np.mean([r['wall_s'] for r in rs]):6.0f}   unobserved {_mean_sd(unobserved)}, observed "
+              f"{_mean_sd(r['final_fraction'] - u for r, u in zip(rs, unobserved))}")
+    print()
+    keys = [("coverage MAE all", lambda a: a["coverage_mae"]["all"]),
+            ("surface", lambda a: a["coverage_mae"]["surface"]),
+            ("free", lambda a: a["coverage_mae"]["free"]),
+            ("calib. err", lambda a: a["calibration_error"]),
+            ("occ prec", lambda a: a["occupied_precision"]),
+            ("occ rec", lambda a: a["occupied_recall"]),
+            ("prec strict", lambda a: a["occupied_precision_strict"]),
+            ("rec strict", lambda a: a["occupied_recall_strict"]),
+            ("free obs", lambda a: a["observed_free_share"])]
+    print("accuracy of the final team map (boundary layer excluded; mean ± sd over seeds)")
+    print(f"{'mode':<10}" + "".join(f"{k:>18}" for k, _ in keys))
+    for mode in modes:
+        rs = [r for r in runs if r["mode"] == mode]
+        print(f"{mode:<10}" + "".join(f"{_mean_sd(get(r['accuracy']) for r in rs):>18}" for _, get in keys))
+    print()
+    print("calibration, pooled over seeds: E[C] bin, voxels, mean E[C], mean true coverage")
+    for mode in modes:
+        rs = [r for r in runs if r["mode"] == mode]
+        print(f"  {mode}")
+        for b in range(len(rs[0]["accuracy"]["calibration"])):
+            bins = [r["accuracy"]["calibration"][b] for r in rs]
+            n = sum(x["voxels"] for x in bins)
+            if not n:
+                continue
+            e = sum(x["voxels"] * x["mean_expected"] for x in bins if x["voxels"]) / n
+            c = sum(x["voxels"] * x["mean_true"] for x in bins if x["voxels"]) / n
+            print(f"    [{bins[0]['lo']:.1f}, {bins[0]['hi']:.1f})  {n:7d}  {e:.3f}  {c:.3f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 per mode (default 5)")
+    ap.add_argument("--quick", action="store_true", help="2 seeds")
+    ap.add_argument("--workers", type=int, default=MAX_WORKERS, help=f"processes, at most {MAX_WORKERS}")
+    ap.add_argument("--max-time", type=float, default=PAPER_TIMES_S[-1], help="simulated limit, s (default 5844)")
+    ap.add_argument("--fraction", type=float, default=0.05,
+                    help="stop entropy fraction, low enough not to stop early (default 0.05)")
+    ap.add_argument("--modes", default=",".join(EVIDENCE_MODES), help="evidence modes, comma-separated")
+    ap.add_argument("--kappa", type=float, default=None,
+                    help="κ for every mode instead of each mode's derived one (0.025 per-ray, 0.005 per-scan)")
+    args = ap.parse_args(argv)
+    modes = [m.strip() for m in args.modes.split(",") if m.strip()]
+    bad = [m for m in modes if m not in EVIDENCE_MODES]
+    if bad or not modes:
+        ap.error(f"--modes: unknown {bad}; known: {', '.join(EVIDENCE_MODES)}")
+    if not 1 <= args.workers <= MAX_WORKERS:
+        ap.error(f"--workers must be 1..{MAX_WORKERS}")
+    seeds = range(2 if args.quick else args.seeds)
+    jobs = [(mode, seed, args.max_time, args.fraction, args.kappa) for seed in seeds for mode in modes]
+    t0 = time.perf_counter()
+    kappas = {m: KAPPA_FOR_MODE[m] if args.kappa is None else args.kappa for m in modes}
+    print(f"{len(jobs)} missions: lab, 2 robots, coordinated, stereo, seeds {list(seeds)}, to {args.max_time:g} s "
+          f"(stop at H = {args.fraction:g} H0), kappa {kappas}, {args.workers} worker(s)", flush=True)
+    runs = []
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        for r in pool.map(run_one, jobs):
+            runs.append(r)
+            print(f"  {r['mode']:<9} seed {r['seed']}: H/H0 {' '.join(f'{f:.3f}' for f in r['fractions'])}, "
+                  f"ended {r['mission_time_s']:.0f} s ({r['stop_reason']}), {r['wall_s']:.0f} s wall", flush=True)
+    report(runs, modes)
+    print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
