@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import click
@@ -36,29 +38,71 @@ def main():
 @click.option("--record", "record_name", metavar="NAME.rrd",
               help="Also record a rerun 3-D view of the mission as DIR/NAME.rrd (needs entromap[viz]); "
                    "`entromap view DIR` opens it.")
-def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name):
+@click.option("--resume", "resume_dir", metavar="DIR", type=click.Path(file_okay=False, path_type=Path),
+              help="Continue the mission killed in DIR from its checkpoint.npz (with the settings stored there) "
+                   "and write its outputs into DIR.")
+def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name, resume_dir):
     """Run one exploration mission and write its maps, summary and pictures.
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
     configuration: rerun with --config DIR/config.toml), map.npz, map.ply,
-    map.wrl, robot<i>_map.npz, entropy.png and mission.png. Ctrl-C stops the
-    mission cleanly and still writes the outputs.
+    map.wrl, robot<i>_map.npz, entropy.png and mission.png. While the mission
+    runs, DIR holds checkpoint.npz (every checkpoint_interval_s of simulated
+    time), which --resume DIR continues from. Ctrl-C stops the mission between
+    two cycles, still writes the outputs whole, and exits with 130.
     """
+    with _CtrlC() as ctrl_c:
+        result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
+                                   quiet, record_name, resume_dir)
+    s = result.summary
+    resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
+        if s["resumed_from_s"] else ""
+    click.echo(f"{s['stop_reason']} at t = {s['mission_time_s']:.0f} s (simulated), wall {s['wall_time_s']:.1f} s; "
+               f"entropy {s['initial_entropy_bits']:.0f} -> {s['final_entropy_bits']:.0f} bits "
+               f"({100 * s['final_entropy_fraction']:.1f}%){resumed}")
+    acc = s["accuracy"]
+    click.echo(f"observed {100 * acc['observed_share']:.1f}% of the volume; occupied precision "
+               f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
+    click.echo(f"outputs in {out_dir}")
+    if ctrl_c.seen or s["stop_reason"] == "interrupted":
+        click.echo("interrupted (Ctrl-C)", err=True)
+        raise click.exceptions.Exit(130)
+
+
+def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
+             resume_dir):
+    """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.config import MissionConfig, load_config
     from labsim.mission.outputs import check_output_dir, write_outputs
     from labsim.mission.preflight import check_mission
     from labsim.mission.runner import MissionRunner
 
+    recorder = None
     try:
-        cfg = load_config(config_path) if config_path else MissionConfig()
-        cfg = cfg.with_options(world=world, robots=robots, strategy=strategy, sensor=sensor, seed=seed,
-                               max_time_s=max_time)
-        spec = check_mission(cfg)
-        if out_dir is None:
-            out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
-        check_output_dir(out_dir)
-        recorder = _recorder(out_dir, record_name) if record_name else None
-        runner = MissionRunner(cfg, observer=recorder) if recorder else MissionRunner(cfg)
+        if resume_dir is not None:
+            given = [opt for opt, val in (("--config", config_path), ("--world", world), ("--robots", robots),
+                                          ("--strategy", strategy), ("--sensor", sensor), ("--seed", seed),
+                                          ("--max-time", max_time), ("--out", out_dir), ("--record", record_name))
+                     if val is not None]
+            if given:
+                raise click.UsageError(f"--resume takes every setting from the checkpoint and writes into its "
+                                       f"folder; drop {', '.join(given)}")
+            out_dir = resume_dir
+            _check_resumable(resume_dir)
+            check_output_dir(out_dir, checkpoint_ok=True)
+            runner = MissionRunner.resume(resume_dir)
+            cfg = runner.config
+        else:
+            cfg = load_config(config_path) if config_path else MissionConfig()
+            cfg = cfg.with_options(world=world, robots=robots, strategy=strategy, sensor=sensor, seed=seed,
+                                   max_time_s=max_time)
+            spec = check_mission(cfg)
+            if out_dir is None:
+                out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
+            check_output_dir(out_dir)
+            recorder = _recorder(out_dir, record_name) if record_name else None
+            runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir)
+        ctrl_c.watch(runner)
         try:
             with _Progress(cfg.max_time_s, quiet) as progress:
                 runner.progress = progress
@@ -74,14 +118,51 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
         raise click.ClickException(str(exc)) from None
     except OSError as exc:            # the disk filled or went read-only during the mission
         raise click.ClickException(f"cannot write the outputs into {out_dir}: {exc.strerror or exc}") from None
-    s = result.summary
-    click.echo(f"{s['stop_reason']} at t = {s['mission_time_s']:.0f} s (simulated), wall {s['wall_time_s']:.1f} s; "
-               f"entropy {s['initial_entropy_bits']:.0f} -> {s['final_entropy_bits']:.0f} bits "
-               f"({100 * s['final_entropy_fraction']:.1f}%)")
-    acc = s["accuracy"]
-    click.echo(f"observed {100 * acc['observed_share']:.1f}% of the volume; occupied precision "
-               f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
-    click.echo(f"outputs in {out_dir}")
+    return result, out_dir
+
+
+def _check_resumable(folder: Path) -> None:
+    """A folder --resume can continue: a killed mission's, holding its checkpoint (ValueError otherwise)."""
+    from labsim.mission.checkpoint import CHECKPOINT
+
+    if not folder.is_dir():
+        raise ValueError(f"cannot resume {folder}: no such folder")
+    if (folder / "summary.json").exists():
+        raise ValueError(f"cannot resume {folder}: its mission has finished (summary.json is there)")
+    if not (folder / CHECKPOINT).exists():
+        raise ValueError(f"cannot resume {folder}: it holds no {CHECKPOINT} (a mission writes one into its "
+                         f"--out folder every checkpoint_interval_s of simulated time)")
+
+
+class _CtrlC:
+    """Ctrl-C during the mission command is a request, never an exception: it makes the runner stop
+    at its next cycle boundary (at its first, if it arrives before the runner exists), and a Ctrl-C
+    while the outputs are written does not cut them."""
+
+    def __init__(self):
+        self.seen = False
+        self.runner = None
+        self._installed = False
+
+    def watch(self, runner) -> None:
+        self.runner = runner
+        if self.seen:
+            runner.interrupt()
+
+    def _on_sigint(self, signum, frame):
+        self.seen = True
+        if self.runner is not None:
+            self.runner.interrupt()
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._on_sigint)
+            self._installed = True
+        return self
+
+    def __exit__(self, *exc):
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 @main.command()

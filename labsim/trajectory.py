@@ -19,6 +19,21 @@ class Trajectory:
         self._t = [float(t0)]
         self._xyz = [(float(pose[0]), float(pose[1]), float(pose[2]))]
 
+    @classmethod
+    def from_keyframes(cls, keyframes) -> "Trajectory":
+        """The trajectory of :meth:`keyframes` rows (t, x, y, unwrapped yaw), exactly as it was."""
+        rows = np.asarray(keyframes, dtype=np.float64).reshape(-1, 4)
+        if len(rows) == 0 or not np.isfinite(rows).all() or np.any(np.diff(rows[:, 0]) < 0):
+            raise ValueError("keyframes must be finite (t, x, y, yaw) rows in time order, at least one")
+        out = cls(rows[0, 0], rows[0, 1:])
+        out._t = rows[:, 0].tolist()
+        out._xyz = [tuple(r) for r in rows[:, 1:].tolist()]
+        return out
+
+    def keyframes(self) -> np.ndarray:
+        """(K, 4) rows (t, x, y, yaw), yaw unwrapped as the turns were made."""
+        return np.column_stack([self._t, np.asarray(self._xyz).reshape(-1, 3)])
+
     @property
     def end_time(self) -> float:
         return self._t[-1]

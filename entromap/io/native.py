@@ -19,21 +19,27 @@ VERSION = 1
 
 def save_map(m, path) -> None:
     """Write ``m`` to ``path`` (``.npz``) atomically."""
+    with atomic_path(path, suffix=".npz") as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **map_arrays(m))
+
+
+def map_arrays(m, prefix: str = "") -> dict[str, np.ndarray]:
+    """The members of a map file, named ``prefix + header|keys|counts`` (several maps can share one archive,
+    each read back by :func:`load_map` with its prefix)."""
     header = {
         "format": FORMAT, "version": VERSION, "voxel_size": m.voxel_size, "bins": m.bins,
         "bounds": None if m.bounds is None else m.bounds.tolist(), "model": asdict(m.model),
     }
-    with atomic_path(path, suffix=".npz") as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
-                                keys=m._keys, counts=m._counts)
+    return {f"{prefix}header": np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
+            f"{prefix}keys": m._keys, f"{prefix}counts": m._counts}
 
 
 MAX_LOAD_VOXELS = 1 << 27
 """Most voxels a map file may hold (1.3 GB of keys and counts): a file declaring more is refused
 before anything is read, so a damaged or hostile file never costs more than that."""
 MAX_HEADER_BYTES = 1 << 16
-_MEMBERS = {"header": (np.uint8, 1), "keys": (np.int64, 1), "counts": (np.uint8, 2)}
+_MEMBERS = {"header": (np.uint8, 1), "keys": (np.int64, 1), "counts": (np.uint8, 2), "": (np.uint8, 1)}
 _ZIP_ERRORS = (OSError, EOFError, ValueError, RuntimeError, NotImplementedError, zipfile.BadZipFile,
                zipfile.LargeZipFile, zlib.error, struct.error)
 
@@ -42,8 +48,9 @@ class _Corrupt(ValueError):
     """A problem this module found itself (its message is final), as opposed to one the zip reader raised."""
 
 
-def load_map(path):
-    """Read a map file written by :func:`save_map`; a foreign or corrupt file raises ValueError.
+def load_map(path, prefix: str = ""):
+    """Read a map file written by :func:`save_map` (or the map of :func:`map_arrays` members with ``prefix``);
+    a foreign or corrupt file raises ValueError.
 
     Every size is checked against the header and the archive's member sizes
     before it is read, and every field against the header; nothing is unpickled.
@@ -56,14 +63,14 @@ def load_map(path):
         raise ValueError(f"map file {path} does not exist")
     try:
         with zipfile.ZipFile(path) as archive:
-            header = _read_header(path, archive)
+            header = _read_header(path, archive, prefix)
             try:
                 m = VoxelMap(header["voxel_size"], header["bins"], header["bounds"], SensorModel(**header["model"]))
             except (KeyError, TypeError, ValueError) as exc:
                 raise _Corrupt(f"{path} is corrupt: bad header ({type(exc).__name__}: {exc})") from None
             limit = MAX_LOAD_VOXELS if m.bounds is None else min(MAX_LOAD_VOXELS, m.grid.n_voxels)
-            keys = _read_member(path, archive, "keys", limit)
-            counts = _read_member(path, archive, "counts", limit)
+            keys = _read_member(path, archive, "keys", limit, prefix)
+            counts = _read_member(path, archive, "counts", limit, prefix)
     except _Corrupt:
         raise
     except _ZIP_ERRORS as exc:
@@ -73,8 +80,21 @@ def load_map(path):
     return m
 
 
-def _read_header(path: Path, archive: zipfile.ZipFile) -> dict:
-    raw = _read_member(path, archive, "header", MAX_HEADER_BYTES)
+def read_bytes(path, name: str, max_bytes: int) -> bytes:
+    """The bytes of the 1-D uint8 member ``name`` of an ``.npz`` archive (beside a map's members, say),
+    checked like a map's members before it is read; ValueError naming the file otherwise."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return _read_member(path, archive, "", max_bytes, name).tobytes()
+    except _Corrupt:
+        raise
+    except _ZIP_ERRORS as exc:
+        raise _Corrupt(f"{path} is not a readable archive ({type(exc).__name__}: {exc})") from None
+
+
+def _read_header(path: Path, archive: zipfile.ZipFile, prefix: str) -> dict:
+    raw = _read_member(path, archive, "header", MAX_HEADER_BYTES, prefix)
     try:
         header = json.loads(raw.tobytes().decode())
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -87,9 +107,11 @@ def _read_header(path: Path, archive: zipfile.ZipFile) -> dict:
     return header
 
 
-def _read_member(path: Path, archive: zipfile.ZipFile, name: str, max_rows: int) -> np.ndarray:
-    """One ``.npy`` member, after checking its dtype and shape against the limit and its declared size."""
-    dtype, ndim = _MEMBERS[name]
+def _read_member(path: Path, archive: zipfile.ZipFile, kind: str, max_rows: int, prefix: str = "") -> np.ndarray:
+    """One ``.npy`` member ``prefix + kind``, after checking its dtype and shape (those of ``kind``) against
+    the limit and its declared size."""
+    dtype, ndim = _MEMBERS[kind]
+    name = prefix + kind
     try:
         info = archive.getinfo(f"{name}.npy")
     except KeyError:

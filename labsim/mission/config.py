@@ -93,6 +93,9 @@ class MissionConfig:
     """The summary reports when the team map first observed this share of the free volume."""
     snapshots: int = 4
     """Instants shown in mission.png."""
+    checkpoint_interval_s: float = 300.0
+    """A mission given an output folder writes checkpoint.npz there every this many simulated seconds
+    (``entromap mission --resume DIR`` continues from it); 0 writes none."""
     robot: RobotParams = field(default_factory=RobotParams)
     explore: ExploreParams = field(default_factory=ExploreParams)
     agent: AgentParams = field(default_factory=AgentParams)
@@ -120,6 +123,7 @@ class MissionConfig:
         non_negative("acquire_clearance_m", self.acquire_clearance_m)
         number("free_volume_fraction", self.free_volume_fraction, 0, 1, lo_open=True)
         integer("snapshots", self.snapshots, 1, MAX_SNAPSHOTS)
+        non_negative("checkpoint_interval_s", self.checkpoint_interval_s)
         seen = set()
         for fault in self.faults:
             if not fault.robot < self.robots:

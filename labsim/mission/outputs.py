@@ -12,18 +12,28 @@ import tomli_w
 
 import entromap.io
 from entromap.io.atomic import clean_stale, current_umask, staging_prefix
+from labsim.mission.checkpoint import CHECKPOINT
 from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
                 "entropy.png", "mission.png")
 
 
-def check_output_dir(out_dir) -> Path:
-    """The output folder must be new or empty, and its parent must exist and take a new folder
-    (ValueError otherwise): checked before a mission, so a mission is never run for nothing."""
+def check_output_dir(out_dir, checkpoint_ok: bool = False) -> Path:
+    """The output folder must be new or empty (or hold only the mission's checkpoint, with
+    ``checkpoint_ok``), and its parent must exist and take a new folder (ValueError otherwise):
+    checked before a mission, so a mission is never run for nothing."""
     out = Path(out_dir)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ValueError(f"output folder {out} exists and is not empty")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"output folder {out} exists and is not a folder")
+    if out.exists():
+        clean_stale(out)          # a checkpoint's staging file left by a killed mission
+        names = {p.name for p in out.iterdir()}
+        if names == {CHECKPOINT} and not checkpoint_ok:
+            raise ValueError(f"output folder {out} holds the checkpoint of an unfinished mission: continue it "
+                             f"with `entromap mission --resume {out}`, or give another --out")
+        if names - {CHECKPOINT}:
+            raise ValueError(f"output folder {out} exists and is not empty")
     if not out.parent.is_dir():
         raise ValueError(f"cannot create {out}: folder {out.parent} does not exist")
     try:   # the staging folder write_outputs makes, with a file in it: read-only, full or /proc fail here
@@ -38,19 +48,28 @@ def check_output_dir(out_dir) -> Path:
 
 
 def write_outputs(result, out_dir, world_bounds) -> Path:
-    """Write every output into a staging folder beside ``out_dir``, then rename it into place."""
-    out = check_output_dir(out_dir)
+    """Write every output into a staging folder beside ``out_dir``, then rename it into place (replacing
+    the mission's checkpoint, which is kept until the outputs are there)."""
+    out = check_output_dir(out_dir, checkpoint_ok=True)
     clean_stale(out.parent)
     stage = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
+    aside = None
     try:
         _write_all(result, stage, world_bounds)
         os.chmod(stage, 0o777 & ~current_umask())
-        if out.exists():
+        if out.exists() and any(out.iterdir()):
+            aside = out.parent / f"{staging_prefix(out)}checkpoint"
+            os.rename(out, aside)
+        elif out.exists():
             out.rmdir()
         os.replace(stage, out)
     except BaseException:
+        if aside is not None and not out.exists():
+            os.rename(aside, out)
         shutil.rmtree(stage, ignore_errors=True)
         raise
+    if aside is not None:
+        shutil.rmtree(aside, ignore_errors=True)
     return out
 
 

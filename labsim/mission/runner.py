@@ -25,6 +25,7 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -36,7 +37,8 @@ from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer
 from labsim.rangecam import RangeCamera, RangeNoise
 from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
-from labsim.mission.config import MissionConfig
+from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint
+from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
@@ -118,26 +120,53 @@ class _Run:
 class MissionRunner:
     """Runs one mission; ``progress(time_s, entropy_fraction)`` is called after every cycle, and
     ``observer.on_cycle(view)`` (a :class:`labsim.mission.record.MissionView`) too, then
-    ``observer.on_end(result)`` once the mission has stopped (see :mod:`labsim.mission.record`)."""
+    ``observer.on_end(result)`` once the mission has stopped (see :mod:`labsim.mission.record`).
+    With ``out_dir``, the mission writes ``out_dir/checkpoint.npz`` every ``checkpoint_interval_s``
+    of simulated time (:mod:`labsim.mission.checkpoint`); :meth:`resume` continues from it."""
 
-    def __init__(self, config: MissionConfig, progress=None, observer=None):
+    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None):
         self.config = config
         self.progress = progress
         self.observer = observer
+        self.out_dir = None if out_dir is None else Path(out_dir)
         self.spec = check_mission(config)
         self.master = MasterController()
         self._interrupted = False
+        self._resume = None
+        self.resumed_from_s: list[float] = []
+        """Simulated times of the checkpoints this mission was resumed from."""
+
+    @classmethod
+    def resume(cls, out_dir, progress=None, observer=None) -> "MissionRunner":
+        """The mission whose last checkpoint is ``out_dir/checkpoint.npz``, ready to :meth:`run` on from it
+        (with the configuration stored there); ValueError naming the file when it cannot be."""
+        state = load_checkpoint(Path(out_dir) / CHECKPOINT)
+        runner = cls(config_from_dict(state["config"], f"{state['path']}: config"), progress, observer, out_dir)
+        runner._resume = state
+        runner.resumed_from_s = [*state["resumed_from_s"], state["time_s"]]
+        return runner
+
+    def interrupt(self) -> None:
+        """Stop the mission at the next cycle boundary (safe from a signal handler or another thread)."""
+        self._interrupted = True
 
     def run(self) -> MissionResult:
         cfg = self.config
         wall0 = time.perf_counter()
         rng = np.random.default_rng(cfg.seed)
         sim_rng, sensor_rng, loc_rng, bus_rng = rng.spawn(4)
-        with Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng, start_jitter_m=cfg.start_jitter_m,
-                        params=cfg.robot) as sim, self._sigint_at_the_loop():
+        interval = cfg.checkpoint_interval_s if self.out_dir is not None else 0.0
+        with self._sigint_at_the_loop(), Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng,
+                                                    start_jitter_m=cfg.start_jitter_m, params=cfg.robot) as sim:
             run = self._start(sim, sensor_rng, loc_rng, bus_rng)
-            events = [(0.0, i) for i in range(cfg.robots)]
+            events, next_checkpoint = [(0.0, i) for i in range(cfg.robots)], interval
+            if self._resume is not None:
+                events = restore(run, self._resume, self._new_map, Snapshot)
+                next_checkpoint = self._resume["next_checkpoint_s"]
+                wall0 -= self._resume["wall_s"]       # wall_time_s counts the time before the checkpoint too
             heapq.heapify(events)
+            if interval:
+                self.out_dir.mkdir(exist_ok=True)
             self.master.start()
             try:
                 while events and self.master.active:
@@ -146,6 +175,10 @@ class MissionRunner:
                         self.master.stop("interrupted")
                     if not self.master.running:
                         break
+                    if interval and events[0][0] >= next_checkpoint:
+                        next_checkpoint = (math.floor(events[0][0] / interval) + 1) * interval
+                        save_checkpoint(self.out_dir / CHECKPOINT, run, cfg, events, next_checkpoint,
+                                        time.perf_counter() - wall0, self.resumed_from_s)
                     now, i = heapq.heappop(events)
                     if now > cfg.max_time_s:
                         self.master.stop("time_limit")
@@ -386,6 +419,7 @@ class MissionRunner:
             f"time_to_{REACHABLE_FRACTION:g}_reachable_free_observed_s": run.reachable.reached_at,
             **team_metrics([len(o.map) for o in run.own], len(run.team.map)),
             "stop_reason": self.master.stop_reason,
+            "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
         }
 

@@ -1,0 +1,210 @@
+"""A running mission's state in one file, ``checkpoint.npz``, to continue it after a crash or ``kill -9``.
+
+The file is a native map file of the team map (``entromap info`` and ``export`` read it as it is),
+with more members beside it: each robot's own map (``robot<i>_``) and the map collector's per-robot
+maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
+flight on the bus (``bus``), and everything else as JSON (``state``): the configuration, the event
+queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
+teammates, sonar obstacles, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
+counters and queue, the odometry fallback, the fractions reached, and the state of every random
+stream. What the mission recomputes from the configuration (the PyBullet world, ground truth,
+scorer, range cameras) is not stored. It is written atomically, so a kill leaves the previous one.
+"""
+from __future__ import annotations
+
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from entromap.explore import Teammate
+from entromap.io.atomic import atomic_path
+from entromap.io.native import load_map, map_arrays, read_bytes
+from entromap.navigation import Obstacle
+from entromap.pose import Pose
+from labsim.trajectory import Trajectory
+
+CHECKPOINT = "checkpoint.npz"
+FORMAT = "entromap-mission-checkpoint"
+VERSION = 1
+MAX_STATE_BYTES = 1 << 30
+"""Largest JSON state or bus queue a checkpoint may declare (a damaged file is refused unread)."""
+
+
+def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s: float, resumed_from: list) -> None:
+    """Write the state of ``run`` (a runner's ``_Run``) between two cycles, atomically."""
+    queue = sorted(run.bus._queue)
+    blob = b"".join(item[3] for item in queue)
+    state = {
+        "format": FORMAT, "version": VERSION, "config": config.to_dict(),
+        "time_s": float(events[0][0]) if events else None,
+        "events": [[float(t), int(i)] for t, i in events],
+        "next_checkpoint_s": next_checkpoint_s, "wall_s": wall_s, "resumed_from_s": list(resumed_from),
+        "rng": {"sensor": run.rng.bit_generator.state, "bus": run.bus.rng.bit_generator.state,
+                "localization": None if run.loc.rng is None else run.loc.rng.bit_generator.state},
+        "robots": [{"keyframes": r.trajectory.keyframes().tolist(), "pose": list(r.base_pose())}
+                   for r in run.sim.robots],
+        "agents": [_agent_state(a) for a in run.agents],
+        "logs": [_log_state(log) for log in run.logs],
+        "rows": [list(map(float, row)) for row in run.rows],
+        "reached": [[f, t] for f, t in run.reached.items()],
+        "levels": [float(v) for v in run.levels],
+        "odometry": [[i, *map(list, v)] for i, v in run.odometry.items()],
+        "free_seen_at": run.free_seen.reached_at, "reachable_at": run.reachable.reached_at,
+        "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
+                "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue]},
+        "snapshots": [{"time_s": s.time_s, "entropy_bits": s.entropy_bits, "paths": s.paths,
+                       "viewpoints": [[_viewpoint(v) for v in vps] for vps in s.viewpoints],
+                       "gradient_robot": s.gradient_robot} for s in run.snapshots],
+    }
+    arrays = {**map_arrays(run.team.map),
+              "state": np.frombuffer(json.dumps(state).encode(), dtype=np.uint8),
+              "bus": np.frombuffer(blob, dtype=np.uint8)}
+    for i, (agent, own) in enumerate(zip(run.agents, run.own)):
+        arrays.update(map_arrays(agent.map, f"robot{i}_"))
+        arrays.update(map_arrays(own.map, f"own{i}_"))
+    for k, s in enumerate(run.snapshots):
+        arrays.update(map_arrays(s.team_map, f"snapshot{k}_"))
+        arrays[f"snapshot{k}_field_xy"], arrays[f"snapshot{k}_field_values"] = s.gradient_field
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    with atomic_path(path, suffix=".npz") as tmp:
+        Path(tmp).write_bytes(buf.getvalue())
+
+
+def load_checkpoint(path) -> dict:
+    """The JSON state of a checkpoint file, checked for its format; ValueError naming the file otherwise."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path} does not exist")
+    raw = read_bytes(path, "state", MAX_STATE_BYTES)
+    try:
+        state = json.loads(raw.decode())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path} is corrupt: its state is not JSON ({exc})") from None
+    if not isinstance(state, dict) or state.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a mission checkpoint")
+    if state.get("version") != VERSION:
+        raise ValueError(f"{path} has checkpoint version {state.get('version')!r}, this entromap reads {VERSION}")
+    state["path"] = str(path)
+    return state
+
+
+def restore(run, state: dict, new_map, snapshot_type) -> list:
+    """Put a freshly started ``run`` in the checkpoint's state; returns the event queue.
+
+    ``new_map()`` makes an empty map of the mission's grid (each stored map must match it);
+    ``snapshot_type`` is the runner's Snapshot. Any inconsistency is a ValueError naming the file.
+    """
+    path = Path(state["path"])
+    try:
+        return _restore(run, state, path, new_map, snapshot_type)
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        raise ValueError(f"{path} is corrupt: cannot restore the mission ({type(exc).__name__}: {exc})") from None
+
+
+def _restore(run, state, path, new_map, snapshot_type) -> list:
+    def stored_map(prefix=""):
+        m, want = load_map(path, prefix), new_map()
+        if (m.voxel_size, m.bins, m.model) != (want.voxel_size, want.bins, want.model) \
+                or not np.array_equal(m.bounds, want.bounds):
+            raise ValueError(f"map {prefix or 'team'} has another grid or sensor model than the configuration")
+        return m
+
+    n = len(run.agents)
+    if not (len(state["robots"]) == len(state["agents"]) == len(state["logs"]) == n):
+        raise ValueError(f"the checkpoint holds {len(state['robots'])} robots, the configuration {n}")
+    run.team.map = stored_map()
+    for i, (robot, agent, own) in enumerate(zip(run.sim.robots, run.agents, run.own)):
+        saved = state["robots"][i]
+        robot.set_base_pose(*saved["pose"])
+        robot.trajectory = Trajectory.from_keyframes(saved["keyframes"])
+        agent.map = stored_map(f"robot{i}_")
+        own.map = stored_map(f"own{i}_")
+        _restore_agent(agent, state["agents"][i])
+        _restore_log(run.logs[i], state["logs"][i])
+    run.rng.bit_generator.state = state["rng"]["sensor"]
+    run.bus.rng.bit_generator.state = state["rng"]["bus"]
+    if run.loc.rng is not None:
+        run.loc.rng.bit_generator.state = state["rng"]["localization"]
+    run.rows = [tuple(row) for row in state["rows"]]
+    run.reached = {float(f): float(t) for f, t in state["reached"]}
+    run.levels = [float(v) for v in state["levels"]]
+    run.odometry = {int(i): tuple(tuple(map(float, v)) for v in rest) for i, *rest in state["odometry"]}
+    run.free_seen.reached_at, run.reachable.reached_at = state["free_seen_at"], state["reachable_at"]
+    _restore_bus(run.bus, state["bus"], read_bytes(path, "bus", MAX_STATE_BYTES))
+    run.snapshots = []
+    for k, s in enumerate(state["snapshots"]):
+        field = tuple(np.load(io.BytesIO(_member(path, f"snapshot{k}_field_{c}")), allow_pickle=False)
+                      for c in ("xy", "values"))
+        run.snapshots.append(snapshot_type(float(s["time_s"]), float(s["entropy_bits"]), stored_map(f"snapshot{k}_"),
+                                           [[tuple(w) for w in p] for p in s["paths"]],
+                                           [[_from_viewpoint(v) for v in vps] for vps in s["viewpoints"]],
+                                           int(s["gradient_robot"]), field))
+    return [(float(t), int(i)) for t, i in state["events"]]
+
+
+def _member(path: Path, name: str) -> bytes:
+    import zipfile
+
+    with zipfile.ZipFile(path) as archive:
+        info = archive.getinfo(f"{name}.npy")
+        if info.file_size > MAX_STATE_BYTES:
+            raise ValueError(f"member {name} declares {info.file_size} bytes")
+        return archive.read(info)
+
+
+def _agent_state(agent) -> dict:
+    return {"r": agent.r, "alpha": agent.alpha, "done": agent.done,
+            "teammates": [[j, [*m.pose.position.tolist(), m.pose.yaw, m.pose.pitch, m.pose.roll], m.r, m.alpha,
+                           m.body_radius, m.position.tolist()] for j, m in agent.teammates.items()],
+            "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles],
+            "unseeable": sorted(agent.unseeable), "tries": [[k, v] for k, v in agent._tries.items()],
+            "aimed_at": agent._aimed_at.tolist()}
+
+
+def _restore_agent(agent, s: dict) -> None:
+    agent.r, agent.alpha, agent.done = float(s["r"]), float(s["alpha"]), bool(s["done"])
+    agent.teammates = {int(j): Teammate(Pose(np.array(p[:3]), *p[3:]), r, alpha, radius, np.array(xy))
+                       for j, p, r, alpha, radius, xy in s["teammates"]}
+    agent.obstacles = [Obstacle((float(x), float(y)), float(r)) for x, y, r in s["obstacles"]]
+    agent.unseeable = {int(k) for k in s["unseeable"]}
+    agent._tries = {int(k): int(v) for k, v in s["tries"]}
+    agent._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
+
+
+def _viewpoint(v) -> list:
+    t, position, gaze = v
+    return [float(t), np.asarray(position).tolist(), np.asarray(gaze).tolist()]
+
+
+def _from_viewpoint(v) -> tuple:
+    return float(v[0]), np.array(v[1], dtype=np.float64), np.array(v[2], dtype=np.float64)
+
+
+def _log_state(log) -> dict:
+    return {"viewpoints": [_viewpoint(v) for v in log.viewpoints], "distance_m": log.distance_m,
+            "acquisitions": log.acquisitions, "failed_at_s": log.failed_at_s, "done_at_s": log.done_at_s,
+            "idle_s": log.idle_s, "planning_ms": [None if math.isnan(v) else v for v in log.planning_ms]}
+
+
+def _restore_log(log, s: dict) -> None:
+    log.viewpoints = [_from_viewpoint(v) for v in s["viewpoints"]]
+    log.distance_m, log.acquisitions, log.idle_s = float(s["distance_m"]), int(s["acquisitions"]), float(s["idle_s"])
+    log.failed_at_s, log.done_at_s = s["failed_at_s"], s["done_at_s"]
+    log.planning_ms = [math.nan if v is None else float(v) for v in s["planning_ms"]]
+
+
+def _restore_bus(bus, s: dict, blob: bytes) -> None:
+    for sender, kinds in s["sent"].items():
+        for kind, stats in kinds.items():
+            bus.sent[int(sender)][kind] = {"count": int(stats["count"]), "bytes": int(stats["bytes"])}
+    bus.dropped, bus._channel_free_at, bus._seq = int(s["dropped"]), float(s["channel_free_at"]), int(s["seq"])
+    bus._queue, offset = [], 0
+    for arrival, seq, recipient, size in s["queue"]:
+        bus._queue.append((float(arrival), int(seq), int(recipient), blob[offset:offset + size]))
+        offset += size
+    if offset != len(blob):
+        raise ValueError(f"the bus queue declares {offset} bytes of messages, the file holds {len(blob)}")

@@ -1,0 +1,97 @@
+"""Periodic checkpoints of a running mission, and missions resumed from them."""
+import io
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint
+from labsim.mission.config import MissionConfig
+from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
+from labsim.trajectory import Trajectory
+
+SHORT = MissionConfig(sensor="raycast", max_time_s=130.0, checkpoint_interval_s=60.0)
+
+
+@pytest.fixture(scope="module")
+def checkpointed(tmp_path_factory):
+    """A short mission with checkpoints every simulated minute; its folder keeps the last one."""
+    out = tmp_path_factory.mktemp("ck") / "run"
+    return out, MissionRunner(SHORT, out_dir=out).run()
+
+
+def _comparable(summary):
+    return json.dumps({k: v for k, v in summary.items() if k not in (*WALL_CLOCK_FIELDS, "resumed_from_s")},
+                      sort_keys=True)
+
+
+def test_the_last_checkpoint_is_a_loadable_team_map_with_the_mission_state(checkpointed):
+    out, result = checkpointed
+    assert [p.name for p in out.iterdir()] == [CHECKPOINT]
+    state = load_checkpoint(out / CHECKPOINT)
+    assert 120.0 <= state["time_s"] <= SHORT.max_time_s           # the last minute mark passed
+    assert state["next_checkpoint_s"] == 180.0
+    team = VoxelMap.load(out / CHECKPOINT)
+    assert 0 < len(team) <= len(result.team_map)
+    assert team.entropy() >= result.team_map.entropy()
+    members = zipfile.ZipFile(out / CHECKPOINT).namelist()
+    assert {"robot0_keys.npy", "robot1_keys.npy", "own1_counts.npy", "bus.npy", "state.npy"} <= set(members)
+    assert len(state["robots"]) == 2 and all(len(r["keyframes"]) > 1 for r in state["robots"])
+
+
+def test_a_resumed_mission_ends_exactly_as_the_uninterrupted_one(checkpointed):
+    out, result = checkpointed
+    runner = MissionRunner.resume(out)
+    assert runner.config == SHORT
+    resumed = runner.run()
+    assert resumed.summary["resumed_from_s"] == [load_checkpoint(out / CHECKPOINT)["time_s"]]
+    assert _comparable(resumed.summary) == _comparable(result.summary)
+    assert resumed.entropy_rows == result.entropy_rows
+    for a, b in zip([resumed.team_map, *resumed.robot_maps], [result.team_map, *result.robot_maps]):
+        assert np.array_equal(a._keys, b._keys) and np.array_equal(a._counts, b._counts)
+    assert [l.path for l in resumed.logs] == [l.path for l in result.logs]
+    assert len(resumed.snapshots) == len(result.snapshots)
+
+
+def test_no_folder_or_interval_zero_writes_no_checkpoint(tmp_path):
+    cfg = MissionConfig(sensor="raycast", max_time_s=3.0, checkpoint_interval_s=0.0)
+    MissionRunner(cfg, out_dir=tmp_path / "run").run()
+    assert not (tmp_path / "run").exists()
+    with pytest.raises(ValueError, match="checkpoint_interval_s"):
+        MissionConfig(checkpoint_interval_s=-1.0)
+
+
+def test_damaged_checkpoints_are_value_errors(checkpointed, tmp_path):
+    out, _ = checkpointed
+    raw = (out / CHECKPOINT).read_bytes()
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / CHECKPOINT).write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(ValueError, match="checkpoint.npz"):
+        MissionRunner.resume(bad)
+    # a checkpoint whose configuration has another team size than its stored robots
+    state = load_checkpoint(out / CHECKPOINT)
+    state["config"]["robots"] = 1
+    with zipfile.ZipFile(out / CHECKPOINT) as src, zipfile.ZipFile(bad / CHECKPOINT, "w") as dst:
+        for name in src.namelist():
+            if name != "state.npy":
+                dst.writestr(name, src.read(name))
+        buf = io.BytesIO()
+        np.save(buf, np.frombuffer(json.dumps(state).encode(), dtype=np.uint8))
+        dst.writestr("state.npy", buf.getvalue())
+    with pytest.raises(ValueError, match="holds 2 robots, the configuration 1"):
+        MissionRunner.resume(bad).run()
+
+
+def test_trajectory_keyframes_round_trip():
+    traj = Trajectory(0.0, (0.0, 0.0, 3.0))
+    traj.append(1.0, 0.5, 0.0, -3.0)            # a short turn across ±π
+    traj.append(2.0, 1.0, 0.2, 1.0)
+    back = Trajectory.from_keyframes(traj.keyframes())
+    times = np.linspace(-1, 3, 41)
+    assert np.array_equal(back.poses_at(times), traj.poses_at(times))
+    assert back.waypoints() == traj.waypoints()
+    with pytest.raises(ValueError, match="time order"):
+        Trajectory.from_keyframes([[1.0, 0, 0, 0], [0.5, 0, 0, 0]])
