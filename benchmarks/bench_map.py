@@ -28,8 +28,10 @@ parameters: hit 0.7, miss 0.4, clamping 0.12/0.97), and prints per cloud and vox
   ``isNodeOccupied``; checked against them on a sample); entromap's voxel is
   occupied when E[C] > 0.5, free when E[C] < 0.5 and *undecided* when E[C] is 0.5
   up to rounding (equal hit and free counts), which counts as a disagreement.
-  Target >= 97 %, for the per-ray map (the per-scan map's agreement is printed
-  below the table). Where a map has more than ``--sample`` free voxels, the free
+  Target >= 97 %, for the per-scan map (the default, OctoMap's hit-wins rule); the
+  per-ray map's agreement and its disagreements are printed below the table: it
+  calls a voxel that more rays cross than end in mostly free, where OctoMap calls
+  any voxel a ray ended in occupied. Where a map has more than ``--sample`` free voxels, the free
   ones are sampled (seeded) and the agreement is a stratified estimate; occupied
   and undecided voxels are always all checked.
 
@@ -212,8 +214,10 @@ def main(argv=None) -> int:
             rows.append(dict(cloud=name, eps=eps, points=sum(len(s.points) for s in scans), voxels=len(m),
                              te=te, ne=ne, ts=ts, ns=ns, to=to, no=no, e_b=m.nbytes / len(m),
                              o_b=tree.memoryUsage() / tree.getNumLeafNodes(), o_leaves=tree.getNumLeafNodes(),
-                             o_bv=tree.memoryUsage() / len(m), agree_scan=ag_scan["agree"],
-                             surface_agree_scan=ag_scan["surface_agree"], tie_scan=ag_scan["e_tie"], **ag))
+                             o_bv=tree.memoryUsage() / len(m), agree_ray=ag["agree"],
+                             surface_agree_ray=ag["surface_agree"], tie_ray=ag["e_tie"],
+                             **{k: v for k, v in ag.items() if k.startswith("e_") and k != "e_only"},
+                             **{k: v for k, v in ag_scan.items() if not k.startswith("e_") or k == "e_only"}))
             del m, m_scan, tree
             gc.collect()
 
@@ -229,10 +233,11 @@ def main(argv=None) -> int:
               f"{r['e_b']:>9.1f}{r['o_b']:>10.1f}{r['o_bv']:>9.1f}{r['both']:>10.0f}{100 * r['agree']:>9.2f}"
               f"{100 * r['surface_agree']:>8.1f}")
     print()
-    print("per-scan map against OctoMap: agreement %, on surface voxels %, undecided (E[C]=0.5) %")
+    print("agree % and surf % above: the per-scan map. Per-ray map against OctoMap: agreement %, "
+          "on surface voxels %, undecided (E[C]=0.5) %")
     for r in rows:
-        print(f"  {r['cloud']:<7}{r['eps']:.2f}: {100 * r['agree_scan']:6.2f} {100 * r['surface_agree_scan']:6.1f} "
-              f"{100 * r['tie_scan']:6.2f}")
+        print(f"  {r['cloud']:<7}{r['eps']:.2f}: {100 * r['agree_ray']:6.2f} {100 * r['surface_agree_ray']:6.1f} "
+              f"{100 * r['tie_ray']:6.2f}")
     print()
     print("per-ray disagreements, % of voxels both observed: E occ/O free, E free/O occ, E undecided (E[C]=0.5)")
     for r in rows:
