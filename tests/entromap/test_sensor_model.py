@@ -131,3 +131,25 @@ def test_one_scan_is_worth_what_the_explore_defaults_assume():
     gradient = (7 - entropy[0, SensorModel().rays_per_scan]) / (np.sqrt(2) * 7)
     assert gradient == pytest.approx(0.022, abs=1e-3)
     assert 0.4 * 0.5 * gradient < ExploreParams().kappa < 0.5 * 0.5 * gradient
+
+
+def test_per_ray_map_keeps_ten_bytes_a_voxel_and_its_scans_stay_with_their_model():
+    rng = np.random.default_rng(4)
+    (origin, ends), = fan_scans(rng, n_scans=1)
+    per_ray = VoxelMap(EPS, BINS, model=SensorModel(evidence="per-ray"))
+    scan = per_ray.scan(ends, origin)
+    assert scan.counts.dtype == np.uint8 and scan.counts.shape == (len(scan.keys), 2)
+    per_ray.integrate_scan(scan)
+    assert per_ray.nbytes == 10 * len(per_ray)
+    with pytest.raises(ValueError, match="another grid or sensor model"):
+        VoxelMap(EPS, BINS, model=SensorModel(evidence="per-scan")).integrate_scan(scan)
+
+
+def test_per_ray_counts_clamp_by_halving_and_keep_the_estimate():
+    m = VoxelMap(EPS, BINS, model=SensorModel(evidence="per-ray", count_cap=20))
+    origin = np.array([0.05, 0.05, 0.05])
+    ends = np.repeat([[0.55, 0.05, 0.05]], 4, axis=0)       # four rays a scan: 4 counts a voxel
+    for _ in range(30):
+        m.integrate(ends, origin)
+        assert m._counts.max() <= 20
+    assert m.expected_coverage(ends[:1])[0] > 0.9 and m.expected_coverage(np.array([[0.25, 0.05, 0.05]]))[0] < 0.1
