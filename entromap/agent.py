@@ -139,16 +139,30 @@ class SurveyController:
 
     # -- exploration ------------------------------------------------------------
     def select_next(self, sensor_pose: Pose) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
-        """Select the next viewpoint (eq. 33, or the best reachable frontier) with the path there, and the
-        announcement to broadcast; (None, None) and :attr:`done` when nothing is left to reach."""
+        """Select the next viewpoint (eq. 33, or a view of the frontier) with the path there, and the
+        announcement to broadcast. When nothing is left to reach, :attr:`done`, no viewpoint, and (once,
+        as it becomes done) an announcement of where it stays, for its teammates' planners.
+
+        Nowhere to go may come of the planner's obstacles rather than the map: what the sonars
+        stopped it at (stale, or misplaced) or teammates standing in the way, which will move. So
+        before it is done the robot forgets the first and then plans through the second (its
+        platform stops short of a teammate that is still there).
+        """
         self._note_unseen()
-        vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
-                              params=self.explore, strategy=self.strategy, body=self.body, obstacles=self.obstacles,
-                              ignore=self.unseeable)
-        self.done = vp is None or vp.path is None
-        if not self.done and vp.targets is not None:
-            self._aimed_at = vp.targets
-        if self.done:
-            return None, None
+        for forget, avoid in ((False, True), (True, True), (True, False)):
+            if forget:
+                self.obstacles = []
+            vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
+                                  params=self.explore, strategy=self.strategy, body=self.body,
+                                  obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid)
+            if vp is not None and vp.path is not None:
+                break
+        was_done, self.done = self.done, vp is None or vp.path is None
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
-        return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body.radius_m, (float(here[0]), float(here[1])))
+        at = (float(here[0]), float(here[1]))
+        if self.done:
+            return None, (None if was_done else ViewpointAnnouncement(sensor_pose, self.r, self.alpha,
+                                                                      self.body.radius_m, at))
+        if vp.targets is not None:
+            self._aimed_at = vp.targets
+        return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body.radius_m, at)

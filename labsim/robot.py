@@ -284,8 +284,8 @@ class Robot:
             else:
                 x0, y0 = x0 + travel * math.cos(yaw), y0 + travel * math.sin(yaw)
                 if reason == "obstacle":
-                    ahead = self.body_radius + params.sonar_stop_m
-                    blocked_at = (x0 + ahead * math.cos(yaw), y0 + ahead * math.sin(yaw))
+                    blocked_at = self._nearest_obstacle(x0 + params.sonar_stop_m * math.cos(yaw),
+                                                        y0 + params.sonar_stop_m * math.sin(yaw))
             t += travel / params.linear_speed_mps
             travelled += travel
             self.trajectory.append(t, x0, y0, yaw)
@@ -331,6 +331,17 @@ class Robot:
         # The platform does not creep: stops within MIN_MOTION_M of the start are no motion.
         travel = travel if travel >= MIN_MOTION_M else 0.0
         return travel, ("robot" if hit_robot < hit_static else "obstacle")
+
+    def _nearest_obstacle(self, x: float, y: float) -> tuple[float, float]:
+        """The obstacle point nearest the centre (x, y), m: down the clearance's gradient by the clearance,
+        as the sonar facing it ranges it."""
+        h = 2 * self.sim.clearance.resolution_m
+        c = self.sim.clearance.clearance([(x, y), (x + h, y), (x - h, y), (x, y + h), (x, y - h)])
+        g = np.array([c[1] - c[2], c[3] - c[4]])
+        norm = float(np.linalg.norm(g))
+        if norm == 0.0:
+            return x, y
+        return x - c[0] * g[0] / norm, y - c[0] * g[1] / norm
 
     def _teammate_contact(self, p0: np.ndarray, u: np.ndarray, reach: float, s: np.ndarray,
                           times: np.ndarray) -> float:

@@ -91,10 +91,14 @@ class SelectionContext:
     obstacles : sequence of entromap.navigation.Obstacle
         Obstacles the planner avoids beyond the map and the teammates (those
         the platform's sonars stopped it at, say).
+    avoid_teammates : bool
+        Whether the planner keeps out of the teammates' bodies: where each
+        stood as it announced, and where it said it was going.
     """
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
-                 search_radius: float | None = None, body: RobotBody | None = None, obstacles=()):
+                 search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
+                 avoid_teammates: bool = True):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
@@ -119,6 +123,7 @@ class SelectionContext:
             raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
         self.body = RobotBody(radius_m=params.body_radius) if body is None else body
         self.obstacles = list(obstacles)
+        self.avoid_teammates = bool(avoid_teammates)
         if not all(isinstance(o, Obstacle) for o in self.obstacles):
             raise ValueError("obstacles must be entromap.navigation.Obstacle discs")
         self.grid = m.grid
@@ -220,6 +225,15 @@ class SelectionContext:
         """Where the robot's base stands, (x, y) m: behind its sensor."""
         return self.body.base_of(self.pose.position, self.pose.yaw)
 
+    def _teammate_discs(self) -> list[Obstacle]:
+        if not self.avoid_teammates:
+            return []
+        discs = []
+        for t in self.teammates:
+            target = self.body.base_of(t.pose.position, t.pose.yaw)
+            discs += [Obstacle(tuple(t.position), t.body_radius), Obstacle(tuple(target), t.body_radius)]
+        return discs
+
     def base_goals(self, which, gaze=None) -> np.ndarray:
         """Base positions (n, 2) that put the sensor on candidates ``which`` gazing at their gaze."""
         return self.body.base_from_sensor(self.candidates.centres[which, :2], self._gazes(which, gaze)[:, :2])
@@ -229,12 +243,12 @@ class SelectionContext:
     def path_field(self) -> PathField:
         """Geodesic distances from the robot's base over its traversability grid
         (:mod:`entromap.navigation`): the whole bounds, or the region when unbounded.
-        Teammates' bodies stand at their reported positions, beside :attr:`obstacles`."""
+        Teammates' bodies stand where they reported being and where they said they were going
+        (unless not :attr:`avoid_teammates`), beside :attr:`obstacles`."""
         region = None if self.grid.bounds is not None else (self.lo[:2], self.hi[:2])
         grid = Traversability(self.map, self.body, self.params.standoff_m, self.params.ground_clearance,
                               position=self.base, region=region, unknown=self.params.unknown_cells,
-                              obstacles=[Obstacle(tuple(t.position), t.body_radius) for t in self.teammates]
-                              + self.obstacles)
+                              obstacles=self._teammate_discs() + self.obstacles)
         start = self.base
         if not grid.cells(start)[1][0]:      # a base beyond the bounds plans from the nearest cell
             start = np.clip(start, (grid.lo + 0.5) * grid.cell_m, (grid.lo + np.array(grid.shape) - 0.5) * grid.cell_m)

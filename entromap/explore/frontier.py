@@ -19,7 +19,8 @@ from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
-from entromap.explore.sight import sees, visible_counts
+from entromap.explore.reachability import reachability
+from entromap.explore.sight import first_visible, sees
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
 
@@ -192,74 +193,96 @@ def cone_voxels(ctx: SelectionContext) -> float:
     return 2.0 * np.pi / 3.0 * (1.0 - np.cos(ctx.alpha)) * (ctx.r / ctx.voxel_size) ** 3
 
 
-MAX_SPOTS = 4000
-"""Most floor cells :func:`view_frontier` tries as places to look from; beyond, every other cell."""
+SPOT_CHUNK = 64
+"""Places :func:`view_frontier` evaluates at a time, nearest first, before checking its bound."""
 
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
 
 
-def frontier_voxels(ctx: SelectionContext) -> np.ndarray:
-    """The 3-D frontier of the context's region: unobserved voxels with an observed, probably free
-    face neighbour, as indices (T, 3) into the context's dense arrays."""
-    free = np.pad(ctx.observed & (ctx.expected_coverage < FREE_BELOW), 1, constant_values=False)
-    beside = np.zeros(ctx.shape, dtype=bool)
+class Frontier3D(NamedTuple):
+    """The 3-D frontier of a context's region."""
+
+    local: np.ndarray      # (T, 3) indices into the context's dense arrays of the unobserved voxels
+    gradient: np.ndarray   # (T,) their normalised entropy gradient towards the known free side (eq. 27)
+
+
+def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
+    """Unobserved voxels with an observed, probably free face neighbour n, and their gradient
+    ‖∇H‖_N = (H(l) − H(n)) / (√2 log2 b) (eq. 27 along one axis, the largest over such n)."""
     n = np.array(ctx.shape)
+    free = np.pad(ctx.observed & (ctx.expected_coverage < FREE_BELOW), 1, constant_values=False)
+    entropy = np.pad(ctx.entropy, 1, constant_values=np.inf)
+    drop = np.full(ctx.shape, -np.inf)
     for d in _FACES:
-        beside |= free[tuple(slice(1 + d[a], 1 + d[a] + n[a]) for a in range(3))]
-    return np.argwhere(beside & ~ctx.observed)
+        at = tuple(slice(1 + d[a], 1 + d[a] + n[a]) for a in range(3))
+        drop = np.where(free[at], np.maximum(drop, ctx.entropy - entropy[at]), drop)
+    local = np.argwhere(np.isfinite(drop) & ~ctx.observed)
+    return Frontier3D(local, drop[tuple(local.T)] / (np.sqrt(2.0) * np.log2(ctx.map.bins)))
 
 
 def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoint | None:
-    """Beyond the paper: where in all the map the camera would see most of the 3-D frontier, for less cost.
+    """Beyond the paper: the nearest place in all the map from which the camera sees the 3-D frontier.
 
     The places are the floor cells the robot's planner reaches with room for its
     body (:attr:`SelectionContext.path_field`), with the sensor at its current
-    height; a frontier voxel is seen from one when it lies within r and the
-    camera's vertical field (at the heading that faces it: the platform turns)
-    with a line of sight crossing no probably covered voxel
-    (:mod:`entromap.explore.sight`). The place maximises
-    n / |V(r, α)| − κ·ϑ: the frontier voxels seen, as a share of a whole view
-    (:func:`cone_voxels`), less the cost of eq. (32) along the path; the robot
-    gazes at the mean direction of those it sees. With ``coordinate``, frontier
-    voxels in a teammate's announced visible region W_i (eq. 18) are left to
-    it while others remain; ``ignore`` (packed voxel keys) are left out — voxels
-    the robot went to see and could not. None when no place sees any.
+    height; a frontier voxel (:func:`frontier_voxels`) is seen from one when it
+    lies within r and the camera's vertical field (at the heading that faces it:
+    the platform turns) with a line of sight crossing no probably covered voxel
+    (:mod:`entromap.explore.sight`). The place maximises eq. (33)'s argument
+    with the frontier's gradient: max ‖∇H‖_N of the frontier voxels it sees ·
+    ρ (eq. 30, along the path) − κ·ϑ (eq. 32, the path's length), the nearest
+    winning ties; the robot gazes at the mean direction of those it sees. With
+    ``coordinate``, frontier voxels in a teammate's announced visible region W_i
+    (eq. 18) are left to it while others remain; ``ignore`` (packed voxel keys)
+    are left out — voxels the robot went to see and could not. None when no
+    place sees any.
     """
     whole = SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, ctx.params,
                              search_radius=max(ctx.r, map_radius(ctx.map, ctx.pose.position)), body=ctx.body,
-                             obstacles=ctx.obstacles)
-    local = frontier_voxels(whole)
+                             obstacles=ctx.obstacles, avoid_teammates=ctx.avoid_teammates)
+    if ctx.grid.bounds is not None:
+        whole.path_field = ctx.path_field        # the same grid: the bounds
+    local, grad = frontier_voxels(whole)
+    keep = np.ones(len(local), dtype=bool)
     if len(local) and len(ignore):
-        local = local[~np.isin(pack_keys(local + whole.lo), np.asarray(list(ignore), dtype=np.int64))]
-    if coordinate and len(local):
+        keep &= ~np.isin(pack_keys(local + whole.lo), np.fromiter(ignore, dtype=np.int64))
+    if coordinate and keep.any():
         announced = whole.team_visible[tuple(local.T)]
-        if not announced.all():
-            local = local[~announced]
+        if not announced[keep].all():
+            keep &= ~announced
+    order = np.argsort(-grad[keep], kind="stable")      # the steepest first
+    local, grad = local[keep][order], grad[keep][order]
     if len(local) == 0:
         return None
     field = whole.path_field
-    grid = field.grid
-    cells = np.argwhere(np.isfinite(field.distance) & (grid.cost == 1.0))
-    if len(cells) > MAX_SPOTS:
-        cells = cells[(cells[:, 0] + cells[:, 1]) % 2 == 0]
-    if len(cells) == 0:
-        return None
+    cells = np.argwhere(np.isfinite(field.distance) & (field.grid.cost == 1.0))
+    distance = field.distance[cells[:, 0], cells[:, 1]]
+    order = np.argsort(distance, kind="stable")
+    cells, distance = cells[order], distance[order]
     eps = whole.voxel_size
-    z = ctx.pose.position[2]
-    spots = np.column_stack([(cells + grid.lo + 0.5) * eps, np.full(len(cells), z)])
+    spots = np.column_stack([(cells + field.grid.lo + 0.5) * eps, np.full(len(cells), ctx.pose.position[2])])
+    rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
+    cost = cost_factor(distance, ctx.r)
     targets = whole.grid.center(local + whole.lo)
     blocked = whole.expected_coverage > FREE_BELOW
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
-    counts = visible_counts(spots, targets, blocked, origin, eps, ctx.r, tan_low, tan_high)
-    if counts.max() == 0:
+    kappa, g_max = ctx.params.kappa, float(grad[0])
+    value, k = -np.inf, -1
+    for start in range(0, len(cells), SPOT_CHUNK):
+        if g_max - kappa * cost[start] <= value:
+            break                                  # no place farther on can do better
+        chunk = slice(start, start + SPOT_CHUNK)
+        first = first_visible(spots[chunk], targets, blocked, origin, eps, ctx.r, tan_low, tan_high)
+        v = np.where(first >= 0, grad[first] * rho[chunk] - kappa * cost[chunk], -np.inf)
+        j = int(np.argmax(v))
+        if v[j] > value:
+            value, k = float(v[j]), start + j
+    if k < 0:
         return None
-    distance = field.distance[cells[:, 0], cells[:, 1]]
-    value = np.where(counts > 0, counts / cone_voxels(ctx) - ctx.params.kappa * cost_factor(distance, ctx.r), -np.inf)
-    k = int(np.argmax(value))
     seen = np.array([sees(spots[k], t, blocked, origin, eps, ctx.r, tan_low, tan_high) for t in targets])
-    toward = (targets[seen] - spots[k])[:, :2].mean(axis=0)
-    gaze = np.append(toward / max(np.linalg.norm(toward), 1e-12), 0.0)
-    terms = {"frontier_share": float(counts[k] / cone_voxels(ctx)), "frontier_voxels": float(counts[k]),
-             "cost": float(cost_factor(distance[k], ctx.r)), "distance_m": float(distance[k]), "fallback": 1.0}
-    return whole.viewpoint_from(spots[k, :2], gaze, float(value[k]), terms, pack_keys(local[seen] + whole.lo))
+    toward = np.append((targets[seen] - spots[k])[:, :2].mean(axis=0), 0.0)
+    gaze = toward / np.linalg.norm(toward) if np.linalg.norm(toward) > 1e-9 else ctx.p    # straight below: as now
+    terms = {"gradient": float(grad[seen].max()), "rho": float(rho[k]), "cost": float(cost[k]),
+             "distance_m": float(distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
+    return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))

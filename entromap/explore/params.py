@@ -10,6 +10,7 @@ from entromap.validate import integer, non_negative, number, positive
 
 PLANES = ("level", "sensor")
 PATHS = ("planned", "straight")
+FRONTIER_VIEWS = ("compete", "fallback")
 
 
 @dataclass(frozen=True)
@@ -107,6 +108,13 @@ class ExploreParams:
     so a viewpoint behind an obstacle is reachable around it. ``"straight"``: the paper's
     literal straight line from the robot to the candidate."""
 
+    frontier_views: str = "compete"
+    """When the paper's methods look beyond N_Γ(x, r) for a view of the 3-D frontier anywhere in
+    the map (:func:`entromap.explore.frontier.view_frontier`): ``"compete"`` (beyond the paper),
+    whenever its utility beats eq. (33)'s best, so the robot goes to unexplored rooms while
+    refining near it pays less; ``"fallback"``, only when eq. (33) finds no candidate of
+    positive utility (the paper's N_Γ(x, r), widened only when it is exhausted)."""
+
     unknown_cells: str = "traversable"
     """Planner: floor cells with no observed voxel in the body's height band are ``"traversable"``
     (optimistic: the path is replanned every cycle as the map fills) or ``"blocked"``."""
@@ -114,6 +122,8 @@ class ExploreParams:
     def __post_init__(self):
         if self.path not in PATHS:
             raise ValueError(f"ExploreParams.path must be one of {PATHS}, got {self.path!r}")
+        if self.frontier_views not in FRONTIER_VIEWS:
+            raise ValueError(f"ExploreParams.frontier_views must be one of {FRONTIER_VIEWS}, got {self.frontier_views!r}")
         if self.unknown_cells not in UNKNOWN_CELLS:
             raise ValueError(f"ExploreParams.unknown_cells must be one of {UNKNOWN_CELLS}, got {self.unknown_cells!r}")
         if not isinstance(self.non_interference, (bool, np.bool_)):

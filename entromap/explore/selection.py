@@ -6,10 +6,13 @@ it. The paper's two methods are registered here: ``"coordinated"`` (eq. 33
 with every term) and ``"uncoordinated"`` (its earlier method: no λ, no η,
 teammates ignored). Other strategies plug in with :func:`register_strategy`.
 
-Beyond the paper, when a strategy finds nothing to do (eq. 33 no candidate
-of positive utility in N_Γ(x, r)), the robot goes where it can see most of
-the 3-D frontier anywhere in its map (:func:`~entromap.explore.frontier.view_frontier`);
-only a robot that can reach no view of the frontier selects nothing.
+Beyond the paper, the robot may also go to the nearest view of the 3-D
+frontier anywhere in its map (:func:`~entromap.explore.frontier.view_frontier`):
+for every strategy when it finds nothing to do (eq. 33: no candidate of positive
+utility in N_Γ(x, r)), and for the paper's two, by default, whenever that view's
+utility (the frontier's gradient · ρ − κϑ along the path) beats the best of
+N_Γ(x, r) (``ExploreParams.frontier_views``). Only a robot that can reach no
+view of the frontier selects nothing.
 """
 from __future__ import annotations
 
@@ -29,6 +32,8 @@ Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
 TEAM_AWARE: set[str] = set()
 """Strategies that leave teammates' announced views to them (their fallback does too)."""
+EQ33_STRATEGIES = ("coordinated", "uncoordinated")
+"""The paper's methods, whose utility (eq. 33) the views of the frontier anywhere compete with."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
 
@@ -51,7 +56,7 @@ def register_strategy(name: str, team_aware: bool = True):
 
 def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                      strategy: str = "coordinated", body: RobotBody | None = None, obstacles=(),
-                     ignore=()) -> Viewpoint | None:
+                     ignore=(), avoid_teammates: bool = True) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
@@ -73,11 +78,18 @@ def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params
         More obstacles for the planner (see :class:`SelectionContext`).
     ignore : collection of int
         Packed keys of voxels the fallback no longer tries to see.
+    avoid_teammates : bool
+        Whether the planner keeps out of the teammates' bodies (see :class:`SelectionContext`).
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
-    ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles)
-    return STRATEGIES[strategy](ctx) or view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore)
+    ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles,
+                           avoid_teammates=avoid_teammates)
+    vp = STRATEGIES[strategy](ctx)
+    if vp is not None and not (strategy in EQ33_STRATEGIES and ctx.params.frontier_views == "compete"):
+        return vp
+    far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore)
+    return far if vp is None or (far is not None and far.utility > vp.utility) else vp
 
 
 def utility(gradient, lam, rho, eta, cost, kappa: float) -> np.ndarray:

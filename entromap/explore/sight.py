@@ -43,14 +43,16 @@ def line_clear(sx, sy, sz, px, py, pz, blocked, origin, eps) -> bool:
 
 
 @numba.njit(cache=True)
-def visible_counts(spots, targets, blocked, origin, eps, max_range, tan_low, tan_high):
-    """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, (S,)."""
-    counts = np.zeros(spots.shape[0], dtype=np.int64)
+def first_visible(spots, targets, blocked, origin, eps, max_range, tan_low, tan_high):
+    """For each sensor spot (S, 3), the first of the ``targets`` (T, 3) it has in view with a clear
+    line (so with targets in order of preference, the best it sees), or −1: (S,) int64."""
+    out = np.full(spots.shape[0], -1, dtype=np.int64)
     for s in range(spots.shape[0]):
         for t in range(targets.shape[0]):
             if sees(spots[s], targets[t], blocked, origin, eps, max_range, tan_low, tan_high):
-                counts[s] += 1
-    return counts
+                out[s] = t
+                break
+    return out
 
 
 @numba.njit(cache=True)

@@ -113,8 +113,11 @@ class Traversability:
         obstacle = coverage > COVERED_ABOVE
         if unknown == "blocked":
             obstacle |= ~observed & ~here
-        for ob in obstacles:
+        for ob in obstacles:      # a disc, and at least the cell holding its centre
             obstacle |= np.hypot(centres[..., 0] - ob.xy[0], centres[..., 1] - ob.xy[1]) <= ob.radius_m * (1 + _TOL)
+            cell, on_grid = self.cells(ob.xy)
+            if on_grid[0]:
+                obstacle[cell[0, 0], cell[0, 1]] = True
         self.obstacle = obstacle
         # The bounds are walls: pad with obstacle cells before measuring clearance.
         free = np.pad(~obstacle, 1, constant_values=False)

@@ -261,6 +261,8 @@ class MissionRunner:
                 agent.receive(message)
         was_done = agent.done
         vp, announcement = agent.select_next(believed)
+        if announcement is not None:
+            run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
         if vp is None:
             if not was_done:
                 log.done_at_s = t_select
@@ -269,7 +271,6 @@ class MissionRunner:
             return t_select, t_select - now + (cfg.acquisition_time_s if was_done else 0.0)
         log.done_at_s = None
         log.planning_ms.append(vp.terms.get("planning_ms", math.nan))
-        run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
         waypoints = vp.path.waypoints[1:]
         if sonar is not None and sonar.min() < cfg.acquire_clearance_m:
             # too close to acquire: back away from the nearest echo before heading on

@@ -249,3 +249,55 @@ def test_marker_colours_are_saturated_and_unique():
     assert all(max(c[:3]) == 1.0 and min(c[:3]) == 0.0 for c in colours)
     with pytest.raises(ValueError, match="robot_id"):
         marker_colors(MAX_ROBOTS)
+
+
+def test_the_wall_that_stopped_a_drive_is_placed_where_the_sonars_range_it(sim):
+    robot = sim.robots[0]
+    robot.set_base_pose(1.0, 2.0, 0.0)
+    result = robot.move_to(-1.0, 2.0, 0.0)
+    assert result.blocked_at == pytest.approx((0.0, 2.0), abs=0.03)   # the wall's face at x = 0
+    assert robot.move_to(2.0, 2.0, 0.0).blocked_at is None
+
+
+def test_a_path_is_followed_leg_by_leg_in_simulated_time(sim):
+    robot = sim.robots[0]
+    robot.set_base_pose(1.0, 1.0, 0.0)
+    params = RobotParams(linear_speed_mps=0.5, angular_speed_radps=1.0, sonar_noise_std_m=0.0)
+    start = robot.trajectory.end_time
+    result = robot.follow([(2.0, 1.0), (2.0, 3.0)], math.pi, start + 10.0, params)
+    assert result.reached and result.distance_m == pytest.approx(3.0)
+    assert result.time_s == pytest.approx(3.0 / 0.5 + (math.pi / 2 + math.pi / 2) / 1.0)
+    traj = robot.trajectory
+    assert traj.pose_at(start + 5.0)[:2] == pytest.approx((1.0, 1.0))           # waiting until it starts
+    assert traj.pose_at(start + 11.0)[:2] == pytest.approx((1.5, 1.0))          # half way along the first leg
+    turned = start + 10.0 + 2.0 + math.pi / 2                                    # after the first leg and turn
+    assert traj.pose_at(turned)[2] == pytest.approx(math.pi / 2)
+    assert traj.pose_at(turned + 2.0)[:2] == pytest.approx((2.0, 2.0))
+    assert robot.base_pose() == pytest.approx((2.0, 3.0, math.pi))
+    with pytest.raises(ValueError, match="busy until"):
+        robot.follow([(1.0, 1.0)], 0.0, start)
+
+
+def test_a_drive_stops_for_a_teammate_where_it_is_at_that_instant(empty_world):
+    with Simulation(empty_world, n_robots=2, params=QUIET) as s:
+        a, b = s.robots
+        a.set_base_pose(1.0, 1.0, 0.0)
+        b.set_base_pose(2.5, 3.5, 0.0)
+        b.follow([(2.5, 0.5)], 0.0, 0.0)       # b crosses a's way, passing y = 1 after about 10 s
+        crossing = a.follow([(3.5, 1.0)], 0.0, 5.0)
+        assert not crossing.reached and crossing.reason == "robot"
+        later = s.robots[0]
+        later.set_base_pose(1.0, 1.5, 0.0)
+        # once b is through, the same drive is free
+        assert later.follow([(3.5, 1.5)], 0.0, 40.0).reached
+
+
+def test_the_simulation_places_every_robot_where_it_is_at_a_time(empty_world):
+    with Simulation(empty_world, n_robots=2, params=QUIET) as s:
+        a, b = s.robots
+        a.follow([(1.0, 3.0)], 0.0, 0.0)
+        s.place_at(0.0)
+        assert a.base_pose()[:2] == pytest.approx((1.0, 2.0))
+        s.place_at(a.trajectory.end_time)
+        assert a.base_pose()[:2] == pytest.approx((1.0, 3.0))
+        assert b.base_pose()[:2] == pytest.approx((3.0, 2.0))

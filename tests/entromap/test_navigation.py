@@ -1,0 +1,129 @@
+"""Navigation over the robot's own map: traversability, geodesic paths, and bad input."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.body import RobotBody
+from entromap.navigation import Obstacle, PathField, Traversability, line_of_sight
+
+BODY = RobotBody()
+MARGIN, CLEARANCE = 0.1, 0.1
+
+
+def wall_map(gap=None):
+    """4 x 4 x 0.7 m, observed free everywhere except a wall at x = 2 (y < 3, or with a door ``gap``)."""
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    zs = np.arange(0.05, 0.7, 0.1)
+    ys = np.arange(0.05, 3.0, 0.1)
+    if gap is not None:
+        ys = ys[(ys < gap[0]) | (ys > gap[1])]
+    for _ in range(3):
+        for z in zs:
+            for x0 in (0.05, 3.95):                       # rays from both sides end on the wall
+                m.integrate(np.column_stack([np.full(len(ys), 2.05), ys, np.full(len(ys), z)]), [x0, 1.5, z])
+            beyond = np.arange(3.05, 4.0, 0.1)            # and free space past the wall's end
+            m.integrate(np.column_stack([np.full(len(beyond), 3.95), beyond, np.full(len(beyond), z)]), [0.05, 3.5, z])
+    return m
+
+
+def grid(m, position=(0.5, 0.5), **kw):
+    return Traversability(m, BODY, MARGIN, CLEARANCE, position=position, **kw)
+
+
+def test_the_body_fits_only_clear_of_obstacles_by_its_radius_and_margin():
+    g = grid(wall_map())
+    centres = g.centres()
+    fits = np.isfinite(g.cost) & (g.cost == 1.0)
+    near_wall = (np.abs(centres[..., 0] - 2.05) < BODY.radius_m + MARGIN) & (centres[..., 1] < 3.0)
+    assert g.obstacle[20, :30].all() and not fits[near_wall].any()
+    # the bounds are walls too
+    assert not fits[0, :].any() and not fits[:, -1].any()
+    assert fits[10, 10] and fits[30, 10]
+
+
+def test_the_path_goes_round_the_wall_and_is_shortened_to_a_few_waypoints():
+    m = wall_map()
+    field = PathField(grid(m), (0.5, 0.5))
+    path = field.path_to((3.5, 0.5))
+    assert path is not None and len(path.waypoints) <= 8
+    assert np.allclose(path.waypoints[0], (0.5, 0.5)) and np.allclose(path.waypoints[-1], (3.5, 0.5))
+    assert path.waypoints[:, 1].max() > 3.0                         # round the end of the wall
+    assert path.length_m > 2 * (3.0 - 0.5) + 1.0                    # far longer than the 3 m straight line
+    g = field.grid
+    assert all(line_of_sight(g, a, b) for a, b in zip(path.waypoints[:-1], path.waypoints[1:]))
+    assert field.distance_to([(3.5, 0.5)])[0] == pytest.approx(path.length_m, rel=0.1)
+
+
+def test_a_door_narrower_than_the_body_is_closed_and_a_wider_one_open():
+    narrow = PathField(grid(wall_map(gap=(1.0, 1.45))), (0.5, 0.5))
+    wide = PathField(grid(wall_map(gap=(1.0, 1.95))), (0.5, 0.5))
+    # through the 0.9 m door the way is short; the 0.45 m gap is no way through
+    assert wide.distance_to([(3.5, 1.5)])[0] < 4.0
+    assert narrow.distance_to([(3.5, 1.5)])[0] > 5.0
+
+
+def test_no_path_is_a_result_not_an_error():
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    for _ in range(3):      # a closed wall across the whole room
+        for z in np.arange(0.05, 0.7, 0.1):
+            ys = np.arange(0.05, 4.0, 0.1)
+            m.integrate(np.column_stack([np.full(len(ys), 2.05), ys, np.full(len(ys), z)]), [0.5, 2.0, z])
+    field = PathField(grid(m), (0.5, 0.5))
+    assert field.path_to((3.5, 0.5)) is None
+    assert np.isinf(field.distance_to([(3.5, 0.5)])[0])
+    assert field.path_to((2.05, 1.0)) is None                       # inside the wall
+    assert field.path_to((9.0, 1.0)) is None                        # beyond the bounds
+    assert field.swept_coverage([(3.5, 0.5)])[0] == 1.0
+
+
+@pytest.mark.parametrize("start, goal", [((np.nan, 0.5), (1.0, 1.0)), ((0.5, 0.5), (np.inf, 1.0)),
+                                         ((0.5,), (1.0, 1.0))])
+def test_bad_positions_raise_a_clear_error(start, goal):
+    g = grid(wall_map())
+    with pytest.raises(ValueError, match="start|goal"):
+        PathField(g, start).path_to(goal)
+
+
+def test_a_start_off_the_grid_is_refused():
+    with pytest.raises(ValueError, match="outside the planning grid"):
+        PathField(grid(wall_map()), (7.0, 1.0))
+
+
+def test_unknown_cells_are_traversable_or_blocked_by_parameter():
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))                 # nothing observed
+    optimistic = PathField(grid(m), (0.5, 0.5))
+    cautious = PathField(grid(m, unknown="blocked"), (0.5, 0.5))
+    assert np.isfinite(optimistic.distance_to([(3.5, 3.5)])[0])
+    assert np.isinf(cautious.distance_to([(3.5, 3.5)])[0])
+    with pytest.raises(ValueError, match="unknown cells"):
+        grid(m, unknown="maybe")
+
+
+def test_teammates_and_sonar_obstacles_block_cells_and_the_own_footprint_never_does():
+    m = wall_map()
+    # evidence inside the robot's own footprint (its own body, say) is ignored where it stands
+    m.integrate(np.array([[0.55, 0.55, 0.3]] * 3), [0.05, 0.55, 0.3])
+    here = grid(m, position=(0.55, 0.55))
+    assert not here.obstacle[5, 5] and np.isfinite(PathField(here, (0.55, 0.55)).distance_to([(1.5, 1.5)])[0])
+    mate = grid(m, obstacles=[Obstacle((1.0, 1.0), 0.205)])
+    assert mate.obstacle[10, 10] and not np.isfinite(mate.cost[10, 10])
+    sonar = grid(m, obstacles=[Obstacle((1.03, 1.53), 0.01)])          # smaller than a cell: its cell
+    assert sonar.obstacle[10, 15]
+
+
+def test_a_robot_closer_than_the_margin_to_an_obstacle_can_leave():
+    m = wall_map()
+    g = grid(m, position=(1.72, 1.0))                                   # 0.28 m from the wall's centres
+    assert not np.isfinite(g.cost[17, 10]) or g.cost[17, 10] > 1.0
+    field = PathField(g, (1.72, 1.0))
+    assert np.isfinite(field.distance_to([(0.5, 1.0)])[0])
+    assert np.isinf(field.distance_to([(1.75, 1.1)])[0])               # escape cells are no goals
+
+
+def test_swept_coverage_is_the_worst_the_body_meets_on_the_way():
+    m = wall_map()
+    field = PathField(grid(m, position=(1.0, 1.5)), (1.0, 1.5))
+    known = field.swept_coverage([(1.4, 1.5)])[0]
+    assert known < 0.5                                                  # observed free all the way
+    blank = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    assert PathField(grid(blank), (0.5, 0.5)).swept_coverage([(1.0, 1.0)])[0] == pytest.approx(0.5)
