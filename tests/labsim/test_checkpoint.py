@@ -95,3 +95,23 @@ def test_trajectory_keyframes_round_trip():
     assert back.waypoints() == traj.waypoints()
     with pytest.raises(ValueError, match="time order"):
         Trajectory.from_keyframes([[1.0, 0, 0, 0], [0.5, 0, 0, 0]])
+
+
+def test_the_checkpoint_knows_every_piece_of_mission_state():
+    """A guard for whoever adds state: every attribute of an agent, a robot log and the running mission is
+    stored by the checkpoint or rebuilt from the configuration; a new one must be added to either list."""
+    import dataclasses
+
+    from entromap.agent import SurveyController
+    from entromap.body import RobotBody
+    from labsim.mission.runner import RobotLog, _Run
+
+    agent = SurveyController(0, VoxelMap(0.1, 8, ((0, 0, 0), (1, 1, 1))), RobotBody())
+    stored = {"r", "alpha", "done", "teammates", "obstacles", "unseeable", "_tries", "_aimed_at", "map"}
+    rebuilt = {"id", "body", "strategy", "explore", "params"}
+    assert set(vars(agent)) == stored | rebuilt
+    assert {f.name for f in dataclasses.fields(RobotLog)} == {
+        "path", "viewpoints", "distance_m", "acquisitions", "failed_at_s", "done_at_s", "idle_s", "planning_ms"}
+    assert {f.name for f in dataclasses.fields(_Run)} == {
+        "sim", "loc", "bus", "team", "own", "agents", "logs", "rng", "scorer", "free_seen", "reachable", "fail_at",
+        "rows", "reached", "snapshots", "levels", "odometry", "range_cameras"}
