@@ -166,8 +166,14 @@ class VoxelMap:
         return self.model.tables(self.bins)[1][self._counts[:, 0], self._counts[:, 1]]
 
     def observed_indices(self) -> np.ndarray:
-        """Integer indices (K, 3) of the stored voxels, in key order."""
-        return unpack_keys(self._keys)
+        """Integer indices (K, 3) of the stored voxels, in key order (read-only)."""
+        # Kept while the key array is the same object: every update makes a new one.
+        cached = getattr(self, "_indices", None)
+        if cached is None or cached[0] is not self._keys:
+            indices = unpack_keys(self._keys)
+            indices.flags.writeable = False
+            self._indices = cached = (self._keys, indices)
+        return cached[1]
 
     def entropy(self) -> float:
         """H(C | M_k), eq. (11), in bits: every voxel of the bounds, or the observed ones when unbounded."""

@@ -195,6 +195,15 @@ def cone_voxels(ctx: SelectionContext) -> float:
 
 SPOT_CHUNK = 64
 """Places :func:`view_frontier` evaluates at a time, nearest first, before checking its bound."""
+CHUNKS_PAST_FIRST = 4
+"""Chunks of places evaluated beyond the first that sees the frontier: the search's horizon (the
+exact bound, κ being small, would reach metres past it for a better ρ)."""
+MAX_TARGETS = 2000
+"""Frontier voxels tried at most (evenly thinned in key order beyond): views of a large unexplored
+hall see hundreds of them, and the choice needs only whether a place sees some."""
+LATTICE_ABOVE = 2000
+"""With more reachable cells than this, places are taken on every other cell each way (0.2 m apart at
+ε = 0.1 m): neighbouring cells see nearly the same."""
 
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
 
@@ -242,6 +251,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoi
                              obstacles=ctx.obstacles, avoid_teammates=ctx.avoid_teammates)
     if ctx.grid.bounds is not None:
         whole.path_field = ctx.path_field        # the same grid: the bounds
+        whole.timings["path_field"] = ctx.timings.get("path_field", 0.0)
     local, grad = frontier_voxels(whole)
     keep = np.ones(len(local), dtype=bool)
     if len(local) and len(ignore):
@@ -254,8 +264,13 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoi
     local, grad = local[keep][order], grad[keep][order]
     if len(local) == 0:
         return None
+    if len(local) > MAX_TARGETS:
+        thin = np.sort(np.linspace(0, len(local) - 1, MAX_TARGETS).astype(np.int64))
+        local, grad = local[thin], grad[thin]
     field = whole.path_field
     cells = np.argwhere(np.isfinite(field.distance) & (field.grid.cost == 1.0))
+    if len(cells) > LATTICE_ABOVE:
+        cells = cells[(cells[:, 0] % 2 == 0) & (cells[:, 1] % 2 == 0)]
     distance = field.distance[cells[:, 0], cells[:, 1]]
     order = np.argsort(distance, kind="stable")
     cells, distance = cells[order], distance[order]
@@ -268,10 +283,11 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoi
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
     kappa, g_max = ctx.params.kappa, float(grad[0])
-    value, k = -np.inf, -1
+    value, k, left = -np.inf, -1, CHUNKS_PAST_FIRST
     for start in range(0, len(cells), SPOT_CHUNK):
-        if g_max - kappa * cost[start] <= value:
-            break                                  # no place farther on can do better
+        if g_max - kappa * cost[start] <= value or left < 0:
+            break                                  # no place farther on can do better, or past the horizon
+        left -= k >= 0
         chunk = slice(start, start + SPOT_CHUNK)
         first = first_visible(spots[chunk], targets, blocked, origin, eps, ctx.r, tan_low, tan_high)
         v = np.where(first >= 0, grad[first] * rho[chunk] - kappa * cost[chunk], -np.inf)

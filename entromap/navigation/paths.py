@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from skimage.graph import MCP_Geometric
 
@@ -32,6 +33,8 @@ class PathField:
     grid : Traversability
     start : (2,) array
         The robot's base position, m; it must lie on the grid.
+    goals : (N, 2) array, optional
+        Stop once these are reached (one plan), rather than costing every cell.
 
     Attributes
     ----------
@@ -39,7 +42,7 @@ class PathField:
         Path length from the start to each cell's centre, m; inf where no path exists.
     """
 
-    def __init__(self, grid: Traversability, start):
+    def __init__(self, grid: Traversability, start, goals=None):
         start = np.asarray(start, dtype=np.float64).reshape(-1)
         if start.shape != (2,) or not np.isfinite(start).all():
             raise ValueError(f"start must be a finite (x, y) position, got {start.tolist()}")
@@ -53,7 +56,11 @@ class PathField:
         if not np.isfinite(cost[self._start_cell]):
             cost[self._start_cell] = 1.0      # a robot standing where it does not fit may still leave
         self._mcp = MCP_Geometric(cost, fully_connected=True)
-        cumulative, traceback = self._mcp.find_costs([self._start_cell])
+        ends = None
+        if goals is not None:
+            idx, inside = grid.cells(goals)
+            ends = [tuple(int(v) for v in c) for c in idx[inside]] or None
+        cumulative, traceback = self._mcp.find_costs([self._start_cell], ends=ends, find_all_ends=True)
         self.distance = np.where(np.isfinite(cumulative), cumulative * grid.cell_m, np.inf)
         self._traceback = traceback
         self._bottleneck = None
@@ -131,7 +138,19 @@ def shorten(points, grid: Traversability) -> np.ndarray:
 
 
 def line_of_sight(grid: Traversability, a, b) -> bool:
-    """Whether the straight leg from ``a`` to ``b`` crosses only passable cells."""
-    n = max(int(np.ceil(np.linalg.norm(np.subtract(b, a)) / (grid.cell_m * _LOS_STEP))), 1)
-    t = np.linspace(0.0, 1.0, n + 1)[:, None]
-    return bool(grid.passable(a + t * (np.subtract(b, a))).all())
+    """Whether the straight leg from ``a`` to ``b`` crosses only passable cells (sampled every quarter cell)."""
+    a = (np.asarray(a, dtype=np.float64) / grid.cell_m) - grid.lo
+    b = (np.asarray(b, dtype=np.float64) / grid.cell_m) - grid.lo
+    return _clear(grid.passable_cells, a[0], a[1], b[0], b[1])
+
+
+@numba.njit(cache=True)
+def _clear(passable, ax, ay, bx, by) -> bool:
+    nx, ny = passable.shape
+    n = max(int(np.ceil(np.hypot(bx - ax, by - ay) / _LOS_STEP)), 1)
+    for m in range(n + 1):
+        t = m / n
+        i, j = int(np.floor(ax + t * (bx - ax))), int(np.floor(ay + t * (by - ay)))
+        if not (0 <= i < nx and 0 <= j < ny and passable[i, j]):
+            return False
+    return True

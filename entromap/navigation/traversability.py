@@ -71,6 +71,8 @@ class Traversability:
     cost : (X, Y) float64
         Cost per metre of crossing a cell: 1 where the body fits, :data:`ESCAPE_COST`
         around the robot where only the margin blocks it, inf elsewhere.
+    passable_cells : (X, Y) bool
+        Where the body may stand or pass: a finite cost.
     coverage : (X, Y) float64
         max E[C] over the band of the cells within ``radius + margin``: what the body
         sweeps standing on the cell (for eq. 30).
@@ -99,9 +101,7 @@ class Traversability:
         if grid.bounds is not None:
             k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
         k1 = max(k0, k1)
-        lo3, hi3 = np.append(lo2, k0), np.append(hi2, k1 + 1)
-        coverage = m.dense_expected_coverage(lo3, hi3).max(axis=2)
-        observed = m.dense_observed(lo3, hi3).any(axis=2)
+        coverage, observed = _band_columns(m, lo2, hi2, k0, k1)
         centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
@@ -127,10 +127,8 @@ class Traversability:
         if position is not None:
             around = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= self.reach_m * (1 + _TOL)
             self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
-        r = int(np.floor(self.reach_m / eps + _TOL))
-        di, dj = np.mgrid[-r:r + 1, -r:r + 1]
-        disc = np.hypot(di, dj) * eps <= self.reach_m * (1 + _TOL)
-        self.coverage = ndimage.maximum_filter(coverage, footprint=disc, mode="constant", cval=1.0)
+        self.passable_cells = np.isfinite(self.cost)
+        self.coverage = disc_maximum(coverage, self.reach_m / eps)
 
     def centres(self) -> np.ndarray:
         """Cell centres (X, Y, 2), m."""
@@ -147,9 +145,33 @@ class Traversability:
         inside = finite & np.all((idx >= 0) & (idx < np.array(self.shape)), axis=1)
         return idx, inside
 
-    def passable(self, xy) -> np.ndarray:
-        """Whether the body may stand on each point (N, 2): on the grid with a finite cost."""
-        idx, inside = self.cells(xy)
-        out = np.zeros(len(idx), dtype=bool)
-        out[inside] = np.isfinite(self.cost[idx[inside, 0], idx[inside, 1]])
-        return out
+
+
+def _band_columns(m, lo, hi, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per floor cell of the box [lo, hi): the largest E[C] in the layers k0..k1 (0.5, the prior,
+    where one of them is unobserved) and whether any of them is observed; from the stored voxels."""
+    shape = tuple(int(n) for n in hi - lo)
+    idx = m.observed_indices()
+    sel = np.flatnonzero((idx[:, 2] >= k0) & (idx[:, 2] <= k1) & np.all((idx[:, :2] >= lo) & (idx[:, :2] < hi), axis=1))
+    column = np.ravel_multi_index((idx[sel, :2] - lo).T, shape)
+    largest = np.zeros(int(np.prod(shape)))
+    np.maximum.at(largest, column, m.observed_coverage()[sel])
+    seen = np.bincount(column, minlength=largest.size)
+    largest = np.where(seen < k1 - k0 + 1, np.maximum(largest, 0.5), largest)
+    return largest.reshape(shape), (seen > 0).reshape(shape)
+
+
+# Half-widths (along x, along y) of rectangles whose union covers a disc of radius 1 and reaches at
+# most 0.6 % beyond it: a maximum over the disc in ten separable one-dimensional passes.
+_DISC_RECTANGLES = ((1.0, 0.1), (0.1, 1.0), (0.95, 0.31), (0.31, 0.95), (0.81, 0.59), (0.59, 0.81))
+
+
+def disc_maximum(values, radius_cells: float) -> np.ndarray:
+    """Maximum of ``values`` (X, Y) over a disc of ``radius_cells`` around each cell (cells within
+    the radius, centre to centre, slightly more at the rim); beyond the grid counts as 1."""
+    out = np.full(values.shape, -np.inf)
+    for a, b in _DISC_RECTANGLES:
+        ha, hb = int(np.floor(a * radius_cells + _TOL)), int(np.floor(b * radius_cells + _TOL))
+        part = ndimage.maximum_filter1d(values, 2 * ha + 1, axis=0, mode="constant", cval=1.0)
+        out = np.maximum(out, ndimage.maximum_filter1d(part, 2 * hb + 1, axis=1, mode="constant", cval=1.0))
+    return out

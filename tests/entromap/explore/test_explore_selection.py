@@ -9,12 +9,13 @@ from entromap.explore import (STRATEGIES, ExploreParams, Pose, SelectionContext,
 from explore_maps import explore_columns
 
 R, ALPHA = 2.0, 0.5
+EQ33 = ExploreParams(frontier_views="fallback")   # eq. (33) alone: views of the frontier only when it is empty
 
 
 def test_half_explored_map_leads_to_the_frontier_facing_the_unexplored_side(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)       # looking away from the frontier
     for strategy in ("coordinated", "uncoordinated"):
-        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=strategy)
+        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=strategy, params=EQ33)
         assert isinstance(vp, Viewpoint)
         assert vp.position[0] == pytest.approx(2.05)            # the first unexplored column
         assert vp.gaze @ [1.0, 0.0, 0.0] > 0.99 and vp.yaw == pytest.approx(0.0, abs=1e-9)
@@ -31,7 +32,7 @@ def mirrored_half_map():
 
 
 def test_frontier_on_the_other_side_is_found_too(mirrored_half_map):
-    vp = select_viewpoint(mirrored_half_map, Pose([2.95, 1.25, 0.35]), R, ALPHA)
+    vp = select_viewpoint(mirrored_half_map, Pose([2.95, 1.25, 0.35]), R, ALPHA, params=EQ33)
     assert vp.position[0] == pytest.approx(2.05)                # the first explored column
     assert vp.gaze @ [-1.0, 0.0, 0.0] > 0.99
 
@@ -39,7 +40,7 @@ def test_frontier_on_the_other_side_is_found_too(mirrored_half_map):
 def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadrant_map):
     """The paper's terms on its straight paths (a planned path also avoids the teammate's body)."""
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
-    straight = ExploreParams(path="straight", kappa=0.0)         # no cost: the two frontiers tie
+    straight = ExploreParams(frontier_views="fallback", path="straight", kappa=0.0)         # no cost: the two frontiers tie
     alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=straight)
     on_x = alone.gaze @ [1.0, 0, 0] > 0.99
     assert on_x or alone.gaze @ [0, 1.0, 0] > 0.99              # one of the two symmetric frontiers
@@ -58,7 +59,7 @@ def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadra
 
 def test_overlap_with_a_teammate_lowers_lambda_for_that_view(quadrant_map):
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
-    alone = select_viewpoint(quadrant_map, pose, R, ALPHA)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33)
     mate = Teammate(alone.pose, R, ALPHA, 0.205)
     ctx = SelectionContext(quadrant_map, pose, R, ALPHA, [mate])
     i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
@@ -78,7 +79,7 @@ def test_nothing_to_gain_gives_none():
 def test_unbounded_map_searches_around_the_robot():
     m = VoxelMap(0.1, 128)
     explore_columns(m, [(i, j) for i in range(-10, 0) for j in range(-10, 10)])   # a 1 x 2 m patch
-    vp = select_viewpoint(m, Pose([-0.55, 0.05, 0.35]), 1.5, ALPHA)
+    vp = select_viewpoint(m, Pose([-0.55, 0.05, 0.35]), 1.5, ALPHA, params=EQ33)
     ahead, behind = vp.position + 0.1 * vp.gaze, vp.position - 0.1 * vp.gaze
     # on the patch's edge (a corner, where eq. 25 is largest), facing out of it
     assert m.voxel_entropy([ahead])[0] == 7.0 and m.voxel_entropy([behind])[0] < 7.0
@@ -104,7 +105,7 @@ def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
     behind[21:] = 1.0                                            # the voxels past the wall
     got = {}
     for aware in (False, True):
-        ctx = SelectionContext(m, pose, R, ALPHA, [mate], ExploreParams(occlusion_aware=aware))
+        ctx = SelectionContext(m, pose, R, ALPHA, [mate], ExploreParams(frontier_views="fallback", occlusion_aware=aware))
         i = int(np.flatnonzero(np.all(np.isclose(ctx.candidates.centres, [1.55, 0.55, 0.35]), axis=1))[0])
         assert ctx.gaze_bins[i] == 0                             # facing the wall (+x): no gradient here
         sums, _, counts = ctx.cone_sums(behind[None], [i])
@@ -117,7 +118,7 @@ def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
 def test_occlusion_aware_selection_prefers_views_not_behind_walls(wall_map):
     pose = Pose([1.05, 0.55, 0.35])
     for aware in (False, True):
-        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(occlusion_aware=aware, path="straight"))
+        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(frontier_views="fallback", occlusion_aware=aware, path="straight"))
         assert vp is not None and vp.terms["visible_entropy"] > 0
 
 
@@ -130,14 +131,14 @@ def test_strategies_plug_in_by_name(half_map):
         return ctx.viewpoint(i, 0.0, {"cost": float(ctx.cost[i])})
     try:
         pose = Pose([1.05, 1.25, 0.35])
-        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=name)
+        vp = select_viewpoint(half_map, pose, R, ALPHA, strategy=name, params=EQ33)
         assert np.allclose(vp.position, [1.05, 1.25, 0.35]) and vp.terms["cost"] == pytest.approx(0.0, abs=1e-12)
         with pytest.raises(ValueError, match="already registered"):
             register_strategy(name)(nearest)
     finally:
         STRATEGIES.pop(name)
     with pytest.raises(ValueError, match="unknown strategy 'greedy'.*coordinated.*uncoordinated"):
-        select_viewpoint(half_map, pose, R, ALPHA, strategy="greedy")
+        select_viewpoint(half_map, pose, R, ALPHA, strategy="greedy", params=EQ33)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -147,7 +148,7 @@ def test_strategies_plug_in_by_name(half_map):
 ])
 def test_bad_input_is_a_value_error_naming_the_argument(half_map, kwargs, match):
     args = {"m": half_map, "pose": Pose([1.05, 1.25, 0.35]), "r": R, "alpha": ALPHA, "teammates": (),
-            "params": ExploreParams()}
+            "params": ExploreParams(frontier_views="fallback")}
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         select_viewpoint(**args)
@@ -168,8 +169,8 @@ def test_bad_teammates_and_poses():
 
 def test_sensor_plane_equals_the_level_one_for_a_level_sensor(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=0.3)
-    level = select_viewpoint(half_map, pose, R, ALPHA, None)
-    sensor = select_viewpoint(half_map, pose, R, ALPHA, None, ExploreParams(plane="sensor"))
+    level = select_viewpoint(half_map, pose, R, ALPHA, None, params=EQ33)
+    sensor = select_viewpoint(half_map, pose, R, ALPHA, None, ExploreParams(frontier_views="fallback", plane="sensor"))
     assert np.array_equal(level.index, sensor.index) and np.allclose(level.gaze, sensor.gaze)
     assert level.utility == pytest.approx(sensor.utility)
 
@@ -179,7 +180,7 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
     mates = [Teammate(Pose([2.05, 1.05, 0.35], yaw=0.0), R, ALPHA),
              Teammate(Pose([1.05, 2.05, 0.35], yaw=np.pi / 2), R, 0.4),
              Teammate(Pose([0.55, 1.55, 0.35], yaw=2.0), 1.5, ALPHA)]
-    params = ExploreParams(kappa=0.001)
+    params = ExploreParams(frontier_views="fallback", kappa=0.001)
     vp = select_viewpoint(quadrant_map, pose, R, ALPHA, mates, params)
     ctx = SelectionContext(quadrant_map, pose, R, ALPHA, mates, params)
     sums, flags, _ = ctx.cone_sums(ctx.team_weights)
@@ -193,16 +194,16 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
 
 def test_interference_switch_keeps_eta_at_one(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)
-    big_xi = ExploreParams(xi_bits=1e9, kappa=0.0)                # λ ≈ 1: only η and ρ see the teammate
+    big_xi = ExploreParams(frontier_views="fallback", xi_bits=1e9, kappa=0.0)                # λ ≈ 1: only η and ρ see the teammate
     alone = select_viewpoint(half_map, pose, R, ALPHA, params=big_xi)
     mate = Teammate(Pose(alone.position + 1.0 * alone.gaze), R, ALPHA, 0.205)   # in that view, off the path
     with_eta = select_viewpoint(half_map, pose, R, ALPHA, [mate], params=big_xi)
     without = select_viewpoint(half_map, pose, R, ALPHA, [mate],
-                               params=ExploreParams(xi_bits=1e9, kappa=0.0, non_interference=False))
+                               params=ExploreParams(frontier_views="fallback", xi_bits=1e9, kappa=0.0, non_interference=False))
     assert without.terms["eta"] == 1.0
     assert without.utility == pytest.approx(alone.utility, rel=1e-4)   # λ is 1 to within MI / ξ
     # with η the view holding the teammate loses: another is taken, or it is taken at a lower utility
     assert with_eta.utility < alone.utility or not np.allclose(with_eta.position, alone.position)
     assert with_eta.utility <= alone.utility
     with pytest.raises(ValueError, match="non_interference"):
-        ExploreParams(non_interference="no")
+        ExploreParams(frontier_views="fallback", non_interference="no")

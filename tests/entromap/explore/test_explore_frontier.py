@@ -1,0 +1,79 @@
+"""Views of the 3-D frontier anywhere in the map: the fallback of every strategy, and when a robot is done."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.agent import FALLBACK_TRIES, SurveyController
+from entromap.body import RobotBody
+from entromap.explore import ExploreParams, Pose, SelectionContext, select_viewpoint
+from entromap.explore.frontier import frontier_voxels, view_frontier
+from entromap.geometry import pack_keys, unpack_keys
+
+from explore_maps import EPS, explore_columns
+
+R, ALPHA = 2.0, 0.5
+
+
+def corridor_map(explored_to: int = 30):
+    """6 x 1.2 m corridor explored from x = 0 up to column ``explored_to``: the frontier is at its end."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 1.2, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(explored_to) for j in range(12)])
+
+
+def test_the_3d_frontier_is_the_unobserved_voxels_beside_known_free_ones():
+    m = corridor_map()
+    ctx = SelectionContext(m, Pose([0.55, 0.65, 0.35]), R, ALPHA, search_radius=7.0)
+    found = frontier_voxels(ctx)
+    x = ctx.grid.center(found.local + ctx.lo)[:, 0]
+    assert len(x) > 0 and np.allclose(x, 3.05)                 # the first unexplored column
+    assert np.all(found.gradient > 0) and np.all(found.gradient <= 1)
+
+
+def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
+    m = corridor_map()
+    pose = Pose([0.55, 0.65, 0.35])                             # 2.5 m away, beyond N_Γ(x, r = 1)
+    vp = view_frontier(SelectionContext(m, pose, 1.0, ALPHA), coordinate=False)
+    assert vp is not None and vp.terms["fallback"] == 1.0 and vp.path is not None
+    assert 2.0 <= vp.position[0] < 3.05 and vp.gaze @ [1, 0, 0] > 0.9
+    assert vp.path.waypoints[-1][0] == pytest.approx(vp.position[0] - 0.1, abs=1e-9)   # base behind the sensor
+    seen = m.grid.center(unpack_keys(vp.targets))
+    assert len(seen) > 0 and np.allclose(seen[:, 0], 3.05)       # what it goes to see: the frontier
+
+
+def test_the_paper_method_goes_there_when_its_neighbourhood_is_exhausted_or_worth_less():
+    m = corridor_map()
+    pose = Pose([0.55, 0.65, 0.35])
+    for mode in ("fallback", "compete"):
+        vp = select_viewpoint(m, pose, 1.0, ALPHA, params=ExploreParams(frontier_views=mode))
+        assert vp is not None and vp.position[0] > 1.5          # N_Γ(x, 1 m) is all explored: it goes on
+
+
+def test_a_map_with_no_frontier_left_gives_no_viewpoint():
+    m = corridor_map(explored_to=60)
+    for strategy in ("coordinated", "uncoordinated", "nearest-frontier", "utility-reduction", "coverage"):
+        assert select_viewpoint(m, Pose([0.55, 0.65, 0.35]), R, ALPHA, strategy=strategy,
+                                params=ExploreParams(frontier_views="fallback")) is None
+
+
+def test_frontier_voxels_given_up_on_are_left_out():
+    m = corridor_map()
+    ctx = SelectionContext(m, Pose([0.55, 0.65, 0.35]), 1.0, ALPHA)
+    every = pack_keys(frontier_voxels(SelectionContext(m, ctx.pose, 1.0, ALPHA, search_radius=7.0)).local
+                      + ctx.grid.lo_index)
+    assert view_frontier(ctx, coordinate=False, ignore=set(every.tolist())) is None
+
+
+def test_the_robot_gives_up_on_voxels_it_went_to_see_and_did_not_then_is_done():
+    m = corridor_map()
+    agent = SurveyController(0, m, RobotBody(), explore=ExploreParams(frontier_views="fallback"))
+    pose = Pose([0.55, 0.65, 0.35])
+    for _ in range(FALLBACK_TRIES):                             # it goes, but nothing new is ever observed
+        vp, announcement = agent.select_next(pose)
+        assert vp is not None and vp.targets is not None and announcement.position == pytest.approx((0.45, 0.65))
+    rounds = 0
+    while vp is not None and rounds < 50:
+        vp, announcement = agent.select_next(pose)
+        rounds += 1
+    assert vp is None and agent.done and agent.unseeable
+    assert announcement is not None                             # where it stays, said once
+    assert agent.select_next(pose) == (None, None)
