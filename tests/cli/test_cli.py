@@ -23,6 +23,7 @@ def mission_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_mission_writes_every_output(mission_dir):
     names = {p.name for p in mission_dir.iterdir()}
     assert {"summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl", "entropy.png",
@@ -30,6 +31,7 @@ def test_mission_writes_every_output(mission_dir):
     assert not any(n.startswith(".") for n in names)
 
 
+@pytest.mark.slow
 def test_summary_has_the_documented_fields(mission_dir):
     s = json.loads((mission_dir / "summary.json").read_text())
     for field in SUMMARY_FIELDS:
@@ -40,6 +42,7 @@ def test_summary_has_the_documented_fields(mission_dir):
     assert 0 < s["accuracy"]["occupied_precision"] <= 1
 
 
+@pytest.mark.slow
 def test_outputs_load_back(mission_dir):
     m = VoxelMap.load(mission_dir / "map.npz")
     s = json.loads((mission_dir / "summary.json").read_text())
@@ -51,6 +54,7 @@ def test_outputs_load_back(mission_dir):
     assert (mission_dir / "map.wrl").read_text().startswith("#VRML V2.0 utf8")
 
 
+@pytest.mark.slow
 def test_config_toml_reruns_the_same_mission(mission_dir, tmp_path):
     out = tmp_path / "again"
     result = CliRunner().invoke(main, ["mission", "--config", str(mission_dir / "config.toml"), "--out", str(out),
@@ -63,6 +67,7 @@ def test_config_toml_reruns_the_same_mission(mission_dir, tmp_path):
     assert a == b
 
 
+@pytest.mark.slow
 def test_info_and_export(mission_dir, tmp_path):
     runner = CliRunner()
     result = runner.invoke(main, ["info", str(mission_dir / "map.npz")])

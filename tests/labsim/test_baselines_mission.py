@@ -4,6 +4,8 @@ import pytest
 from labsim.mission.config import MissionConfig
 from labsim.mission.runner import MissionRunner
 
+pytestmark = pytest.mark.slow     # whole missions
+
 
 @pytest.fixture(scope="module", params=["nearest-frontier", "utility-reduction", "coverage"])
 def mission(request):
@@ -23,7 +25,8 @@ def test_most_of_the_free_volume_is_observed(mission):
     # nearest-frontier and utility-reduction search the sensor's plane only, so they stop with
     # the floor and ceiling layers near the walls unseen (about 85% observed); coverage sees ~99%.
     assert mission["accuracy"]["observed_free_share"] > 0.8
-    assert mission["accuracy"]["occupied_precision"] > 0.8
+    # (scored without the free face layer at the floor and walls, which held most agreements before)
+    assert mission["accuracy"]["occupied_precision"] > 0.7
 
 
 def test_entropy_falls_well_below_the_start(mission):

@@ -27,6 +27,7 @@ def _comparable(summary):
                       sort_keys=True)
 
 
+@pytest.mark.slow
 def test_the_last_checkpoint_is_a_loadable_team_map_with_the_mission_state(checkpointed):
     out, result = checkpointed
     assert [p.name for p in out.iterdir()] == [CHECKPOINT]
@@ -41,6 +42,7 @@ def test_the_last_checkpoint_is_a_loadable_team_map_with_the_mission_state(check
     assert len(state["robots"]) == 2 and all(len(r["keyframes"]) > 1 for r in state["robots"])
 
 
+@pytest.mark.slow
 def test_a_resumed_mission_ends_exactly_as_the_uninterrupted_one(checkpointed):
     out, result = checkpointed
     runner = MissionRunner.resume(out)
@@ -63,6 +65,7 @@ def test_no_folder_or_interval_zero_writes_no_checkpoint(tmp_path):
         MissionConfig(checkpoint_interval_s=-1.0)
 
 
+@pytest.mark.slow
 def test_damaged_checkpoints_are_value_errors(checkpointed, tmp_path):
     out, _ = checkpointed
     raw = (out / CHECKPOINT).read_bytes()

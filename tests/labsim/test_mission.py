@@ -8,6 +8,8 @@ from entromap.bus import ChannelParams
 from labsim.mission.config import Fault, MissionConfig
 from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
 
+pytestmark = pytest.mark.slow     # whole missions
+
 QUICK = dict(sensor="raycast", max_time_s=900.0, stop_entropy_fraction=0.75)
 
 

@@ -10,6 +10,8 @@ from labsim.experiments.sweep import RunKey, plan, run_sweep
 from labsim.mission.config import MissionConfig
 from labsim.mission.runner import WALL_CLOCK_FIELDS
 
+pytestmark = pytest.mark.slow     # whole missions
+
 BASE = MissionConfig(sensor="raycast", max_time_s=300.0, stop_entropy_fraction=0.88)
 
 
