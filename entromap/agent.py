@@ -154,7 +154,8 @@ class SurveyController:
                 self.obstacles = []
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=self.explore, strategy=self.strategy, body=self.body,
-                                  obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid)
+                                  obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid,
+                                  sensor_range=self.params.max_range_m)
             if vp is not None and vp.path is not None:
                 break
         was_done, self.done = self.done, vp is None or vp.path is None

@@ -229,13 +229,13 @@ def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
     return Frontier3D(local, drop[tuple(local.T)] / (np.sqrt(2.0) * np.log2(ctx.map.bins)))
 
 
-def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoint | None:
+def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_range: float | None = None) -> Viewpoint | None:
     """Beyond the paper: the nearest place in all the map from which the camera sees the 3-D frontier.
 
     The places are the floor cells the robot's planner reaches with room for its
     body (:attr:`SelectionContext.path_field`), with the sensor at its current
     height; a frontier voxel (:func:`frontier_voxels`) is seen from one when it
-    lies within r and the camera's vertical field (at the heading that faces it:
+    lies within ``sensor_range`` (r by default) and the camera's vertical field (at the heading that faces it:
     the platform turns) with a line of sight crossing no probably covered voxel
     (:mod:`entromap.explore.sight`). The place maximises eq. (33)'s argument
     with the frontier's gradient: max ‖∇H‖_N of the frontier voxels it sees ·
@@ -282,6 +282,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoi
     blocked = whole.expected_coverage > FREE_BELOW
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
+    reach = ctx.r if sensor_range is None else float(sensor_range)
     kappa, g_max = ctx.params.kappa, float(grad[0])
     value, k, left = -np.inf, -1, CHUNKS_PAST_FIRST
     for start in range(0, len(cells), SPOT_CHUNK):
@@ -289,14 +290,14 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=()) -> Viewpoi
             break                                  # no place farther on can do better, or past the horizon
         left -= k >= 0
         chunk = slice(start, start + SPOT_CHUNK)
-        first = first_visible(spots[chunk], targets, blocked, origin, eps, ctx.r, tan_low, tan_high)
+        first = first_visible(spots[chunk], targets, blocked, origin, eps, reach, tan_low, tan_high)
         v = np.where(first >= 0, grad[first] * rho[chunk] - kappa * cost[chunk], -np.inf)
         j = int(np.argmax(v))
         if v[j] > value:
             value, k = float(v[j]), start + j
     if k < 0:
         return None
-    seen = np.array([sees(spots[k], t, blocked, origin, eps, ctx.r, tan_low, tan_high) for t in targets])
+    seen = np.array([sees(spots[k], t, blocked, origin, eps, reach, tan_low, tan_high) for t in targets])
     toward = np.append((targets[seen] - spots[k])[:, :2].mean(axis=0), 0.0)
     gaze = toward / np.linalg.norm(toward) if np.linalg.norm(toward) > 1e-9 else ctx.p    # straight below: as now
     terms = {"gradient": float(grad[seen].max()), "rho": float(rho[k]), "cost": float(cost[k]),

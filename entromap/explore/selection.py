@@ -56,7 +56,7 @@ def register_strategy(name: str, team_aware: bool = True):
 
 def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                      strategy: str = "coordinated", body: RobotBody | None = None, obstacles=(),
-                     ignore=(), avoid_teammates: bool = True) -> Viewpoint | None:
+                     ignore=(), avoid_teammates: bool = True, sensor_range: float | None = None) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
@@ -80,6 +80,8 @@ def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params
         Packed keys of voxels the fallback no longer tries to see.
     avoid_teammates : bool
         Whether the planner keeps out of the teammates' bodies (see :class:`SelectionContext`).
+    sensor_range : float, optional
+        How far the sensor sees at most, m, for views of the frontier (r by default).
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
@@ -88,7 +90,7 @@ def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params
     vp = STRATEGIES[strategy](ctx)
     if vp is not None and not (strategy in EQ33_STRATEGIES and ctx.params.frontier_views == "compete"):
         return vp
-    far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore)
+    far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore, sensor_range)
     return far if vp is None or (far is not None and far.utility > vp.utility) else vp
 
 
