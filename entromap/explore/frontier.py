@@ -20,7 +20,7 @@ from entromap.explore.cost import cost_factor
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
 from entromap.explore.reachability import reachability
-from entromap.explore.sight import first_visible, sees
+from entromap.explore.sight import sees, visible_counts
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
 
@@ -238,9 +238,13 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     lies within ``sensor_range`` (r by default) and the camera's vertical field (at the heading that faces it:
     the platform turns) with a line of sight crossing no probably covered voxel
     (:mod:`entromap.explore.sight`). The place maximises eq. (33)'s argument
-    with the frontier's gradient: max ‖∇H‖_N of the frontier voxels it sees ·
-    ρ (eq. 30, along the path) − κ·ϑ (eq. 32, the path's length), the nearest
-    winning ties; the robot gazes at the mean direction of those it sees. With
+    with the frontier's gradient, scaled by how much of a view the frontier
+    fills: max ‖∇H‖_N of the n frontier voxels it sees (eq. 27) · min(1, n / A) ·
+    ρ (eq. 30, along the path) − κ·ϑ (eq. 32, the path's length), with
+    A = π (r tan α / ε)² the voxels across a view at range r; the nearest wins
+    ties, and the robot gazes at the mean direction of those it sees. (So a
+    pocket of a few unseen voxels is worth less than refining a view nearby,
+    a doorway onto an unexplored room more.) With
     ``coordinate``, frontier voxels in a teammate's announced visible region W_i
     (eq. 18) are left to it while others remain; ``ignore`` (packed voxel keys)
     are left out — voxels the robot went to see and could not. None when no
@@ -283,6 +287,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
     reach = ctx.r if sensor_range is None else float(sensor_range)
+    face = np.pi * (ctx.r * np.tan(ctx.alpha) / eps) ** 2     # voxels across a view at range r
     kappa, g_max = ctx.params.kappa, float(grad[0])
     value, k, left = -np.inf, -1, CHUNKS_PAST_FIRST
     for start in range(0, len(cells), SPOT_CHUNK):
@@ -290,8 +295,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
             break                                  # no place farther on can do better, or past the horizon
         left -= k >= 0
         chunk = slice(start, start + SPOT_CHUNK)
-        first = first_visible(spots[chunk], targets, blocked, origin, eps, reach, tan_low, tan_high)
-        v = np.where(first >= 0, grad[first] * rho[chunk] - kappa * cost[chunk], -np.inf)
+        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocked, origin, eps, reach, tan_low, tan_high)
+        v = np.where(counts > 0, g_seen * np.minimum(1.0, counts / face) * rho[chunk] - kappa * cost[chunk], -np.inf)
         j = int(np.argmax(v))
         if v[j] > value:
             value, k = float(v[j]), start + j

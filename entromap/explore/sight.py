@@ -43,16 +43,17 @@ def line_clear(sx, sy, sz, px, py, pz, blocked, origin, eps) -> bool:
 
 
 @numba.njit(cache=True)
-def first_visible(spots, targets, blocked, origin, eps, max_range, tan_low, tan_high):
-    """For each sensor spot (S, 3), the first of the ``targets`` (T, 3) it has in view with a clear
-    line (so with targets in order of preference, the best it sees), or −1: (S,) int64."""
-    out = np.full(spots.shape[0], -1, dtype=np.int64)
+def visible_counts(spots, targets, weights, blocked, origin, eps, max_range, tan_low, tan_high):
+    """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, and
+    the largest of their ``weights`` (T,): two (S,) arrays."""
+    counts = np.zeros(spots.shape[0], dtype=np.int64)
+    best = np.zeros(spots.shape[0])
     for s in range(spots.shape[0]):
         for t in range(targets.shape[0]):
             if sees(spots[s], targets[t], blocked, origin, eps, max_range, tan_low, tan_high):
-                out[s] = t
-                break
-    return out
+                counts[s] += 1
+                best[s] = max(best[s], weights[t])
+    return counts, best
 
 
 @numba.njit(cache=True)

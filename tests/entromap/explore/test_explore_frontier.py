@@ -35,7 +35,7 @@ def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
     vp = view_frontier(SelectionContext(m, pose, 1.0, ALPHA), coordinate=False)
     assert vp is not None and vp.terms["fallback"] == 1.0 and vp.path is not None
     assert 2.0 <= vp.position[0] < 3.05 and vp.gaze @ [1, 0, 0] > 0.9
-    assert vp.path.waypoints[-1][0] == pytest.approx(vp.position[0] - 0.1, abs=1e-9)   # base behind the sensor
+    assert vp.path.waypoints[-1] == pytest.approx(vp.position[:2] - 0.1 * vp.gaze[:2])   # base behind the sensor
     seen = m.grid.center(unpack_keys(vp.targets))
     assert len(seen) > 0 and np.allclose(seen[:, 0], 3.05)       # what it goes to see: the frontier
 
