@@ -33,6 +33,8 @@ class RobotBody:
     """Tilt of the sensor towards the floor (the Scout's stereo head: 12°), rad."""
     vertical_half_fov_rad: float = 0.4086
     """Half the camera's vertical field of view (160x120 px at 60° horizontal: 23.4°), rad."""
+    horizontal_half_fov_rad: float = 0.5236
+    """Half the camera's horizontal field of view (30°), rad."""
 
     def __post_init__(self):
         positive("RobotBody.radius_m", self.radius_m)
@@ -41,6 +43,7 @@ class RobotBody:
         positive("RobotBody.sensor_height_m", self.sensor_height_m)
         number("RobotBody.sensor_pitch_rad", self.sensor_pitch_rad, -np.pi / 2, np.pi / 2)
         number("RobotBody.vertical_half_fov_rad", self.vertical_half_fov_rad, 0.0, np.pi / 2, lo_open=True)
+        number("RobotBody.horizontal_half_fov_rad", self.horizontal_half_fov_rad, 0.0, np.pi, lo_open=True)
 
     def elevation_range(self) -> tuple[float, float]:
         """Lowest and highest elevation the sensor sees (rad): its pitch ± half its vertical field."""

@@ -165,7 +165,7 @@ class Robot:
         """The platform as the robot software knows it: footprint, height, sensor mount."""
         half_fov = math.atan(math.tan(math.radians(CAMERA_HFOV_DEG) / 2) * CAMERA_HEIGHT / CAMERA_WIDTH)
         return RobotBody(self.body_radius, self.height, float(self._rig_offset[0]), float(self._rig_offset[2]),
-                         self.head_pitch_rad, half_fov)
+                         self.head_pitch_rad, half_fov, math.radians(CAMERA_HFOV_DEG) / 2)
 
     # --- pose -------------------------------------------------------------------------------
     def base_pose(self) -> tuple[float, float, float]:

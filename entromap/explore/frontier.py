@@ -242,7 +242,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     fills: max ‖∇H‖_N of the n frontier voxels it sees (eq. 27) · min(1, n / A) ·
     ρ (eq. 30, along the path) − κ·ϑ (eq. 32, the path's length), with
     A = π (r tan α / ε)² the voxels across a view at range r; the nearest wins
-    ties, and the robot gazes at the mean direction of those it sees. (So a
+    ties, and the robot gazes where its camera's horizontal field holds most of
+    them (those are what it goes to see). (So a
     pocket of a few unseen voxels is worth less than refining a view nearby,
     a doorway onto an unexplored room more.) With
     ``coordinate``, frontier voxels in a teammate's announced visible region W_i
@@ -303,8 +304,22 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     if k < 0:
         return None
     seen = np.array([sees(spots[k], t, blocked, origin, eps, reach, tan_low, tan_high) for t in targets])
-    toward = np.append((targets[seen] - spots[k])[:, :2].mean(axis=0), 0.0)
-    gaze = toward / np.linalg.norm(toward) if np.linalg.norm(toward) > 1e-9 else ctx.p    # straight below: as now
+    gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
     terms = {"gradient": float(grad[seen].max()), "rho": float(rho[k]), "cost": float(cost[k]),
              "distance_m": float(distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
     return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+
+
+def _best_heading(spot, targets, seen, half_fov: float, default) -> tuple[np.ndarray, np.ndarray]:
+    """The gaze in Γ (of 72 headings) whose horizontal field holds most of the ``seen`` targets, and
+    which of them it holds; targets straight above or below count for every heading."""
+    offset = (targets - spot)[:, :2]
+    azimuth = np.arctan2(offset[:, 1], offset[:, 0])
+    overhead = np.hypot(offset[:, 0], offset[:, 1]) < 1e-9
+    headings = np.arange(72) * (2 * np.pi / 72)
+    inside = (np.abs(np.remainder(azimuth[None] - headings[:, None] + np.pi, 2 * np.pi) - np.pi) <= half_fov) \
+        | overhead[None]
+    best = int(np.argmax((inside & seen[None]).sum(axis=1)))
+    if not (inside[best] & seen).any():
+        return np.asarray(default, dtype=np.float64), seen
+    return np.array([np.cos(headings[best]), np.sin(headings[best]), 0.0]), inside[best] & seen
