@@ -35,6 +35,9 @@ from entromap.validate import integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
+RETRY_POLLS = 10
+"""A done robot tries, every this many selections (30 s at the mission's 3 s), whether forgetting its
+sonar obstacles or planning through its teammates opens a way."""
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,7 @@ class SurveyController:
         self.unseeable: set[int] = set()
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
+        self._done_polls = 0
         self.done = False
 
     # -- map updating ------------------------------------------------------------
@@ -145,11 +149,16 @@ class SurveyController:
 
         Nowhere to go may come of the planner's obstacles rather than the map: what the sonars
         stopped it at (stale, or misplaced) or teammates standing in the way, which will move. So
-        before it is done the robot forgets the first and then plans through the second (its
-        platform stops short of a teammate that is still there).
+        a robot that has been done for :data:`RETRY_POLLS` selections tries once without the first
+        and then through the second (its platform stops short of a teammate still there).
         """
         self._note_unseen()
-        for forget, avoid in ((False, True), (True, True), (True, False)):
+        relax = ((False, True),)
+        if self.done:
+            self._done_polls += 1
+            if self._done_polls % RETRY_POLLS == 0:
+                relax = ((False, True), (True, True), (True, False))
+        for forget, avoid in relax:
             if forget:
                 self.obstacles = []
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
@@ -159,6 +168,8 @@ class SurveyController:
             if vp is not None and vp.path is not None:
                 break
         was_done, self.done = self.done, vp is None or vp.path is None
+        if not self.done:
+            self._done_polls = 0
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
         at = (float(here[0]), float(here[1]))
         if self.done:

@@ -59,7 +59,7 @@ def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     params = ctx.params
     radius = max(ctx.r, map_radius(ctx.map, ctx.pose.position)) if whole_map else ctx.search_radius
     params = replace(params, occlusion_aware=True)
-    return SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, params, search_radius=radius)
+    return ctx.widened(radius, params)
 
 
 @register_strategy("nearest-frontier", team_aware=False)

@@ -219,6 +219,13 @@ class SelectionContext:
             return self.candidates.distance[which]
         return self.path_field.distance_to(self.base_goals(which, gaze))
 
+    def widened(self, search_radius: float, params: ExploreParams | None = None) -> "SelectionContext":
+        """The same robot, map, team, body and obstacles, with candidates within ``search_radius``
+        (and other ``params``, if given)."""
+        return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
+                                self.params if params is None else params, search_radius=search_radius,
+                                body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates)
+
     # -- navigation over the robot's own map -------------------------------------------
     @property
     def base(self) -> np.ndarray:

@@ -251,9 +251,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     are left out — voxels the robot went to see and could not. None when no
     place sees any.
     """
-    whole = SelectionContext(ctx.map, ctx.pose, ctx.r, ctx.alpha, ctx.teammates, ctx.params,
-                             search_radius=max(ctx.r, map_radius(ctx.map, ctx.pose.position)), body=ctx.body,
-                             obstacles=ctx.obstacles, avoid_teammates=ctx.avoid_teammates)
+    whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))
     if ctx.grid.bounds is not None:
         whole.path_field = ctx.path_field        # the same grid: the bounds
         whole.timings["path_field"] = ctx.timings.get("path_field", 0.0)

@@ -10,9 +10,9 @@ plan is remade as the map fills) or obstacles, by parameter.
 
 The robot's own footprint never blocks itself: evidence inside the body where
 it stands is the robot's own noise (or a teammate's scan of it), so it is
-ignored, and cells that the inflation alone blocks around the robot stay
-passable at a higher cost, so that a robot closer than the margin to an
-obstacle can leave.
+ignored, and cells around the robot that the inflation alone blocks, and that
+are no nearer an obstacle than it is, stay passable at a higher cost, so that
+a robot closer than the margin to an obstacle can leave (but not close in).
 """
 from __future__ import annotations
 
@@ -126,6 +126,9 @@ class Traversability:
         self.cost = np.where(fits, 1.0, np.inf)
         if position is not None:
             around = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= self.reach_m * (1 + _TOL)
+            cell, on_grid = self.cells(p)
+            if on_grid[0]:      # leaving, not closing in: no nearer an obstacle than it stands
+                around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * eps
             self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
         self.passable_cells = np.isfinite(self.cost)
         self.coverage = disc_maximum(coverage, self.reach_m / eps)

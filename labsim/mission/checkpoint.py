@@ -162,7 +162,7 @@ def _agent_state(agent) -> dict:
                            m.body_radius, m.position.tolist()] for j, m in agent.teammates.items()],
             "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles],
             "unseeable": sorted(agent.unseeable), "tries": [[k, v] for k, v in agent._tries.items()],
-            "aimed_at": agent._aimed_at.tolist()}
+            "aimed_at": agent._aimed_at.tolist(), "done_polls": agent._done_polls}
 
 
 def _restore_agent(agent, s: dict) -> None:
@@ -173,6 +173,7 @@ def _restore_agent(agent, s: dict) -> None:
     agent.unseeable = {int(k) for k in s["unseeable"]}
     agent._tries = {int(k): int(v) for k, v in s["tries"]}
     agent._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
+    agent._done_polls = int(s["done_polls"])
 
 
 def _viewpoint(v) -> list:
