@@ -19,7 +19,8 @@ def run(**kw):
 
 @pytest.fixture(scope="module")
 def one_robot():
-    return run(robots=1)
+    # alone, a robot first goes to see every room's frontier: 0.8 H0 takes it over 900 s in the lab
+    return run(robots=1, max_time_s=1800.0)
 
 
 @pytest.fixture(scope="module")
