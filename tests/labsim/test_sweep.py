@@ -248,7 +248,10 @@ def test_ctrl_c_stops_compare_with_exit_130_and_stores_no_interrupted_run(tmp_pa
     out = tmp_path / "c"
     proc = subprocess.Popen([str(exe), "compare", "--robots", "1", "--strategies", "coordinated", "--seeds", "2",
                              "--sensor", "raycast", "--max-time", "3000", "--workers", str(workers), "--out", str(out)],
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            # as from a terminal: the full suite was seen to leave SIGINT ignored in this process,
+                            # and an ignored signal stays ignored across exec
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     while "2 runs" not in proc.stderr.readline():       # the sweep has started its missions
         assert proc.poll() is None
     time.sleep(2.0)
