@@ -341,8 +341,8 @@ class SelectionContext:
 
     @property
     def clearance_radius(self) -> float:
-        """Radius of the body the straight path is checked with: ``body_radius + standoff_m``, m."""
-        return self.params.body_radius + self.params.standoff_m
+        """Radius of the body the paths are checked with: the body's radius + ``standoff_m``, m."""
+        return self.body.radius_m + self.params.standoff_m
 
     @_timed
     def reachability(self, which=None, teammates: bool = True, coverage=None, bodies=None, gaze=None) -> np.ndarray:

@@ -292,7 +292,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     for start in range(0, len(cells), SPOT_CHUNK):
         if g_max - kappa * cost[start] <= value or left < 0:
             break                                  # no place farther on can do better, or past the horizon
-        left -= k >= 0
+        if k >= 0:                                 # the horizon counts from the first place that sees some
+            left -= 1
         chunk = slice(start, start + SPOT_CHUNK)
         counts, g_seen = visible_counts(spots[chunk], targets, grad, blocked, origin, eps, reach, tan_low, tan_high)
         v = np.where(counts > 0, g_seen * np.minimum(1.0, counts / face) * rho[chunk] - kappa * cost[chunk], -np.inf)

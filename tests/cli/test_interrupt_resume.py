@@ -1,6 +1,5 @@
 """Ctrl-C, kill -9 and --resume of `entromap mission`, against the real command in a subprocess."""
 import json
-import os
 import signal
 import subprocess
 import sys
