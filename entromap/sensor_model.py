@@ -59,18 +59,14 @@ class SensorModel:
     """Free evidence is withheld within this many σ in front of the end point."""
     count_cap: int = 255
     """Largest stored count per class (uint8 storage); beyond it both counts halve."""
-    evidence: str = "per-scan"
+    evidence: str = "per-ray"
     """``"per-ray"``: each ray is an observation of every voxel it meets; ``"per-scan"``: each
     voxel is observed once per scan, hit winning (see the module docstring).
 
-    ``benchmarks/bench_evidence.py`` (README, "The map's evidence") finds per-ray maps the
-    more accurate on the default stereo mission: coverage error 0.061 against 0.088,
-    calibration error 0.036 against 0.076 (per-scan maps call voxels 0.96 covered whose
-    true coverage is 0.56), occupied recall within one voxel 0.90 against 0.99. Per-scan
-    stays the default for now because the path planner treats a voxel as an obstacle only
-    above E[C] = 0.5 (``entromap.navigation.COVERED_ABOVE``), and per-ray maps, which
-    rate a partly covered surface voxel at its partial coverage, leave obstacle faces
-    below it: a robot then plans through them and stalls."""
+    Per-ray is the default because its maps are the more accurate in coverage, the map's own
+    quantity (``benchmarks/bench_evidence.py``, README "The map's evidence"): per-scan's
+    hit-wins rule rates every voxel a ray ends in as if each scan found it covered, so its
+    maps call voxels 0.96 covered whose true coverage is 0.56."""
     max_rays_per_voxel: int = 4
     """Per-ray mode: most observations of each class one scan adds to one voxel.
 
@@ -106,6 +102,19 @@ class SensorModel:
     def rays_per_scan(self) -> int:
         """Most observations of one class a scan adds to a voxel: 1 per scan, or the per-ray cap."""
         return self.max_rays_per_voxel if self.evidence == "per-ray" else 1
+
+    @property
+    def obstacle_coverage(self) -> float:
+        """E[C] above which an observed voxel is probably covered enough to obstruct a body.
+
+        Per-scan evidence reads surfaces high (hit wins), so the pdf's own midpoint, 1/2,
+        separates them. Per-ray evidence estimates the covered *share*, and a surface
+        crosses a voxel at any offset, so a voxel holding one is often less than half
+        covered: above 1/4 instead. Measured on the band voxels of 600–900 s ray-cast
+        missions of two robots (lab and storeroom): 0.4 % and 1.1 % of free voxels lie
+        above 1/4, and 94 % and 96 % of the voxels more than half covered do.
+        """
+        return 0.5 if self.evidence == "per-scan" else 0.25
 
     @property
     def free_margin_m(self) -> float:

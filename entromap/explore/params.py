@@ -19,10 +19,10 @@ class ExploreParams:
 
     The defaults suit the paper's setting (Scout robots, ε = 0.1 m, b = 128,
     r ≈ 2 m, α ≈ 0.5 rad, a 0.7 m high volume) and this project's sensor model
-    with its default per-scan evidence, under which one scan lowers an unexplored
-    voxel's entropy by 0.22 bits (7 → 6.78), so a frontier seen once has a gradient
-    (eq. 27) of 0.022; per-ray evidence (four observations a scan, 7 → 5.91 bits,
-    gradient 0.11) needs the κ given below.
+    with its default per-ray evidence, under which one scan gives an unexplored voxel
+    up to four observations and lowers its entropy by 1.09 bits (7 → 5.91), so a
+    frontier seen once has a gradient (eq. 27) of 0.11; per-scan evidence (one
+    observation a scan, 7 → 6.78 bits, gradient 0.022) needs the κ given below.
     """
 
     xi_bits: float = 2000.0
@@ -35,15 +35,15 @@ class ExploreParams:
     holds fewer bits per voxel under per-ray evidence, 5.9 after one scan against 6.8,
     so λ penalises overlap in explored space somewhat less.)"""
 
-    kappa: float = 0.005
-    """κ of eq. (33), cost sensitivity (utility per unit of ϑ). A frontier seen in one
-    scan beside unexplored space has a gradient of (7 − 6.78) / (√2 · 7) = 0.022 (eq. 27,
-    one observation per scan: the default per-scan evidence); behind an unexplored voxel
-    (ρ = 0.5) its utility is 0.011, and travelling the whole range r (ϑ = 1, eq. 32)
-    costs under half that, so cost breaks ties between similar frontiers but never vetoes
-    one within reach. With per-ray evidence one scan gives an unexplored voxel
-    ``max_rays_per_voxel`` = 4 observations, 7 → 5.91 bits, a gradient of 0.11, and the
-    same rule gives κ = 0.025."""
+    kappa: float = 0.025
+    """κ of eq. (33), cost sensitivity (utility per unit of ϑ). With the default per-ray
+    evidence one scan gives an unexplored voxel ``max_rays_per_voxel`` = 4 observations,
+    7 → 5.91 bits, so a frontier seen in one scan beside unexplored space has a gradient
+    of (7 − 5.91) / (√2 · 7) = 0.11 (eq. 27); behind an unexplored voxel (ρ = 0.5) its
+    utility is 0.055, and travelling the whole range r (ϑ = 1, eq. 32) costs under half
+    that, so cost breaks ties between similar frontiers but never vetoes one within
+    reach. Under per-scan evidence (one observation a scan, 7 → 6.78 bits, a gradient
+    of 0.022) the same rule gives κ = 0.005."""
 
     body_radius: float = 0.205
     """Radius of the robot's body (a vertical cylinder), m; the Nomad Scout's 0.41 m diameter."""

@@ -121,15 +121,14 @@ def test_a_ray_ending_on_a_far_face_is_a_hit_there_not_also_free(monkeypatch, ha
 def test_one_scan_is_worth_what_the_explore_defaults_assume():
     """ExploreParams.kappa and DEFAULT_THRESHOLD_BITS are derived from these figures."""
     entropy, _ = SensorModel().tables(BINS)
-    per_ray = SensorModel(evidence="per-ray")
-    assert per_ray.rays_per_scan == 4 and SensorModel().rays_per_scan == 1
+    assert SensorModel().rays_per_scan == 4 and SensorModel(evidence="per-scan").rays_per_scan == 1
     assert entropy[0, 4] == pytest.approx(5.906, abs=1e-3)           # one per-ray scan of an unexplored voxel
     assert entropy[0, 1] == pytest.approx(6.781, abs=1e-3)           # one per-scan observation
     drops = [entropy[0, n] - entropy[0, n + 1] for n in (0, 1, 2, 4, 8)]
     np.testing.assert_allclose(drops, [0.219, 0.331, 0.294, 0.215, 0.136], atol=1e-3)
     # κ: travelling the range r costs under half the utility of a frontier seen in one scan (ρ = 0.5)
     gradient = (7 - entropy[0, SensorModel().rays_per_scan]) / (np.sqrt(2) * 7)
-    assert gradient == pytest.approx(0.022, abs=1e-3)
+    assert gradient == pytest.approx(0.110, abs=1e-3)
     assert 0.4 * 0.5 * gradient < ExploreParams().kappa < 0.5 * 0.5 * gradient
 
 
