@@ -43,7 +43,7 @@ from entromap.explore.cost import cost_factor
 from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
-from entromap.explore.selection import register_strategy, utility
+from entromap.explore.selection import offer_runner_up, register_strategy, utility
 from entromap.explore.viewpoint import Viewpoint
 
 def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
@@ -86,6 +86,8 @@ def _nearest_frontier(ctx: SelectionContext) -> Viewpoint | None:
     k = int(np.argmin(targets.distance))
     i = int(targets.which[k])
     cost = float(cost_factor(targets.distance[k], ctx.r))
+    if ctx.trace is not None:
+        offer_runner_up(ctx, 1.0 / (1.0 + cost_factor(targets.distance, ctx.r)), k, targets.which, targets.gaze)
     terms = {"rho": float(targets.rho[k]), "cost": cost,
              "distance_m": float(targets.distance[k]), "frontier_targets": int(len(targets.which))}
     return ctx.viewpoint(i, 1.0 / (1.0 + cost), terms, gaze=targets.gaze[k])
@@ -148,6 +150,7 @@ def _utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     value = np.where(worth, reduced - ctx.params.utility_cost_beta * cost, -np.inf)
     k = int(np.argmax(value))
     i = int(targets.which[k])
+    offer_runner_up(ctx, value, k, targets.which, targets.gaze)
     terms = {"information": float(info[k]), "reduction": float(info[k] - reduced[k]), "rho": float(targets.rho[k]),
              "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0])}
     return ctx.viewpoint(i, float(value[k]), terms, gaze=targets.gaze[k])
@@ -203,6 +206,7 @@ def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
     if u[k] <= 0:
         return None
     i = int(which[k])
+    offer_runner_up(ctx, u, k, which, gaze)
     terms = {"coverage": float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
              "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0]),
              "shared_unobserved_voxels": float(sums[k, 1])}

@@ -25,6 +25,7 @@ from entromap.explore.params import ExploreParams
 from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
 from entromap.explore.reachability import reachability, swept_maxima
 from entromap.explore.team import Teammate, body_centre, body_layers
+from entromap.explore.trace import SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
 from entromap.explore.visibility import check_visibility, visible_voxels
 from entromap.navigation import Obstacle, Path, PathField, Traversability
@@ -94,11 +95,14 @@ class SelectionContext:
     avoid_teammates : bool
         Whether the planner keeps out of the teammates' bodies: where each
         stood as it announced, and where it said it was going.
+    trace : SelectionTrace, optional
+        Where strategies note their runner-up (:func:`~entromap.explore.selection.offer_runner_up`);
+        None (the default) skips that bookkeeping.
     """
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
-                 avoid_teammates: bool = True):
+                 avoid_teammates: bool = True, trace: SelectionTrace | None = None):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
@@ -124,6 +128,9 @@ class SelectionContext:
         self.body = RobotBody(radius_m=params.body_radius) if body is None else body
         self.obstacles = list(obstacles)
         self.avoid_teammates = bool(avoid_teammates)
+        if trace is not None and not isinstance(trace, SelectionTrace):
+            raise ValueError(f"trace must be a SelectionTrace, got {type(trace).__name__}")
+        self.trace = trace
         if not all(isinstance(o, Obstacle) for o in self.obstacles):
             raise ValueError("obstacles must be entromap.navigation.Obstacle discs")
         self.grid = m.grid
@@ -220,11 +227,12 @@ class SelectionContext:
         return self.path_field.distance_to(self.base_goals(which, gaze))
 
     def widened(self, search_radius: float, params: ExploreParams | None = None) -> "SelectionContext":
-        """The same robot, map, team, body and obstacles, with candidates within ``search_radius``
+        """The same robot, map, team, body, obstacles and trace, with candidates within ``search_radius``
         (and other ``params``, if given)."""
         return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
                                 self.params if params is None else params, search_radius=search_radius,
-                                body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates)
+                                body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates,
+                                trace=self.trace)
 
     # -- navigation over the robot's own map -------------------------------------------
     @property

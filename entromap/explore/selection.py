@@ -25,6 +25,7 @@ from entromap.explore.context import SelectionContext
 from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
+from entromap.explore.trace import BASELINE, EQ33, FRONTIER, SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
 from entromap.pose import Pose
 
@@ -56,7 +57,8 @@ def register_strategy(name: str, team_aware: bool = True):
 
 def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                      strategy: str = "coordinated", body: RobotBody | None = None, obstacles=(),
-                     ignore=(), avoid_teammates: bool = True, sensor_range: float | None = None) -> Viewpoint | None:
+                     ignore=(), avoid_teammates: bool = True, sensor_range: float | None = None,
+                     trace: SelectionTrace | None = None) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
@@ -82,16 +84,38 @@ def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params
         Whether the planner keeps out of the teammates' bodies (see :class:`SelectionContext`).
     sensor_range : float, optional
         How far the sensor sees at most, m, for views of the frontier (r by default).
+    trace : SelectionTrace, optional
+        Filled with this selection's outcome: the choice, where it came from, its runner-up
+        (the best option it beat) and, when nothing is chosen, why.
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
     ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles,
-                           avoid_teammates=avoid_teammates)
-    vp = STRATEGIES[strategy](ctx)
-    if vp is not None and not (strategy in EQ33_STRATEGIES and ctx.params.frontier_views == "compete"):
-        return vp
-    far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore, sensor_range)
-    return far if vp is None or (far is not None and far.utility > vp.utility) else vp
+                           avoid_teammates=avoid_teammates, trace=trace)
+    own = EQ33 if strategy in EQ33_STRATEGIES else BASELINE
+    if trace is not None:
+        trace.reset(strategy, own)
+    vp, far = STRATEGIES[strategy](ctx), None
+    if vp is None or (strategy in EQ33_STRATEGIES and ctx.params.frontier_views == "compete"):
+        far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore, sensor_range)
+    chosen = far if vp is None or (far is not None and far.utility > vp.utility) else vp
+    if trace is not None:
+        trace.settle(chosen, FRONTIER if chosen is far else own,
+                     [(source, v) for source, v in ((own, vp), (FRONTIER, far)) if v is not chosen])
+    return chosen
+
+
+def offer_runner_up(ctx: SelectionContext, values, k: int, which, gaze=None) -> None:
+    """When tracing, note the runner-up of a choice: the best of ``values`` but entry ``k`` (the
+    chosen), candidate ``which[j]`` gazing at its :attr:`~SelectionContext.gaze` (or ``gaze[j]``)."""
+    if ctx.trace is None:
+        return
+    rest = np.array(values, dtype=np.float64)
+    rest[k] = -np.inf
+    j = int(np.argmax(rest))
+    if np.isfinite(rest[j]):
+        i = int(which[j])
+        ctx.trace.offer(ctx.candidates.centres[i], ctx.gaze[i] if gaze is None else gaze[j], rest[j])
 
 
 def utility(gradient, lam, rho, eta, cost, kappa: float) -> np.ndarray:
@@ -130,27 +154,30 @@ def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | No
         return None
     if not coordinate:
         best = int(np.argmax(bound))
+        offer_runner_up(ctx, bound, best, cand)
         return _result(ctx, cand[best], bound[best], 1.0, rho[best], 1.0, False)
     # Exact branch and bound: visit candidates by decreasing bound g·ρ − κϑ and stop
-    # once no remaining bound can beat the best utility found (λ·η <= 1).
+    # once no remaining bound can beat the best utility found (λ·η <= 1), or, when
+    # tracing, the runner-up.
     order = np.argsort(-bound, kind="stable")
     weights = ctx.team_weights
     ctx.cone_table(cand)           # one table for every candidate the search may visit
-    best_u, best = -np.inf, None
+    places = 1 if ctx.trace is None else 2
+    best = []                      # the best `places` (u, candidate, λ, η), best first; the first found wins ties
     for start in range(0, len(order), _CHUNK):
         chunk = order[start:start + _CHUNK]
-        if bound[chunk[0]] <= best_u:
+        if len(best) == places and bound[chunk[0]] <= best[-1][0]:
             break
         sums, flags, _ = ctx.cone_sums(weights, cand[chunk])
         lam = non_redundancy(sums[:, 0], ctx.params.xi_bits)
         eta = ctx.interference(flags, cand[chunk]) if ctx.params.non_interference else np.ones(len(chunk))
         u = utility(grad[cand[chunk]], lam, rho[chunk], eta, cost[cand[chunk]], kappa)
-        k = int(np.argmax(u))
-        if u[k] > best_u:
-            best_u, best = u[k], (chunk[k], lam[k], eta[k])
-    if best is None or best_u <= 0:
+        top = np.argsort(-u, kind="stable")[:places]
+        best = sorted(best + [(u[j], chunk[j], lam[j], eta[j]) for j in top], key=lambda b: -b[0])[:places]
+    if not best or best[0][0] <= 0:
         return None
-    k, lam, eta = best
+    offer_runner_up(ctx, [b[0] for b in best], 0, cand[[b[1] for b in best]])
+    best_u, k, lam, eta = best[0]
     return _result(ctx, cand[k], best_u, lam, rho[k], eta, True)
 
 
