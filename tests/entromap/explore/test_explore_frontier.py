@@ -2,22 +2,15 @@
 import numpy as np
 import pytest
 
-from entromap import VoxelMap
 from entromap.agent import FALLBACK_TRIES, SurveyController
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Pose, SelectionContext, select_viewpoint
 from entromap.explore.frontier import frontier_voxels, view_frontier
 from entromap.geometry import pack_keys, unpack_keys
 
-from explore_maps import EPS, explore_columns
+from explore_maps import corridor_map
 
 R, ALPHA = 2.0, 0.5
-
-
-def corridor_map(explored_to: int = 30):
-    """6 x 1.2 m corridor explored from x = 0 up to column ``explored_to``: the frontier is at its end."""
-    m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 1.2, 0.7)))
-    return explore_columns(m, [(i, j) for i in range(explored_to) for j in range(12)])
 
 
 def test_the_3d_frontier_is_the_unobserved_voxels_beside_known_free_ones():

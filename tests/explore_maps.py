@@ -20,3 +20,9 @@ def explore_columns(m: VoxelMap, columns, times: int = 1) -> VoxelMap:
             x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
             m.integrate(np.repeat(np.array([[x, y, 0.01], [x, y, 0.69]]), rays, axis=0), [x, y, SENSOR_Z])
     return m
+
+
+def corridor_map(explored_to: int = 30) -> VoxelMap:
+    """6 x 1.2 m corridor explored from x = 0 up to column ``explored_to``: the frontier is at its end."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 1.2, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(explored_to) for j in range(12)])

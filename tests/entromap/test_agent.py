@@ -1,0 +1,110 @@
+"""The survey controller: a done robot keeps reading the bus and wakes when it has work; points on
+teammates' bodies never enter its map."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.agent import AgentParams, SurveyController
+from entromap.body import RobotBody
+from entromap.explore import Pose
+from entromap.explore.useful import MeasurementBatch
+from entromap.geometry import unpack_keys
+from entromap.messages import Message, ViewpointAnnouncement
+
+from explore_maps import EPS, SENSOR_Z, corridor_map
+
+HERE = Pose([0.55, 0.65, SENSOR_Z])
+
+
+def column_batch(m: VoxelMap, i: int, j: int) -> MeasurementBatch:
+    """A teammate's batch exploring column (i, j) top to bottom, as :func:`explore_columns` does."""
+    x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
+    rays = np.repeat(np.array([[x, y, 0.01], [x, y, 0.69]]), m.model.rays_per_scan, axis=0)
+    return MeasurementBatch(np.array([x, y, SENSOR_Z]), rays)
+
+
+def make_done(agent: SurveyController) -> None:
+    """Select from a pose that never observes the frontier until the robot gives up on it."""
+    for _ in range(50):
+        agent.select_next(HERE)
+        if agent.done:
+            return
+    raise AssertionError("the robot never became done")
+
+
+def test_a_done_robot_keeps_integrating_its_teammates_batches_and_wakes_for_new_frontier():
+    m = corridor_map(explored_to=30)
+    agent = SurveyController(0, m, RobotBody())
+    make_done(agent)
+    assert agent.select_next(HERE) == (None, None)               # still nothing to do, and nothing to say
+    given_up = set(agent.unseeable)
+    before = len(m)
+    for i in range(30, 45):                                      # a teammate explores the next 1.5 m
+        for j in range(12):
+            agent.receive(Message(1, 100.0, column_batch(m, i, j)))
+    assert len(m) > before                                      # the done robot's map did not freeze
+    vp, announcement = agent.select_next(HERE)
+    assert not agent.done and vp is not None and vp.path is not None
+    assert announcement is not None and announcement.pose.position == pytest.approx(vp.position)
+    seen = m.grid.center(unpack_keys(vp.targets))
+    assert np.allclose(seen[:, 0], 4.55)                         # the new frontier, past the teammate's batches
+    assert given_up.isdisjoint(vp.targets.tolist())
+
+
+def test_a_done_robot_stays_done_when_its_teammates_batches_add_no_frontier():
+    m = corridor_map(explored_to=30)
+    agent = SurveyController(0, m, RobotBody())
+    make_done(agent)
+    before = m.entropy()
+    for i in range(30):                                          # the whole explored part once more,
+        for j in range(12):                                      # evenly: no gradient, no new frontier
+            agent.receive(Message(1, 100.0, column_batch(m, i, j)))
+    assert m.entropy() < before
+    assert agent.select_next(HERE) == (None, None) and agent.done
+
+
+def announce(agent, sender, base_xy, sensor_z=SENSOR_Z, radius=0.2):
+    pose = Pose([base_xy[0] + 0.1, base_xy[1], sensor_z])
+    agent.receive(Message(sender, 0.0, ViewpointAnnouncement(pose, 1.5, 0.5, radius, tuple(base_xy))))
+
+
+def test_points_on_a_teammates_body_are_dropped_up_to_its_sensor_with_the_margin():
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), params=AgentParams(teammate_margin_m=0.05))
+    announce(agent, 1, (2.0, 0.6))                              # radius 0.2, sensor at 0.35 m
+    pts = np.array([[2.24, 0.6, 0.2],       # 0.24 m from its axis: inside radius + margin
+                    [2.26, 0.6, 0.2],       # 0.26 m: outside
+                    [2.0, 0.6, 0.39],       # just above its sensor, within the margin
+                    [2.0, 0.6, 0.45],       # above its sensor: a shelf over the robot, say
+                    [1.0, 0.6, 0.2]])       # nowhere near it
+    kept = agent.drop_teammate_points(pts)
+    np.testing.assert_array_equal(kept, pts[[1, 3, 4]])
+
+
+def test_a_teammates_new_announcement_moves_the_body_that_is_filtered():
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
+    announce(agent, 1, (2.0, 0.6))
+    announce(agent, 1, (3.0, 0.6))                              # it has moved on
+    pts = np.array([[2.0, 0.6, 0.2], [3.0, 0.6, 0.2]])
+    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[:1])
+
+
+def hits_on(point, n=5):
+    return np.repeat(np.asarray(point, dtype=float)[None], n, axis=0)
+
+
+@pytest.mark.parametrize("via", ["own batch", "teammate's batch"])
+def test_a_teammate_seen_in_a_batch_does_not_become_an_obstacle_in_the_map(via):
+    body = np.array([2.05, 0.65, 0.25])
+    maps = {}
+    for mate_announced in (False, True):
+        agent = SurveyController(0, VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 1.2, 0.7))), RobotBody())
+        if mate_announced:
+            announce(agent, 2, tuple(body[:2]))
+        origin = Pose([0.55, 0.65, 0.25])
+        if via == "own batch":
+            agent.integrate_batch(hits_on(body), origin)
+        else:                                                    # robot 1 saw robot 2
+            agent.receive(Message(1, 0.0, MeasurementBatch(origin.position, hits_on(body))))
+        maps[mate_announced] = agent.map
+    assert maps[False].expected_coverage(body[None])[0] > 0.5   # without the announcement: an obstacle
+    assert len(maps[True]) == 0                                  # with it: nothing integrated at all
