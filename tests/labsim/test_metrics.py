@@ -4,7 +4,7 @@ import pytest
 
 from entromap import VoxelMap
 from entromap.sensor_model import SensorModel
-from labsim.mission.metrics import MapScorer
+from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.world import load_world
 
 ORIGIN = np.array([0.45, 2.55, 0.25])
@@ -90,3 +90,130 @@ def test_more_evidence_lowers_the_free_space_error(lab):
             errors[evidence].append(scorer.coverage_mae(m)["free"])
         assert np.all(np.diff(errors[evidence]) < 0)
     assert errors["per-ray"][-1] < errors["per-scan"][-1]
+
+
+# -- known answers on a world small enough to count by hand ---------------------------------------------------
+TINY = """
+name = "tiny"
+bounds = [[0.0, 0.0, 0.0], [1.0, 1.0, 0.5]]
+[room]
+wall_height = 1.2
+wall_thickness = 0.1
+[[objects]]
+type = "box"
+name = "block"                 # x 0.4-0.625, y 0.4-0.6, z 0-0.2
+size = [0.225, 0.2, 0.2]
+position = [0.5125, 0.5, 0.1]
+[[starts]]
+x = 0.25
+y = 0.75
+yaw = 0.0
+"""
+HITS = 3
+
+
+def tiny_coverage(idx) -> np.ndarray:
+    """The block's share of each voxel (i, j, k), by hand: 1 in x 4-5, a quarter in x 6 (0.6-0.625 m)."""
+    i, j, k = np.asarray(idx).T
+    inside = (j >= 4) & (j <= 5) & (k <= 1)
+    return np.where(inside & (i >= 4) & (i <= 5), 1.0, np.where(inside & (i == 6), 0.25, 0.0))
+
+
+def in_boundary(idx) -> np.ndarray:
+    """The outer layer facing the walls and the floor (the top faces nothing), where the block is not."""
+    i, j, k = np.asarray(idx).T
+    return ((i == 0) | (i == 9) | (j == 0) | (j == 9) | (k == 0)) & (tiny_coverage(idx) == 0)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    path = tmp_path_factory.mktemp("world") / "tiny.toml"
+    path.write_text(TINY)
+    spec = load_world(path)
+    return spec, MapScorer(spec, 0.1)
+
+
+def rays(m, origin, end, n=HITS):
+    m.integrate(np.repeat(np.array([end], dtype=float), n, axis=0), np.array(origin, dtype=float))
+
+
+@pytest.fixture(scope="module")
+def tiny_map(tiny):
+    spec, _ = tiny
+    m = VoxelMap(0.1, 128, spec.bounds)
+    rays(m, (0.15, 0.45, 0.15), (0.45, 0.45, 0.15))      # into the block: voxel (4, 4, 1)
+    rays(m, (0.15, 0.55, 0.15), (0.35, 0.55, 0.15))      # short of it by one voxel: (3, 5, 1)
+    rays(m, (0.15, 0.85, 0.35), (0.85, 0.85, 0.35))      # into free space, far from anything: (8, 8, 3)
+    rays(m, (0.85, 0.45, 0.15), (0.62, 0.45, 0.15))      # into the block's thin end, a quarter covered: (6, 4, 1)
+    rays(m, (0.15, 0.25, 0.05), (0.85, 0.25, 0.05))      # along the floor layer, which is not scored: (8, 2, 0)
+    occupied = {tuple(int(v) for v in i) for i in m.grid.index(m.occupied_centers())}
+    assert occupied == {(4, 4, 1), (3, 5, 1), (8, 8, 3), (6, 4, 1), (8, 2, 0)}   # the premise: every end voxel
+    return m
+
+
+def test_tiny_world_scores_what_was_counted_by_hand(tiny):
+    _, scorer = tiny
+    assert scorer.boundary.sum() == 10 * 10 * 5 - 8 * 8 * 4 - 6      # the outer layer less the block's six
+    assert scorer.truth.free.sum() == 500 - 12 and scorer.surface.sum() == 8
+    np.testing.assert_array_equal(scorer.truth.coverage, tiny_coverage(np.argwhere(np.ones((10, 10, 5)))).reshape(10, 10, 5))
+
+
+def test_occupancy_scores_count_near_misses_within_one_voxel_only(tiny, tiny_map):
+    _, scorer = tiny
+    s = scorer.score(tiny_map)
+    # four scored: in the block, beside it, in its quarter-covered end; not the far one (the floor's is not scored)
+    assert s["occupied_precision"] == pytest.approx(3 / 4)
+    assert s["occupied_precision_strict"] == pytest.approx(1 / 4)    # in the block's fully covered part only
+    assert s["occupied_recall"] == 1.0                              # every block voxel within one of (4, 4, 1)
+    assert s["occupied_recall_strict"] == pytest.approx(1 / 8)
+    assert s["boundary_voxels"] == 238
+
+
+def test_coverage_error_and_shares_against_the_hand_counted_truth(tiny, tiny_map):
+    _, scorer = tiny
+    m = tiny_map
+    idx = m.observed_indices()
+    true = tiny_coverage(idx)
+    scored = ~in_boundary(idx)
+    assert 0 < (~scored).sum() and scored.sum() < len(idx)           # the floor ray lies in the boundary layer
+    err = np.abs(m.expected_coverage(m.grid.center(idx)) - true)[scored]
+    surface = true[scored] > 0
+    mae = scorer.coverage_mae(m)
+    assert mae["surface_voxels"] == 2 and mae["free_voxels"] == scored.sum() - 2     # (4, 4, 1) and (6, 4, 1)
+    assert mae["all"] == pytest.approx(err.mean(), rel=1e-12)
+    assert mae["surface"] == pytest.approx(err[surface].mean(), rel=1e-12)
+    assert mae["free"] == pytest.approx(err[~surface].mean(), rel=1e-12)
+    s = scorer.score(m)
+    assert s["observed_share"] == pytest.approx(len(idx) / 500)
+    assert s["observed_free_share"] == pytest.approx((true == 0).sum() / 488)
+    top = [b for b in s["calibration"] if b["voxels"] and b["lo"] >= 0.5]
+    assert sum(b["voxels"] for b in top) == 4                        # the four scored occupied voxels
+    assert sum(b["voxels"] * b["mean_true"] for b in top) == pytest.approx(1.0 + 0.25)
+
+
+def test_free_volume_tracker_records_the_first_time_a_share_is_reached(tiny):
+    spec, scorer = tiny
+    m = VoxelMap(0.1, 128, spec.bounds)
+    tracker = FreeVolumeTracker(scorer.truth.grid, scorer.truth.free, 0.06)
+    tracker.update(m, 1.0)
+    assert tracker.share(m) == 0.0 and tracker.reached_at is None
+    for y in (0.15, 0.25, 0.35):                                 # three rows of 9 free voxels: 27 of 488
+        rays(m, (0.15, y, 0.35), (0.95, y, 0.35), 1)
+    tracker.update(m, 2.0)
+    assert tracker.share(m) == pytest.approx(27 / 488) and tracker.reached_at is None
+    rays(m, (0.15, 0.75, 0.35), (0.95, 0.75, 0.35), 1)           # 36 of 488 >= 6 %
+    tracker.update(m, 3.0)
+    rays(m, (0.15, 0.85, 0.35), (0.95, 0.85, 0.35), 1)
+    tracker.update(m, 4.0)
+    assert tracker.reached_at == 3.0                             # the first time, not the last
+
+
+def test_team_metrics_overlap_and_workload_balance():
+    # two robots that saw 100 and 50 voxels, 120 of them distinct: 30 seen twice
+    out = team_metrics([100, 50], 120)
+    assert out["observed_voxels"] == {"0": 100, "1": 50}
+    assert out["overlap_rate"] == pytest.approx(150 / 120 - 1)
+    assert out["workload_cv"] == pytest.approx(25 / 75)           # population std over the mean
+    even = team_metrics([60, 60], 120)
+    assert even["overlap_rate"] == 0.0 and even["workload_cv"] == 0.0
+    assert team_metrics([0, 0], 0) == {"observed_voxels": {"0": 0, "1": 0}, "overlap_rate": 0.0, "workload_cv": 0.0}
