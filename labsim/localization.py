@@ -202,6 +202,24 @@ class LocalizationServer:
         return robots[robot_id]
 
 
+def dead_reckon(last_fix, move_start, move_end) -> tuple[float, float, float]:
+    """Where a robot the server cannot see believes it is: its last fix advanced by its odometry.
+
+    ``last_fix`` is the pose it believed as the move began; ``move_start`` and ``move_end`` are
+    the platform's odometry poses at the move's ends (all (x, y, yaw) in m, m, rad). The move's
+    displacement is taken in the robot's own frame at ``move_start`` and applied in the frame of
+    ``last_fix``, so an error in the fix's heading turns the displacement with it, as on a real
+    platform. Returns (x, y, yaw), the yaw wrapped to [-π, π].
+    """
+    bx, by, byaw = (float(v) for v in last_fix)
+    sx, sy, syaw = (float(v) for v in move_start)
+    ex, ey, eyaw = (float(v) for v in move_end)
+    c, s = math.cos(syaw), math.sin(syaw)
+    fwd, side = c * (ex - sx) + s * (ey - sy), -s * (ex - sx) + c * (ey - sy)
+    cb, sb = math.cos(byaw), math.sin(byaw)
+    return bx + cb * fwd - sb * side, by + sb * fwd + cb * side, float(wrap_angle(byaw + eyaw - syaw))
+
+
 def _check_noise(xy, yaw, rng) -> tuple[float, float]:
     non_negative("noise_xy_m", xy)
     non_negative("noise_yaw_rad", yaw)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from labsim.localization import LocalizationError, LocalizationServer
+from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.robot import RobotParams, wrap_angle
 from labsim.sim import Simulation
 from labsim.world import load_world
@@ -70,6 +70,39 @@ def test_robot_under_the_table_is_not_seen(sim):
         with pytest.raises(LocalizationError, match="robot 0"):
             loc.locate(0)
         assert loc.detect()[1] is not None                           # the others are still seen
+    finally:
+        robot.set_base_pose(*before)
+
+
+def test_dead_reckoning_applies_the_move_in_the_robots_own_frame():
+    # odometry: 1 m forward and 0.5 m to the left of a robot facing +x, turning a quarter left
+    move = (0.0, 0.0, 0.0), (1.0, 0.5, math.pi / 2)
+    assert dead_reckon((2.0, 3.0, 0.0), *move) == pytest.approx((3.0, 3.5, math.pi / 2))
+    # believed facing +y: forward is +y, left is -x
+    assert dead_reckon((2.0, 3.0, math.pi / 2), *move) == pytest.approx((1.5, 4.0, math.pi))
+    # the same move seen from an odometry frame turned and shifted: only the relative motion counts
+    c, s = math.cos(0.7), math.sin(0.7)
+    turned = (5.0, -1.0, 0.7), (5.0 + c * 1.0 - s * 0.5, -1.0 + s * 1.0 + c * 0.5, 0.7 + math.pi / 2)
+    assert dead_reckon((2.0, 3.0, 0.0), *turned) == pytest.approx((3.0, 3.5, math.pi / 2))
+    x, y, yaw = dead_reckon((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+    assert yaw == pytest.approx(4.0 - 2 * math.pi)                   # wrapped, as the server's fixes are
+
+
+def test_a_robot_lost_under_the_table_is_dead_reckoned_from_its_last_fix(sim):
+    loc = LocalizationServer(sim, mode="ceiling")
+    robot = sim.robots[0]
+    before = robot.base_pose()
+    robot.set_base_pose(1.6, 3.1, 1.2)                               # in the open, in front of the table
+    try:
+        fix, start = loc.locate(0), robot.base_pose()
+        robot.set_base_pose(1.9, 3.85, 0.2)                          # driven under it
+        with pytest.raises(LocalizationError):
+            loc.locate(0)
+        x, y, yaw = dead_reckon(fix, start, robot.base_pose())
+        tx, ty, tyaw = robot.base_pose()
+        # off by the last fix's error (< 3 cm, < 3 degrees) and what its heading error does over the 0.8 m
+        assert math.hypot(x - tx, y - ty) < 0.03 + 0.8 * math.radians(3)
+        assert abs(wrap_angle(yaw - tyaw)) == pytest.approx(abs(wrap_angle(fix[2] - start[2])), abs=1e-9)
     finally:
         robot.set_base_pose(*before)
 
