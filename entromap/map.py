@@ -165,6 +165,12 @@ class VoxelMap:
         """E[C] of each stored voxel, in key order."""
         return self.model.tables(self.bins)[1][self._counts[:, 0], self._counts[:, 1]]
 
+    def observed_counts(self) -> np.ndarray:
+        """Counts (K, 2) ``(n_hit, n_free)`` of each stored voxel, in key order (read-only view)."""
+        counts = self._counts.view()
+        counts.flags.writeable = False
+        return counts
+
     def observed_indices(self) -> np.ndarray:
         """Integer indices (K, 3) of the stored voxels, in key order (read-only)."""
         # Kept while the key array is the same object: every update makes a new one.

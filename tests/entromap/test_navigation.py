@@ -127,3 +127,19 @@ def test_swept_coverage_is_the_worst_the_body_meets_on_the_way():
     assert known < 0.5                                                  # observed free all the way
     blank = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
     assert PathField(grid(blank), (0.5, 0.5)).swept_coverage([(1.0, 1.0)])[0] == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("evidence", ["per-ray", "per-scan"])
+def test_an_obstacle_is_where_a_ray_returned_not_where_few_rays_passed(evidence):
+    """One free observation leaves E[C] = 0.35, above per-ray's obstacle_coverage (1/4): without a
+    return that is the prior's spread, no obstacle. A voxel rays ended in is one in either mode."""
+    from entromap.sensor_model import SensorModel
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)), SensorModel(evidence=evidence))
+    m.integrate(np.array([[3.05, 1.05, 0.25]]), [0.25, 1.05, 0.25])       # one ray along y = 1.05
+    for _ in range(3):
+        m.integrate(np.array([[2.05, 3.05, 0.25]]), [0.25, 3.05, 0.25])   # a return at (2.05, 3.05)
+    crossed = m.expected_coverage([[1.55, 1.05, 0.25]])[0]
+    assert crossed > m.model.obstacle_coverage or evidence == "per-scan"
+    g = grid(m)
+    assert not g.obstacle[5:30, 10].any()
+    assert g.obstacle[20, 30]
