@@ -136,8 +136,10 @@ def test_coverage_avoids_a_teammates_view(half_map):
     assert other.terms["lambda"] > 0.5
     assert not (np.allclose(other.position, alone.position) and np.allclose(other.gaze, alone.gaze))
     # the uncoordinated reading of the same view: nearly all of it is the teammate's
-    ctx = SelectionContext(half_map, pose, R, ALPHA, [mate])
-    assert ctx.team_visible.sum() > 0
+    ctx = SelectionContext(half_map, pose, R, ALPHA, [mate], search_radius=4.0)
+    i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
+    sums, _, counts = ctx.cone_sums(ctx.team_visible[None].astype(float), [i], gaze=alone.gaze[None])
+    assert counts[0] > 100 and sums[0, 0] > 0.95 * counts[0]
 
 
 @pytest.mark.parametrize("strategy", BASELINES)

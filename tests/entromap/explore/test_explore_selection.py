@@ -115,11 +115,21 @@ def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
     assert got[True][1] < got[False][1]
 
 
-def test_occlusion_aware_selection_prefers_views_not_behind_walls(wall_map):
+def test_occlusion_aware_selection_does_not_count_a_teammates_view_through_a_wall(wall_map):
     pose = Pose([1.05, 0.55, 0.35])
+    mate = Teammate(Pose([0.45, 0.55, 0.35]), R, ALPHA, 0.205, np.array([0.35, 0.55]))   # behind, facing the wall
+    got = {}
     for aware in (False, True):
-        vp = select_viewpoint(wall_map, pose, R, ALPHA, params=ExploreParams(frontier_views="fallback", occlusion_aware=aware, path="straight"))
-        assert vp is not None and vp.terms["visible_entropy"] > 0
+        params = ExploreParams(frontier_views="fallback", occlusion_aware=aware, path="straight")
+        got[aware] = select_viewpoint(wall_map, pose, R, ALPHA, [mate], params=params)
+    blind, aware = got[False], got[True]
+    # the same view past the wall, gazing into the unexplored side
+    assert np.allclose(blind.position, aware.position) and aware.position[0] > 2.1 and aware.gaze[0] > 0.99
+    # its cone reaches 2.45 m, so without occlusion part of what the robot would see is the teammate's ...
+    assert blind.terms["mutual_information"] > 10 and blind.terms["lambda"] < 1.0
+    # ... but the wall hides all of it from the teammate
+    assert aware.terms["mutual_information"] == 0.0 and aware.terms["lambda"] == 1.0
+    assert aware.utility > blind.utility
 
 
 def test_strategies_plug_in_by_name(half_map):
