@@ -105,12 +105,6 @@ class VoxelGrid:
             return np.ones(len(index), dtype=bool)
         return np.all((index >= self.lo_index) & (index < self.hi_index), axis=1)
 
-    def dense_indices(self) -> np.ndarray:
-        """Indices ``(n_voxels, 3)`` of every voxel in the bounds, in C order of ``shape``."""
-        ranges = [np.arange(a, b) for a, b in zip(self.lo_index, self.hi_index)]
-        grid = np.stack(np.meshgrid(*ranges, indexing="ij"), axis=-1)
-        return grid.reshape(-1, 3)
-
 
 def outside_bodies(points: np.ndarray, bodies) -> np.ndarray:
     """Which points lie outside every vertical cylinder ``(xy centre, radius, top z)`` standing on the floor."""
