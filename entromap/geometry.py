@@ -114,10 +114,19 @@ def outside_bodies(points: np.ndarray, bodies) -> np.ndarray:
     return keep
 
 
+def pack_key(ix, iy, iz):
+    """Key of the voxel ``(ix, iy, iz)``: int64 scalars or arrays of one shape (x-major order).
+
+    Plain arithmetic, so numpy runs it on arrays and :mod:`entromap.raytrace`
+    compiles it for its kernels: one packing for both.
+    """
+    return ((ix + KEY_OFFSET) << (2 * KEY_BITS)) | ((iy + KEY_OFFSET) << KEY_BITS) | (iz + KEY_OFFSET)
+
+
 def pack_keys(index) -> np.ndarray:
     """Pack integer indices ``(N, 3)`` into int64 keys (x-major order)."""
-    idx = np.asarray(index, dtype=np.int64) + KEY_OFFSET
-    return (idx[:, 0] << (2 * KEY_BITS)) | (idx[:, 1] << KEY_BITS) | idx[:, 2]
+    idx = np.asarray(index, dtype=np.int64)
+    return pack_key(idx[:, 0], idx[:, 1], idx[:, 2])
 
 
 def unpack_keys(keys) -> np.ndarray:

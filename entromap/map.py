@@ -8,7 +8,7 @@ import numpy as np
 
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
-from entromap.raytrace import _key, grid_args, scan_voxels, traced_ray
+from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
 from entromap.sensor_model import SensorModel
 from entromap.validate import integer
 
@@ -114,10 +114,8 @@ class VoxelMap:
         """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""
         pts, org, mr = self._rays(points, origin, max_range)
         entropy, _ = self.model.tables(self.bins)
-        lo, hi, bounded, lo_idx, hi_idx = grid_args(self.grid)
-        return _ray_information(org, pts, self.voxel_size, lo, hi, bounded, 0.0 if mr is None else mr,
-                                self.model.free_margin_m, lo_idx, hi_idx, self._keys, self._counts,
-                                self._dense_counts(), entropy, self.model.count_cap)
+        return _ray_information(org, pts, ray_args(self.grid, mr, self.model.free_margin_m), self._keys,
+                                self._counts, self._dense_counts(), entropy, self.model.count_cap)
 
     def _dense_counts(self) -> np.ndarray:
         """Counts over the whole bounds in C order, for direct look-up; empty when too large or unbounded."""
@@ -288,16 +286,15 @@ def _merge(keys, counts, skeys, scounts, cap):
 
 
 @numba.njit(cache=True)
-def _ray_information(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx,
-                     keys, counts, dense, entropy, cap):
+def _ray_information(origin, ends, a, keys, counts, dense, entropy, cap):
     """Per ray, the entropy its integration alone would remove (one count per voxel it meets)."""
     out = np.zeros(ends.shape[0])
     buf = np.empty((256, 3), dtype=np.int64)
     use_dense = dense.shape[0] > 0
-    ny, nz = hi_idx[1] - lo_idx[1], hi_idx[2] - lo_idx[2]
+    lo_idx = a.lo_idx
+    ny, nz = a.hi_idx[1] - lo_idx[1], a.hi_idx[2] - lo_idx[2]
     for r in range(ends.shape[0]):
-        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                         lo_idx, hi_idx, buf)
+        buf, n_free, hit, e = traced_ray(origin, ends[r], a, buf)
         if hit:   # the buffer always has room past the free voxels (ray_segment sizes it with a margin)
             buf[n_free, 0], buf[n_free, 1], buf[n_free, 2] = e[0], e[1], e[2]
         drop = 0.0
@@ -307,7 +304,7 @@ def _ray_information(origin, ends, eps, lo, hi, bounded, max_range, free_margin,
                 i = ((x - lo_idx[0]) * ny + y - lo_idx[1]) * nz + z - lo_idx[2]
                 h, f = np.int64(dense[i, 0]), np.int64(dense[i, 1])
             else:
-                key = _key(x, y, z)
+                key = key_of(x, y, z)
                 i = np.searchsorted(keys, key)
                 h = f = np.int64(0)
                 if i < len(keys) and keys[i] == key:

@@ -15,15 +15,38 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from entromap.geometry import KEY_BITS, KEY_OFFSET, VoxelGrid
+from typing import NamedTuple
+
+from entromap.geometry import VoxelGrid, pack_key
 
 _EMPTY = -1
 _TIE = 1e-9   # relative tolerance (in voxels) under which boundary crossings count as simultaneous
 
 
-@numba.njit(cache=True, inline="always")
-def _key(ix, iy, iz):
-    return ((ix + KEY_OFFSET) << (2 * KEY_BITS)) | ((iy + KEY_OFFSET) << KEY_BITS) | (iz + KEY_OFFSET)
+key_of = numba.njit(cache=True, inline="always")(pack_key)
+""":func:`entromap.geometry.pack_key` compiled, for kernels that look voxels up by key."""
+
+
+class RayArgs(NamedTuple):
+    """The grid and the measurement limits every ray kernel takes, as one argument (build it with
+    :func:`ray_args`). Numba passes it as a struct of scalars: no arrays, so reading a field in
+    a kernel costs no reference counting."""
+
+    eps: float
+    """Voxel edge, m."""
+    lo: tuple[float, float, float]
+    """Lower corner of the bounds' voxels, m (zeros when unbounded)."""
+    hi: tuple[float, float, float]
+    """Upper corner, m."""
+    bounded: bool
+    """Whether rays are clipped to [lo, hi]."""
+    lo_idx: tuple[int, int, int]
+    """The bounds' voxel index box [lo_idx, hi_idx)."""
+    hi_idx: tuple[int, int, int]
+    max_range: float
+    """Rays longer than this are truncated there and carry no hit, m; 0 for no limit."""
+    free_margin: float
+    """Length in front of each end point that receives no free evidence, m."""
 
 
 @numba.njit(cache=True, inline="always")
@@ -185,8 +208,9 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX,
 
 
 @numba.njit(cache=True, inline="always")
-def _ray_setup(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx):
+def _ray_setup(origin, end, a):
     """One measurement ray's end voxel, unit direction, clipped interval [t0, t1], free length and hit flag."""
+    eps, max_range = a.eps, a.max_range
     e = (np.int64(np.floor(end[0] / eps)), np.int64(np.floor(end[1] / eps)), np.int64(np.floor(end[2] / eps)))
     d0, d1, d2 = end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]
     length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
@@ -198,23 +222,23 @@ def _ray_setup(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx
     if max_range > 0.0 and length > max_range:
         hit = False
         reach = max_range
-    free_len = reach - free_margin if hit else reach
+    free_len = reach - a.free_margin if hit else reach
     t0, t1 = 0.0, reach
-    if bounded:
-        t0, t1 = _clip(origin, d, reach, lo, hi)
-        hit = hit and _in(e, lo_idx, hi_idx)
+    if a.bounded:
+        t0, t1 = _clip(origin, d, reach, a.lo, a.hi)
+        hit = hit and _in(e, a.lo_idx, a.hi_idx)
     return e, d, t0, t1, free_len, hit
 
 
 @numba.njit(cache=True)
-def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
-    """Voxels of one measurement ray: writes the free ones to ``buf``.
+def ray_segment(origin, end, a, buf):
+    """Voxels of one measurement ray (``a``: its :class:`RayArgs`): writes the free ones to ``buf``.
 
     Returns ``(n_free, hit, end_index)``: the number of free voxels written,
     whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
     """
-    e, d, t0, t1, free_len, hit = _ray_setup(origin, end, eps, lo, hi, bounded, max_range, free_margin,
-                                             lo_idx, hi_idx)
+    e, d, t0, t1, free_len, hit = _ray_setup(origin, end, a)
+    eps = a.eps
     n_free = 0
     if t1 > t0:
         cap = int((t1 - t0) / eps * 1.7321) + 4
@@ -224,7 +248,7 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
         for j in range(n_walk):          # drop the few boundary voxels the clip tolerance lets in
             x, y, z = buf[j, 0], buf[j, 1], buf[j, 2]
             # and the end voxel, which a ray ending on its far face leaves at the end
-            if (not bounded or _in((x, y, z), lo_idx, hi_idx)) and not (x == e[0] and y == e[1] and z == e[2]):
+            if (not a.bounded or _in((x, y, z), a.lo_idx, a.hi_idx)) and not (x == e[0] and y == e[1] and z == e[2]):
                 buf[n_free, 0] = x
                 buf[n_free, 1] = y
                 buf[n_free, 2] = z
@@ -233,17 +257,17 @@ def ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_id
 
 
 @numba.njit(cache=True)
-def traced_ray(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf):
+def traced_ray(origin, end, a, buf):
     """:func:`ray_segment`, first growing ``buf`` if the ray needs more room: ``(buf, n_free, hit, end_index)``."""
-    n_free, hit, e = ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf)
+    n_free, hit, e = ray_segment(origin, end, a, buf)
     if n_free < 0:
         buf = np.empty((-n_free, 3), dtype=np.int64)
-        n_free, hit, e = ray_segment(origin, end, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, buf)
+        n_free, hit, e = ray_segment(origin, end, a, buf)
     return buf, n_free, hit, e
 
 
 @numba.njit(cache=True)
-def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, capacity, cap):
+def _scan(origin, ends, a, capacity, cap):
     """Count every voxel's observations in one scan (hits where rays end, free where they cross,
     at most ``cap`` of each) in a hash set; returns the set's keys and counts, unordered."""
     keys = np.full(capacity, _EMPTY, dtype=np.int64)
@@ -251,15 +275,14 @@ def _scan(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi
     count = 0
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        buf, n_free, hit, e = traced_ray(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                         lo_idx, hi_idx, buf)
+        buf, n_free, hit, e = traced_ray(origin, ends[r], a, buf)
         if 2 * (count + n_free + 1) > len(keys):
             while 2 * (count + n_free + 1) > len(keys):
                 keys, counts = _grow(keys, counts)
         for j in range(n_free):
-            count += _set_count(keys, counts, _key(buf[j, 0], buf[j, 1], buf[j, 2]), _FREE_COL, cap)
+            count += _set_count(keys, counts, key_of(buf[j, 0], buf[j, 1], buf[j, 2]), _FREE_COL, cap)
         if hit:
-            count += _set_count(keys, counts, _key(e[0], e[1], e[2]), _HIT_COL, cap)
+            count += _set_count(keys, counts, key_of(e[0], e[1], e[2]), _HIT_COL, cap)
     out_k = np.empty(count, dtype=np.int64)
     j = 0
     for i in range(len(keys)):
@@ -278,8 +301,7 @@ def _in(idx, lo_idx, hi_idx):
 
 
 @numba.njit(cache=True)
-def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_idx, hi_idx, box_lo, box_hi,
-                cap, hit_wins):
+def _scan_dense(origin, ends, a, box_lo, box_hi, cap, hit_wins):
     """As :func:`_scan`, with counts kept in a dense array over the index box [box_lo, box_hi).
 
     The box holds every voxel the scan can touch; its flat C-order indices sort
@@ -291,10 +313,9 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
     dense = np.zeros(((box_hi[0] - box_lo[0]) * ny * nz, 2), dtype=np.uint8)
     no_buf = np.empty((0, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], eps, lo, hi, bounded, max_range, free_margin,
-                                                 lo_idx, hi_idx)
+        e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], a)
         if t1 > t0:      # the box lies within the bounds, so its test drops what the clip tolerance lets in
-            _walk(origin, d, t0, t1, eps, free_len, no_buf, dense, box_lo, box_hi, cap, e)
+            _walk(origin, d, t0, t1, a.eps, free_len, no_buf, dense, box_lo, box_hi, cap, e)
         if hit and _in(e, box_lo, box_hi):
             f = ((e[0] - box_lo[0]) * ny + e[1] - box_lo[1]) * nz + e[2] - box_lo[2]
             if dense[f, _HIT_COL] < cap:
@@ -309,7 +330,7 @@ def _scan_dense(origin, ends, eps, lo, hi, bounded, max_range, free_margin, lo_i
     for f in range(dense.shape[0]):
         h, c = dense[f, _HIT_COL], dense[f, _FREE_COL]
         if h | c:
-            keys[j] = _key(f // (ny * nz) + box_lo[0], (f // nz) % ny + box_lo[1], f % nz + box_lo[2])
+            keys[j] = key_of(f // (ny * nz) + box_lo[0], (f // nz) % ny + box_lo[1], f % nz + box_lo[2])
             counts[j, _HIT_COL] = h
             counts[j, _FREE_COL] = 0 if hit_wins and h > 0 else c
             j += 1
@@ -321,15 +342,15 @@ DENSE_SCAN_LIMIT = 1 << 27
 (2 bytes a voxel); larger ones go through a hash set."""
 
 
-def grid_args(grid: VoxelGrid):
-    """The bounds of a grid in the form the compiled kernels take."""
+def ray_args(grid: VoxelGrid, max_range: float | None = None, free_margin: float = 0.0) -> RayArgs:
+    """The :class:`RayArgs` of rays into ``grid``, truncated at ``max_range`` (m, None: no limit)."""
+    eps = float(grid.voxel_size)
+    mr = 0.0 if max_range is None else float(max_range)
     if grid.bounds is None:
-        z = np.zeros(3)
-        zi = np.zeros(3, dtype=np.int64)
-        return z, z, False, zi, zi
-    eps = grid.voxel_size
-    return (grid.lo_index * eps, grid.hi_index * eps, True,
-            grid.lo_index.astype(np.int64), grid.hi_index.astype(np.int64))
+        return RayArgs(eps, (0.0,) * 3, (0.0,) * 3, False, (0,) * 3, (0,) * 3, mr, float(free_margin))
+    lo, hi = grid.lo_index.astype(np.int64), grid.hi_index.astype(np.int64)
+    return RayArgs(eps, tuple((lo * eps).tolist()), tuple((hi * eps).tolist()), True,
+                   tuple(lo.tolist()), tuple(hi.tolist()), mr, float(free_margin))
 
 
 def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
@@ -366,20 +387,17 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     counts : (K, 2) uint8
         ``(n_hit, n_free)`` of each voxel in this scan.
     """
-    lo, hi, bounded, lo_idx, hi_idx = grid_args(grid)
-    mr = 0.0 if max_range is None else float(max_range)
+    a = ray_args(grid, max_range, free_margin)
     empty = np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.uint8)
     if len(points) == 0:
         return empty
-    box_lo, box_hi = _scan_box(grid, origin, points, mr)
+    box_lo, box_hi = _scan_box(grid, origin, points, a.max_range)
     if np.any(box_hi <= box_lo):
         return empty
     cap, hit_wins = np.uint8(max_rays), bool(hit_wins)
     if np.prod((box_hi - box_lo).astype(np.float64)) <= DENSE_SCAN_LIMIT:
-        return _scan_dense(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin), lo_idx, hi_idx,
-                           box_lo, box_hi, cap, hit_wins)
-    keys, set_keys, set_counts = _scan(origin, points, grid.voxel_size, lo, hi, bounded, mr, float(free_margin),
-                                       lo_idx, hi_idx, _initial_capacity(grid, origin, points, mr), cap)
+        return _scan_dense(origin, points, a, box_lo, box_hi, cap, hit_wins)
+    keys, set_keys, set_counts = _scan(origin, points, a, _initial_capacity(grid, origin, points, a.max_range), cap)
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,
     # then look their counts up in the set.
     keys = np.sort(keys)
