@@ -58,10 +58,6 @@ class Message:
     time: float
     content: ViewpointAnnouncement | MeasurementBatch
 
-    @property
-    def kind(self) -> int:
-        return VIEWPOINT if isinstance(self.content, ViewpointAnnouncement) else MEASUREMENTS
-
 
 def encode(sender: int, time: float, content) -> bytes:
     """Serialise a message to the bytes that cross the network."""

@@ -157,7 +157,6 @@ class Robot:
         for link, rgba in zip(("marker_front", "marker_back"), marker_colors(self.id)):
             p.changeVisualShape(body_id, links[link], rgbaColor=list(rgba), physicsClientId=client)
         self._stereo = None
-        self._range = None
         self.set_base_pose(*pose)
 
     @property
@@ -222,14 +221,6 @@ class Robot:
             self._stereo = StereoCamera(self.sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG,
                                         baseline_m=self.baseline_m)
         return self._stereo
-
-    @property
-    def range_camera(self):
-        """A :class:`labsim.rangecam.RangeCamera` with the stereo camera's pixel grid and field of view."""
-        if self._range is None:
-            from labsim.rangecam import RangeCamera
-            self._range = RangeCamera(self.sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG)
-        return self._range
 
     def capture(self) -> tuple[np.ndarray, np.ndarray]:
         """Left and right images from the current pose."""

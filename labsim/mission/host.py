@@ -15,11 +15,10 @@ import numpy as np
 from entromap.geometry import outside_bodies
 from entromap.map import VoxelMap
 
-STATES = ("ready", "running", "paused", "stopped")
-
 
 class MasterController:
-    """The mission's run state; commands that make no sense in the current state raise ValueError."""
+    """The mission's run state (``"ready"``, ``"running"``, ``"paused"``, ``"stopped"``); commands that
+    make no sense in the current state raise ValueError."""
 
     def __init__(self):
         self.state = "ready"

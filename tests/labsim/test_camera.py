@@ -277,13 +277,15 @@ def test_bad_camera_input(client):
 
 
 def test_a_teammate_occludes_the_view_in_the_lab():
+    from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
     from labsim.sim import Simulation
     from labsim.world import load_world
 
     with Simulation(load_world("lab"), n_robots=2) as sim:
         me, mate = sim.robots
         x, y, yaw = me.base_pose()
-        cam, rc, T = me.stereo_camera, me.range_camera, me.T_world_optical()
+        rc = RangeCamera(sim.client, CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG)   # the stereo head's pixel grid
+        cam, T = me.stereo_camera, me.T_world_optical()
         centre = (slice(45, 75), slice(65, 95))
         open_view = rc.depth(T)[centre]
         mate.set_base_pose(x + np.cos(yaw), y + np.sin(yaw), yaw)      # 1 m ahead, body ~0.2 m in radius
