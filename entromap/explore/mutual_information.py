@@ -4,6 +4,12 @@ Voxel coverages are independent random variables (§III), so joint entropies are
 sums of voxel entropies (eq. 7) and the mutual information of two visible maps
 is the entropy of their overlap (eq. 9). Functions take dense arrays over one
 index box: voxel entropies in bits and boolean membership masks.
+
+Selection uses :func:`team_visible_voxels` (W_i). It evaluates eq. (9) for many
+candidates at once as cone sums of :attr:`SelectionContext.team_weights`, and
+never needs H(T_i) or H(T); :func:`team_entropy`, :func:`mutual_information`
+and :func:`team_joint_entropy` are the equations written out directly, the
+reference implementations the tests hold the compiled sums to.
 """
 from __future__ import annotations
 
@@ -31,13 +37,16 @@ def team_visible_voxels(masks, shape=None) -> np.ndarray:
 
 
 def team_entropy(entropy, team_visible) -> float:
-    """H(T_i) = Σ_{l ∈ W_i} H(C_l), eq. (19), in bits."""
+    """H(T_i) = Σ_{l ∈ W_i} H(C_l), eq. (19), in bits (reference implementation: selection never needs it)."""
     entropy, team_visible = _same_shape(entropy, team_visible)
     return float(entropy[team_visible].sum())
 
 
 def mutual_information(entropy, visible, team_visible) -> float:
     """I(C_i; T_i), eq. (9): Σ_{l ∈ Z_i ∩ W_i} H(C_l) if the maps overlap, else 0 (bits).
+
+    The reference implementation for one view; selection gets the same sums for every candidate
+    from :meth:`entromap.explore.SelectionContext.cone_sums` over ``team_weights``.
 
     Parameters
     ----------
@@ -55,7 +64,10 @@ def mutual_information(entropy, visible, team_visible) -> float:
 
 
 def team_joint_entropy(visible_entropy: float, team_entropy: float, mutual_information: float) -> float:
-    """H(T) = H(C_i) + H(T_i) − I(C_i; T_i), eq. (20): the uncertainty the team's views cover, bits."""
+    """H(T) = H(C_i) + H(T_i) − I(C_i; T_i), eq. (20): the uncertainty the team's views cover, bits.
+
+    A reference implementation: eq. (33) weighs I(C_i; T_i) through λ (eq. 29) and never needs H(T).
+    """
     return float(visible_entropy) + float(team_entropy) - float(mutual_information)
 
 
