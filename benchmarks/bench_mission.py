@@ -1,4 +1,4 @@
-"""Wall time of the default missions (issue 5's targets: stereo <= 60 s, ray-cast <= 15 s).
+"""Wall time of the default missions (targets: stereo <= 60 s, ray-cast <= 15 s).
 
     .venv/bin/python benchmarks/bench_mission.py [--robots 2] [--world lab] [--seed 0]
 """

@@ -1,4 +1,4 @@
-"""Wall time of issue 6's sweep: 1 and 2 robots x 2 strategies x 10 seeds, ray-cast (target <= 300 s).
+"""Wall time of the comparison sweep: 1 and 2 robots x 2 strategies x 10 seeds, ray-cast (target <= 300 s).
 
     .venv/bin/python benchmarks/bench_sweep.py [--workers 2] [--out runs/bench-sweep]
 

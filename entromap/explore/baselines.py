@@ -1,4 +1,4 @@
-"""Baseline strategies from the field, on the same interface as the paper's (issue 6).
+"""Baseline strategies from the field, on the same interface as the paper's.
 
 Three strategies, registered on ``import entromap.explore``, to compare the
 paper's method against:

@@ -126,7 +126,7 @@ def test_help_explains_commands():
     assert "summary.json" in result.output and "--strategy" in result.output
 
 
-# -- one-line errors before the mission, and outputs of every mission (issue 12, items 3, 5 and 9) ----------
+# -- one-line errors before the mission, and outputs of every mission -------------------------------------
 
 QUICK = ["mission", "--world", "box", "--sensor", "raycast", "--max-time", "20", "--quiet"]
 

@@ -99,7 +99,7 @@ def test_export_into_missing_folder_is_a_clear_error(wall_map, tmp_path):
         entromap.io.export(wall_map, tmp_path / "nope" / "map.ply")
 
 
-# -- a damaged or hostile map file: a one-line ValueError, read within stated memory (issue 12, item 7) --------
+# -- a damaged or hostile map file: a one-line ValueError, read within stated memory ------------------------------
 
 def _npy(array=None, *, dtype=None, shape=None, data=b""):
     """A member's bytes: an array, or a bare .npy header declaring ``dtype`` and ``shape`` followed by ``data``."""

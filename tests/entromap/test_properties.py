@@ -1,4 +1,4 @@
-"""Property tests (hypothesis) of VoxelMap.integrate and of the map loader (issue 12).
+"""Property tests (hypothesis) of VoxelMap.integrate and of the map loader.
 
 integrate: random clouds, origins and bounds give the counts of an explicit reference
 traversal written here independently of the compiled DDA (a voxel is crossed when the

@@ -49,7 +49,7 @@ def test_config_from_dict_matches_dataclass():
     assert config_from_dict(cfg.to_dict()) == cfg
 
 
-# -- settings the landed code accepted silently or crashed on later (issue 12, items 8, 9 and 11) --------------
+# -- settings the landed code accepted silently or crashed on later ------------------------------------------
 
 SILENT = {
     "bins 0": ("bins = 0\n", r"bins must be an integer in \[2, 1024\]"),

@@ -101,7 +101,7 @@ def test_compare_command_writes_tables_and_plots(tmp_path):
     assert len(doc["runs"]) == 4 and doc["fraction"] == 0.9
 
 
-# -- no silently wrong sweeps (issue 12, items 1, 2 and 9) ---------------------------------------------------
+# -- no silently wrong sweeps ---------------------------------------------------------------------------------
 
 SHORT = MissionConfig(world="box", sensor="raycast", max_time_s=10.0)
 SHORT_ARGS = ["--world", "box", "--sensor", "raycast", "--max-time", "10", "--robots", "1",

@@ -253,7 +253,7 @@ def test_unknown_world_name_lists_the_shipped_ones():
         load_world("atlantis")
 
 
-# -- world files cannot steer outputs or reads outside their folder (issue 12, items 5, 8 and 11) --------------
+# -- world files cannot steer outputs or reads outside their folder ------------------------------------------
 
 CUBE_OBJ = ("v 0 0 0\nv 0.3 0 0\nv 0.3 0.3 0\nv 0 0.3 0\nv 0 0 0.3\nv 0.3 0 0.3\nv 0.3 0.3 0.3\nv 0 0.3 0.3\n"
             "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n")
