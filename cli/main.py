@@ -9,6 +9,10 @@ from pathlib import Path
 
 import click
 
+from labsim.assets import list_worlds
+
+WORLD_HELP = f"World name ({', '.join(list_worlds())}) or path to a world TOML.  [default: lab]"
+
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(package_name="entromap")
@@ -25,7 +29,7 @@ def main():
 @main.command()
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Mission TOML (any MissionConfig field; command-line options override it).")
-@click.option("--world", help="World name (lab, storeroom, tworooms) or path to a world TOML.  [default: lab]")
+@click.option("--world", help=WORLD_HELP)
 @click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
 @click.option("--strategy", help="Exploration strategy.  [default: coordinated]")
 @click.option("--sensor", type=click.Choice(["stereo", "raycast"]), help="Range sensor.  [default: stereo]")
@@ -41,19 +45,27 @@ def main():
 @click.option("--resume", "resume_dir", metavar="DIR", type=click.Path(file_okay=False, path_type=Path),
               help="Continue the mission killed in DIR from its checkpoint.npz (with the settings stored there) "
                    "and write its outputs into DIR.")
-def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name, resume_dir):
+@click.option("--trace", is_flag=True,
+              help="Also write DIR/selections.csv: a row per viewpoint selection with the chosen candidate, "
+                   "the terms of eq. (33) it was chosen by, its utility and the runner-up's (or why nothing "
+                   "was chosen).")
+def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name, resume_dir,
+            trace):
     """Run one exploration mission and write its maps, summary and pictures.
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
     configuration: rerun with --config DIR/config.toml), map.npz, map.ply,
-    map.wrl, robot<i>_map.npz, entropy.png and mission.png. While the mission
+    map.wrl, robot<i>_map.npz, entropy.png and mission.png, and with --trace
+    selections.csv (time_s, robot, strategy, source, candidate_x/y/z/yaw,
+    gradient, lambda, rho, eta, cost, utility, runner_up_source/x/y/z/yaw,
+    runner_up_utility, other_terms, reason). While the mission
     runs, DIR holds checkpoint.npz (every checkpoint_interval_s of simulated
     time), which --resume DIR continues from. Ctrl-C stops the mission between
     two cycles, still writes the outputs whole, and exits with 130.
     """
     with _CtrlC() as ctrl_c:
         result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
-                                   quiet, record_name, resume_dir)
+                                   quiet, record_name, resume_dir, trace)
     s = result.summary
     resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
         if s["resumed_from_s"] else ""
@@ -70,7 +82,7 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 
 
 def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
-             resume_dir):
+             resume_dir, trace):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.config import MissionConfig, load_config
     from labsim.mission.outputs import check_output_dir, write_outputs
@@ -82,7 +94,8 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
         if resume_dir is not None:
             given = [opt for opt, val in (("--config", config_path), ("--world", world), ("--robots", robots),
                                           ("--strategy", strategy), ("--sensor", sensor), ("--seed", seed),
-                                          ("--max-time", max_time), ("--out", out_dir), ("--record", record_name))
+                                          ("--max-time", max_time), ("--out", out_dir), ("--record", record_name),
+                                          ("--trace", trace or None))
                      if val is not None]
             if given:
                 raise click.UsageError(f"--resume takes every setting from the checkpoint and writes into its "
@@ -101,7 +114,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
                 out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
             check_output_dir(out_dir)
             recorder = _recorder(out_dir, record_name) if record_name else None
-            runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir)
+            runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir, trace=trace)
         ctrl_c.watch(runner)
         try:
             with _Progress(cfg.max_time_s, quiet) as progress:
@@ -168,7 +181,7 @@ class _CtrlC:
 @main.command()
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Base mission TOML for every run (strategy, robots and seed are set per run).")
-@click.option("--world", help="World name or path.  [default: lab]")
+@click.option("--world", help=WORLD_HELP)
 @click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
 @click.option("--strategies", default="coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage",
               show_default=True, help="Comma-separated strategies.")

@@ -23,6 +23,7 @@ import numpy as np
 
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
+from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.geometry import outside_bodies, pack_keys
 from entromap.map import VoxelMap
@@ -142,7 +143,8 @@ class SurveyController:
         self._aimed_at = np.empty(0, dtype=np.int64)
 
     # -- exploration ------------------------------------------------------------
-    def select_next(self, sensor_pose: Pose) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
+    def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None
+                    ) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
         """Select the next viewpoint (eq. 33, or a view of the frontier) with the path there, and the
         announcement to broadcast. When nothing is left to reach, :attr:`done`, no viewpoint, and (once,
         as it becomes done) an announcement of where it stays, for its teammates' planners.
@@ -151,6 +153,7 @@ class SurveyController:
         stopped it at (stale, or misplaced) or teammates standing in the way, which will move. So
         a robot that has been done for :data:`RETRY_POLLS` selections tries once without the first
         and then through the second (its platform stops short of a teammate still there).
+        ``trace`` is filled with the last of those selections (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
         relax = ((False, True),)
@@ -164,7 +167,7 @@ class SurveyController:
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=self.explore, strategy=self.strategy, body=self.body,
                                   obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid,
-                                  sensor_range=self.params.max_range_m)
+                                  sensor_range=self.params.max_range_m, trace=trace)
             if vp is not None and vp.path is not None:
                 break
         was_done, self.done = self.done, vp is None or vp.path is None

@@ -95,3 +95,25 @@ class SimulatedWireless(Bus):
         for item in keep:
             heapq.heappush(self._queue, item)
         return [decode(item[3]) for item in ready]
+
+
+def message_rate(sent: dict, duration_s: float) -> dict:
+    """Bytes and messages each robot sent per minute of ``duration_s``, on average over the robots.
+
+    ``sent`` is ``{robot: {kind: {"count", "bytes"}}}`` (a mission summary's ``messages``, every robot of
+    the team listed). Returns ``bytes_per_robot_per_min`` and ``messages_per_robot_per_min`` over all
+    kinds, and the same per kind; None where ``duration_s`` or the team is empty.
+    """
+    per_kind: dict[str, dict[str, int]] = {}
+    for kinds in sent.values():
+        for kind, stats in kinds.items():
+            total = per_kind.setdefault(kind, {"count": 0, "bytes": 0})
+            total["count"] += stats["count"]
+            total["bytes"] += stats["bytes"]
+    scale = 60.0 / (len(sent) * duration_s) if sent and duration_s > 0 else None
+
+    def rate(count: int, size: int) -> dict:
+        return {"bytes_per_robot_per_min": None if scale is None else size * scale,
+                "messages_per_robot_per_min": None if scale is None else count * scale}
+    return {**rate(sum(k["count"] for k in per_kind.values()), sum(k["bytes"] for k in per_kind.values())),
+            **{kind: rate(k["count"], k["bytes"]) for kind, k in sorted(per_kind.items())}}

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
+from entromap.bus import message_rate  # noqa: E402
 from entromap.io.atomic import atomic_path  # noqa: E402
 
 PAPER_TEAM_PERCENT = {"coordinated": 62.4, "uncoordinated": 72.1}
@@ -41,6 +42,7 @@ def flatten(record: dict, fractions) -> dict:
         "overlap_rate": s["overlap_rate"], "workload_cv": s["workload_cv"],
         "messages": sum(k["count"] for k in per_kind),
         "bytes": sum(k["bytes"] for k in per_kind),
+        "bytes_per_robot_per_min": message_rate(s["messages"], s["mission_time_s"])["bytes_per_robot_per_min"],
         "wall_time_s": s.get("wall_time_s"),
     })
     return row
@@ -74,7 +76,7 @@ def summary_table(rows, fraction: float, fractions=()) -> str:
     at ``fraction`` and at each other entropy fraction of ``fractions`` that runs reached."""
     free_time = [k for k in dict.fromkeys(k for r in rows for k in r) if k.endswith("_free_observed_s")]
     metrics = [f"time_to_{fraction:g}_s", *free_time, "mission_time_s", "observed_free_share", "occupied_precision",
-               "occupied_recall", "path_length_mean_m", "overlap_rate", "wall_time_s"]
+               "occupied_recall", "path_length_mean_m", "overlap_rate", "bytes_per_robot_per_min", "wall_time_s"]
     groups = {}
     for r in rows:
         groups.setdefault((r["strategy"], r["robots"]), []).append(r)

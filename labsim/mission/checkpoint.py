@@ -6,9 +6,10 @@ maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``),
 flight on the bus (``bus``), and everything else as JSON (``state``): the configuration, the event
 queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
 teammates, sonar obstacles, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
-counters and queue, the odometry fallback, the fractions reached, and the state of every random
-stream. What the mission recomputes from the configuration (the PyBullet world, ground truth,
-scorer, range cameras) is not stored. It is written atomically, so a kill leaves the previous one.
+counters and queue, the odometry fallback, the fractions reached, the state of every random
+stream and, in a traced mission, the selections so far. What the mission recomputes from the
+configuration (the PyBullet world, ground truth, scorer, range cameras) is not stored. It is written
+atomically, so a kill leaves the previous one.
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from entromap.explore import Teammate
+from entromap.explore.trace import SELECTION_COLUMNS
 from entromap.io.atomic import atomic_path
 from entromap.io.native import load_map, map_arrays, read_bytes
 from entromap.navigation import Obstacle
@@ -53,6 +55,7 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
         "levels": [float(v) for v in run.levels],
         "odometry": [[i, *map(list, v)] for i, v in run.odometry.items()],
         "free_seen_at": run.free_seen.reached_at, "reachable_at": run.reachable.reached_at,
+        "selections": run.selections,
         "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
                 "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue]},
         "snapshots": [{"time_s": s.time_s, "entropy_bits": s.entropy_bits, "paths": s.paths,
@@ -134,6 +137,10 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
     run.levels = [float(v) for v in state["levels"]]
     run.odometry = {int(i): tuple(tuple(map(float, v)) for v in rest) for i, *rest in state["odometry"]}
     run.free_seen.reached_at, run.reachable.reached_at = state["free_seen_at"], state["reachable_at"]
+    run.selections = state.get("selections")
+    if run.selections is not None and not all(isinstance(r, list) and len(r) == len(SELECTION_COLUMNS)
+                                              for r in run.selections):
+        raise ValueError(f"its selections are not rows of {len(SELECTION_COLUMNS)} columns")
     _restore_bus(run.bus, state["bus"], read_bytes(path, "bus", MAX_STATE_BYTES))
     run.snapshots = []
     for k, s in enumerate(state["snapshots"]):

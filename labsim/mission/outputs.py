@@ -11,12 +11,15 @@ from pathlib import Path
 import tomli_w
 
 import entromap.io
+from entromap.explore.trace import SELECTION_COLUMNS
 from entromap.io.atomic import clean_stale, current_umask, staging_prefix
 from labsim.mission.checkpoint import CHECKPOINT
 from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
                 "entropy.png", "mission.png")
+SELECTIONS = "selections.csv"
+"""Written too when the mission was traced (``MissionRunner(trace=True)``, ``entromap mission --trace``)."""
 
 
 def check_output_dir(out_dir, checkpoint_ok: bool = False) -> Path:
@@ -80,6 +83,11 @@ def _write_all(result, d: Path, world_bounds) -> None:
         w = csv.writer(fh)
         w.writerow(["time_s", "team_entropy_bits", *[f"robot{i}_entropy_bits" for i in range(cfg.robots)]])
         w.writerows(result.entropy_rows)
+    if result.selections is not None:
+        with open(d / SELECTIONS, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(SELECTION_COLUMNS)
+            w.writerows(result.selections)
     (d / "config.toml").write_text(tomli_w.dumps(cfg.to_dict()))
     result.team_map.save(d / "map.npz")
     entromap.io.export(result.team_map, d / "map.ply")

@@ -30,8 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from entromap.agent import SurveyController
-from entromap.bus import SimulatedWireless
+from entromap.bus import SimulatedWireless, message_rate
 from entromap.explore import gradient_field
+from entromap.explore.trace import SelectionTrace
 from entromap.map import VoxelMap
 from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer
@@ -91,6 +92,8 @@ class MissionResult:
     snapshots: list
     footprint: np.ndarray
     """Ground-truth obstacle footprint over the bounds' x-y cells (for pictures)."""
+    selections: list | None = None
+    """With ``trace``: a row of :data:`entromap.explore.trace.SELECTION_COLUMNS` per viewpoint selection."""
 
 
 @dataclass
@@ -115,6 +118,7 @@ class _Run:
     levels: list = field(default_factory=list)
     odometry: dict = field(default_factory=dict)
     range_cameras: list = field(default_factory=list)
+    selections: list | None = None
 
 
 class MissionRunner:
@@ -122,9 +126,11 @@ class MissionRunner:
     ``observer.on_cycle(view)`` (a :class:`labsim.mission.record.MissionView`) too, then
     ``observer.on_end(result)`` once the mission has stopped (see :mod:`labsim.mission.record`).
     With ``out_dir``, the mission writes ``out_dir/checkpoint.npz`` every ``checkpoint_interval_s``
-    of simulated time (:mod:`labsim.mission.checkpoint`); :meth:`resume` continues from it."""
+    of simulated time (:mod:`labsim.mission.checkpoint`); :meth:`resume` continues from it.
+    With ``trace``, the result lists every viewpoint selection (``selections``; a resumed mission
+    traces as its checkpoint did)."""
 
-    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None):
+    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None, trace: bool = False):
         self.config = config
         self.progress = progress
         self.observer = observer
@@ -133,6 +139,7 @@ class MissionRunner:
         self.master = MasterController()
         self._interrupted = False
         self._resume = None
+        self.trace = bool(trace)
         self.resumed_from_s: list[float] = []
         """Simulated times of the checkpoints this mission was resumed from."""
 
@@ -203,7 +210,7 @@ class MissionRunner:
                 log.path = [w for w in robot.trajectory.waypoints() if w[0] <= end_time]
             summary = self._summary(run, end_time, time.perf_counter() - wall0)
             result = MissionResult(cfg, summary, run.rows, run.team.map, [a.map for a in run.agents], run.logs,
-                                   run.snapshots, run.scorer.truth.occupied.any(axis=2))
+                                   run.snapshots, run.scorer.truth.occupied.any(axis=2), run.selections)
             if self.observer is not None:
                 self.observer.on_end(result)
             return result
@@ -229,7 +236,8 @@ class MissionRunner:
                    free_seen=FreeVolumeTracker(scorer.truth.grid, scorer.truth.free, cfg.free_volume_fraction),
                    reachable=FreeVolumeTracker(scorer.truth.grid, visible, REACHABLE_FRACTION),
                    fail_at={f.robot: f.fail_at_s for f in cfg.faults if f.fail_at_s is not None},
-                   levels=list(np.linspace(1.0, cfg.stop_entropy_fraction, cfg.snapshots + 1)[1:-1]))
+                   levels=list(np.linspace(1.0, cfg.stop_entropy_fraction, cfg.snapshots + 1)[1:-1]),
+                   selections=[] if self.trace else None)
         if cfg.sensor == "raycast":
             run.range_cameras = [self._range_camera(sim, r) for r in sim.robots]
         run.rows.append(self._entropy_row(0.0, run))
@@ -260,7 +268,10 @@ class MissionRunner:
             for message in run.bus.receive(i, t_select):
                 agent.receive(message)
         was_done = agent.done
-        vp, announcement = agent.select_next(believed)
+        trace = None if run.selections is None else SelectionTrace()
+        vp, announcement = agent.select_next(believed, trace)
+        if trace is not None:
+            run.selections.append(trace.row(t_select, i))
         if announcement is not None:
             run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
         if vp is None:
@@ -414,6 +425,7 @@ class MissionRunner:
             "failed_at_s": {str(i): l.failed_at_s for i, l in enumerate(logs) if l.failed_at_s is not None},
             "messages": messages,
             "messages_dropped": run.bus.dropped,
+            "message_rate": message_rate(messages, end_time),
             "accuracy": run.scorer.score(run.team.map),
             f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": run.free_seen.reached_at,
             "reachable_free_share": run.reachable.share(run.team.map),

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from entromap.bus import ChannelParams, SimulatedWireless
+from entromap.bus import ChannelParams, SimulatedWireless, message_rate
 from entromap.explore.useful import MeasurementBatch
 from entromap.messages import ViewpointAnnouncement, decode, encode, kind_of
 from entromap.pose import Pose
@@ -75,3 +75,15 @@ def test_loss_rate_drops_about_that_share_reproducibly():
 def test_bad_channel_params(kwargs):
     with pytest.raises(ValueError):
         ChannelParams(**kwargs)
+
+
+def test_message_rate_is_per_robot_per_simulated_minute():
+    sent = {"0": {"viewpoint": {"count": 4, "bytes": 416}, "measurements": {"count": 2, "bytes": 6000}},
+            "1": {"viewpoint": {"count": 2, "bytes": 208}, "measurements": {"count": 0, "bytes": 0}}}
+    rate = message_rate(sent, 120.0)                             # two robots, two minutes
+    assert rate["bytes_per_robot_per_min"] == (416 + 6000 + 208) / 2 / 2
+    assert rate["messages_per_robot_per_min"] == 8 / 2 / 2
+    assert rate["viewpoint"] == {"bytes_per_robot_per_min": 624 / 4, "messages_per_robot_per_min": 6 / 4}
+    assert rate["measurements"]["bytes_per_robot_per_min"] == 6000 / 4
+    assert message_rate(sent, 0.0)["viewpoint"]["bytes_per_robot_per_min"] is None       # no time: no rate
+    assert message_rate({}, 60.0) == {"bytes_per_robot_per_min": None, "messages_per_robot_per_min": None}
