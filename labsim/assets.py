@@ -10,6 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
+WORLD_DIR = ASSETS_DIR / "worlds"
+
+
+def list_worlds() -> list[str]:
+    """Names of the shipped worlds (cheap to import: the command line's help lists them)."""
+    return sorted(p.stem for p in WORLD_DIR.glob("*.toml"))
 
 
 def resolve_reference(base_dir: Path, name: str) -> Path:

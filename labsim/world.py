@@ -58,10 +58,9 @@ from pathlib import Path
 import numpy as np
 
 from labsim.groundtruth import ClearanceMap, GroundTruth, Solid, compute_ground_truth, transform, urdf_solids
-from labsim.assets import resolve_reference
+from labsim.assets import WORLD_DIR, list_worlds, resolve_reference
 from labsim.textures import texture_path
 
-WORLD_DIR = Path(__file__).resolve().parents[1] / "assets" / "worlds"
 FLOOR_THICKNESS_M = 0.05
 MAX_COLOR_SATURATION = 0.5
 
@@ -200,11 +199,6 @@ class WorldSpec:
                     p.changeVisualShape(body, link, rgbaColor=list(obj.color), physicsClientId=client)
             bodies[obj.name] = body
         return bodies
-
-
-def list_worlds() -> list[str]:
-    """Names of the shipped worlds."""
-    return sorted(p.stem for p in WORLD_DIR.glob("*.toml"))
 
 
 def load_world(name_or_path, robot_radius: float | None = None, robot_height: float | None = None) -> WorldSpec:

@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import open3d as o3d
@@ -12,6 +13,14 @@ from labsim.mission.runner import WALL_CLOCK_FIELDS
 SUMMARY_FIELDS = ["robots", "strategy", "sensor", "seed", "world", "voxel_size_m", "bins", "initial_entropy_bits",
                   "final_entropy_bits", "mission_time_s", "time_to_entropy_fraction_s", "viewpoints", "distance_m",
                   "messages", "accuracy", "stop_reason", "wall_time_s"]
+
+
+def test_world_help_lists_every_shipped_world():
+    shipped = sorted(p.stem for p in (Path(__file__).resolve().parents[2] / "assets" / "worlds").glob("*.toml"))
+    assert "box" in shipped and len(shipped) >= 6
+    for command in ("mission", "compare"):
+        words = " ".join(CliRunner().invoke(main, [command, "--help"]).output.split())    # unwrapped
+        assert f"--world TEXT World name ({', '.join(shipped)})" in words
 
 
 @pytest.fixture(scope="module")
