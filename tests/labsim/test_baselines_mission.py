@@ -1,6 +1,10 @@
-"""Each baseline strategy explores a small world to completion (issue 6): one robot, ray-cast sensor."""
+"""Each baseline strategy explores a small world to completion: one robot, ray-cast sensor."""
+import math
+
+import numpy as np
 import pytest
 
+from entromap import VoxelMap
 from labsim.mission.config import MissionConfig
 from labsim.mission.runner import MissionRunner
 
@@ -22,15 +26,24 @@ def test_the_mission_ends_because_the_robot_is_done(mission):
 
 
 def test_most_of_the_free_volume_is_observed(mission):
-    # nearest-frontier and utility-reduction search the sensor's plane only, so they stop with
-    # the floor and ceiling layers near the walls unseen (about 85% observed); coverage sees ~99%.
-    assert mission["accuracy"]["observed_free_share"] > 0.8
-    # (scored without the free face layer at the floor and walls, which held most agreements before)
-    assert mission["accuracy"]["occupied_precision"] > 0.7
+    # every strategy falls back on views of the 3-D frontier anywhere in the map, so a robot stops
+    # exploring only once what it can reach is seen (94-99.9 % on seeds 0-2 when this was written)
+    assert mission["accuracy"]["observed_free_share"] > 0.9
 
 
-def test_entropy_falls_well_below_the_start(mission):
-    # One observation lowers a voxel's entropy only from 7 to 6.8 bits, and the volume
-    # holds voxels no view reaches, so a map observed everywhere once sits near 0.97.
-    assert mission["final_entropy_fraction"] < 0.975
-    assert mission["initial_entropy_bits"] - mission["final_entropy_bits"] > 700
+def test_ray_cast_occupied_voxels_lie_at_obstacles(mission):
+    # ray-cast end points lie on surfaces to within millimetres: an occupied voxel more than a voxel
+    # away from every obstacle is a mapping error, not noise (none on seeds 0-2)
+    assert mission["accuracy"]["occupied_precision"] > 0.95
+
+
+def once_observed_fraction(summary) -> float:
+    """The entropy fraction of a map whose every voxel was observed exactly once, by the missions' model."""
+    m = VoxelMap(summary["voxel_size_m"], summary["bins"], ((0, 0, 0), (1, 1, 1)), MissionConfig().sensor_model)
+    m.integrate(np.array([[0.95, 0.55, 0.55]]), np.array([0.05, 0.55, 0.55]))
+    return float(m.voxel_entropy(np.array([[0.55, 0.55, 0.55]]))[0] / math.log2(summary["bins"]))
+
+
+def test_entropy_falls_below_a_map_observed_everywhere_once(mission):
+    # the volume holds voxels no view reaches (at fraction 1), so this takes repeated views of most of it
+    assert mission["final_entropy_fraction"] < once_observed_fraction(mission) < 1.0

@@ -1,5 +1,4 @@
 """Scenario suite of team missions (raycast sensor, short limits, to stay fast)."""
-import dataclasses
 
 import numpy as np
 import pytest
@@ -28,6 +27,12 @@ def two_robots():
     return run(robots=2)
 
 
+@pytest.fixture(scope="module")
+def seed_1():
+    """One robot and two on another seed, so a team's speed-up is not one draw's luck."""
+    return run(robots=1, max_time_s=1800.0, seed=1), run(robots=2, seed=1)
+
+
 def test_one_robot_lowers_entropy_and_observes_the_free_volume(one_robot):
     s = one_robot.summary
     assert s["final_entropy_bits"] < 0.8 * s["initial_entropy_bits"]
@@ -38,11 +43,16 @@ def test_one_robot_lowers_entropy_and_observes_the_free_volume(one_robot):
     assert entropy[-1] < entropy[len(entropy) // 2] < entropy[0]
 
 
-def test_two_robots_reach_the_entropy_sooner(one_robot, two_robots):
-    t1 = one_robot.summary["time_to_entropy_fraction_s"]["0.8"]
-    t2 = two_robots.summary["time_to_entropy_fraction_s"]["0.8"]
-    assert t1 is not None and t2 is not None
-    assert t2 < t1
+def test_two_robots_reach_the_entropy_sooner(one_robot, two_robots, seed_1):
+    ratios = []
+    for alone, team in ((one_robot, two_robots), seed_1):
+        t1 = alone.summary["time_to_entropy_fraction_s"]["0.8"]
+        t2 = team.summary["time_to_entropy_fraction_s"]["0.8"]
+        assert t1 is not None and t2 is not None
+        assert t2 < t1
+        ratios.append(t2 / t1)
+    # twice the acquisitions per second: clearly sooner on average, if not twice as soon
+    assert np.mean(ratios) < 0.8
 
 
 def test_robots_share_viewpoints_and_measurements(two_robots):
@@ -63,9 +73,8 @@ def test_same_seed_gives_the_same_mission(two_robots):
     assert two_robots.entropy_rows == again.entropy_rows
 
 
-def test_other_seed_gives_another_mission(two_robots):
-    other = run(robots=2, seed=1)
-    assert other.entropy_rows != two_robots.entropy_rows
+def test_other_seed_gives_another_mission(two_robots, seed_1):
+    assert seed_1[1].entropy_rows != two_robots.entropy_rows
 
 
 def test_mission_completes_with_message_loss_and_a_failed_robot():
@@ -141,6 +150,7 @@ def test_interrupt_stops_cleanly_and_keeps_results():
 def test_stereo_mission_runs():
     res = run(robots=1, sensor="stereo", max_time_s=60.0)
     s = res.summary
-    assert s["acquisitions"]["0"] >= 3
+    assert s["sensor"] == "stereo" and s["acquisitions"]["0"] >= 3
     assert s["final_entropy_bits"] < s["initial_entropy_bits"]
-    assert dataclasses.asdict(res.config.robot)
+    # the matched points land on surfaces: what the map calls occupied lies at an obstacle
+    assert s["accuracy"]["occupied_precision"] > 0.5
