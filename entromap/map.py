@@ -215,6 +215,47 @@ class VoxelMap:
         return self._dense(lo, hi, np.ones(len(self), dtype=bool), False, bool)
 
     # -- persistence -----------------------------------------------------------------
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The voxel store, as read-only views: what :meth:`from_arrays` takes back.
+
+        Returns
+        -------
+        dict
+            ``"keys"``: (K,) int64, the observed voxels' keys (:func:`entromap.geometry.pack_keys`
+            of their indices), sorted and unique. ``"counts"``: (K, 2) uint8, each voxel's
+            observations ``(n_hit, n_free)``, at most ``model.count_cap``.
+        """
+        out = {"keys": self._keys.view(), "counts": self._counts.view()}
+        for view in out.values():
+            view.flags.writeable = False
+        return out
+
+    @classmethod
+    def from_arrays(cls, keys, counts, voxel_size: float = 0.1, bins: int = 128, bounds=None,
+                    model: SensorModel | None = None) -> "VoxelMap":
+        """A map of the given grid and model holding a copy of a voxel store laid out as :meth:`arrays`'.
+
+        ``keys`` and ``counts`` may be of any integer dtype. Raises ValueError when they are not
+        such a store: shapes that do not match, keys not sorted and unique or outside the bounds,
+        counts negative or above ``model.count_cap``.
+        """
+        m = cls(voxel_size, bins, bounds, model)
+        keys, counts = np.asarray(keys), np.asarray(counts)
+        if keys.ndim != 1 or not np.issubdtype(keys.dtype, np.integer):
+            raise ValueError(f"voxel keys must be a 1-D integer array, got {keys.dtype} of shape {keys.shape}")
+        if counts.shape != (len(keys), 2) or not np.issubdtype(counts.dtype, np.integer):
+            raise ValueError(f"{len(keys)} voxel keys but {counts.dtype} counts of shape {counts.shape}, "
+                             f"expected ({len(keys)}, 2)")
+        if len(keys) and (keys[0] < 0 or np.any(np.diff(keys) <= 0)):
+            raise ValueError("voxel keys are not unique, sorted and non-negative")
+        keys = keys.astype(np.int64)
+        if not m.grid.inside(unpack_keys(keys)).all():
+            raise ValueError("voxel keys lie outside the map's bounds")
+        if len(counts) and (counts.min() < 0 or counts.max() > m.model.count_cap):
+            raise ValueError(f"counts are negative or exceed the sensor model's count_cap {m.model.count_cap}")
+        m._keys, m._counts = keys, counts.astype(np.uint8)
+        return m
+
     def save(self, path) -> None:
         """Write the map to one versioned ``.npz`` file, atomically."""
         from entromap.io.native import save_map

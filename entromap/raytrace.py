@@ -12,10 +12,10 @@ Eurographics 1987.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
-
-from typing import NamedTuple
 
 from entromap.geometry import VoxelGrid, pack_key
 

@@ -26,13 +26,14 @@ def save_map(m, path) -> None:
 
 def map_arrays(m, prefix: str = "") -> dict[str, np.ndarray]:
     """The members of a map file, named ``prefix + header|keys|counts`` (several maps can share one archive,
-    each read back by :func:`load_map` with its prefix)."""
+    each read back by :func:`load_map` with its prefix); keys and counts are :meth:`VoxelMap.arrays`."""
     header = {
         "format": FORMAT, "version": VERSION, "voxel_size": m.voxel_size, "bins": m.bins,
         "bounds": None if m.bounds is None else m.bounds.tolist(), "model": asdict(m.model),
     }
-    return {f"{prefix}header": np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
-            f"{prefix}keys": m._keys, f"{prefix}counts": m._counts}
+    members = {f"{prefix}header": np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)}
+    members.update((prefix + name, array) for name, array in m.arrays().items())
+    return members
 
 
 MAX_LOAD_VOXELS = 1 << 27
@@ -75,9 +76,10 @@ def load_map(path, prefix: str = ""):
         raise
     except _ZIP_ERRORS as exc:
         raise _Corrupt(f"{path} is not an entromap map file ({type(exc).__name__}: {exc})") from None
-    _check_voxels(path, m, keys, counts)
-    m._keys, m._counts = keys, counts
-    return m
+    try:
+        return VoxelMap.from_arrays(keys, counts, m.voxel_size, m.bins, m.bounds, m.model)
+    except ValueError as exc:
+        raise _Corrupt(f"{path} is corrupt: {exc}") from None
 
 
 def read_bytes(path, name: str, max_bytes: int) -> bytes:
@@ -138,17 +140,3 @@ def _read_member(path: Path, archive: zipfile.ZipFile, kind: str, max_rows: int,
         if len(data) != nbytes:
             raise _Corrupt(f"{path} is corrupt: {name!r} is truncated")
     return np.frombuffer(data, dtype=found).reshape(shape).astype(dtype)
-
-
-def _check_voxels(path: Path, m, keys: np.ndarray, counts: np.ndarray) -> None:
-    """Keys sorted, unique and inside the bounds; counts within the sensor model's cap."""
-    from entromap.geometry import unpack_keys
-
-    if counts.shape != (len(keys), 2):
-        raise _Corrupt(f"{path} is corrupt: {len(keys)} voxel keys but {len(counts)} count pairs")
-    if len(keys) and (keys[0] < 0 or np.any(np.diff(keys) <= 0)):
-        raise _Corrupt(f"{path} is corrupt: voxel keys are not unique, sorted and non-negative")
-    if not m.grid.inside(unpack_keys(keys)).all():
-        raise _Corrupt(f"{path} is corrupt: voxel keys lie outside the map's bounds")
-    if len(counts) and counts.max() > m.model.count_cap:
-        raise _Corrupt(f"{path} is corrupt: counts exceed the sensor model's count_cap {m.model.count_cap}")

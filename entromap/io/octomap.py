@@ -123,9 +123,8 @@ def read_octomap(path, bins: int = 128, model=None, bounds=None):
     idx, prob = idx[keep], prob[keep]
     keys = pack_keys(idx)
     order = np.argsort(keys)
-    m._keys = keys[order]
-    m._counts = counts_for_coverage(m.model, bins, prob[order])
-    return m
+    return VoxelMap.from_arrays(keys[order], counts_for_coverage(m.model, bins, prob[order]), res, bins,
+                                m.bounds, m.model)
 
 
 def _leaf_voxels(tree, res: float):

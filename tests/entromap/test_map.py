@@ -178,3 +178,36 @@ def test_points_just_inside_the_reach_are_mapped_where_they_are():
 def test_bins_outside_2_to_1024_are_refused(bins):
     with pytest.raises(ValueError, match=r"bins must be an integer in \[2, 1024\]"):
         VoxelMap(0.1, bins)
+
+
+def test_arrays_round_trip_through_from_arrays_and_are_read_only():
+    m = bounded_map()
+    m.integrate(np.array([[0.55, 0.05, 0.05], [0.55, 0.55, 0.35]]), ORIGIN)
+    store = m.arrays()
+    assert store["keys"].dtype == np.int64 and store["counts"].dtype == np.uint8
+    assert store["counts"].shape == (len(m), 2) and np.all(np.diff(store["keys"]) > 0)
+    with pytest.raises(ValueError):
+        store["counts"][0, 0] = 9
+    # any integer dtype is taken, and the store is copied
+    back = VoxelMap.from_arrays(store["keys"].astype(np.uint64), store["counts"].astype(np.int32),
+                                0.1, 128, ((0, 0, 0), (1, 1, 1)), m.model)
+    np.testing.assert_array_equal(back.observed_indices(), m.observed_indices())
+    np.testing.assert_array_equal(back.observed_coverage(), m.observed_coverage())
+    assert back.entropy() == m.entropy()
+    assert not np.shares_memory(back.arrays()["counts"], store["counts"])
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda k, c: (k[::-1], c), "not unique, sorted"),
+    (lambda k, c: (np.concatenate([k, [k[-1] + 10 ** 9]]), np.vstack([c, [[1, 0]]])), "outside the map's bounds"),
+    (lambda k, c: (k, c[:-1]), "expected"),
+    (lambda k, c: (k.astype(float), c), "integer"),
+    (lambda k, c: (k, c.astype(np.int64) - 1), "negative or exceed"),
+    (lambda k, c: (k, np.full_like(c, 4)), "count_cap 3"),
+])
+def test_from_arrays_refuses_what_is_not_a_voxel_store(change, message):
+    m = bounded_map()
+    m.integrate(np.array([[0.55, 0.05, 0.05], [0.55, 0.55, 0.35]]), ORIGIN)
+    keys, counts = change(m.arrays()["keys"], m.arrays()["counts"])
+    with pytest.raises(ValueError, match=message):
+        VoxelMap.from_arrays(keys, counts, 0.1, 128, ((0, 0, 0), (1, 1, 1)), SensorModel(count_cap=3))
