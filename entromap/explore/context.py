@@ -1,10 +1,10 @@
 """What a selection strategy works from: one robot's map around it, its candidates and its team.
 
-A :class:`SelectionContext` gathers the map's dense arrays over the region
-the selection can touch (the candidates lie within r of the robot and see
-within r of themselves, so a box of half-size 2r; a strategy that searches
-farther widens the first r) once, and computes each
-term of eqs. (24)-(32) on demand, caching what is shared. Strategies
+A :class:`SelectionContext` reads the map's dense arrays once, over the region
+the selection can touch: the candidates lie within the search radius of the
+robot (r, or more for strategies that search farther) and see within r of
+themselves, so a box of half-size search radius + r. It computes each term of
+eqs. (24)-(32) on demand and caches what the terms share. Strategies
 (:mod:`entromap.explore.selection`) compose these terms.
 """
 from __future__ import annotations
