@@ -190,7 +190,7 @@ class _CtrlC:
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit per run, s.  [default: the config's]")
-@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.7, show_default=True,
+@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.5, show_default=True,
               help="Entropy fraction H/H0 of the headline team-vs-single comparison (the table also gives the "
                    "others); 0.7 is one that single robots reach within the default time limit.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,

@@ -73,8 +73,10 @@ class MissionConfig:
     """Simulated time limit, s."""
     voxel_size_m: float = 0.1
     bins: int = 128
-    stop_entropy_fraction: float = 0.6
-    """Stop when the team map's entropy falls to this fraction of its initial value."""
+    stop_entropy_fraction: float = 0.5
+    """Stop when the team map's entropy falls to this fraction of its initial value. Where missions
+    get: the default stereo mission (per-ray evidence) reaches 0.5 in about 640 s and 0.35 by
+    3 600 s; the paper's map was at 0.49 after 1 149 s (README, "The map's evidence")."""
     report_fractions: tuple[float, ...] = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
     """Entropy fractions whose first time is reported in the summary."""
     raycast_stride: int = 4
