@@ -1,10 +1,12 @@
 """The probabilistic volumetric map: a sparse set of voxels holding coverage pdfs (paper §III)."""
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
@@ -50,7 +52,8 @@ class VoxelMap:
         Measurement model parameters.
     """
 
-    def __init__(self, voxel_size: float = 0.1, bins: int = 128, bounds=None, model: SensorModel | None = None):
+    def __init__(self, voxel_size: float = 0.1, bins: int = 128, bounds: ArrayLike | None = None,
+                 model: SensorModel | None = None):
         integer("bins", bins, 2, MAX_BINS)
         self.grid = VoxelGrid(voxel_size, bounds)
         self.bins = int(bins)
@@ -64,7 +67,7 @@ class VoxelMap:
         return self.grid.voxel_size
 
     @property
-    def bounds(self):
+    def bounds(self) -> np.ndarray | None:
         return None if self.grid.bounds is None else self.grid.bounds.copy()
 
     def __len__(self) -> int:
@@ -76,7 +79,7 @@ class VoxelMap:
         return self._keys.nbytes + self._counts.nbytes
 
     # -- measurement update ----------------------------------------------------------
-    def integrate(self, points, origin, max_range: float | None = None) -> None:
+    def integrate(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None) -> None:
         """Bayesian update with one batch M_k = (x_k, V_k) of rays from ``origin`` to ``points``.
 
         Hit evidence where a ray ends, free evidence where rays cross: one count per
@@ -85,7 +88,7 @@ class VoxelMap:
         """
         self.integrate_scan(self.scan(points, origin, max_range))
 
-    def scan(self, points, origin, max_range: float | None = None) -> "Scan":
+    def scan(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None) -> "Scan":
         """The voxels one batch touches and their class, without updating: integrate it with
         :meth:`integrate_scan`, into this map or any map of the same grid and sensor model."""
         pts, org, mr = self._rays(points, origin, max_range)
@@ -110,7 +113,7 @@ class VoxelMap:
     def _layout(self):
         return (self.voxel_size, None if self.grid.bounds is None else self.grid.bounds.tobytes(), self.model)
 
-    def ray_information(self, points, origin, max_range: float | None = None) -> np.ndarray:
+    def ray_information(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None) -> np.ndarray:
         """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""
         pts, org, mr = self._rays(points, origin, max_range)
         entropy, _ = self.model.tables(self.bins)
@@ -142,15 +145,15 @@ class VoxelMap:
         h, f = self._lookup_counts(pack_keys(self.grid.index(pts)))
         return self.model.tables(self.bins)[which][h, f]
 
-    def voxel_entropy(self, points) -> np.ndarray:
+    def voxel_entropy(self, points: ArrayLike) -> np.ndarray:
         """H(C_l | M_k), eq. (10), in bits, of the voxels holding the points, (N,)."""
         return self._voxel_stat(points, 0)
 
-    def expected_coverage(self, points) -> np.ndarray:
+    def expected_coverage(self, points: ArrayLike) -> np.ndarray:
         """E[C_l | M_k] of the voxels holding the points, (N,); 0.5 for unobserved ones."""
         return self._voxel_stat(points, 1)
 
-    def histogram(self, points) -> np.ndarray:
+    def histogram(self, points: ArrayLike) -> np.ndarray:
         """The explicit coverage pdfs p(c_l | M_k), (N, b), of the voxels holding the points."""
         h, f = self._lookup_counts(pack_keys(self.grid.index(as_points(points))))
         return self.model.histogram(h, f, self.bins)
@@ -202,15 +205,15 @@ class VoxelMap:
         out[rel[:, 0], rel[:, 1], rel[:, 2]] = values[inside]
         return out
 
-    def dense_entropy(self, lo, hi) -> np.ndarray:
+    def dense_entropy(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Voxel entropies (bits) over the index box [lo, hi), unobserved voxels at log2 b."""
         return self._dense(lo, hi, self.observed_entropies(), np.log2(self.bins), np.float64)
 
-    def dense_expected_coverage(self, lo, hi) -> np.ndarray:
+    def dense_expected_coverage(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """E[C] over the index box [lo, hi), unobserved voxels at 0.5."""
         return self._dense(lo, hi, self.observed_coverage(), 0.5, np.float64)
 
-    def dense_observed(self, lo, hi) -> np.ndarray:
+    def dense_observed(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) have been observed."""
         return self._dense(lo, hi, np.ones(len(self), dtype=bool), False, bool)
 
@@ -231,8 +234,8 @@ class VoxelMap:
         return out
 
     @classmethod
-    def from_arrays(cls, keys, counts, voxel_size: float = 0.1, bins: int = 128, bounds=None,
-                    model: SensorModel | None = None) -> "VoxelMap":
+    def from_arrays(cls, keys: ArrayLike, counts: ArrayLike, voxel_size: float = 0.1, bins: int = 128,
+                    bounds: ArrayLike | None = None, model: SensorModel | None = None) -> "VoxelMap":
         """A map of the given grid and model holding a copy of a voxel store laid out as :meth:`arrays`'.
 
         ``keys`` and ``counts`` may be of any integer dtype. Raises ValueError when they are not
@@ -256,19 +259,20 @@ class VoxelMap:
         m._keys, m._counts = keys, counts.astype(np.uint8)
         return m
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Write the map to one versioned ``.npz`` file, atomically."""
         from entromap.io.native import save_map
         save_map(self, path)
 
     @classmethod
-    def load(cls, path) -> "VoxelMap":
+    def load(cls, path: str | os.PathLike) -> "VoxelMap":
         """Read a map written by :meth:`save`."""
         from entromap.io.native import load_map
         return load_map(path)
 
     @classmethod
-    def from_octomap(cls, path, bins: int = 128, model: SensorModel | None = None, bounds=None) -> "VoxelMap":
+    def from_octomap(cls, path: str | os.PathLike, bins: int = 128, model: SensorModel | None = None,
+                     bounds: ArrayLike | None = None) -> "VoxelMap":
         """Read an OctoMap ``.bt`` / ``.ot`` file (needs ``entromap[octomap]``); the pdfs are made from
         the stored probabilities as :mod:`entromap.io.octomap` states."""
         from entromap.io.octomap import read_octomap
