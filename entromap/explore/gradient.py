@@ -5,6 +5,7 @@ import numpy as np
 
 from entromap.explore.params import ExploreParams
 from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
+from entromap.map import VoxelMap
 from entromap.pose import Pose
 
 
@@ -60,7 +61,8 @@ def gaze_direction(plane_grad) -> np.ndarray:
     return np.divide(g, mag, out=np.zeros_like(g), where=mag > 0)
 
 
-def gradient_field(m, pose: Pose, params: ExploreParams | None = None, radius: float | None = None):
+def gradient_field(m: VoxelMap, pose: Pose, params: ExploreParams | None = None,
+                   radius: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The normalised gradient magnitude (eq. 27) over the voxels of Γ, as in the paper's Fig. 6.
 
     Parameters

@@ -16,17 +16,21 @@ view of the frontier selects nothing.
 """
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, Collection, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from entromap.body import RobotBody
 from entromap.explore.context import SelectionContext
 from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
+from entromap.explore.team import Teammate
 from entromap.explore.trace import BASELINE, EQ33, FRONTIER, SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
+from entromap.map import VoxelMap
+from entromap.navigation import Obstacle
 from entromap.pose import Pose
 
 Strategy = Callable[[SelectionContext], "Viewpoint | None"]
@@ -39,7 +43,7 @@ EQ33_STRATEGIES = ("coordinated", "uncoordinated")
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
 
 
-def register_strategy(name: str, team_aware: bool = True):
+def register_strategy(name: str, team_aware: bool = True) -> Callable[[Strategy], Strategy]:
     """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``; ``team_aware``
     when it takes the teammates' announced views into account (see :data:`TEAM_AWARE`)."""
     if not isinstance(name, str) or not name:
@@ -55,9 +59,10 @@ def register_strategy(name: str, team_aware: bool = True):
     return decorate
 
 
-def select_viewpoint(m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
-                     strategy: str = "coordinated", body: RobotBody | None = None, obstacles=(),
-                     ignore=(), avoid_teammates: bool = True, sensor_range: float | None = None,
+def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates: Sequence[Teammate] = (),
+                     params: ExploreParams | None = None, strategy: str = "coordinated",
+                     body: RobotBody | None = None, obstacles: Sequence[Obstacle] = (),
+                     ignore: Collection[int] = (), avoid_teammates: bool = True, sensor_range: float | None = None,
                      trace: SelectionTrace | None = None) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
@@ -118,7 +123,8 @@ def offer_runner_up(ctx: SelectionContext, values, k: int, which, gaze=None) -> 
         ctx.trace.offer(ctx.candidates.centres[i], ctx.gaze[i] if gaze is None else gaze[j], rest[j])
 
 
-def utility(gradient, lam, rho, eta, cost, kappa: float) -> np.ndarray:
+def utility(gradient: ArrayLike, lam: ArrayLike, rho: ArrayLike, eta: ArrayLike, cost: ArrayLike,
+            kappa: float) -> np.ndarray:
     """‖∇H_Γ(l)‖_N · λ(l) · ρ(x, l) · η(l) − κ · ϑ(x, l), the argument maximised in eq. (33)."""
     return np.asarray(gradient) * lam * rho * eta - kappa * np.asarray(cost)
 

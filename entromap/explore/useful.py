@@ -12,8 +12,10 @@ import struct
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from entromap.geometry import as_point, as_points
+from entromap.map import VoxelMap
 
 DEFAULT_THRESHOLD_BITS = 1.0
 """A ray must remove more than this (bits). A ray is one observation of each voxel
@@ -29,7 +31,7 @@ DEFAULT_MAX_POINTS = 2000
 stereo cloud; the ranking keeps the most informative ones."""
 
 
-def select_useful(m, points, origin, threshold_bits: float = DEFAULT_THRESHOLD_BITS,
+def select_useful(m: VoxelMap, points: ArrayLike, origin: ArrayLike, threshold_bits: float = DEFAULT_THRESHOLD_BITS,
                   max_points: int = DEFAULT_MAX_POINTS, max_range: float | None = None) -> np.ndarray:
     """Indices of U_k ⊆ V_k: rays removing more than ``threshold_bits``, best first, at most ``max_points``.
 
