@@ -1,14 +1,16 @@
 """Navigation across worlds: does the team see what it can reach, and are its robots ever idle?
 
-Runs ray-cast missions with the default configuration (so each stops at the default entropy
-fraction, when every robot is done, or at 3 600 s simulated) for every (world, team size,
-strategy, seed) and reports, per configuration, the share of the reachable free volume the team
-map observed when the mission stopped (``reachable_free_share``: what a robot's body can reach or
-its camera see, from the ground truth), when it first reached 99 % of it, how the mission ended,
-and the robots' idle time (done, or stopped where they stood) as a share of the mission.
+Runs ray-cast missions with the default configuration for every (world, team size, strategy,
+seed), each until the team map has observed 99 % of the reachable free volume
+(``stop_at_reachable_free``: what a robot's body can reach or its camera see, from the ground
+truth), the default entropy fraction, every robot is done, or 3 600 s simulated; and reports, per
+configuration, the share of that volume the team map observed when the mission stopped, when it
+first reached 99 % of it, how the missions ended, and the robots' idle time (done, or stopped
+where they stood) as a share of the mission: of the time the team still had work.
 
 Usage: ``.venv/bin/python benchmarks/bench_navigation.py [--worlds box,lab,storeroom,tworooms]
-[--robots 1,2,4] [--strategies ...] [--seeds 5] [--workers 2] [--out nav.csv]``
+[--robots 1,2,4] [--strategies ...] [--seeds 5] [--workers 2] [--out nav.csv]`` (one line a run, then
+a table a configuration; the log of the README's figures is ``benchmarks/results/navigation.log``)
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ def one(args):
     from labsim.mission.runner import MissionRunner
     t0 = time.perf_counter()
     s = MissionRunner(MissionConfig(world=world, robots=robots, strategy=strategy, sensor="raycast",
-                                    seed=seed)).run().summary
+                                    seed=seed, stop_at_reachable_free=True)).run().summary
     return {"world": world, "robots": robots, "strategy": strategy, "seed": seed,
             "stop_reason": s["stop_reason"], "mission_time_s": s["mission_time_s"],
             "reachable_free_share": s["reachable_free_share"],

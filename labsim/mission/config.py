@@ -77,6 +77,10 @@ class MissionConfig:
     """Stop when the team map's entropy falls to this fraction of its initial value. Where missions
     get: the default stereo mission (per-ray evidence) reaches 0.5 in about 640 s and 0.35 by
     3 600 s; the paper's map was at 0.49 after 1 149 s (README, "The map's evidence")."""
+    stop_at_reachable_free: bool = False
+    """Also stop once the team map observed 99 % of the free volume the robots can reach or see
+    (``summary.json``'s ``reachable_free_share``; from the ground truth, so an experiment's stop, as
+    ``benchmarks/bench_navigation.py`` uses it: the robots know nothing of it)."""
     report_fractions: tuple[float, ...] = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
     """Entropy fractions whose first time is reported in the summary."""
     raycast_stride: int = 4

@@ -194,8 +194,9 @@ class MissionRunner:
                         run.logs[i].failed_at_s = run.fail_at[i]      # it fails before this cycle's batch
                         continue
                     t_seen, duration = self._cycle(run, i, now)
-                    if self._account(run, t_seen):
-                        self.master.stop("entropy_fraction")
+                    reason = self._account(run, t_seen)
+                    if reason:
+                        self.master.stop(reason)
                     elif self._all_done(run, i, now):
                         self.master.stop("all_done")
                     else:
@@ -299,8 +300,8 @@ class MissionRunner:
             log.idle_s += t_select - now + move.time_s
         return t_select, t_select - now + move.time_s
 
-    def _account(self, run: _Run, t: float) -> bool:
-        """Entropy, fractions reached, snapshots and progress after a cycle; whether to stop."""
+    def _account(self, run: _Run, t: float) -> str | None:
+        """Entropy, fractions reached, snapshots and progress after a cycle; why to stop, if so."""
         cfg = self.config
         run.free_seen.update(run.team.map, t)
         run.reachable.update(run.team.map, t)
@@ -316,7 +317,11 @@ class MissionRunner:
             self.progress(t, frac)
         if self.observer is not None:
             self.observer.on_cycle(self._view(run, t))
-        return frac <= cfg.stop_entropy_fraction
+        if frac <= cfg.stop_entropy_fraction:
+            return "entropy_fraction"
+        if cfg.stop_at_reachable_free and run.reachable.reached_at is not None:
+            return "reachable_free_observed"
+        return None
 
     @staticmethod
     def _view(run: _Run, t: float) -> MissionView:
