@@ -1,10 +1,15 @@
 """File formats of entromap maps: native ``.npz``, PLY (Open3D), VRML 2.0 and OctoMap ``.bt`` / ``.ot``."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from entromap.io.ply import write_ply
 from entromap.io.vrml import write_vrml
+
+if TYPE_CHECKING:
+    from entromap.map import VoxelMap
 
 
 def _write_octomap(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
@@ -16,7 +21,7 @@ EXPORTERS = {".ply": write_ply, ".wrl": write_vrml, ".vrml": write_vrml, ".bt": 
              ".ot": _write_octomap}
 
 
-def export(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
+def export(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str | None = None) -> None:
     """Export the occupied voxels (E[C] > threshold) of map ``m``; the format follows the extension.
 
     Meshes are coloured by ``color_by`` (default coverage); an ``.ot`` tree is a coloured

@@ -24,12 +24,16 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from entromap.map import VoxelMap
 
 CLOUD_EXTENSIONS = (".ply", ".pcd")
 MANIFEST_EXTENSIONS = (".toml", ".csv")
@@ -48,7 +52,7 @@ class ScanSource:
     """Returns the end points (N, 3) in the world frame and the sensor origin (3,)."""
 
 
-def scan_sources(path) -> list[ScanSource]:
+def scan_sources(path: str | os.PathLike) -> list[ScanSource]:
     """The scans a manifest or a scan-graph file holds (a scan graph is parsed here, cloud files on load)."""
     path = Path(path)
     if path.is_dir():
@@ -209,7 +213,7 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
 
 
 # -- PLY / PCD ------------------------------------------------------------------------------
-def read_cloud(path) -> np.ndarray:
+def read_cloud(path: str | os.PathLike) -> np.ndarray:
     """The points (N, 3) of a PLY or PCD file, read by Open3D once its header and size are checked."""
     import open3d as o3d
 
@@ -319,7 +323,8 @@ def _check_pcd(path: Path, data: bytes) -> int:
     return n
 
 
-def integrate_scans(m, sources, max_range: float | None = None, on_scan=None) -> int:
+def integrate_scans(m: VoxelMap, sources: Sequence[ScanSource], max_range: float | None = None,
+                    on_scan: Callable[[ScanSource, int], None] | None = None) -> int:
     """Load each scan and integrate it into map ``m`` (rays from its origin); returns the points used.
 
     ``on_scan(source, n_points)`` is called after each. A bad scan raises ValueError naming its

@@ -2,29 +2,34 @@
 from __future__ import annotations
 
 import json
+import os
 import struct
 import tokenize
 import zipfile
 import zlib
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from entromap.io.atomic import atomic_path
 
+if TYPE_CHECKING:
+    from entromap.map import VoxelMap
+
 FORMAT = "entromap-voxelmap"
 VERSION = 1
 
 
-def save_map(m, path) -> None:
+def save_map(m: VoxelMap, path: str | os.PathLike) -> None:
     """Write ``m`` to ``path`` (``.npz``) atomically."""
     with atomic_path(path, suffix=".npz") as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **map_arrays(m))
 
 
-def map_arrays(m, prefix: str = "") -> dict[str, np.ndarray]:
+def map_arrays(m: VoxelMap, prefix: str = "") -> dict[str, np.ndarray]:
     """The members of a map file, named ``prefix + header|keys|counts`` (several maps can share one archive,
     each read back by :func:`load_map` with its prefix); keys and counts are :meth:`VoxelMap.arrays`."""
     header = {
@@ -49,7 +54,7 @@ class _Corrupt(ValueError):
     """A problem this module found itself (its message is final), as opposed to one the zip reader raised."""
 
 
-def load_map(path, prefix: str = ""):
+def load_map(path: str | os.PathLike, prefix: str = "") -> VoxelMap:
     """Read a map file written by :func:`save_map` (or the map of :func:`map_arrays` members with ``prefix``);
     a foreign or corrupt file raises ValueError.
 

@@ -32,13 +32,21 @@ a bad file raises a ValueError naming the file and the problem.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from entromap.geometry import pack_keys
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import voxel_colors
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from entromap.map import VoxelMap
+    from entromap.sensor_model import SensorModel
 
 EXTRA_HINT = "OctoMap files need the octomap extra: pip install 'entromap[octomap]'"
 TREE_DEPTH = 16
@@ -60,7 +68,7 @@ def _binding():
 
 
 # -- export ---------------------------------------------------------------------------
-def write_octomap(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
+def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str | None = None) -> None:
     """Write map ``m`` as an OctoMap ``.bt`` (occupied / free) or ``.ot`` (probabilities), atomically."""
     path = Path(path)
     ext = path.suffix.lower()
@@ -101,7 +109,8 @@ def write_octomap(m, path, threshold: float = 0.5, color_by: str | None = None) 
 
 
 # -- import ---------------------------------------------------------------------------
-def read_octomap(path, bins: int = 128, model=None, bounds=None):
+def read_octomap(path: str | os.PathLike, bins: int = 128, model: SensorModel | None = None,
+                 bounds: ArrayLike | None = None) -> VoxelMap:
     """A :class:`~entromap.map.VoxelMap` from an OctoMap ``.bt`` or ``.ot`` file (see the module
     docstring for the pdfs); voxels outside ``bounds`` are dropped."""
     from entromap.map import VoxelMap

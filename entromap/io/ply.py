@@ -1,16 +1,22 @@
 """PLY export through Open3D: occupied voxels as a point cloud or a coloured cube mesh."""
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
+
 import open3d as o3d
 
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
 
+if TYPE_CHECKING:
+    from entromap.map import VoxelMap
+
 _PROPERTIES = ("property double x\nproperty double y\nproperty double z\n"
                "property uchar red\nproperty uchar green\nproperty uchar blue\n")
 
 
-def write_ply(m, path, threshold: float = 0.5, color_by: str = "coverage", mesh: bool = True) -> None:
+def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str = "coverage", mesh: bool = True) -> None:
     """Write the voxels with E[C] > ``threshold`` as cubes (``mesh``) or voxel-centre points.
 
     A map with no such voxel is a valid map: it gets a valid PLY with no vertices

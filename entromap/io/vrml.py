@@ -1,13 +1,19 @@
 """VRML 2.0 export: occupied voxels as one IndexedFaceSet with per-vertex colours."""
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
 
+if TYPE_CHECKING:
+    from entromap.map import VoxelMap
 
-def write_vrml(m, path, threshold: float = 0.5, color_by: str = "coverage") -> None:
+
+def write_vrml(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str = "coverage") -> None:
     """Write the voxels with E[C] > ``threshold`` as a VRML97 cube mesh (MeshLab reads it)."""
     centres, colors = occupied_voxels(m, threshold, color_by)
     v, t, c = cube_mesh(centres, colors, m.voxel_size)
