@@ -30,7 +30,7 @@ from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
-from entromap.stereo import measured_visibility
+from entromap.visibility_estimate import measured_visibility
 from entromap.validate import integer, non_negative, positive
 
 

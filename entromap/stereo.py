@@ -7,9 +7,9 @@ left-right consistency check, become depth ``z = fx * B / d`` and points, and
 Open3D's statistical outlier removal drops the isolated mismatches that would
 otherwise be mapped as obstacles floating in free space.
 
-Frames: the *optical* frame of a camera has x right, y down and z forward
-(OpenCV's convention); ``Pose.matrix()`` is the robot's *sensor* frame (x the
-heading p̂, y left, z up). :func:`optical_pose` converts the one into the other.
+Points come in the left camera's *optical* frame (x right, y down, z forward),
+or in the world frame given a world-from-optical pose; :mod:`entromap.frames`
+holds the frames and :func:`~entromap.frames.optical_pose`.
 
 References
 ----------
@@ -26,67 +26,9 @@ import cv2
 import numpy as np
 import open3d as o3d
 
-from entromap.geometry import as_point, as_points, pack_keys
-from entromap.pose import Pose
-
-# Columns of the optical axes (x right, y down, z forward) in the sensor frame
-# (x heading, y left, z up).
-OPTICAL_IN_SENSOR = np.array([[0.0, 0.0, 1.0, 0.0],
-                              [-1.0, 0.0, 0.0, 0.0],
-                              [0.0, -1.0, 0.0, 0.0],
-                              [0.0, 0.0, 0.0, 1.0]])
-
-
-def as_rigid_transform(T, name: str = "pose") -> np.ndarray:
-    """Validate a 4x4 rigid transform (orthonormal rotation, last row 0 0 0 1).
-
-    Parameters
-    ----------
-    T : array_like, shape (4, 4)
-    name : str
-        Argument name used in the error message.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``T`` as float64.
-
-    Raises
-    ------
-    ValueError
-        If ``T`` is not a finite 4x4 rigid transform.
-    """
-    try:
-        arr = np.asarray(T, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a 4x4 numeric matrix, got {type(T).__name__}") from exc
-    if arr.shape != (4, 4):
-        raise ValueError(f"{name} must have shape (4, 4), got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} must be finite")
-    if not np.allclose(arr[3], [0.0, 0.0, 0.0, 1.0]):
-        raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {arr[3].tolist()}")
-    R = arr[:3, :3]
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
-        raise ValueError(f"{name} must have a proper orthonormal rotation block")
-    return arr
-
-
-def optical_pose(sensor_pose) -> np.ndarray:
-    """World-from-optical 4x4 transform of a camera whose sensor pose is given.
-
-    Parameters
-    ----------
-    sensor_pose : Pose or array_like, shape (4, 4)
-        The sensor pose Y (heading p̂ along the optical axis), or its
-        world-from-sensor matrix as returned by :meth:`Pose.matrix`.
-
-    Returns
-    -------
-    numpy.ndarray, shape (4, 4)
-    """
-    T = sensor_pose.matrix() if isinstance(sensor_pose, Pose) else as_rigid_transform(sensor_pose, "sensor_pose")
-    return T @ OPTICAL_IN_SENSOR
+from entromap.frames import OPTICAL_IN_SENSOR, as_rigid_transform, optical_pose  # noqa: F401  (their old home)
+from entromap.geometry import as_points, pack_keys
+from entromap.visibility_estimate import measured_visibility  # noqa: F401  (its old home)
 
 
 def _number(value, name: str, positive: bool = False) -> float:
@@ -337,41 +279,3 @@ def _left_right_check(d_left: np.ndarray, d_right: np.ndarray, tolerance: float)
     back = d_right[rows, np.clip(u_right, 0, w - 1)]
     valid &= (back > 0) & (np.abs(back - d_left) <= tolerance)
     return np.where(valid, d_left, np.float32(np.nan)).astype(np.float32)
-
-
-def measured_visibility(points, origin, heading) -> tuple[float, float]:
-    """Visibility parameters (r̂, α̂) estimated from the latest batch, eq. (14).
-
-    r̂ is the mean length of the measurement vectors v_k,i = y_i − x and α̂ the
-    largest angle between any of them and the heading p̂.
-
-    Parameters
-    ----------
-    points : array_like, shape (N, 3)
-        End points of the batch's measurements (world frame), N >= 1.
-    origin : array_like, shape (3,)
-        Sensor position x from which the batch was taken.
-    heading : array_like, shape (3,)
-        Sensor heading p̂ (normalised here).
-
-    Returns
-    -------
-    r_hat : float
-        Mean range, in metres.
-    alpha_hat : float
-        Largest angle to the heading, in radians, in [0, π].
-    """
-    pts = as_points(points, "points")
-    x = as_point(origin, "origin")
-    p = as_point(heading, "heading")
-    if len(pts) == 0:
-        raise ValueError("points must hold at least one measurement")
-    norm_p = np.linalg.norm(p)
-    if norm_p == 0:
-        raise ValueError("heading must be a non-zero vector")
-    v = pts - x
-    r = np.linalg.norm(v, axis=1)
-    if np.any(r == 0):
-        raise ValueError(f"points has {int((r == 0).sum())} point(s) at the origin, whose direction is undefined")
-    cos = np.clip(v @ (p / norm_p) / r, -1.0, 1.0)
-    return float(r.mean()), float(np.arccos(cos.min()))

@@ -16,7 +16,8 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from entromap.stereo import StereoRig, as_rigid_transform
+from entromap.frames import as_rigid_transform
+from entromap.stereo import StereoRig
 
 # OpenGL eye frame (x right, y up, looking down -z) from the optical frame (x right, y down, z forward).
 _GL_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0, 1.0])

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from entromap.stereo import as_rigid_transform
+from entromap.frames import as_rigid_transform
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics
 
 # PyBullet silently returns nothing for a batch of exactly MAX_RAY_INTERSECTION_BATCH_SIZE rays.

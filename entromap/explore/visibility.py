@@ -1,7 +1,7 @@
 """The robot's visibility region and visible map (paper §V-A and §V-B, eqs. 12, 15, 17).
 
-The estimate (r̂, α̂) of eq. (14) lives with the stereo processing
-(:mod:`entromap.stereo`); here r and α are given.
+The estimate (r̂, α̂) of eq. (14) from a batch is
+:func:`entromap.visibility_estimate.measured_visibility`; here r and α are given.
 """
 from __future__ import annotations
 

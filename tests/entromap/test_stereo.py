@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from entromap.pose import Pose
-from entromap.stereo import OPTICAL_IN_SENSOR, StereoRig, as_rigid_transform, measured_visibility, optical_pose
+from entromap.stereo import StereoRig, as_rigid_transform
 
 W, H = 160, 120
 FX = 80 / np.tan(np.radians(30))
@@ -193,45 +193,6 @@ def test_bad_disparity_and_pose():
     with pytest.raises(ValueError, match="pose.*finite"):
         rig.points(disp, np.full((4, 4), np.nan))
     assert as_rigid_transform(random_pose(2)).shape == (4, 4)
-
-
-def test_optical_pose_looks_along_the_heading():
-    pose = Pose([1.0, 2.0, 0.4], yaw=0.7, pitch=np.radians(12), roll=0.1)
-    T = optical_pose(pose)
-    np.testing.assert_allclose(T[:3, 2], pose.heading(), atol=1e-12)       # optical z = heading
-    np.testing.assert_allclose(T[:3, 0], -pose.transverse(), atol=1e-12)   # optical x = right
-    np.testing.assert_allclose(T[:3, 3], pose.position)
-    np.testing.assert_allclose(optical_pose(pose.matrix()), T)
-    level = optical_pose(Pose([0, 0, 0]))
-    np.testing.assert_allclose(level[:3, 1], [0, 0, -1], atol=1e-12)       # optical y = down
-    assert np.linalg.det(OPTICAL_IN_SENSOR[:3, :3]) == pytest.approx(1.0)
-
-
-def test_measured_visibility_eq14_on_a_hand_made_batch():
-    origin = np.array([1.0, 2.0, 0.5])
-    heading = np.array([0.0, 2.0, 0.0])                      # not unit: normalised inside
-    v = np.array([[0.0, 3.0, 0.0],                          # on the heading, 3 m
-                  [1.0, 1.0, 0.0],                          # 45 degrees, sqrt(2) m
-                  [0.0, 1.0, -np.sqrt(3.0)]])               # 60 degrees below, 2 m
-    r_hat, alpha_hat = measured_visibility(origin + v, origin, heading)
-    assert r_hat == pytest.approx((3.0 + np.sqrt(2.0) + 2.0) / 3)
-    assert alpha_hat == pytest.approx(np.radians(60.0))
-    # one point behind the sensor sets alpha_hat to its angle
-    _, alpha_back = measured_visibility(origin + np.vstack([v, [[0.0, -1.0, 0.0]]]), origin, heading)
-    assert alpha_back == pytest.approx(np.pi)
-
-
-def test_measured_visibility_bad_input():
-    with pytest.raises(ValueError, match="at least one"):
-        measured_visibility(np.empty((0, 3)), np.zeros(3), [1.0, 0, 0])
-    with pytest.raises(ValueError, match="heading"):
-        measured_visibility(np.ones((2, 3)), np.zeros(3), np.zeros(3))
-    with pytest.raises(ValueError, match="at the origin"):
-        measured_visibility(np.zeros((2, 3)), np.zeros(3), [1.0, 0, 0])
-    with pytest.raises(ValueError, match="points"):
-        measured_visibility(np.full((2, 3), np.nan), np.zeros(3), [1.0, 0, 0])
-    with pytest.raises(ValueError, match="origin"):
-        measured_visibility(np.ones((2, 3)), [0.0, np.inf, 0.0], [1.0, 0, 0])
 
 
 def test_rig_pickles_for_worker_processes():

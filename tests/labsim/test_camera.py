@@ -5,7 +5,7 @@ import pybullet as p
 import pytest
 
 from entromap.pose import Pose
-from entromap.stereo import optical_pose
+from entromap.frames import optical_pose
 from labsim.camera import StereoCamera, projection_matrix, view_matrix
 from labsim.rangecam import RangeCamera, RangeNoise
 
