@@ -13,6 +13,7 @@ pair and the position from the pair's known offset on the robot. The
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import cv2
 import numpy as np
@@ -202,7 +203,8 @@ class LocalizationServer:
         return robots[robot_id]
 
 
-def dead_reckon(last_fix, move_start, move_end) -> tuple[float, float, float]:
+def dead_reckon(last_fix: Sequence[float], move_start: Sequence[float],
+                move_end: Sequence[float]) -> tuple[float, float, float]:
     """Where a robot the server cannot see believes it is: its last fix advanced by its odometry.
 
     ``last_fix`` is the pose it believed as the move began; ``move_start`` and ``move_end`` are

@@ -50,6 +50,7 @@ from __future__ import annotations
 import colorsys
 import copy
 import math
+import os
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -201,7 +202,7 @@ class WorldSpec:
         return bodies
 
 
-def load_world(name_or_path, robot_radius: float | None = None, robot_height: float | None = None) -> WorldSpec:
+def load_world(name_or_path: str | os.PathLike, robot_radius: float | None = None, robot_height: float | None = None) -> WorldSpec:
     """Read and validate a world by name (``"lab"``) or by path to a ``.toml`` file.
 
     ``robot_radius`` and ``robot_height`` (m) size the robots whose start poses
