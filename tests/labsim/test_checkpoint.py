@@ -57,6 +57,7 @@ def test_a_resumed_mission_ends_exactly_as_the_uninterrupted_one(checkpointed):
     assert len(resumed.snapshots) == len(result.snapshots)
 
 
+@pytest.mark.slow     # a (3 s) mission
 def test_no_folder_or_interval_zero_writes_no_checkpoint(tmp_path):
     cfg = MissionConfig(sensor="raycast", max_time_s=3.0, checkpoint_interval_s=0.0)
     MissionRunner(cfg, out_dir=tmp_path / "run").run()
