@@ -19,6 +19,7 @@ a robot closer than the margin to an obstacle can leave (but not close in).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
@@ -75,9 +76,6 @@ class Traversability:
         around the robot where only the margin blocks it, inf elsewhere.
     passable_cells : (X, Y) bool
         Where the body may stand or pass: a finite cost.
-    coverage : (X, Y) float64
-        max E[C] over the band of the cells within ``radius + margin``: what the body
-        sweeps standing on the cell (for eq. 30).
     """
 
     def __init__(self, m, body: RobotBody, margin_m: float, ground_clearance_m: float, position=None,
@@ -134,7 +132,13 @@ class Traversability:
                 around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * eps
             self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
         self.passable_cells = np.isfinite(self.cost)
-        self.coverage = disc_maximum(coverage, self.reach_m / eps)
+        self._band = coverage
+
+    @cached_property
+    def coverage(self) -> np.ndarray:
+        """max E[C] (X, Y) over the band of the cells within ``radius + margin``: what the body sweeps
+        standing on each cell (for eq. 30); made when first asked for, as plans alone need none."""
+        return disc_maximum(self._band, self.reach_m / self.cell_m)
 
     def centres(self) -> np.ndarray:
         """Cell centres (X, Y, 2), m."""
