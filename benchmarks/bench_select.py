@@ -59,10 +59,10 @@ def main(argv=None):
     # The teammates have already taken the best viewpoints, each in turn, so that the
     # robot's own best views overlap theirs and coordination has to search.
     t0 = time.perf_counter()
-    mates = [Teammate(select_viewpoint(m, pose, r, alpha).pose, r, alpha, 0.205)]
+    mates = [Teammate(select_viewpoint(m, pose, r, alpha).pose, r, alpha)]
     first = time.perf_counter() - t0
     for _ in range(2):
-        mates.append(Teammate(select_viewpoint(m, pose, r, alpha, mates).pose, r, alpha, 0.205))
+        mates.append(Teammate(select_viewpoint(m, pose, r, alpha, mates).pose, r, alpha))
     print(f"map: {len(m)} observed voxels of {m.grid.n_voxels}, entropy {m.entropy():.0f} bits")
     print(f"first call (compiles, or loads numba's on-disk cache): {first * 1e3:.0f} ms")
 

@@ -87,8 +87,8 @@ class SelectionContext:
         for strategies that look for targets beyond the range (the frontier
         baselines). Views, the cost (eq. 32) and η (eq. 31) keep using r.
     body : RobotBody, optional
-        The robot's body, for the planner (``ExploreParams.path = "planned"``); by
-        default a Scout of radius ``ExploreParams.body_radius``.
+        The robot's body (the platform's description), for the planner and the
+        straight path's sweep; by default a Scout's (:class:`RobotBody`'s defaults).
     obstacles : sequence of entromap.navigation.Obstacle
         Obstacles the planner avoids beyond the map and the teammates (those
         the platform's sonars stopped it at, say).
@@ -125,7 +125,7 @@ class SelectionContext:
         self.map, self.pose, self.teammates, self.params = m, pose, teammates, params
         if body is not None and not isinstance(body, RobotBody):
             raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
-        self.body = RobotBody(radius_m=params.body_radius) if body is None else body
+        self.body = RobotBody() if body is None else body
         self.obstacles = list(obstacles)
         self.avoid_teammates = bool(avoid_teammates)
         if trace is not None and not isinstance(trace, SelectionTrace):
@@ -363,7 +363,7 @@ class SelectionContext:
         concern the straight path only.
 
         On ``"straight"`` (the paper's) the body sweeps the straight line. It is
-        ``ExploreParams.standoff_m`` wider than ``body_radius``: the platform
+        ``ExploreParams.standoff_m`` wider than the body's radius: the platform
         stops short of obstacles, and a target it cannot reach would be chosen again.
         ``teammates=False`` ignores the teammates' bodies (the uncoordinated method).
         ``coverage`` and ``bodies`` (arrays of the region's shape) replace

@@ -75,7 +75,7 @@ def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.n
     is then at least :data:`CLEAR_RHO` (the path keeps out of covered voxels).
 
     On ``"straight"``: a target is reachable when the body swept along the straight path to it
-    (``body_radius + standoff_m`` of the context's parameters, as in ρ)
+    (the body's radius + the parameters' ``standoff_m``, as in ρ)
     meets no probably covered voxel, no teammate and nothing beyond the
     bounds: ρ >= :data:`CLEAR_RHO`. What the body already overlaps where it
     stands (covered voxels, a teammate's announced body) is let pass, so that

@@ -45,9 +45,6 @@ class ExploreParams:
     reach. Under per-scan evidence (one observation a scan, 7 → 6.78 bits, a gradient
     of 0.022) the same rule gives κ = 0.005."""
 
-    body_radius: float = 0.205
-    """Radius of the robot's body (a vertical cylinder), m; the Nomad Scout's 0.41 m diameter."""
-
     ground_clearance: float = 0.1
     """Height above the floor below which voxels do not obstruct the robot's body, m.
     The floor itself is mapped as covered (with stereo noise of a few cm); 0.1 m
@@ -85,7 +82,7 @@ class ExploreParams:
 
     standoff_m: float = 0.1
     """The straight path to a target (ρ, eq. 30) is checked with a body this much wider
-    than ``body_radius``, m. The platform stops short of obstacles (the Scout's
+    than the body's radius (:class:`entromap.body.RobotBody`), m. The platform stops short of obstacles (the Scout's
     sonars, 0.15 m) and its base stands behind the sensor (0.1 m), so a path that
     clears the body by less may end short of its target, and a strategy that cannot
     remember would send the robot there again; 0.1 m still lets a 0.41 m robot through
@@ -128,8 +125,7 @@ class ExploreParams:
             raise ValueError(f"ExploreParams.unknown_cells must be one of {UNKNOWN_CELLS}, got {self.unknown_cells!r}")
         if not isinstance(self.non_interference, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.non_interference must be a bool, got {self.non_interference!r}")
-        for name in ("xi_bits", "body_radius"):
-            positive(f"ExploreParams.{name}", getattr(self, name))
+        positive("ExploreParams.xi_bits", self.xi_bits)
         for name in ("kappa", "ground_clearance", "utility_cost_beta", "standoff_m"):
             non_negative(f"ExploreParams.{name}", getattr(self, name))
         if self.plane not in PLANES:

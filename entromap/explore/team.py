@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from entromap.body import RobotBody
 from entromap.explore.visibility import check_visibility
 from entromap.pose import Pose
 
@@ -24,7 +25,8 @@ class Teammate:
     alpha : float
         Its half-angle α_j, rad.
     body_radius : float
-        Radius of its body, m: a vertical cylinder from the floor up to the sensor.
+        Radius of its body, m: a vertical cylinder from the floor up to the sensor (a
+        Scout's, :class:`RobotBody`, unless it says otherwise).
     position : (2,) array, optional
         Where its base stood when it announced (x, y), m: the body the planner
         avoids. Without it, the announced pose's (x, y).
@@ -33,7 +35,7 @@ class Teammate:
     pose: Pose
     r: float
     alpha: float
-    body_radius: float = 0.205
+    body_radius: float = RobotBody.radius_m
     position: np.ndarray | None = None
 
     def __post_init__(self):

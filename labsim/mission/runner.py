@@ -261,7 +261,8 @@ class MissionRunner:
             sonar = robot.sonar(run.rng)
             if sonar.min() >= cfg.acquire_clearance_m:
                 points = self._acquire(run, robot, believed)
-                run.team.integrate(points, believed.position, self._bodies(run.sim), also=[run.own[i]])
+                run.team.integrate(points, believed.position, self._bodies(run.sim, cfg.agent.teammate_margin_m),
+                                  also=[run.own[i]])
                 batch = agent.integrate_batch(points, believed)
                 log.acquisitions += 1
                 if len(batch.points):
@@ -379,8 +380,9 @@ class MissionRunner:
                            max_range=self.config.agent.max_range_m, noise=noise, stride=self.config.raycast_stride)
 
     @staticmethod
-    def _bodies(sim):
-        return [(np.array(r.base_pose()[:2]), r.body_radius + 0.03, r.height + 0.03) for r in sim.robots]
+    def _bodies(sim, margin_m: float):
+        """Every robot's body where it stands, widened by the margin the agents filter teammates with."""
+        return [(np.array(r.base_pose()[:2]), r.body_radius + margin_m, r.height + margin_m) for r in sim.robots]
 
     def _new_map(self) -> VoxelMap:
         cfg = self.config

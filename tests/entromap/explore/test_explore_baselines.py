@@ -77,7 +77,7 @@ def test_a_frontier_without_room_is_looked_at_from_behind(band_map):
         m.integrate(np.array(box), [3.05, 1.25, 0.65])
     pose = Pose([2.35, 1.25, 0.35])
     ctx = rebuilt(SelectionContext(m, pose, R, ALPHA), whole_map=True)
-    clearance = ctx.params.body_radius                            # the body and the standoff
+    clearance = ctx.body.radius_m                            # the body and the standoff
 
     def number(position):
         return int(np.flatnonzero(np.all(np.isclose(ctx.candidates.centres, position), axis=1))[0])

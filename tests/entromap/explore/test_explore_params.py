@@ -5,14 +5,13 @@ from entromap.explore import ExploreParams
 
 def test_defaults_are_valid_and_round_trip_through_a_dict():
     p = ExploreParams()
-    assert p.body_radius == pytest.approx(0.205)
     assert p.occlusion_aware is False
     assert ExploreParams.from_dict(p.to_dict()) == p
     assert ExploreParams.from_dict({"kappa": 0.1}).kappa == 0.1
 
 
 @pytest.mark.parametrize("field, value", [
-    ("xi_bits", 0.0), ("xi_bits", float("nan")), ("kappa", -0.1), ("body_radius", 0.0),
+    ("xi_bits", 0.0), ("xi_bits", float("nan")), ("kappa", -0.1),
     ("ground_clearance", -1.0), ("plane", "tilted"), ("gaze_directions", 4), ("gaze_directions", 7.5),
     ("occlusion_aware", "yes"), ("occlusion_threshold", 1.0), ("occlusion_threshold", 0.0),
 ])
