@@ -25,7 +25,7 @@ import pybullet as p
 
 from entromap.body import RobotBody
 from entromap.pose import Pose
-from labsim.groundtruth import urdf_solids
+from labsim.urdf import urdf_solids
 from labsim.sonar import MAX_RANGE_M, SonarRing
 from labsim.trajectory import Trajectory
 

@@ -1,0 +1,32 @@
+"""labsim.clearance: distance from the floor to obstacles in the robot's height band."""
+import numpy as np
+import pytest
+
+from labsim.clearance import ClearanceMap
+from labsim.solids import Solid
+from labsim.transforms import transform
+
+BOUNDS = ((0.0, 0.0, 0.0), (4.0, 3.0, 1.0))
+CRATE = Solid("box", transform([2.0, 1.5, 0.25]), (1.0, 1.0, 0.5), "crate")
+SHELF = Solid("box", transform([1.0, 1.5, 0.9]), (0.6, 0.6, 0.1), "shelf")    # above a 0.4 m robot
+
+
+def test_clearance_is_the_distance_to_the_nearest_obstacle_or_wall():
+    c = ClearanceMap([CRATE, SHELF], BOUNDS, (0.005, 0.4), resolution_m=0.01)
+    xy = np.array([[2.0, 0.5],     # 0.5 m from the crate's face, 0.5 m from the y = 0 wall
+                   [3.0, 1.5],     # 0.5 m from the crate, 1.0 m from the x = 4 wall
+                   [2.0, 1.5],     # inside the crate
+                   [1.0, 1.5],     # under the shelf: only the crate (0.5 m) and the x = 0 wall (1 m) count
+                   [5.0, 1.5]])    # outside the bounds
+    np.testing.assert_allclose(c.clearance(xy), [0.5, 0.5, 0.0, 0.5, 0.0], atol=0.011)
+
+
+def test_a_taller_robot_meets_the_shelf():
+    c = ClearanceMap([CRATE, SHELF], BOUNDS, (0.005, 1.0), resolution_m=0.01)
+    assert c.clearance([[1.0, 1.5]])[0] == 0.0
+
+
+@pytest.mark.parametrize("z_range, resolution", [((0.4, 0.1), 0.01), ((0.0, 0.4), 0.0)])
+def test_bad_band_or_resolution_is_refused(z_range, resolution):
+    with pytest.raises(ValueError, match="ClearanceMap needs"):
+        ClearanceMap([CRATE], BOUNDS, z_range, resolution)
