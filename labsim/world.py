@@ -44,6 +44,9 @@ Everything is checked when the file is loaded, before any simulation starts: a
 ValueError names the file, the field and the problem (malformed TOML, unknown
 keys, wrong types, bounds without volume, missing URDF, mesh or texture files,
 start poses outside the bounds, inside an obstacle or overlapping each other).
+
+A loaded world becomes PyBullet bodies through :meth:`WorldSpec.spawn`
+(:mod:`labsim.spawn`, with the textured meshes of :mod:`labsim.meshes`).
 """
 from __future__ import annotations
 
@@ -58,9 +61,13 @@ from pathlib import Path
 
 import numpy as np
 
-from labsim.groundtruth import ClearanceMap, GroundTruth, Solid, compute_ground_truth, transform, urdf_solids
 from labsim.assets import WORLD_DIR, list_worlds, resolve_reference
+from labsim.clearance import ClearanceMap
+from labsim.groundtruth import GroundTruth, compute_ground_truth
+from labsim.solids import Solid
 from labsim.textures import texture_path
+from labsim.transforms import transform
+from labsim.urdf import urdf_solids
 
 FLOOR_THICKNESS_M = 0.05
 MAX_COLOR_SATURATION = 0.5
@@ -180,26 +187,8 @@ class WorldSpec:
 
     def spawn(self, client: int) -> dict[str, int]:
         """Create every static object in a PyBullet client; return body ids by object name."""
-        import pybullet as p
-        textures: dict[Path, int] = {}
-        bodies = {}
-        for obj in self.objects:
-            if obj.kind == "urdf":
-                body = p.loadURDF(str(obj.path), obj.position.tolist(), p.getQuaternionFromEuler(obj.rpy.tolist()),
-                                  useFixedBase=True, globalScaling=obj.scale, physicsClientId=client)
-                links = range(-1, p.getNumJoints(body, physicsClientId=client))
-            else:
-                body = _create_primitive(p, client, obj)
-                links = [-1]
-            for link in links:
-                if obj.texture is not None:
-                    if obj.texture not in textures:
-                        textures[obj.texture] = p.loadTexture(str(obj.texture), physicsClientId=client)
-                    p.changeVisualShape(body, link, textureUniqueId=textures[obj.texture], physicsClientId=client)
-                if obj.color is not None:
-                    p.changeVisualShape(body, link, rgbaColor=list(obj.color), physicsClientId=client)
-            bodies[obj.name] = body
-        return bodies
+        from labsim.spawn import spawn_world   # only simulations pay for importing PyBullet
+        return spawn_world(self, client)
 
 
 def load_world(name_or_path: str | os.PathLike, robot_radius: float | None = None, robot_height: float | None = None) -> WorldSpec:
@@ -442,65 +431,3 @@ def _cylinder_samples(x: float, y: float, radius: float, height: float, spacing:
     pts[:, :, 1] = y + disc[:, 1]
     pts[:, :, 2] = zs[:, None]
     return pts.reshape(-1, 3)
-
-
-def _create_primitive(p, client: int, obj: ObjectSpec) -> int:
-    """A static box or cylinder whose visual mesh repeats its texture every texture_scale_m."""
-    if obj.kind == "box":
-        collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=(obj.size / 2).tolist(), physicsClientId=client)
-        vertices, indices, uvs, normals = _box_mesh(obj.size, obj.texture_scale_m)
-    else:
-        collision = p.createCollisionShape(p.GEOM_CYLINDER, radius=obj.size[0], height=obj.size[2],
-                                           physicsClientId=client)
-        vertices, indices, uvs, normals = _cylinder_mesh(obj.size[0], obj.size[2], obj.texture_scale_m)
-    visual = p.createVisualShape(p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.ravel().tolist(),
-                                 uvs=uvs.tolist(), normals=normals.tolist(), physicsClientId=client)
-    return p.createMultiBody(0.0, collision, visual, obj.position.tolist(),
-                             p.getQuaternionFromEuler(obj.rpy.tolist()), physicsClientId=client)
-
-
-def _box_mesh(size: np.ndarray, tile: float):
-    """Vertices, triangles, UVs (texture repeats every ``tile`` m) and normals of a box."""
-    half = np.asarray(size, float) / 2
-    vertices, uvs, normals, indices = [], [], [], []
-    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)
-    for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
-        for sign in (-1.0, 1.0):
-            order = corners if sign > 0 else corners[::-1]       # counter-clockwise seen from outside
-            quad = np.zeros((4, 3))
-            quad[:, axis] = sign * half[axis]
-            quad[:, u] = order[:, 0] * half[u]
-            quad[:, v] = order[:, 1] * half[v]
-            base = len(vertices)
-            vertices.extend(quad)
-            uvs.extend(np.stack([quad[:, u] + half[u], quad[:, v] + half[v]], axis=1) / tile)
-            normals.extend([np.eye(3)[axis] * sign] * 4)
-            indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]])
-    return np.array(vertices), np.array(indices), np.array(uvs), np.array(normals)
-
-
-def _cylinder_mesh(radius: float, height: float, tile: float, segments: int = 32):
-    """Vertices, triangles, UVs and normals of a closed cylinder along z."""
-    theta = np.linspace(0.0, 2 * np.pi, segments + 1)           # seam vertex repeated for the UVs
-    ring = np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    h = height / 2
-    side = np.concatenate([np.column_stack([radius * ring, np.full(segments + 1, z)]) for z in (-h, h)])
-    side_uv = np.column_stack([np.tile(radius * theta, 2), np.repeat([0.0, height], segments + 1)]) / tile
-    side_n = np.column_stack([np.tile(ring, (2, 1)), np.zeros(2 * (segments + 1))])
-    k = np.arange(segments)
-    top = k + segments + 1
-    side_idx = np.concatenate([np.stack([k, k + 1, top + 1], 1), np.stack([k, top + 1, top], 1)])
-    parts, uv_parts, n_parts, idx_parts = [side], [side_uv], [side_n], [side_idx]
-    offset = len(side)
-    for z, sign in ((-h, -1.0), (h, 1.0)):
-        cap = np.vstack([[0.0, 0.0, z], np.column_stack([radius * ring[:-1], np.full(segments, z)])])
-        centre, rim = offset, offset + 1 + k
-        rim_next = offset + 1 + (k + 1) % segments
-        tri = np.stack([np.full(segments, centre), rim, rim_next], 1)
-        idx_parts.append(tri if sign > 0 else tri[:, ::-1])
-        parts.append(cap)
-        uv_parts.append((cap[:, :2] + radius) / tile)
-        n_parts.append(np.tile([0.0, 0.0, sign], (segments + 1, 1)))
-        offset += segments + 1
-    return np.vstack(parts), np.vstack(idx_parts), np.vstack(uv_parts), np.vstack(n_parts)
