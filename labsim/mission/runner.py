@@ -35,7 +35,7 @@ from entromap.explore import gradient_field
 from entromap.explore.trace import SelectionTrace
 from entromap.map import VoxelMap
 from entromap.messages import encode
-from labsim.localization import LocalizationError, LocalizationServer
+from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.rangecam import RangeCamera, RangeNoise
 from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
 from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint
@@ -186,19 +186,16 @@ class MissionRunner:
                         next_checkpoint = (math.floor(events[0][0] / interval) + 1) * interval
                         save_checkpoint(self.out_dir / CHECKPOINT, run, cfg, events, next_checkpoint,
                                         time.perf_counter() - wall0, self.resumed_from_s)
-                    now, i = heapq.heappop(events)
+                    now, i = heapq.heappop(events)      # the robot whose cycle comes next
                     if now > cfg.max_time_s:
                         self.master.stop("time_limit")
                         break
-                    if i in run.fail_at and now + cfg.acquisition_time_s > run.fail_at[i]:
-                        run.logs[i].failed_at_s = run.fail_at[i]      # it fails before this cycle's batch
+                    if self._fails(run, i, now):
                         continue
                     t_seen, duration = self._cycle(run, i, now)
-                    reason = self._account(run, t_seen)
+                    reason = self._account(run, t_seen) or ("all_done" if self._all_done(run, i, now) else None)
                     if reason:
                         self.master.stop(reason)
-                    elif self._all_done(run, i, now):
-                        self.master.stop("all_done")
                     else:
                         heapq.heappush(events, (now + duration, i))
                 if self.master.running:
@@ -336,6 +333,13 @@ class MissionRunner:
                                     r=agent.r, alpha=agent.alpha))
         return MissionView(time_s=t, team_map=run.team.map, entropy_row=tuple(run.rows[-1]), robots=robots)
 
+    def _fails(self, run: _Run, i: int, now: float) -> bool:
+        """Whether robot ``i`` fails (a scheduled fault) before the batch of a cycle starting ``now``."""
+        if i in run.fail_at and now + self.config.acquisition_time_s > run.fail_at[i]:
+            run.logs[i].failed_at_s = run.fail_at[i]
+            return True
+        return False
+
     @staticmethod
     def _all_done(run: _Run, i: int, now: float) -> bool:
         """Every robot still running is done and standing still: nothing will change any more."""
@@ -363,14 +367,7 @@ class MissionRunner:
         except LocalizationError:
             if i not in run.odometry:
                 raise
-            believed, start, end = run.odometry[i]
-            # the last move's displacement in the robot's own frame, applied to the last belief
-            c, s = math.cos(start[2]), math.sin(start[2])
-            dx, dy = end[0] - start[0], end[1] - start[1]
-            fwd, side = c * dx + s * dy, -s * dx + c * dy
-            cb, sb = math.cos(believed[2]), math.sin(believed[2])
-            return (believed[0] + cb * fwd - sb * side, believed[1] + sb * fwd + cb * side,
-                    believed[2] + end[2] - start[2])
+            return dead_reckon(*run.odometry[i])
 
     def _range_camera(self, sim, robot) -> RangeCamera:
         """The ray-cast sensor: the stereo head's pixel grid, every ``raycast_stride``-th pixel, stereo-like noise."""
