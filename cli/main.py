@@ -192,7 +192,7 @@ class _CtrlC:
               help="Simulated time limit per run, s.  [default: the config's]")
 @click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.5, show_default=True,
               help="Entropy fraction H/H0 of the headline team-vs-single comparison (the table also gives the "
-                   "others); 0.7 is one that single robots reach within the default time limit.")
+                   "others); the default stop fraction, which single robots reach within the default time limit.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Local worker processes.  [default: number of CPUs]")
 @click.option("--ray-address", help="Run on a Ray cluster at this address ('local' starts one here).")
