@@ -213,6 +213,17 @@ class VoxelMap:
         """E[C] over the index box [lo, hi), unobserved voxels at 0.5."""
         return self._dense(lo, hi, self.observed_coverage(), 0.5, np.float64)
 
+    def observed_covered(self) -> np.ndarray:
+        """Whether each stored voxel is believed covered, in key order: a ray returned from it
+        (n_hit > 0) and its E[C] is above the sensor model's ``obstacle_coverage``. (Without a
+        return, a high E[C] is only the prior's spread over a few free observations.) What
+        obstructs a body, hides what lies behind it, and is not known free."""
+        return (self._counts[:, 0] > 0) & (self.observed_coverage() > self.model.obstacle_coverage)
+
+    def dense_covered(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
+        """Which voxels of the index box [lo, hi) are believed covered (:meth:`observed_covered`)."""
+        return self._dense(lo, hi, self.observed_covered(), False, bool)
+
     def dense_observed(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) have been observed."""
         return self._dense(lo, hi, np.ones(len(self), dtype=bool), False, bool)

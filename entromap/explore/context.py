@@ -171,10 +171,18 @@ class SelectionContext:
         return self.map.dense_observed(self.lo, self.hi)
 
     @cached_property
+    @_timed
+    def covered(self) -> np.ndarray:
+        """Which voxels of the region are believed covered (:meth:`VoxelMap.observed_covered`)."""
+        return self.map.dense_covered(self.lo, self.hi)
+
+    @cached_property
     def blocked(self) -> np.ndarray | None:
         """Voxels that hide what lies behind them (occlusion-aware mode), else None."""
         if not self.params.occlusion_aware:
             return None
+        if self.params.occlusion_threshold is None:
+            return self.covered
         return self.expected_coverage > self.params.occlusion_threshold
 
     # -- candidates and the gradient (eqs. 23-28) --------------------------------------

@@ -23,9 +23,7 @@ from entromap.explore.reachability import reachability
 from entromap.explore.sight import sees, visible_counts
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
-
-FREE_BELOW = 0.5
-"""E[C] below which an observed voxel is known free (the occupancy threshold of the map scores)."""
+from entromap.navigation import COVERED_ABOVE
 
 CLEAR_RHO = 0.5
 """A target is reachable when ρ (eq. 30) is at least this: the straight sweep to it
@@ -46,15 +44,16 @@ class Frontiers(NamedTuple):
 def frontiers(ctx: SelectionContext) -> Frontiers:
     """Frontier voxels on Γ: known free candidates with an unobserved grid neighbour in the plane.
 
-    A candidate l is a frontier voxel when it has been observed with
-    E[C_l] < 0.5 and one of its four horizontal neighbours l ± x̂, l ± ŷ has
-    not been observed [1]_. Its gaze is the mean direction to those
+    A candidate l is a frontier voxel when it has been observed and is not
+    believed covered (:meth:`entromap.VoxelMap.observed_covered`), and one of
+    its four horizontal neighbours l ± x̂, l ± ŷ has not been observed [1]_.
+    Its gaze is the mean direction to those
     neighbours, projected on Γ; where they cancel (unobserved on opposite
     sides) it is the candidate's :attr:`~SelectionContext.gaze`.
     """
     loc = ctx.candidates.local
     at = tuple(loc.T)
-    known_free = ctx.observed[at] & (ctx.expected_coverage[at] < FREE_BELOW)
+    known_free = ctx.observed[at] & ~ctx.covered[at]
     # The region reaches r beyond the farthest candidate, so padding only stands in
     # for neighbours beyond the grid's bounds, which are no voxels.
     unknown = np.pad(~ctx.observed, ((1, 1), (1, 1), (0, 0)), constant_values=False)
@@ -91,7 +90,7 @@ def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.n
     cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
     cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
     here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.clearance_radius ** 2
-    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, FREE_BELOW), ctx.expected_coverage)
+    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, COVERED_ABOVE), ctx.expected_coverage)
     bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
     rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
     return rho >= CLEAR_RHO, rho
@@ -152,7 +151,7 @@ def clear_sight(ctx: SelectionContext, starts, ends) -> np.ndarray:
     pts = starts[:, None, :] + t[None, :, None] * (ends - starts)[:, None, :]
     loc, inside = _in_region(ctx, pts.reshape(-1, 3))
     covered = np.ones(len(loc), dtype=bool)
-    covered[inside] = ctx.expected_coverage[tuple(loc[inside].T)] > FREE_BELOW
+    covered[inside] = ctx.covered[tuple(loc[inside].T)]
     return ~covered.reshape(len(starts), n).any(axis=1)
 
 
@@ -219,7 +218,7 @@ def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
     """Unobserved voxels with an observed, probably free face neighbour n, and their gradient
     ‖∇H‖_N = (H(l) − H(n)) / (√2 log2 b) (eq. 27 along one axis, the largest over such n)."""
     n = np.array(ctx.shape)
-    free = np.pad(ctx.observed & (ctx.expected_coverage < FREE_BELOW), 1, constant_values=False)
+    free = np.pad(ctx.observed & ~ctx.covered, 1, constant_values=False)
     entropy = np.pad(ctx.entropy, 1, constant_values=np.inf)
     drop = np.full(ctx.shape, -np.inf)
     for d in _FACES:
@@ -282,7 +281,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
     cost = cost_factor(distance, ctx.r)
     targets = whole.grid.center(local + whole.lo)
-    blocked = whole.expected_coverage > FREE_BELOW
+    blocked = whole.covered
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
     reach = ctx.r if sensor_range is None else float(sensor_range)

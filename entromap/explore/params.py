@@ -65,10 +65,10 @@ class ExploreParams:
     """Beyond the paper: a voxel counts as visible only if the ray from the viewpoint
     reaches it without crossing a voxel that is probably covered."""
 
-    occlusion_threshold: float = 0.7
-    """E[C] above which a voxel hides what lies behind it (occlusion-aware mode).
-    Two hits and no free evidence give 0.74; one hit (0.65), a possible stereo
-    false alarm, does not block."""
+    occlusion_threshold: float | None = None
+    """E[C] above which a voxel hides what lies behind it (occlusion-aware mode); None: the
+    voxels believed covered (:meth:`entromap.VoxelMap.observed_covered`, the rule the
+    planner's obstacles and the lines of sight to the frontier follow)."""
 
     utility_cost_beta: float = 1.0
     """β of the ``utility-reduction`` baseline (Burgard et al.): weight of the travel cost
@@ -135,7 +135,8 @@ class ExploreParams:
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
         if not isinstance(self.occlusion_aware, (bool, np.bool_)):
             raise ValueError(f"ExploreParams.occlusion_aware must be a bool, got {self.occlusion_aware!r}")
-        number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)
+        if self.occlusion_threshold is not None:
+            number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)
 
     def to_dict(self) -> dict:
         """All fields, for a TOML configuration."""

@@ -2,13 +2,13 @@
 
 A floor cell (a voxel column of the map) is an obstacle when a voxel of the
 body's height band — above ``ground_clearance``, below the body's top — is
-probably covered: a ray ended in it (the sensor found a surface there) and its
-E[C] is above the sensor model's ``obstacle_coverage`` (without a return, a
-high E[C] is only the prior's spread over a few free observations); or when a
-teammate's body stands on it (at its reported current position). The body fits on a cell when no obstacle cell lies
-within ``radius + margin`` of it (a distance transform of the obstacles); the
-map's bounds are walls. Unobserved columns are traversable (optimistic: the
-plan is remade as the map fills) or obstacles, by parameter.
+believed covered (:meth:`entromap.VoxelMap.observed_covered`: a ray returned
+from it and its E[C] is above the sensor model's ``obstacle_coverage``), or when
+a teammate's body stands on it (at its reported current position). The body fits
+on a cell when no obstacle cell lies within ``radius + margin`` of it (a
+distance transform of the obstacles); the map's bounds are walls. Unobserved
+columns are traversable (optimistic: the plan is remade as the map fills) or
+obstacles, by parameter.
 
 The robot's own footprint never blocks itself: evidence inside the body where
 it stands is the robot's own noise (or a teammate's scan of it), so it is
@@ -101,7 +101,7 @@ class Traversability:
         if grid.bounds is not None:
             k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
         k1 = max(k0, k1)
-        coverage, returned, observed = _band_columns(m, lo2, hi2, k0, k1)
+        coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1)
         centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
@@ -110,8 +110,8 @@ class Traversability:
                 raise ValueError(f"position must be finite, got {p.tolist()}")
             here = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= body.radius_m * (1 + _TOL)
             coverage = np.where(here, np.minimum(coverage, COVERED_ABOVE), coverage)
-            returned = np.where(here, 0.0, returned)
-        obstacle = returned > m.model.obstacle_coverage
+            covered &= ~here
+        obstacle = covered
         if unknown == "blocked":
             obstacle |= ~observed & ~here
         for ob in obstacles:      # a disc, and at least the cell holding its centre
@@ -159,20 +159,18 @@ class Traversability:
 
 def _band_columns(m, lo, hi, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per floor cell of the box [lo, hi): the largest E[C] in the layers k0..k1 (at least 0.5, the
-    prior, where one of them is unobserved), the largest over those a ray ended in, and whether
+    prior, where one of them is unobserved), whether one of them is believed covered, and whether
     any of them is observed; from the stored voxels."""
     shape = tuple(int(n) for n in hi - lo)
     idx = m.observed_indices()
     sel = np.flatnonzero((idx[:, 2] >= k0) & (idx[:, 2] <= k1) & np.all((idx[:, :2] >= lo) & (idx[:, :2] < hi), axis=1))
     column = np.ravel_multi_index((idx[sel, :2] - lo).T, shape)
-    coverage = m.observed_coverage()[sel]
     largest = np.zeros(int(np.prod(shape)))
-    np.maximum.at(largest, column, coverage)
-    returned = np.zeros_like(largest)
-    np.maximum.at(returned, column, np.where(m.observed_counts()[sel, 0] > 0, coverage, 0.0))
+    np.maximum.at(largest, column, m.observed_coverage()[sel])
+    covered = np.bincount(column, weights=m.observed_covered()[sel], minlength=largest.size) > 0
     seen = np.bincount(column, minlength=largest.size)
     with_prior = np.where(seen < k1 - k0 + 1, np.maximum(largest, COVERED_ABOVE), largest)
-    return with_prior.reshape(shape), returned.reshape(shape), (seen > 0).reshape(shape)
+    return with_prior.reshape(shape), covered.reshape(shape), (seen > 0).reshape(shape)
 
 
 # Half-widths (along x, along y) of rectangles whose union covers a disc of radius 1 and reaches at
