@@ -299,11 +299,13 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
         j = int(np.argmax(v))
         if v[j] > value:
             value, k = float(v[j]), start + j
+            chosen_gradient, share = float(g_seen[j]), float(min(1.0, counts[j] / face))
     if k < 0:
         return None
     seen = np.array([sees(spots[k], t, blocked, origin, eps, reach, tan_low, tan_high) for t in targets])
     gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
-    terms = {"gradient": float(grad[seen].max()), "rho": float(rho[k]), "cost": float(cost[k]),
+    # the terms the place was chosen by: value = gradient · share · ρ − κ · cost
+    terms = {"gradient": chosen_gradient, "share": share, "rho": float(rho[k]), "cost": float(cost[k]),
              "distance_m": float(distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
     return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
 

@@ -31,6 +31,10 @@ def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
     assert vp.path.waypoints[-1] == pytest.approx(vp.position[:2] - 0.1 * vp.gaze[:2])   # base behind the sensor
     seen = m.grid.center(unpack_keys(vp.targets))
     assert len(seen) > 0 and np.allclose(seen[:, 0], 3.05)       # what it goes to see: the frontier
+    t = vp.terms                                                 # its terms give its utility back
+    assert 0 < t["share"] <= 1
+    assert vp.utility == pytest.approx(t["gradient"] * t["share"] * t["rho"] - ExploreParams().kappa * t["cost"],
+                                       rel=1e-12)
 
 
 def test_the_paper_method_goes_there_when_its_neighbourhood_is_exhausted_or_worth_less():
