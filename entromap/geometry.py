@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from entromap.validate import positive
+
 KEY_BITS = 21
 KEY_OFFSET = 1 << (KEY_BITS - 1)        # indices in [-2**20, 2**20) fit
 KEY_MASK = (1 << KEY_BITS) - 1
@@ -51,10 +53,7 @@ class VoxelGrid:
     """
 
     def __init__(self, voxel_size: float, bounds=None):
-        eps = float(voxel_size)
-        if not np.isfinite(eps) or eps <= 0:
-            raise ValueError(f"voxel_size must be a positive number of metres, got {voxel_size!r}")
-        self.voxel_size = eps
+        self.voxel_size = eps = positive("voxel_size", voxel_size)
         self.bounds = None if bounds is None else _as_bounds(bounds)
         if self.bounds is not None:
             lo, hi = self.bounds

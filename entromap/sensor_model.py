@@ -39,6 +39,7 @@ from functools import lru_cache
 import numpy as np
 
 from entromap.entropy import voxel_entropy
+from entromap.validate import integer, non_negative, number, one_of
 
 FREE = 1     # measurement class codes of SensorModel.likelihood
 HIT = 2
@@ -83,20 +84,12 @@ class SensorModel:
 
     def __post_init__(self):
         for name in ("p_false_alarm", "p_pass_covered"):
-            val = getattr(self, name)
-            if not (0.0 < val < 1.0):
-                raise ValueError(f"SensorModel.{name} must be in (0, 1), got {val}")
-        if not (np.isfinite(self.range_sigma_m) and self.range_sigma_m >= 0):
-            raise ValueError(f"SensorModel.range_sigma_m must be >= 0, got {self.range_sigma_m}")
-        if not (np.isfinite(self.free_margin_sigmas) and self.free_margin_sigmas >= 0):
-            raise ValueError(f"SensorModel.free_margin_sigmas must be >= 0, got {self.free_margin_sigmas}")
-        if not (1 <= int(self.count_cap) <= 255):
-            raise ValueError(f"SensorModel.count_cap must be in [1, 255], got {self.count_cap}")
-        if self.evidence not in EVIDENCE_MODES:
-            raise ValueError(f"SensorModel.evidence must be one of {EVIDENCE_MODES}, got {self.evidence!r}")
-        n = self.max_rays_per_voxel
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 255:
-            raise ValueError(f"SensorModel.max_rays_per_voxel must be an integer in [1, 255], got {n!r}")
+            number(f"SensorModel.{name}", getattr(self, name), 0.0, 1.0, lo_open=True, hi_open=True)
+        for name in ("range_sigma_m", "free_margin_sigmas"):
+            non_negative(f"SensorModel.{name}", getattr(self, name))
+        integer("SensorModel.count_cap", self.count_cap, 1, 255)
+        one_of("SensorModel.evidence", self.evidence, EVIDENCE_MODES)
+        integer("SensorModel.max_rays_per_voxel", self.max_rays_per_voxel, 1, 255)
 
     @property
     def rays_per_scan(self) -> int:

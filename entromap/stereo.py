@@ -28,24 +28,8 @@ import open3d as o3d
 
 from entromap.frames import OPTICAL_IN_SENSOR, as_rigid_transform, optical_pose  # noqa: F401  (their old home)
 from entromap.geometry import as_points, pack_keys
+from entromap.validate import integer, non_negative, number, positive
 from entromap.visibility_estimate import measured_visibility  # noqa: F401  (its old home)
-
-
-def _number(value, name: str, positive: bool = False) -> float:
-    """``value`` as a finite float, also required to be > 0 when ``positive``."""
-    try:
-        val = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number, got {value!r}") from exc
-    if not np.isfinite(val) or (positive and val <= 0):
-        raise ValueError(f"{name} must be a {'positive ' if positive else ''}finite number, got {value!r}")
-    return val
-
-
-def _integer(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -114,19 +98,18 @@ class StereoRig:
     def __post_init__(self):
         for name, minimum in (("width", 8), ("height", 8), ("block_size", 1), ("uniqueness_ratio", 0),
                               ("speckle_window", 0), ("speckle_range", 0), ("outlier_neighbors", 0)):
-            object.__setattr__(self, name, _integer(getattr(self, name), name, minimum))
+            object.__setattr__(self, name, integer(name, getattr(self, name), minimum))
         for name in ("fx", "baseline", "min_depth", "max_depth", "outlier_std_ratio"):
-            object.__setattr__(self, name, _number(getattr(self, name), name, positive=True))
-        for name in ("cx", "cy", "lr_tolerance"):
-            object.__setattr__(self, name, _number(getattr(self, name), name))
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        for name in ("cx", "cy"):
+            object.__setattr__(self, name, number(name, getattr(self, name)))
+        object.__setattr__(self, "lr_tolerance", non_negative("lr_tolerance", self.lr_tolerance))
         voxel = self.max_depth / self.fx if self.outlier_voxel is None else self.outlier_voxel
-        object.__setattr__(self, "outlier_voxel", _number(voxel, "outlier_voxel", positive=True))
+        object.__setattr__(self, "outlier_voxel", positive("outlier_voxel", voxel))
         if self.min_depth >= self.max_depth:
             raise ValueError(f"min_depth ({self.min_depth}) must be below max_depth ({self.max_depth})")
         if self.block_size % 2 == 0:
             raise ValueError(f"block_size must be odd, got {self.block_size}")
-        if self.lr_tolerance < 0:
-            raise ValueError(f"lr_tolerance must be a non-negative number of pixels, got {self.lr_tolerance}")
         if self.num_disparities >= self.width:
             raise ValueError(f"min_depth {self.min_depth} m needs {self.num_disparities} disparities, "
                              f"more than the image width {self.width}")

@@ -17,8 +17,8 @@ def is_real(val) -> bool:
 
 
 def number(where: str, val, lo: float | None = None, hi: float | None = None,
-           lo_open: bool = False, hi_open: bool = False) -> None:
-    """A finite number within the given (closed unless ``*_open``) limits."""
+           lo_open: bool = False, hi_open: bool = False) -> float:
+    """A finite number within the given (closed unless ``*_open``) limits, returned as a float."""
     ok = is_real(val)
     if ok and lo is not None:
         ok = val > lo if lo_open else val >= lo
@@ -26,23 +26,37 @@ def number(where: str, val, lo: float | None = None, hi: float | None = None,
         ok = val < hi if hi_open else val <= hi
     if not ok:
         raise ValueError(f"{where} must be {_describe('a finite number', lo, hi, lo_open, hi_open)}, got {val!r}")
+    return float(val)
 
 
-def positive(where: str, val) -> None:
-    number(where, val, lo=0, lo_open=True)
+def positive(where: str, val) -> float:
+    return number(where, val, lo=0, lo_open=True)
 
 
-def non_negative(where: str, val) -> None:
-    number(where, val, lo=0)
+def non_negative(where: str, val) -> float:
+    return number(where, val, lo=0)
 
 
-def integer(where: str, val, lo: int | None = None, hi: int | None = None) -> None:
-    """An int (not a bool) within the closed limits."""
+def integer(where: str, val, lo: int | None = None, hi: int | None = None) -> int:
+    """An int (not a bool) within the closed limits, returned as an int."""
     ok = not isinstance(val, (bool, np.bool_)) and isinstance(val, (int, np.integer))
     if ok and ((lo is not None and val < lo) or (hi is not None and val > hi)):
         ok = False
     if not ok:
         raise ValueError(f"{where} must be {_describe('an integer', lo, hi, False, False)}, got {val!r}")
+    return int(val)
+
+
+def one_of(where: str, val, choices: tuple) -> None:
+    """One of the names in ``choices`` (a module's tuple of the allowed values)."""
+    if not isinstance(val, str) or val not in choices:
+        raise ValueError(f"{where} must be one of {', '.join(choices)}, got {val!r}")
+
+
+def flag(where: str, val) -> None:
+    """A bool (numpy's included): not 0/1 or a string."""
+    if not isinstance(val, (bool, np.bool_)):
+        raise ValueError(f"{where} must be a bool, got {val!r}")
 
 
 def _describe(kind: str, lo, hi, lo_open: bool, hi_open: bool) -> str:

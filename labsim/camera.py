@@ -18,6 +18,7 @@ import pybullet as p
 
 from entromap.frames import as_rigid_transform
 from entromap.stereo import StereoRig
+from entromap.validate import integer, non_negative, number
 
 # OpenGL eye frame (x right, y up, looking down -z) from the optical frame (x right, y down, z forward).
 _GL_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0, 1.0])
@@ -47,11 +48,8 @@ class Intrinsics:
 
 def _check_camera_args(width, height, hfov_deg):
     for name, val in (("width", width), ("height", height)):
-        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 8:
-            raise ValueError(f"{name} must be an integer number of pixels >= 8, got {val!r}")
-    if isinstance(hfov_deg, bool) or not isinstance(hfov_deg, (int, float, np.number)) \
-            or not 1.0 <= hfov_deg <= 170.0:
-        raise ValueError(f"hfov_deg must be a number in [1, 170] degrees, got {hfov_deg!r}")
+        integer(name, val, 8)
+    number("hfov_deg", hfov_deg, 1.0, 170.0)
 
 
 def projection_matrix(width: int, height: int, hfov_deg: float, near: float, far: float) -> list[float]:
@@ -127,8 +125,7 @@ class StereoCamera:
         if light.shape != (3,) or not np.isfinite(light).all() or not light.any():
             raise ValueError(f"light_direction must be a non-zero 3-vector, got {light_direction!r}")
         for name, val in (("ambient", ambient), ("diffuse", diffuse)):
-            if not isinstance(val, (int, float, np.number)) or not np.isfinite(val) or val < 0:
-                raise ValueError(f"{name} must be a non-negative number, got {val!r}")
+            non_negative(name, val)
         self.gray = bool(gray)
         self._light = dict(lightDirection=light.tolist(), lightAmbientCoeff=float(ambient),
                            lightDiffuseCoeff=float(diffuse), lightSpecularCoeff=0.0, shadow=0)

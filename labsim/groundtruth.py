@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from entromap.geometry import VoxelGrid
+from entromap.validate import number, positive
 from labsim.clearance import ClearanceMap  # noqa: F401  (re-exported: its old home)
 from labsim.solids import SHAPES, Solid  # noqa: F401  (re-exported)
 from labsim.transforms import rpy_matrix, transform  # noqa: F401  (re-exported)
@@ -46,8 +47,7 @@ class GroundTruth:
     """
 
     def __init__(self, grid: VoxelGrid, coverage: np.ndarray, occupied_share: float = 0.5):
-        if not 0.0 < occupied_share <= 1.0:
-            raise ValueError(f"occupied_share must be in (0, 1], got {occupied_share!r}")
+        number("occupied_share", occupied_share, 0.0, 1.0, lo_open=True)
         if coverage.shape != grid.shape:
             raise ValueError(f"coverage shape {coverage.shape} does not match the grid {grid.shape}")
         self.grid = grid
@@ -85,8 +85,7 @@ def compute_ground_truth(solids, bounds, voxel_size: float, occupied_share: floa
     and averages out over many voxels.
     """
     grid = VoxelGrid(voxel_size, bounds)
-    if not max_spacing_m > 0:
-        raise ValueError(f"max_spacing_m must be positive, got {max_spacing_m!r}")
+    positive("max_spacing_m", max_spacing_m)
     s = max(1, math.ceil(voxel_size / max_spacing_m - 1e-9))
     h = voxel_size / s
     origin = grid.lo_index * voxel_size

@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from entromap.validate import non_negative
+from entromap.validate import non_negative, number, one_of
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix
 from labsim.robot import MARKER_HUES_DEG, wrap_angle
 
@@ -55,8 +55,7 @@ class CeilingCamera:
         bounds = np.asarray(bounds, dtype=np.float64)
         if not (math.isfinite(height_m) and height_m > bounds[1, 2] + 0.5):
             raise ValueError(f"height_m must be at least 0.5 m above the volume's top, got {height_m!r}")
-        if not (math.isfinite(pixel_size_m) and 0.001 <= pixel_size_m <= 0.1):
-            raise ValueError(f"pixel_size_m must be in [0.001, 0.1] m, got {pixel_size_m!r}")
+        number("pixel_size_m", pixel_size_m, 0.001, 0.1)
         self.client = int(client)
         self.height_m = float(height_m)
         # Size the image for the volume's top plane, where it covers the least floor area.
@@ -126,8 +125,7 @@ class LocalizationServer:
     def __init__(self, sim, mode: str = "truth", noise_xy_m: float = 0.0, noise_yaw_rad: float = 0.0,
                  rng: np.random.Generator | None = None, camera_height_m: float = 3.0,
                  pixel_size_m: float = 0.007):
-        if mode not in MODES:
-            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        one_of("mode", mode, MODES)
         if rng is not None and not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         self.sim = sim

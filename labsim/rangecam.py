@@ -14,6 +14,7 @@ import numpy as np
 import pybullet as p
 
 from entromap.frames import as_rigid_transform
+from entromap.validate import integer, non_negative, positive
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics
 
 # PyBullet silently returns nothing for a batch of exactly MAX_RAY_INTERSECTION_BATCH_SIZE rays.
@@ -40,10 +41,7 @@ class RangeNoise:
 
     def __post_init__(self):
         for name in ("sigma0_m", "k_per_m"):
-            val = float(getattr(self, name))
-            if not np.isfinite(val) or val < 0:
-                raise ValueError(f"RangeNoise.{name} must be a non-negative number, got {val!r}")
-            object.__setattr__(self, name, val)
+            object.__setattr__(self, name, non_negative(f"RangeNoise.{name}", getattr(self, name)))
 
     @classmethod
     def stereo_like(cls, fx: float, baseline_m: float, sigma_disparity_px: float = 0.25,
@@ -86,11 +84,8 @@ class RangeCamera:
 
     def __init__(self, client: int, width: int = 160, height: int = 120, hfov_deg: float = 60.0,
                  max_range: float = 4.0, noise: RangeNoise | None = None, stride: int = 1):
-        if isinstance(max_range, bool) or not isinstance(max_range, (int, float, np.number)) \
-                or not np.isfinite(max_range) or max_range <= 0:
-            raise ValueError(f"max_range must be a positive number of metres, got {max_range!r}")
-        if isinstance(stride, bool) or not isinstance(stride, (int, np.integer)) or stride < 1:
-            raise ValueError(f"stride must be a positive integer, got {stride!r}")
+        positive("max_range", max_range)
+        integer("stride", stride, 1)
         if noise is not None and not isinstance(noise, RangeNoise):
             raise ValueError(f"noise must be a RangeNoise, got {type(noise).__name__}")
         self.client = int(client)

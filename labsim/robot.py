@@ -25,6 +25,7 @@ import pybullet as p
 
 from entromap.body import RobotBody
 from entromap.pose import Pose
+from entromap.validate import non_negative, positive
 from labsim.urdf import urdf_solids
 from labsim.sonar import MAX_RANGE_M, SonarRing
 from labsim.trajectory import Trajectory
@@ -81,13 +82,9 @@ class RobotParams:
 
     def __post_init__(self):
         for name in ("linear_speed_mps", "angular_speed_radps", "sonar_max_range_m", "step_m"):
-            val = getattr(self, name)
-            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val <= 0:
-                raise ValueError(f"RobotParams.{name} must be a positive number, got {val!r}")
+            positive(f"RobotParams.{name}", getattr(self, name))
         for name in ("sonar_stop_m", "sonar_noise_std_m"):
-            val = getattr(self, name)
-            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val) or val < 0:
-                raise ValueError(f"RobotParams.{name} must be a non-negative number, got {val!r}")
+            non_negative(f"RobotParams.{name}", getattr(self, name))
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pybullet as p
 
+from entromap.validate import non_negative
 from labsim.robot import MAX_ROBOTS, SCOUT_URDF, Robot, RobotParams, scout_footprint
 from labsim.world import WorldSpec
 
@@ -44,9 +45,7 @@ class Simulation:
         if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)) or not 1 <= n_robots <= limit:
             raise ValueError(f"n_robots must be an integer in [1, {limit}] ({spec.path} lists {len(spec.starts)} "
                              f"start poses; markers are unique for up to {MAX_ROBOTS} robots), got {n_robots!r}")
-        if isinstance(start_jitter_m, bool) or not isinstance(start_jitter_m, (int, float)) \
-                or not math.isfinite(start_jitter_m) or start_jitter_m < 0:
-            raise ValueError(f"start_jitter_m must be a non-negative number of metres, got {start_jitter_m!r}")
+        non_negative("start_jitter_m", start_jitter_m)
         if start_jitter_m > 0 and not isinstance(rng, np.random.Generator):
             raise ValueError("rng must be a numpy.random.Generator when start_jitter_m > 0")
         params = RobotParams() if params is None else params

@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from entromap.validate import one_of
+
 SHAPES = ("box", "cylinder", "sphere", "mesh")
 
 
@@ -40,8 +42,7 @@ class Solid:
     _scene: object = field(default=None, repr=False)
 
     def __post_init__(self):
-        if self.shape not in SHAPES:
-            raise ValueError(f"solid {self.name!r}: shape must be one of {SHAPES}, got {self.shape!r}")
+        one_of(f"solid {self.name!r}: shape", self.shape, SHAPES)
         self.pose = np.asarray(self.pose, dtype=np.float64)
         self.size = np.asarray(self.size, dtype=np.float64)
         if self.pose.shape != (4, 4) or self.size.shape != (3,) or np.any(self.size <= 0):

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
+from entromap.validate import non_negative
+
 MIN_RANGE_M = 0.15
 """The Polaroid 6500's blanking distance: nearer echoes read as this."""
 MAX_RANGE_M = 3.0
@@ -85,7 +87,6 @@ class SonarRing:
         """Readings ``(K,)`` in metres with Gaussian noise of ``noise_std_m`` drawn from ``rng``."""
         if not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-        if not np.isfinite(noise_std_m) or noise_std_m < 0:
-            raise ValueError(f"noise_std_m must be a non-negative number, got {noise_std_m!r}")
+        non_negative("noise_std_m", noise_std_m)
         noise = rng.standard_normal(self.n) * noise_std_m      # always K draws: same seed, same stream
         return np.clip(self.true_ranges(T_world_base) + noise, self.min_range_m, self.max_range_m)

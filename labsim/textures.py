@@ -20,6 +20,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from entromap.validate import one_of
+
 TEXTURE_DIR = Path(__file__).resolve().parents[1] / "assets" / "textures"
 SIZE = 128
 """Edge of every shipped texture, in texels."""
@@ -54,8 +56,7 @@ def make_texture(kind: str, seed: int, size: int = SIZE) -> np.ndarray:
     size : int
         Edge in texels, a power of two of at least 16.
     """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    one_of("kind", kind, KINDS)
     if not isinstance(size, (int, np.integer)) or size < 16 or size & (size - 1):
         raise ValueError(f"size must be a power of two >= 16, got {size!r}")
     rng = np.random.default_rng(seed)

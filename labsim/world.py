@@ -61,6 +61,7 @@ from pathlib import Path
 
 import numpy as np
 
+from entromap.validate import is_real
 from labsim.assets import WORLD_DIR, list_worlds, resolve_reference
 from labsim.clearance import ClearanceMap
 from labsim.groundtruth import GroundTruth, compute_ground_truth
@@ -267,7 +268,7 @@ class _Parser:
             self.fail(where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
 
     def number(self, value, where: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if not is_real(value):
             self.fail(where, f"must be a finite number, got {value!r}")
         return float(value)
 
@@ -403,17 +404,17 @@ class _Parser:
             for key in ("x", "y"):
                 if key not in entry:
                     self.fail(where, f"missing key {key!r}")
-            pose = (self.number(entry["x"], f"{where}.x"), self.number(entry["y"], f"{where}.y"),
-                    self.number(entry.get("yaw", 0.0), f"{where}.yaw"))
-            problem = spec.start_problem(pose[0], pose[1], radius, height)
+            start = (self.number(entry["x"], f"{where}.x"), self.number(entry["y"], f"{where}.y"),
+                     self.number(entry.get("yaw", 0.0), f"{where}.yaw"))
+            problem = spec.start_problem(start[0], start[1], radius, height)
             if problem:
                 self.fail(where, problem)
             for j, other in enumerate(starts):
-                gap = math.hypot(pose[0] - other[0], pose[1] - other[1])
+                gap = math.hypot(start[0] - other[0], start[1] - other[1])
                 if gap < 2 * radius:
                     self.fail(where, f"overlaps starts[{j}]: centres {gap:.3f} m apart, robots need "
                                      f"{2 * radius:.3f} m (radius {radius:g} m)")
-            starts.append(pose)
+            starts.append(start)
         return starts
 
 

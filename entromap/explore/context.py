@@ -30,6 +30,7 @@ from entromap.explore.viewpoint import Viewpoint
 from entromap.explore.visibility import check_visibility, visible_voxels
 from entromap.navigation import Obstacle, Path, PathField, Traversability
 from entromap.pose import Pose
+from entromap.validate import positive
 
 MAX_TEAMMATES = 62   # one bit each in an int64 flag word
 
@@ -106,9 +107,7 @@ class SelectionContext:
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
-        self.search_radius = self.r if search_radius is None else float(search_radius)
-        if not np.isfinite(self.search_radius) or self.search_radius <= 0:
-            raise ValueError(f"search_radius must be a positive number of metres, got {search_radius!r}")
+        self.search_radius = self.r if search_radius is None else positive("search_radius", search_radius)
         params = ExploreParams() if params is None else params
         if not isinstance(params, ExploreParams):
             raise ValueError(f"params must be ExploreParams, got {type(params).__name__}")

@@ -7,6 +7,7 @@ from entromap.explore.params import ExploreParams
 from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
 from entromap.map import VoxelMap
 from entromap.pose import Pose
+from entromap.validate import positive
 
 
 def entropy_gradient(entropy, index, voxel_size: float) -> np.ndarray:
@@ -93,8 +94,8 @@ def gradient_field(m: VoxelMap, pose: Pose, params: ExploreParams | None = None,
             raise ValueError("radius is required for an unbounded map")
         corners = np.array(np.meshgrid(*grid.bounds.T, indexing="ij")).reshape(3, -1).T
         radius = float(np.linalg.norm(corners - pose.position, axis=1).max())
-    elif not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"radius must be a positive number of metres, got {radius!r}")
+    else:
+        positive("radius", radius)
     p, q = plane_axes(pose, params.plane)
     idx = neighbourhood(grid, pose.position, radius, p, q)
     if len(idx) == 0:

@@ -1,12 +1,10 @@
 """Parameters of the exploration method (paper §V-C), with units and justified defaults."""
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
-
-import numpy as np
+from dataclasses import dataclass
 
 from entromap.navigation.traversability import UNKNOWN_CELLS
-from entromap.validate import integer, non_negative, number, positive
+from entromap.validate import flag, integer, non_negative, number, one_of, positive
 
 PLANES = ("level", "sensor")
 PATHS = ("planned", "straight")
@@ -117,37 +115,18 @@ class ExploreParams:
     (optimistic: the path is replanned every cycle as the map fills) or ``"blocked"``."""
 
     def __post_init__(self):
-        if self.path not in PATHS:
-            raise ValueError(f"ExploreParams.path must be one of {PATHS}, got {self.path!r}")
-        if self.frontier_views not in FRONTIER_VIEWS:
-            raise ValueError(f"ExploreParams.frontier_views must be one of {FRONTIER_VIEWS}, got {self.frontier_views!r}")
-        if self.unknown_cells not in UNKNOWN_CELLS:
-            raise ValueError(f"ExploreParams.unknown_cells must be one of {UNKNOWN_CELLS}, got {self.unknown_cells!r}")
-        if not isinstance(self.non_interference, (bool, np.bool_)):
-            raise ValueError(f"ExploreParams.non_interference must be a bool, got {self.non_interference!r}")
+        one_of("ExploreParams.path", self.path, PATHS)
+        one_of("ExploreParams.frontier_views", self.frontier_views, FRONTIER_VIEWS)
+        one_of("ExploreParams.unknown_cells", self.unknown_cells, UNKNOWN_CELLS)
+        flag("ExploreParams.non_interference", self.non_interference)
         positive("ExploreParams.xi_bits", self.xi_bits)
         for name in ("kappa", "ground_clearance", "utility_cost_beta", "standoff_m"):
             non_negative(f"ExploreParams.{name}", getattr(self, name))
-        if self.plane not in PLANES:
-            raise ValueError(f"ExploreParams.plane must be one of {PLANES}, got {self.plane!r}")
+        one_of("ExploreParams.plane", self.plane, PLANES)
         integer("ExploreParams.gaze_directions", self.gaze_directions, 8, 1440)
         number("ExploreParams.coverage_min_share", self.coverage_min_share, 0, 1, hi_open=True)
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
-        if not isinstance(self.occlusion_aware, (bool, np.bool_)):
-            raise ValueError(f"ExploreParams.occlusion_aware must be a bool, got {self.occlusion_aware!r}")
+        flag("ExploreParams.occlusion_aware", self.occlusion_aware)
         if self.occlusion_threshold is not None:
             number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)
-
-    def to_dict(self) -> dict:
-        """All fields, for a TOML configuration."""
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "ExploreParams":
-        """Build from a (possibly partial) mapping; unknown keys are an error."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"ExploreParams: unknown field(s) {unknown}; known: {sorted(known)}")
-        return cls(**data)
 

@@ -6,6 +6,7 @@ import numpy as np
 from entromap.explore.params import PLANES
 from entromap.geometry import as_point, as_points
 from entromap.pose import Pose, heading, transverse
+from entromap.validate import one_of
 
 
 def plane_axes(pose: Pose, plane: str = "level") -> tuple[np.ndarray, np.ndarray]:
@@ -15,8 +16,7 @@ def plane_axes(pose: Pose, plane: str = "level") -> tuple[np.ndarray, np.ndarray
     at the pose's yaw with zero pitch and roll. ``"sensor"`` takes the sensor's
     own p̂ (eq. 13) and q̂ (eq. 21).
     """
-    if plane not in PLANES:
-        raise ValueError(f"plane must be one of {PLANES}, got {plane!r}")
+    one_of("plane", plane, PLANES)
     if plane == "level":
         return heading(pose.yaw, 0.0), transverse(pose.yaw, 0.0, 0.0)
     return pose.heading(), pose.transverse()

@@ -8,6 +8,7 @@ import numpy as np
 from entromap.body import RobotBody
 from entromap.explore.visibility import check_visibility
 from entromap.pose import Pose
+from entromap.validate import positive
 
 _TOL = 1e-9
 
@@ -44,10 +45,7 @@ class Teammate:
         r, alpha = check_visibility(self.r, self.alpha, "Teammate")
         object.__setattr__(self, "r", r)
         object.__setattr__(self, "alpha", alpha)
-        radius = float(self.body_radius)
-        if not np.isfinite(radius) or radius <= 0:
-            raise ValueError(f"Teammate.body_radius must be a positive number of metres, got {self.body_radius!r}")
-        object.__setattr__(self, "body_radius", radius)
+        object.__setattr__(self, "body_radius", positive("Teammate.body_radius", self.body_radius))
         xy = self.pose.position[:2] if self.position is None else self.position
         xy = np.array(xy, dtype=np.float64).reshape(-1)
         if xy.shape != (2,) or not np.isfinite(xy).all():

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 
 from entromap.geometry import as_point, as_points
 from entromap.map import VoxelMap
+from entromap.validate import integer, non_negative
 
 DEFAULT_THRESHOLD_BITS = 1.0
 """A ray must remove more than this (bits). A ray is one observation of each voxel
@@ -57,11 +58,8 @@ def select_useful(m: VoxelMap, points: ArrayLike, origin: ArrayLike, threshold_b
     """
     pts = as_points(points)
     org = as_point(origin, "origin")
-    threshold = float(threshold_bits)
-    if not np.isfinite(threshold) or threshold < 0:
-        raise ValueError(f"threshold_bits must be a finite number >= 0, got {threshold_bits!r}")
-    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 0:
-        raise ValueError(f"max_points must be an integer >= 0, got {max_points!r}")
+    threshold = non_negative("threshold_bits", threshold_bits)
+    integer("max_points", max_points, 0)
     if len(pts) == 0 or max_points == 0:
         return np.empty(0, dtype=np.int64)
     gain = m.ray_information(pts, org, max_range)

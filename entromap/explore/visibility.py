@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from entromap.geometry import as_point, as_points
+from entromap.validate import number, positive
 
 _TOL = 1e-9   # points exactly on the region's boundary belong to it despite rounding
 
@@ -15,15 +16,7 @@ _TOL = 1e-9   # points exactly on the region's boundary belong to it despite rou
 def check_visibility(r, alpha, name: str = "") -> tuple[float, float]:
     """Validate visibility parameters: range ``r`` > 0 (m) and half-angle ``alpha`` in (0, π) (rad)."""
     prefix = f"{name}." if name else ""
-    try:
-        r, alpha = float(r), float(alpha)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{prefix}r and {prefix}alpha must be numbers, got {r!r}, {alpha!r}") from exc
-    if not np.isfinite(r) or r <= 0:
-        raise ValueError(f"{prefix}r must be a positive finite range in metres, got {r}")
-    if not np.isfinite(alpha) or not 0.0 < alpha < np.pi:
-        raise ValueError(f"{prefix}alpha must be an angle in (0, pi) rad, got {alpha}")
-    return r, alpha
+    return positive(f"{prefix}r", r), number(f"{prefix}alpha", alpha, 0.0, np.pi, lo_open=True, hi_open=True)
 
 
 def in_visibility_region(points, position, heading, r: float, alpha: float) -> np.ndarray:

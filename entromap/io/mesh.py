@@ -4,6 +4,11 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 
+from entromap.validate import number, one_of
+
+COLOR_BY = ("coverage", "entropy")
+"""What voxel colours show: E[C] (viridis) or H / log2 b (magma)."""
+
 # unit cube corners and its 12 triangles, wound counter-clockwise seen from outside
 _CORNERS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
                      [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], dtype=np.float64) - 0.5
@@ -13,16 +18,14 @@ _TRIANGLES = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0
 
 def occupied_voxels(m, threshold: float, color_by: str):
     """Centres (K, 3) of voxels with E[C] > threshold and their RGB colours (K, 3) in [0, 1]."""
-    if not (0.0 <= threshold <= 1.0):
-        raise ValueError(f"threshold must be in [0, 1], got {threshold}")
+    number("threshold", threshold, 0.0, 1.0)
     keep = m.observed_coverage() > threshold
     return m.grid.center(m.observed_indices()[keep]), voxel_colors(m, color_by)[keep]
 
 
 def voxel_colors(m, color_by: str) -> np.ndarray:
     """RGB colours (K, 3) in [0, 1] of every stored voxel, in key order: E[C] (viridis) or H / log2 b (magma)."""
-    if color_by not in ("coverage", "entropy"):
-        raise ValueError(f"color_by must be 'coverage' or 'entropy', got {color_by!r}")
+    one_of("color_by", color_by, COLOR_BY)
     if color_by == "coverage":
         values, cmap = m.observed_coverage(), "viridis"
     else:

@@ -41,6 +41,7 @@ import numpy as np
 from entromap.geometry import pack_keys
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import voxel_colors
+from entromap.validate import number
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -74,8 +75,7 @@ def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, 
     ext = path.suffix.lower()
     if ext not in (".bt", ".ot"):
         raise ValueError(f"cannot write {path} as OctoMap: the extension must be .bt or .ot")
-    if not (0.0 <= threshold <= 1.0):
-        raise ValueError(f"threshold must be in [0, 1], got {threshold}")
+    number("threshold", threshold, 0.0, 1.0)
     colors = voxel_colors(m, color_by) if ext == ".ot" and color_by is not None else None
     octomap = _binding()
     idx = m.observed_indices()

@@ -12,13 +12,13 @@ from entromap.explore import ExploreParams
 from entromap.explore.selection import STRATEGIES
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
-from entromap.validate import integer, non_negative, number, positive
+from entromap.validate import integer, non_negative, number, one_of, positive
+from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.robot import RobotParams
 
 SENSORS = ("stereo", "raycast")
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
-LOCALIZATION_MODES = ("truth", "ceiling")
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,7 @@ class LocalizationConfig:
     """Standard deviation of the heading noise (truth mode), rad."""
 
     def __post_init__(self):
-        if self.mode not in LOCALIZATION_MODES:
-            raise ValueError(f"localization mode must be one of {', '.join(LOCALIZATION_MODES)}, got {self.mode!r}")
+        one_of("localization.mode", self.mode, LOCALIZATION_MODES)
         non_negative("localization.noise_xy_m", self.noise_xy_m)
         non_negative("localization.noise_yaw_rad", self.noise_yaw_rad)
 
@@ -114,8 +113,7 @@ class MissionConfig:
         integer("robots", self.robots, 1)
         if self.strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {self.strategy!r} (known: {', '.join(sorted(STRATEGIES))})")
-        if self.sensor not in SENSORS:
-            raise ValueError(f"sensor must be one of {', '.join(SENSORS)}, got {self.sensor!r}")
+        one_of("sensor", self.sensor, SENSORS)
         integer("seed", self.seed, 0)
         for name in ("max_time_s", "voxel_size_m", "acquisition_time_s"):
             positive(name, getattr(self, name))

@@ -29,9 +29,10 @@ from typing import Protocol
 import numpy as np
 
 from entromap.io.atomic import current_umask
-from entromap.io.mesh import voxel_colors
+from entromap.io.mesh import COLOR_BY, voxel_colors
 from entromap.map import VoxelMap
 from entromap.pose import Pose
+from entromap.validate import non_negative, number, one_of
 from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 
 VIZ_HINT = "recording a mission needs the viz extra: pip install 'entromap[viz]'"
@@ -97,7 +98,7 @@ class RerunRecorder:
         The recording file; its folder must exist.
     map_interval_s : float
         Least simulated time between two logs of the team map, s.
-    color_by : {"entropy", "coverage"}
+    color_by : one of :data:`entromap.io.mesh.COLOR_BY`
         What colours the occupied voxels.
     threshold : float
         Voxels with E[C] above this are logged as occupied.
@@ -116,13 +117,9 @@ class RerunRecorder:
             raise ValueError(f"recording {self.path}: the file name must end in .rrd")
         if not self.path.parent.is_dir():
             raise ValueError(f"cannot write {self.path}: folder {self.path.parent} does not exist")
-        if color_by not in ("entropy", "coverage"):
-            raise ValueError(f"color_by must be 'entropy' or 'coverage', got {color_by!r}")
-        if not (np.isfinite(map_interval_s) and map_interval_s >= 0):
-            raise ValueError(f"map_interval_s must be >= 0, got {map_interval_s}")
-        if not (0.0 <= threshold <= 1.0):
-            raise ValueError(f"threshold must be in [0, 1], got {threshold}")
-        self.map_interval_s = float(map_interval_s)
+        one_of("color_by", color_by, COLOR_BY)
+        self.map_interval_s = non_negative("map_interval_s", map_interval_s)
+        number("threshold", threshold, 0.0, 1.0)
         self.color_by = color_by
         self.threshold = threshold
         self._rr = rr

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from entromap.validate import integer, non_negative, number, positive
+from entromap.validate import flag, integer, non_negative, number, one_of, positive
 
 
 @pytest.mark.parametrize("check, val, message", [
@@ -17,6 +17,9 @@ from entromap.validate import integer, non_negative, number, positive
     (lambda v: number("A.f", v, 0, 1, hi_open=True), 1.0, "A.f must be a finite number in [0, 1), got 1.0"),
     (lambda v: integer("A.n", v, 2, 1024), 1025, "A.n must be an integer in [2, 1024], got 1025"),
     (lambda v: integer("A.n", v, 1), 2.0, "A.n must be an integer >= 1, got 2.0"),
+    (lambda v: one_of("A.mode", v, ("truth", "ceiling")), "sky", "A.mode must be one of truth, ceiling, got 'sky'"),
+    (lambda v: one_of("A.mode", v, ("truth", "ceiling")), None, "A.mode must be one of truth, ceiling, got None"),
+    (lambda v: flag("A.on", v), 1, "A.on must be a bool, got 1"),
 ])
 def test_bad_values_are_named_with_the_rule(check, val, message):
     with pytest.raises(ValueError) as err:
@@ -31,3 +34,11 @@ def test_bad_values_are_named_with_the_rule(check, val, message):
 ])
 def test_good_values_pass(check, val):
     check(val)
+
+
+def test_checks_return_the_value_as_a_python_number():
+    for got, want in ((positive("x", np.float32(2.5)), 2.5), (non_negative("x", 0), 0.0),
+                      (number("x", np.float64(0.25), 0, 1), 0.25), (integer("n", np.int64(7), 1), 7)):
+        assert got == want and type(got) is type(want)
+    one_of("mode", "truth", ("truth", "ceiling"))
+    flag("on", np.bool_(False))

@@ -1,13 +1,14 @@
 import pytest
 
+from entromap.config import from_dict, to_dict
 from entromap.explore import ExploreParams
 
 
-def test_defaults_are_valid_and_round_trip_through_a_dict():
+def test_defaults_are_valid_and_round_trip_through_the_config_loader():
     p = ExploreParams()
     assert p.occlusion_aware is False
-    assert ExploreParams.from_dict(p.to_dict()) == p
-    assert ExploreParams.from_dict({"kappa": 0.1}).kappa == 0.1
+    assert from_dict(ExploreParams, to_dict(p), "explore") == p
+    assert from_dict(ExploreParams, {"kappa": 0.1}, "explore").kappa == 0.1
 
 
 @pytest.mark.parametrize("field, value", [
@@ -21,5 +22,5 @@ def test_out_of_range_parameters_name_the_field(field, value):
 
 
 def test_unknown_field_in_a_dict_is_an_error():
-    with pytest.raises(ValueError, match="unknown field.*speed"):
-        ExploreParams.from_dict({"speed": 1.0})
+    with pytest.raises(ValueError, match="explore: unknown key.*speed"):
+        from_dict(ExploreParams, {"speed": 1.0}, "explore")

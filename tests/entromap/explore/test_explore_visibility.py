@@ -45,7 +45,7 @@ def test_visible_map_entropy_sums_the_visible_voxels():
 
 @pytest.mark.parametrize("r, alpha, match", [
     (0.0, 0.5, "r must"), (-1.0, 0.5, "r must"), (float("inf"), 0.5, "r must"),
-    (1.0, 0.0, "alpha"), (1.0, np.pi, "alpha"), (1.0, float("nan"), "alpha"), ("a", 0.5, "numbers"),
+    (1.0, 0.0, "alpha"), (1.0, np.pi, "alpha"), (1.0, float("nan"), "alpha"), ("a", 0.5, "r must be a finite number"),
 ])
 def test_bad_visibility_parameters(r, alpha, match):
     with pytest.raises(ValueError, match=match):
