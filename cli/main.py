@@ -1,10 +1,12 @@
 """The ``entromap`` command line: missions, comparisons, and map files."""
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import sys
 import threading
+from functools import cached_property
 from pathlib import Path
 
 import click
@@ -12,6 +14,25 @@ import click
 from labsim.assets import list_worlds
 
 WORLD_HELP = f"World name ({', '.join(list_worlds())}) or path to a world TOML.  [default: lab]"
+
+
+class _LibraryChoice(click.Choice):
+    """A click.Choice over a library's own tuple (or registry), imported when a value or the help
+    first needs it: the command line never retypes the names, and starts without the libraries."""
+
+    def __init__(self, module: str, name: str):
+        self.case_sensitive = True
+        self._source = (module, name)
+
+    @cached_property
+    def choices(self) -> tuple:
+        module, name = self._source
+        return tuple(getattr(importlib.import_module(module), name))
+
+
+SENSOR_CHOICE = _LibraryChoice("labsim.mission.config", "SENSORS")
+STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
+COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
@@ -31,8 +52,8 @@ def main():
               help="Mission TOML (any MissionConfig field; command-line options override it).")
 @click.option("--world", help=WORLD_HELP)
 @click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
-@click.option("--strategy", help="Exploration strategy.  [default: coordinated]")
-@click.option("--sensor", type=click.Choice(["stereo", "raycast"]), help="Range sensor.  [default: stereo]")
+@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy.  [default: coordinated]")
+@click.option("--sensor", type=SENSOR_CHOICE, help="Range sensor.  [default: stereo]")
 @click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit in seconds.  [default: 3600]")
@@ -183,9 +204,9 @@ class _CtrlC:
               help="Base mission TOML for every run (strategy, robots and seed are set per run).")
 @click.option("--world", help=WORLD_HELP)
 @click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
-@click.option("--strategies", default="coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage",
-              show_default=True, help="Comma-separated strategies.")
-@click.option("--sensor", type=click.Choice(["stereo", "raycast"]), default="raycast", show_default=True)
+@click.option("--strategies", help="Comma-separated strategies.  [default: every registered one, as `mission "
+                                   "--help` lists them]")
+@click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
@@ -224,7 +245,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
         raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
     if not sizes or min(sizes) < 1:
         raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
-    names = [s.strip() for s in strategies.split(",") if s.strip()]
+    names = list(STRATEGIES) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
     unknown = [s for s in names if s not in STRATEGIES]
     if unknown or not names:
         raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
@@ -269,7 +290,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
               help="Export voxels whose expected coverage E[C] exceeds this.")
-@click.option("--color-by", type=click.Choice(["coverage", "entropy"]),
+@click.option("--color-by", type=COLOR_BY_CHOICE,
               help="Colours of PLY/VRML cubes [default: coverage]; for .ot, writes a coloured ColorOcTree.")
 def export(map_path, out, threshold, color_by):
     """Export a saved map (MAP.npz) by OUT's extension: PLY or VRML 2.0 cubes (.ply, .wrl), an
@@ -383,7 +404,7 @@ def view(target, web):
 @click.argument("run_dir", metavar="DIR", type=click.Path(path_type=Path))
 @click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
               help="Show voxels whose expected coverage E[C] exceeds this.")
-@click.option("--color-by", type=click.Choice(["coverage", "entropy"]), default="coverage", show_default=True)
+@click.option("--color-by", type=COLOR_BY_CHOICE, default="coverage", show_default=True)
 def report(run_dir, threshold, color_by):
     """Write DIR/report.html: a mission's summary, entropy and mission pictures and an interactive
     3-D view of its final map, in one self-contained page (no network needed to open it)."""

@@ -1,4 +1,6 @@
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -88,7 +90,7 @@ def test_info_and_export(mission_dir, tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["--robots", "0"], "Invalid value for '--robots'"),
-    (["--strategy", "random"], "unknown strategy"),
+    (["--strategy", "random"], "Invalid value for '--strategy'"),
     (["--sensor", "lidar"], "Invalid value for '--sensor'"),
     (["--world", "atlantis"], "atlantis"),
     (["--max-time", "-5"], "Invalid value for '--max-time'"),
@@ -133,6 +135,21 @@ def test_help_explains_commands():
         assert cmd in result.output
     result = CliRunner().invoke(main, ["mission", "--help"])
     assert "summary.json" in result.output and "--strategy" in result.output
+
+
+def test_choices_are_the_libraries_names_loaded_only_when_needed():
+    from entromap.explore.selection import STRATEGIES
+    from entromap.io.mesh import COLOR_BY
+    from labsim.mission.config import SENSORS
+
+    words = " ".join(CliRunner().invoke(main, ["mission", "--help"]).output.split())
+    assert f"--strategy [{'|'.join(STRATEGIES)}]" in words and f"--sensor [{'|'.join(SENSORS)}]" in words
+    words = " ".join(CliRunner().invoke(main, ["export", "--help"]).output.split())
+    assert f"--color-by [{'|'.join(COLOR_BY)}]" in words
+    light = subprocess.run([sys.executable, "-c", "import sys, cli.main; print(sorted(m for m in sys.modules "
+                            "if m.startswith(('entromap', 'labsim.mission', 'pybullet'))))"],
+                           capture_output=True, text=True, check=True)
+    assert light.stdout.strip() == "[]"        # `entromap --help` starts without the libraries
 
 
 # -- one-line errors before the mission, and outputs of every mission -------------------------------------
