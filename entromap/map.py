@@ -239,10 +239,9 @@ class VoxelMap:
             of their indices), sorted and unique. ``"counts"``: (K, 2) uint8, each voxel's
             observations ``(n_hit, n_free)``, at most ``model.count_cap``.
         """
-        out = {"keys": self._keys.view(), "counts": self._counts.view()}
-        for view in out.values():
-            view.flags.writeable = False
-        return out
+        keys = self._keys.view()
+        keys.flags.writeable = False
+        return {"keys": keys, "counts": self.observed_counts()}
 
     @classmethod
     def from_arrays(cls, keys: ArrayLike, counts: ArrayLike, voxel_size: float = 0.1, bins: int = 128,

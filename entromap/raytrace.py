@@ -29,8 +29,7 @@ key_of = numba.njit(cache=True, inline="always")(pack_key)
 
 class RayArgs(NamedTuple):
     """The grid and the measurement limits every ray kernel takes, as one argument (build it with
-    :func:`ray_args`). Numba passes it as a struct of scalars: no arrays, so reading a field in
-    a kernel costs no reference counting."""
+    :func:`ray_args`); numba passes it as one immutable tuple of scalars."""
 
     eps: float
     """Voxel edge, m."""

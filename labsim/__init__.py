@@ -3,7 +3,10 @@
 Modules, one concept each:
 
 * ``world`` — world files (TOML): bounds, static objects, start poses; ``load_world``.
-* ``groundtruth`` — solids from the world's geometry, voxel coverage, floor clearance.
+* ``spawn`` / ``meshes`` — a world's PyBullet bodies; the textured box and cylinder meshes.
+* ``transforms`` / ``solids`` / ``urdf`` — poses from roll-pitch-yaw; the world's closed solids;
+  the collision solids of URDF files.
+* ``groundtruth`` — voxel coverage of the world's solids; ``clearance`` — the floor clearance raster.
 * ``textures`` — the deterministic surface textures shipped in ``assets/textures``.
 * ``sim`` — ``Simulation``: a PyBullet client with the world and the robot team.
 * ``robot`` — a Scout robot: sensor geometry, platform control (``move_to``).

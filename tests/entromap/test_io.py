@@ -130,19 +130,22 @@ def _header(m, **changes):
 
 
 DAMAGED = {
-    "keys outside the bounds": (lambda m: {"keys": _npy(np.concatenate([m._keys, [m._keys[-1] + 10 ** 9]])),
-                                           "counts": _npy(np.vstack([m._counts, np.uint8([[1, 0]])]))}, "outside the map's bounds"),
-    "negative counts": (lambda m: {"counts": _npy(m._counts.astype(np.int64) - 16)}, "expected uint8"),
+    "keys outside the bounds": (
+        lambda m: {"keys": _npy(np.concatenate([m.arrays()["keys"], [m.arrays()["keys"][-1] + 10 ** 9]])),
+                   "counts": _npy(np.vstack([m.observed_counts(), np.uint8([[1, 0]])]))},
+        "outside the map's bounds"),
+    "negative counts": (lambda m: {"counts": _npy(m.observed_counts().astype(np.int64) - 16)}, "expected uint8"),
     "counts above count_cap": (lambda m: {"header": _header(m, model={**dataclasses.asdict(m.model), "count_cap": 3}),
-                                          "counts": _npy(np.full_like(m._counts, 9))}, "count_cap"),
+                                          "counts": _npy(np.full_like(m.observed_counts(), 9))}, "count_cap"),
     "declared shape of 1e12": (lambda m: {"keys": _npy(dtype=np.int64, shape=(10 ** 12,), data=b"\0" * 64)},
                                "declares 1000000000000 rows"),
     "shape larger than the member": (lambda m: {"keys": _npy(dtype=np.int64, shape=(len(m) + 5,),
-                                                             data=m._keys.tobytes())}, "its archive member holds"),
+                                                             data=m.arrays()["keys"].tobytes())},
+                                     "its archive member holds"),
     "bins = 1e9": (lambda m: {"header": _header(m, bins=10 ** 9)}, "bins must be an integer in"),
     "voxel size a string": (lambda m: {"header": _header(m, voxel_size="big")}, "bad header"),
     "object array": (lambda m: {"keys": _npy(np.array([1, "x"], dtype=object))}, "expected int64"),
-    "fortran counts": (lambda m: {"counts": _npy(np.asfortranarray(m._counts))}, "expected uint8"),
+    "fortran counts": (lambda m: {"counts": _npy(np.asfortranarray(m.observed_counts()))}, "expected uint8"),
     "no counts": (lambda m: {"counts": None}, "no 'counts' array"),
     "header not JSON": (lambda m: {"header": _npy(np.frombuffer(b"{nope", dtype=np.uint8))}, "header"),
 }

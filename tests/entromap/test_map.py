@@ -120,11 +120,11 @@ def test_ray_information_matches_actual_entropy_drop():
 def test_bad_input_raises_and_leaves_map_unchanged(points, origin, message):
     m = bounded_map()
     m.integrate(END, ORIGIN)
-    before = (m._keys.copy(), m._counts.copy())
+    before = (m.arrays()["keys"].copy(), m.arrays()["counts"].copy())
     with pytest.raises(ValueError, match=message):
         m.integrate(points, origin)
-    np.testing.assert_array_equal(m._keys, before[0])
-    np.testing.assert_array_equal(m._counts, before[1])
+    np.testing.assert_array_equal(m.arrays()["keys"], before[0])
+    np.testing.assert_array_equal(m.arrays()["counts"], before[1])
 
 
 @pytest.mark.parametrize("kwargs", [dict(voxel_size=0), dict(voxel_size=-0.1), dict(voxel_size=float("nan")),
@@ -156,11 +156,11 @@ REACH = 2 ** 20 * 0.1      # metres per axis an index reaches at 0.1 m voxels
 def test_points_beyond_the_keys_reach_are_rejected_and_the_map_is_unchanged(bounds, points, origin):
     m = VoxelMap(0.1, 32, bounds)
     m.integrate([[0.55, 0.45, 0.35], [1.2, 0.3, 0.4]], [0.05, 0.05, 0.05])
-    before = (m._keys.tobytes(), m._counts.tobytes())
+    before = (m.arrays()["keys"].tobytes(), m.arrays()["counts"].tobytes())
     for call in (m.integrate, m.scan, m.ray_information):
         with pytest.raises(ValueError, match="beyond the map's reach"):
             call(points, origin)
-    assert (m._keys.tobytes(), m._counts.tobytes()) == before
+    assert (m.arrays()["keys"].tobytes(), m.arrays()["counts"].tobytes()) == before
     if np.abs(points).max() >= REACH:      # queries of the voxel under a point are refused alike
         with pytest.raises(ValueError, match="beyond the map's reach"):
             m.expected_coverage(points)

@@ -68,7 +68,7 @@ def test_integrate_counts_equal_the_reference_traversal(b, origin, scans):
         for idx, cls in reference_scan(origin, ends, lo, hi).items():
             h, f = expected.get(idx, (0, 0))
             expected[idx] = (h + (cls == 2), f + (cls == 1))
-    got = {tuple(int(v) for v in idx): (int(h), int(f)) for idx, (h, f) in zip(m.observed_indices(), m._counts)}
+    got = {tuple(int(v) for v in idx): (int(h), int(f)) for idx, (h, f) in zip(m.observed_indices(), m.observed_counts())}
     assert got == expected
 
 
@@ -86,13 +86,13 @@ bad_points = st.one_of(
 def test_rejected_input_leaves_the_map_byte_identical(b, origin, good, bad):
     m = VoxelMap(EPS, 16, b)
     m.integrate(np.array(good, dtype=np.float64), origin)
-    before = (m._keys.tobytes(), m._counts.tobytes())
+    before = (m.arrays()["keys"].tobytes(), m.arrays()["counts"].tobytes())
     with pytest.raises(ValueError):
         m.integrate(bad, origin)
     with pytest.raises(ValueError):
         m.integrate(np.array(good, dtype=np.float64), [0.0, np.nan, 0.0])
-    assert (m._keys.tobytes(), m._counts.tobytes()) == before
-    assert pack_keys(m.observed_indices()).tolist() == m._keys.tolist()
+    assert (m.arrays()["keys"].tobytes(), m.arrays()["counts"].tobytes()) == before
+    assert pack_keys(m.observed_indices()).tolist() == m.arrays()["keys"].tolist()
 
 
 # -- the loader -------------------------------------------------------------------------------------------

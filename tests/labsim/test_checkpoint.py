@@ -52,7 +52,7 @@ def test_a_resumed_mission_ends_exactly_as_the_uninterrupted_one(checkpointed):
     assert _comparable(resumed.summary) == _comparable(result.summary)
     assert resumed.entropy_rows == result.entropy_rows
     for a, b in zip([resumed.team_map, *resumed.robot_maps], [result.team_map, *result.robot_maps]):
-        assert np.array_equal(a._keys, b._keys) and np.array_equal(a._counts, b._counts)
+        assert all(np.array_equal(a.arrays()[name], b.arrays()[name]) for name in ("keys", "counts"))
     assert [l.path for l in resumed.logs] == [l.path for l in result.logs]
     assert len(resumed.snapshots) == len(result.snapshots)
 
