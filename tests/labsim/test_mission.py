@@ -78,16 +78,17 @@ def test_other_seed_gives_another_mission(two_robots, seed_1):
 
 
 def test_mission_completes_with_message_loss_and_a_failed_robot():
-    res = run(robots=2, channel=ChannelParams(loss_rate=0.3), faults=(Fault(robot=1, fail_at_s=200.0),))
+    fail_at = 60.0      # well inside the mission: a team of two reaches the stop fraction after about 100 s
+    res = run(robots=2, channel=ChannelParams(loss_rate=0.3), faults=(Fault(robot=1, fail_at_s=fail_at),))
     s = res.summary
     assert s["messages_dropped"] > 0
-    assert s["failed_at_s"]["1"] >= 200.0
+    assert s["failed_at_s"]["1"] >= fail_at
     assert s["stop_reason"] in ("entropy_fraction", "time_limit", "all_done")
     assert s["final_entropy_bits"] < 0.85 * s["initial_entropy_bits"]
     # the failed robot stopped exploring; the other carried on past its failure
     last_vp_1 = res.logs[1].viewpoints[-1][0]
     last_vp_0 = res.logs[0].viewpoints[-1][0]
-    assert last_vp_1 < 200.0 < last_vp_0
+    assert last_vp_1 < fail_at < last_vp_0
 
 
 def test_noisier_localization_of_one_robot_still_maps():
