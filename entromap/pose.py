@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from entromap.validate import number
+
 
 @dataclass(frozen=True)
 class Pose:
@@ -26,11 +28,8 @@ class Pose:
             raise ValueError(f"Pose position must be a 3-vector, got shape {pos.shape}")
         if not np.isfinite(pos).all():
             raise ValueError(f"Pose position must be finite, got {pos.tolist()}")
-        for name in ("yaw", "pitch", "roll"):
-            val = float(getattr(self, name))
-            if not np.isfinite(val):
-                raise ValueError(f"Pose {name} must be finite, got {val}")
-            object.__setattr__(self, name, val)
+        for name in ("yaw", "pitch", "roll"):       # float() first: a one-element array is a number here
+            object.__setattr__(self, name, number(f"Pose {name}", float(getattr(self, name))))
         object.__setattr__(self, "position", pos)
 
     def heading(self) -> np.ndarray:
