@@ -134,7 +134,7 @@ def agreement(m, tree, rng, sample: int):
     """
     idx = m.observed_indices()
     cls = entromap_classes(m)
-    centres = m.grid.center(idx)
+    centres = m.grid.centre(idx)
     strata = []                               # (entromap class array, octomap labels, weight)
     for c in (OCC, UNDECIDED, FREE):
         sel = np.flatnonzero(cls == c)

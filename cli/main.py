@@ -305,7 +305,7 @@ def export(map_path, out, threshold, color_by):
         entromap.io.export(m, out, threshold=threshold, color_by=color_by)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    occupied = len(m.occupied_centers(threshold))
+    occupied = len(m.occupied_centres(threshold))
     if out.suffix.lower() in (".bt", ".ot"):       # OctoMap trees hold every observed voxel
         click.echo(f"wrote {len(m)} voxels ({occupied} occupied) to {out}")
     else:
@@ -332,7 +332,7 @@ def import_(tree_path, out, bins, bounds):
         m.save(out)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    click.echo(f"read {len(m)} voxels ({len(m.occupied_centers())} occupied) from {tree_path}; wrote {out}")
+    click.echo(f"read {len(m)} voxels ({len(m.occupied_centres())} occupied) from {tree_path}; wrote {out}")
 
 
 @main.command()
@@ -373,7 +373,7 @@ def integrate(clouds, out, voxel_size, max_range, bounds, bins, quiet):
         raise click.ClickException(str(exc)) from None
     wall = time.perf_counter() - t0
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    click.echo(f"{len(sources)} scans, {n} points -> {len(m)} voxels ({len(m.occupied_centers())} occupied) "
+    click.echo(f"{len(sources)} scans, {n} points -> {len(m)} voxels ({len(m.occupied_centres())} occupied) "
                f"in {wall:.2f} s; map {m.nbytes / 2**20:.1f} MiB ({m.nbytes / max(len(m), 1):.1f} bytes/voxel), "
                f"peak memory {peak_mib:.0f} MiB; wrote {out}")
 
@@ -450,7 +450,7 @@ def info(map_path):
         click.echo(f"voxels        {m.grid.n_voxels} in bounds, {len(m)} observed")
     else:
         click.echo(f"voxels        {len(m)} observed")
-    click.echo(f"occupied      {len(m.occupied_centers())} (E[C] > 0.5)")
+    click.echo(f"occupied      {len(m.occupied_centres())} (E[C] > 0.5)")
     click.echo(f"entropy       {m.entropy():.1f} bits")
     click.echo(f"storage       {m.nbytes} bytes")
 

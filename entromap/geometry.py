@@ -93,9 +93,13 @@ class VoxelGrid:
                              f"{KEY_OFFSET * self.voxel_size:g} m per axis at voxel size {self.voxel_size:g} m "
                              f"(first: {first.tolist()})")
 
-    def center(self, index) -> np.ndarray:
+    def centre(self, index) -> np.ndarray:
         """w(l): the centre ``(N, 3)`` of each voxel index, in metres."""
         return (np.asarray(index, dtype=np.float64) + 0.5) * self.voxel_size
+
+    def center(self, index) -> np.ndarray:
+        """Alias of :meth:`centre` (the project spells it the British way), kept for existing callers."""
+        return self.centre(index)
 
     def inside(self, index) -> np.ndarray:
         """Which voxel indices ``(N, 3)`` lie in the bounds (all, when unbounded)."""

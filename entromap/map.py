@@ -12,7 +12,7 @@ from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
 from entromap.sensor_model import SensorModel
-from entromap.validate import integer
+from entromap.validate import integer, number, positive
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,7 @@ class VoxelMap:
         org = as_point(origin, "origin")
         self.grid.check_keyable(pts)
         self.grid.check_keyable(org, "origin")
-        return pts, org, _check_max_range(max_range)
+        return pts, org, None if max_range is None else positive("max_range", max_range)
 
     def _layout(self):
         return (self.voxel_size, None if self.grid.bounds is None else self.grid.bounds.tobytes(), self.model)
@@ -187,11 +187,14 @@ class VoxelMap:
         n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
         return map_entropy(self.observed_entropies(), n_prior, self.bins)
 
-    def occupied_centers(self, threshold: float = 0.5) -> np.ndarray:
+    def occupied_centres(self, threshold: float = 0.5) -> np.ndarray:
         """Centres (K, 3) of stored voxels whose E[C] exceeds ``threshold``."""
-        if not (0.0 <= threshold <= 1.0):
-            raise ValueError(f"threshold must be in [0, 1], got {threshold}")
-        return self.grid.center(self.observed_indices()[self.observed_coverage() > threshold])
+        number("threshold", threshold, 0.0, 1.0)
+        return self.grid.centre(self.observed_indices()[self.observed_coverage() > threshold])
+
+    def occupied_centers(self, threshold: float = 0.5) -> np.ndarray:
+        """Alias of :meth:`occupied_centres` (the project spells it the British way), kept for existing callers."""
+        return self.occupied_centres(threshold)
 
     def _dense(self, lo, hi, values, fill, dtype):
         lo = np.asarray(lo, dtype=np.int64)
@@ -296,15 +299,6 @@ class VoxelMap:
     def __repr__(self):
         return (f"VoxelMap(voxel_size={self.voxel_size}, bins={self.bins}, "
                 f"bounds={None if self.grid.bounds is None else self.grid.bounds.tolist()}, observed={len(self)})")
-
-
-def _check_max_range(max_range):
-    if max_range is None:
-        return None
-    mr = float(max_range)
-    if not np.isfinite(mr) or mr <= 0:
-        raise ValueError(f"max_range must be a positive number of metres or None, got {max_range!r}")
-    return mr
 
 
 @numba.njit(cache=True)

@@ -61,9 +61,13 @@ class GroundTruth:
     def voxel_size(self) -> float:
         return self.grid.voxel_size
 
-    def occupied_centers(self) -> np.ndarray:
+    def occupied_centres(self) -> np.ndarray:
         """Centres ``(K, 3)`` of the occupied voxels, in metres."""
-        return self.grid.center(np.argwhere(self.occupied) + self.grid.lo_index)
+        return self.grid.centre(np.argwhere(self.occupied) + self.grid.lo_index)
+
+    def occupied_centers(self) -> np.ndarray:
+        """Alias of :meth:`occupied_centres` (the project spells it the British way), kept for existing callers."""
+        return self.occupied_centres()
 
     def coverage_at(self, points) -> np.ndarray:
         """Coverage ``(N,)`` of the voxels holding the points; NaN outside the grid."""

@@ -111,7 +111,7 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
     return ConeTable(starts, _gather(off, members), ppos, flag, bool(with_ancestors))
 
 
-def cone_sums(table: ConeTable, origins, bins, weights, bits=None, blocked=None):
+def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None):
     """Sum dense weights over the visible region of each viewpoint (eqs. 15, 17 and 9 at once).
 
     Parameters
@@ -119,8 +119,8 @@ def cone_sums(table: ConeTable, origins, bins, weights, bits=None, blocked=None)
     table : ConeTable
     origins : (N, 3) int array
         Apex voxel of each viewpoint, as indices into the dense box.
-    bins : (N,) int array
-        Gaze axis of each viewpoint.
+    axes : (N,) int array
+        Gaze axis of each viewpoint (an index into the table's ring).
     weights : (K, X, Y, Z) float array
         Per-voxel quantities to sum (e.g. H(C_l), or H(C_l)·[l ∈ W_i]).
     bits : (X, Y, Z) int64 array, optional
@@ -144,7 +144,7 @@ def cone_sums(table: ConeTable, origins, bins, weights, bits=None, blocked=None)
     blocked = np.zeros(shape, dtype=np.bool_) if blocked is None else np.ascontiguousarray(blocked, dtype=np.bool_)
     return _cone_sums(table.starts, table.offsets, table.parent, table.in_cone,
                       np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3),
-                      np.ascontiguousarray(bins, dtype=np.int64).reshape(-1),
+                      np.ascontiguousarray(axes, dtype=np.int64).reshape(-1),
                       weights, bits, blocked, occlusion, max(table.max_length, 1))
 
 
@@ -185,8 +185,8 @@ def _cube(n: int):
 
 
 @numba.njit(cache=True)
-def _bin_range(d, base, u, v, n_dirs, cos_a):
-    """First bin and number of bins (β_d) whose cone holds unit direction d."""
+def _axis_range(d, base, u, v, n_dirs, cos_a):
+    """First axis and number of axes (β_d) whose cone holds unit direction d."""
     a = d[0] * base[0] + d[1] * base[1] + d[2] * base[2]
     cu = d[0] * u[0] + d[1] * u[1] + d[2] * u[2]
     cv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
@@ -213,7 +213,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         if s == 0:
             count[s] = n_dirs            # the apex belongs to every cone
         elif norm[s] <= r_max and dz_lo <= dz[s] <= dz_hi:
-            first[s], count[s] = _bin_range(dirs[s], base, u, v, n_dirs, cos_a)
+            first[s], count[s] = _axis_range(dirs[s], base, u, v, n_dirs, cos_a)
     if not ancestors:
         sizes = np.zeros(n_dirs, dtype=np.int64)
         for s in range(n_s):
@@ -293,15 +293,15 @@ def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use
 
 
 @numba.njit(cache=True)
-def _cone_sums(starts, offsets, ppos, flag, origins, bins, weights, bits, blocked, occlusion, maxlen):
+def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, occlusion, maxlen):
     n_c, n_w = origins.shape[0], weights.shape[0]
     sums = np.zeros((n_c, n_w))
     flags = np.zeros(n_c, dtype=np.int64)
     counts = np.zeros(n_c, dtype=np.int64)
     use = np.empty(maxlen, dtype=np.int8)
     for n in range(n_c):
-        b = bins[n]
-        s0, s1 = starts[b], starts[b + 1]
+        a = axes[n]
+        s0, s1 = starts[a], starts[a + 1]
         ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
         if occlusion:
             _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, True, use)
@@ -359,10 +359,10 @@ def _sum_used(s0, s1, offsets, ox, oy, oz, weight, use):
 
 
 @numba.njit(cache=True)
-def _cone_mask(starts, offsets, ppos, flag, origin, b, blocked, occlusion, maxlen):
+def _cone_mask(starts, offsets, ppos, flag, origin, axis, blocked, occlusion, maxlen):
     out = np.zeros(blocked.shape, dtype=np.bool_)
     use = np.empty(maxlen, dtype=np.int8)
-    s0, s1 = starts[b], starts[b + 1]
+    s0, s1 = starts[axis], starts[axis + 1]
     _visibility(s0, s1, offsets, ppos, flag, origin[0], origin[1], origin[2], blocked, occlusion, use)
     for k in range(s0, s1):
         if use[k - s0]:

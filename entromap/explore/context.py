@@ -193,7 +193,7 @@ class SelectionContext:
             idx = np.empty((0, 3), dtype=np.int64)
         else:
             idx = neighbourhood(self.grid, self.pose.position, self.search_radius, self.p, self.q, self.lo, self.hi)
-        centres = self.grid.center(idx)
+        centres = self.grid.centre(idx)
         return Candidates(idx, idx - self.lo, centres, np.linalg.norm(centres - self.pose.position, axis=1))
 
     @cached_property
@@ -288,9 +288,14 @@ class SelectionContext:
         return GazeRing(np.zeros(3), self.p, self.q, n)
 
     @cached_property
-    def gaze_bins(self) -> np.ndarray:
-        """The ring axis each candidate's visible region is taken at."""
+    def gaze_axis(self) -> np.ndarray:
+        """The ring axis (an index into :attr:`ring`) each candidate's visible region is taken at."""
         return self.ring.nearest(self.gaze)
+
+    @property
+    def gaze_bins(self) -> np.ndarray:
+        """Alias of :attr:`gaze_axis`, its old name ("bins" are the coverage pdf's), kept for existing callers."""
+        return self.gaze_axis
 
     @_timed
     def cone_table(self, which=None, gaze=None):
@@ -299,9 +304,9 @@ class SelectionContext:
         Built once for the axes asked for and rebuilt (for the union) only when
         a later call needs more. ``gaze`` as in :meth:`cone_sums`.
         """
-        bins = np.unique(self._bins(self._which(which), gaze))
-        if self._table is None or not self._table_axes[bins].all():
-            self._table_axes[bins] = True
+        axes = np.unique(self._axes(self._which(which), gaze))
+        if self._table is None or not self._table_axes[axes].all():
+            self._table_axes[axes] = True
             lz = self.candidates.local[:, 2]
             dz = (-int(lz.max()), self.shape[2] - 1 - int(lz.min())) if len(lz) else None
             self._table = cone_table(self.ring, self.r / self.voxel_size, self.alpha,
@@ -320,7 +325,7 @@ class SelectionContext:
         candidate to try it with several gazes), for strategies that aim otherwise.
         """
         which = self._which(which)
-        return cone_sums(self.cone_table(which, gaze), self.candidates.local[which], self._bins(which, gaze),
+        return cone_sums(self.cone_table(which, gaze), self.candidates.local[which], self._axes(which, gaze),
                          weights, self.team_bodies, self.blocked)
 
     # -- the team (eqs. 18, 19, 30, 31) -------------------------------------------------
@@ -457,6 +462,6 @@ class SelectionContext:
             raise ValueError("gaze directions must be non-zero")
         return gaze / norm
 
-    def _bins(self, which, gaze) -> np.ndarray:
-        """The ring axis of each candidate's view: :attr:`gaze_bins`, or the axes nearest ``gaze``."""
-        return self.gaze_bins[which] if gaze is None else self.ring.nearest(self._gazes(which, gaze))
+    def _axes(self, which, gaze) -> np.ndarray:
+        """The ring axis of each candidate's view: :attr:`gaze_axis`, or the axes nearest ``gaze``."""
+        return self.gaze_axis[which] if gaze is None else self.ring.nearest(self._gazes(which, gaze))

@@ -178,7 +178,7 @@ def map_radius(m, position) -> float:
     if m.grid.bounds is not None:
         corners = np.array(np.meshgrid(*m.grid.bounds.T, indexing="ij")).reshape(3, -1).T
     else:
-        corners = m.grid.center(m.observed_indices())
+        corners = m.grid.centre(m.observed_indices())
     return float(np.linalg.norm(corners - x, axis=1).max(initial=0.0)) + m.voxel_size
 
 
@@ -280,7 +280,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     spots = np.column_stack([(cells + field.grid.lo + 0.5) * eps, np.full(len(cells), ctx.pose.position[2])])
     rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
     cost = cost_factor(distance, ctx.r)
-    targets = whole.grid.center(local + whole.lo)
+    targets = whole.grid.centre(local + whole.lo)
     blocked = whole.covered
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())

@@ -106,4 +106,4 @@ def gradient_field(m: VoxelMap, pose: Pose, params: ExploreParams | None = None,
     hi = idx.max(axis=0) + 1
     entropy = m.dense_entropy(lo, hi)
     grad = plane_gradient(entropy_gradient(entropy, idx - lo, m.voxel_size), p, q)
-    return grid.center(idx)[:, :2], normalised_magnitude(grad, m.voxel_size, m.bins)
+    return grid.centre(idx)[:, :2], normalised_magnitude(grad, m.voxel_size, m.bins)

@@ -70,7 +70,7 @@ def neighbourhood(grid, position, r: float, p, q, lo=None, hi=None) -> np.ndarra
     axes = [np.arange(a, b) for a, b in zip(box_lo, box_hi)]
     idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     idx = idx[grid.inside(idx)]
-    u = offset_to_voxels(x, grid.center(idx))
+    u = offset_to_voxels(x, grid.centre(idx))
     keep = np.linalg.norm(u, axis=1) <= r * (1 + 1e-9)
     idx, u = idx[keep], u[keep]
     on_plane = np.all(grid.index(x + project_on_plane(u, p, q)) == idx, axis=1)

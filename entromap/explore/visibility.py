@@ -80,7 +80,7 @@ def visible_voxels(grid, lo, hi, position, heading, r: float, alpha: float) -> n
         return out
     axes = [np.arange(a, b) for a, b in zip(sub_lo, sub_hi)]
     idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    inside = in_visibility_region(grid.center(idx), x, heading, r, alpha)
+    inside = in_visibility_region(grid.centre(idx), x, heading, r, alpha)
     sl = tuple(slice(a, b) for a, b in zip(sub_lo - lo, sub_hi - lo))
     out[sl] = inside.reshape(tuple(sub_hi - sub_lo))
     return out

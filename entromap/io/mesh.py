@@ -20,7 +20,7 @@ def occupied_voxels(m, threshold: float, color_by: str):
     """Centres (K, 3) of voxels with E[C] > threshold and their RGB colours (K, 3) in [0, 1]."""
     number("threshold", threshold, 0.0, 1.0)
     keep = m.observed_coverage() > threshold
-    return m.grid.center(m.observed_indices()[keep]), voxel_colors(m, color_by)[keep]
+    return m.grid.centre(m.observed_indices()[keep]), voxel_colors(m, color_by)[keep]
 
 
 def voxel_colors(m, color_by: str) -> np.ndarray:

@@ -82,7 +82,7 @@ def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, 
     if len(idx) and (idx.min() < -KEY_CENTRE or idx.max() >= KEY_CENTRE):
         raise ValueError(f"cannot write {path}: the map reaches beyond OctoMap's 16-bit keys "
                          f"(±{KEY_CENTRE} voxels, ±{KEY_CENTRE * m.voxel_size:g} m at this voxel size)")
-    centres = m.grid.center(idx)
+    centres = m.grid.centre(idx)
     coverage = m.observed_coverage()
     tree = (octomap.OcTree if colors is None else octomap.ColorOcTree)(m.voxel_size)
     tree.setClampingThresMin(_CLAMP)

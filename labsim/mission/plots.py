@@ -37,7 +37,7 @@ def mission_plot(snapshots, bounds, path, footprint=None) -> None:
     lo, hi = np.asarray(bounds)
     for row, snap in enumerate(snapshots):
         ax3 = fig.add_subplot(n, 3, 3 * row + 1, projection="3d")
-        occ = snap.team_map.occupied_centers()
+        occ = snap.team_map.occupied_centres()
         if len(occ):
             ax3.scatter(occ[:, 0], occ[:, 1], occ[:, 2], c=occ[:, 2], cmap="viridis", s=4, marker="s")
         ax3.set_xlim(lo[0], hi[0]), ax3.set_ylim(lo[1], hi[1]), ax3.set_zlim(lo[2], hi[2])

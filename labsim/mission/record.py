@@ -178,7 +178,7 @@ class RerunRecorder:
     def _log_map(self, m: VoxelMap) -> None:
         rr = self._rr
         keep = m.observed_coverage() > self.threshold
-        centres = m.grid.center(m.observed_indices()[keep]).astype(np.float32)
+        centres = m.grid.centre(m.observed_indices()[keep]).astype(np.float32)
         colors = (voxel_colors(m, self.color_by)[keep] * 255).round().astype(np.uint8)
         self._rec.log("world/map/occupied", rr.Boxes3D(centers=centres, half_sizes=[[m.voxel_size / 2] * 3],
                                                         colors=colors, fill_mode="solid"))

@@ -59,7 +59,7 @@ def test_outputs_load_back(mission_dir):
     s = json.loads((mission_dir / "summary.json").read_text())
     assert m.entropy() == pytest.approx(s["final_entropy_bits"])
     mesh = o3d.io.read_triangle_mesh(str(mission_dir / "map.ply"))
-    assert len(mesh.triangles) == 12 * len(m.occupied_centers())
+    assert len(mesh.triangles) == 12 * len(m.occupied_centres())
     rows = np.loadtxt(mission_dir / "entropy.csv", delimiter=",", skiprows=1)
     assert rows.shape[1] == 4 and rows[0, 1] == pytest.approx(s["initial_entropy_bits"])
     assert (mission_dir / "map.wrl").read_text().startswith("#VRML V2.0 utf8")
@@ -212,7 +212,7 @@ def test_mission_whose_map_is_empty_writes_every_output(tmp_path, toml):
     out = tmp_path / "run"
     result = CliRunner().invoke(main, [*QUICK, "--config", str(tmp_path / "c.toml"), "--out", str(out)])
     assert result.exit_code == 0, result.output
-    assert len(VoxelMap.load(out / "map.npz").occupied_centers()) == 0
+    assert len(VoxelMap.load(out / "map.npz").occupied_centres()) == 0
     for name in ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl", "entropy.png",
                  "mission.png", "robot0_map.npz"):
         assert (out / name).stat().st_size > 0, name

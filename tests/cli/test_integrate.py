@@ -72,7 +72,7 @@ def test_options_bound_and_cut_the_rays(scans):
     assert res.exit_code == 0, res.output
     m = VoxelMap.load(d / "m.npz")
     assert m.voxel_size == 0.2 and m.bounds.tolist() == [[0, 0, 0], [3, 3, 2]]
-    assert len(m.occupied_centers()) < len(reference.occupied_centers()) / 3     # most walls are out of range
+    assert len(m.occupied_centres()) < len(reference.occupied_centres()) / 3     # most walls are out of range
 
 
 def test_world_frame_entries_are_not_moved(tmp_path):

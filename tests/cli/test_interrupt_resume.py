@@ -107,7 +107,7 @@ def test_kill_9_leaves_a_checkpoint_and_resume_finishes_the_same_mission(tmp_pat
     assert {k: v for k, v in summary.items() if k not in skip} == {k: v for k, v in reference.items() if k not in skip}
     assert (out / "entropy.csv").read_bytes() == (whole / "entropy.csv").read_bytes()
     a, b = VoxelMap.load(out / "map.npz"), VoxelMap.load(whole / "map.npz")
-    assert np.array_equal(a.occupied_centers(), b.occupied_centers()) and a.entropy() == b.entropy()
+    assert np.array_equal(a.occupied_centres(), b.occupied_centres()) and a.entropy() == b.entropy()
 
 
 def _finished(d: Path):

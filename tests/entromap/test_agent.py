@@ -46,7 +46,7 @@ def test_a_done_robot_keeps_integrating_its_teammates_batches_and_wakes_for_new_
     vp, announcement = agent.select_next(HERE)
     assert not agent.done and vp is not None and vp.path is not None
     assert announcement is not None and announcement.pose.position == pytest.approx(vp.position)
-    seen = m.grid.center(unpack_keys(vp.targets))
+    seen = m.grid.centre(unpack_keys(vp.targets))
     assert np.allclose(seen[:, 0], 4.55)                         # the new frontier, past the teammate's batches
     assert given_up.isdisjoint(vp.targets.tolist())
 

@@ -60,7 +60,7 @@ def test_truncated_file_is_rejected(wall_map, tmp_path):
 
 
 def test_ply_mesh_and_point_cloud_read_back_by_open3d(wall_map, tmp_path):
-    n = len(wall_map.occupied_centers())
+    n = len(wall_map.occupied_centres())
     assert n > 0
     entromap.io.export(wall_map, tmp_path / "map.ply")
     mesh = o3d.io.read_triangle_mesh(str(tmp_path / "map.ply"))
@@ -69,7 +69,7 @@ def test_ply_mesh_and_point_cloud_read_back_by_open3d(wall_map, tmp_path):
     entromap.io.write_ply(wall_map, tmp_path / "pts.ply", mesh=False)
     cloud = o3d.io.read_point_cloud(str(tmp_path / "pts.ply"))
     np.testing.assert_allclose(np.sort(np.asarray(cloud.points), axis=0),
-                               np.sort(wall_map.occupied_centers(), axis=0))
+                               np.sort(wall_map.occupied_centres(), axis=0))
 
 
 def test_vrml_parses_with_right_counts(wall_map, tmp_path):
@@ -78,7 +78,7 @@ def test_vrml_parses_with_right_counts(wall_map, tmp_path):
     text = path.read_text()
     assert text.startswith("#VRML V2.0 utf8")
     assert "IndexedFaceSet" in text
-    n = len(wall_map.occupied_centers())
+    n = len(wall_map.occupied_centres())
     points = re.search(r"point \[\n(.*?)\]", text, re.S).group(1)
     coords = np.array([list(map(float, p.split())) for p in points.strip().strip(",").split(",\n")])
     faces = re.search(r"coordIndex \[\n(.*?)\]", text, re.S).group(1)

@@ -82,11 +82,13 @@ def test_unbounded_entropy_counts_observed_voxels():
     assert m.entropy() == pytest.approx(np.sum(m.voxel_entropy(np.array([[x, 0.05, 0.05] for x in np.arange(6) / 10 + 0.05]))))
 
 
-def test_occupied_centers_and_dense_views():
+def test_occupied_centres_and_dense_views():
     m = bounded_map()
     for _ in range(3):
         m.integrate(END, ORIGIN)
-    np.testing.assert_allclose(m.occupied_centers(), END)
+    np.testing.assert_allclose(m.occupied_centres(), END)
+    np.testing.assert_array_equal(m.occupied_centers(0.6), m.occupied_centres(0.6))    # the US-spelt aliases
+    np.testing.assert_array_equal(m.grid.center([[1, 2, 3]]), m.grid.centre([[1, 2, 3]]))
     h = m.dense_entropy(m.grid.lo_index, m.grid.hi_index)
     c = m.dense_expected_coverage(m.grid.lo_index, m.grid.hi_index)
     obs = m.dense_observed(m.grid.lo_index, m.grid.hi_index)

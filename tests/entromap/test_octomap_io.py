@@ -19,12 +19,12 @@ octomap = pytest.importorskip("octomap", reason="the octomap extra (octomap-pyth
 @pytest.fixture(scope="module")
 def room_map():
     m = wall_and_floor_map()
-    assert len(m) > 10_000 and len(m.occupied_centers()) > 500
+    assert len(m) > 10_000 and len(m.occupied_centres()) > 500
     return m
 
 
 def _centres(m):
-    return m.grid.center(m.observed_indices())
+    return m.grid.centre(m.observed_indices())
 
 
 def test_bt_read_by_the_binding_agrees_on_observed_voxels(room_map, tmp_path):

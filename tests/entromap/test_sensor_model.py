@@ -65,7 +65,7 @@ def test_map_equals_explicit_bayes_update(model):
     idx = m.observed_indices()
     assert {tuple(i) for i in idx} == set(want)
     ref = np.array([want[tuple(i)] for i in idx])
-    centres = m.grid.center(idx)
+    centres = m.grid.centre(idx)
     np.testing.assert_allclose(m.histogram(centres), ref, atol=1e-10)
     np.testing.assert_allclose(m.voxel_entropy(centres), voxel_entropy(ref), atol=1e-9)
     np.testing.assert_allclose(m.expected_coverage(centres), ref @ bin_centres(BINS), atol=1e-12)

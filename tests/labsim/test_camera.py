@@ -27,7 +27,7 @@ def write_texture(path, seed, size=256, cell=4):
     return str(path)
 
 
-def box(client, center, half_extents, texture=None, rgba=(1, 1, 1, 1), tile_m=2.0):
+def box(client, centre, half_extents, texture=None, rgba=(1, 1, 1, 1), tile_m=2.0):
     """A static box whose visual mesh carries explicit UVs (the texture repeats every ``tile_m``)."""
     he = np.asarray(half_extents, float)
     verts, uvs, normals, idx = [], [], [], []
@@ -42,7 +42,7 @@ def box(client, center, half_extents, texture=None, rgba=(1, 1, 1, 1), tile_m=2.
     vis = p.createVisualShape(p.GEOM_MESH, vertices=verts, indices=idx, uvs=uvs, normals=normals,
                               rgbaColor=list(rgba), physicsClientId=client)
     col = p.createCollisionShape(p.GEOM_BOX, halfExtents=he.tolist(), physicsClientId=client)
-    body = p.createMultiBody(0, col, vis, basePosition=list(center), physicsClientId=client)
+    body = p.createMultiBody(0, col, vis, basePosition=list(centre), physicsClientId=client)
     if texture is not None:
         tid = p.loadTexture(texture, physicsClientId=client)
         p.changeVisualShape(body, -1, textureUniqueId=tid, physicsClientId=client)
@@ -55,10 +55,10 @@ def build_room(client, texture, clutter=True):
     mid, half = (lo + hi) / 2, (hi - lo) / 2
     for axis in range(3):
         for side, face in ((-1, lo), (1, hi)):
-            center, he = mid.copy(), half + 0.1
-            center[axis] = face[axis] + side * 0.05
+            centre, he = mid.copy(), half + 0.1
+            centre[axis] = face[axis] + side * 0.05
             he[axis] = 0.05
-            box(client, center, he, texture)
+            box(client, centre, he, texture)
     if clutter:
         box(client, [1.5, 0.4, 0.3], [0.2, 0.2, 0.3], texture)
         box(client, [2.2, -0.6, 0.4], [0.15, 0.3, 0.4], texture)

@@ -37,7 +37,7 @@ def test_coverage_error_and_calibration_match_per_voxel_lookups(lab):
         m.integrate(INTO_CRATE, ORIGIN)
     m.integrate(np.array([[2.05, 2.05, 0.02]]), np.array([2.05, 1.05, 0.35]))   # a floor hit
     idx = m.observed_indices()
-    centres = m.grid.center(idx)
+    centres = m.grid.centre(idx)
     expected, true = m.expected_coverage(centres), scorer.truth.coverage_at(centres)
     keep = idx[:, 2] > 0                         # the ray to the floor ends in the bottom layer
     assert 1 <= (~keep).sum() <= 3
@@ -62,7 +62,7 @@ def test_score_excludes_the_boundary_layer_from_occupancy(lab):
     m = lab_map(spec)
     for _ in range(3):                           # a voxel of the bottom layer, floor hits only
         m.integrate(np.array([[2.05, 2.05, 0.02]]), np.array([2.05, 1.05, 0.35]))
-    assert len(m.occupied_centers()) == 1
+    assert len(m.occupied_centres()) == 1
     s = scorer.score(m)
     assert s["occupied_precision"] is None and s["occupied_precision_strict"] is None
     assert s["boundary_voxels"] == scorer.boundary.sum()
@@ -146,7 +146,7 @@ def tiny_map(tiny):
     rays(m, (0.15, 0.85, 0.35), (0.85, 0.85, 0.35))      # into free space, far from anything: (8, 8, 3)
     rays(m, (0.85, 0.45, 0.15), (0.62, 0.45, 0.15))      # into the block's thin end, a quarter covered: (6, 4, 1)
     rays(m, (0.15, 0.25, 0.05), (0.85, 0.25, 0.05))      # along the floor layer, which is not scored: (8, 2, 0)
-    occupied = {tuple(int(v) for v in i) for i in m.grid.index(m.occupied_centers())}
+    occupied = {tuple(int(v) for v in i) for i in m.grid.index(m.occupied_centres())}
     assert occupied == {(4, 4, 1), (3, 5, 1), (8, 8, 3), (6, 4, 1), (8, 2, 0)}   # the premise: every end voxel
     return m
 
@@ -176,7 +176,7 @@ def test_coverage_error_and_shares_against_the_hand_counted_truth(tiny, tiny_map
     true = tiny_coverage(idx)
     scored = ~in_boundary(idx)
     assert 0 < (~scored).sum() and scored.sum() < len(idx)           # the floor ray lies in the boundary layer
-    err = np.abs(m.expected_coverage(m.grid.center(idx)) - true)[scored]
+    err = np.abs(m.expected_coverage(m.grid.centre(idx)) - true)[scored]
     surface = true[scored] > 0
     mae = scorer.coverage_mae(m)
     assert mae["surface_voxels"] == 2 and mae["free_voxels"] == scored.sum() - 2     # (4, 4, 1) and (6, 4, 1)

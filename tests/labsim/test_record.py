@@ -51,7 +51,7 @@ def recording(tmp_path_factory):
             robots.append(RobotView((x, y, 0.1 * k), Pose([x, y, 0.4], yaw=0.1 * k, pitch=0.2), list(paths[i]),
                                     vp, 1.5, 0.5))
         rec.on_cycle(MissionView(t, m, (t, m.entropy(), m.entropy() + 10, m.entropy() + 20), robots))
-        occupied.append(len(m.occupied_centers()))
+        occupied.append(len(m.occupied_centres()))
     rec.finish(62.0, m, {"mission_time_s": 62.0})
     return d, rec, occupied, m
 
@@ -82,9 +82,9 @@ def test_map_is_logged_at_most_once_per_interval_and_at_the_end(recording):
     logged = [(t, len(c)) for t, c in zip(times, centers) if c is not None]
     assert [t for t, _ in logged] == [5.0, 25.0, 45.0, 62.0] and rec.map_logs == 4
     assert logged[1][1] == occupied[TIMES.index(25.0)]
-    assert logged[-1][1] == len(m.occupied_centers())
+    assert logged[-1][1] == len(m.occupied_centres())
     got = np.array(centers[-1])
-    np.testing.assert_allclose(np.sort(got, axis=0), np.sort(m.occupied_centers(), axis=0), atol=1e-6)
+    np.testing.assert_allclose(np.sort(got, axis=0), np.sort(m.occupied_centres(), axis=0), atol=1e-6)
 
 
 def test_viewpoint_and_gaze_follow_the_views(recording):

@@ -43,7 +43,7 @@ def run_dir(tmp_path_factory):
                "final_entropy_fraction": 0.62, "stop_reason": "entropy_fraction",
                "distance_m": {"0": 12.5, "1": 9.75}, "accuracy": {"occupied_precision": 0.99}}
     (d / "summary.json").write_text(json.dumps(summary))
-    return d, len(m.occupied_centers())
+    return d, len(m.occupied_centres())
 
 
 def test_report_is_self_contained(run_dir):

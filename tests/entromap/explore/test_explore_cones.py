@@ -55,10 +55,10 @@ def test_sums_match_dense_masks_and_flags_or_the_bits():
     bits = np.zeros((12, 11, 7), dtype=np.int64)
     bits[7, 5, 3] = 0b10                          # 4 voxels ahead of the first viewpoint
     origins = np.array([[3, 5, 3], [0, 0, 0], [11, 10, 6]])
-    bins = np.array([0, 2, 7])
-    sums, flags, counts = cone_sums(table, origins, bins, weights, bits)
+    axes = np.array([0, 2, 7])
+    sums, flags, counts = cone_sums(table, origins, axes, weights, bits)
     for n in range(3):
-        mask = cone_mask(table, origins[n], bins[n], weights.shape[1:])
+        mask = cone_mask(table, origins[n], axes[n], weights.shape[1:])
         assert counts[n] == mask.sum()
         assert np.allclose(sums[n], [w[mask].sum() for w in weights])
         assert flags[n] == (0b10 if mask[7, 5, 3] else 0)
@@ -69,12 +69,12 @@ def test_occlusion_with_nothing_blocked_changes_nothing():
     ring = _level_ring(0.2, 12)
     plain, tree = cone_table(ring, 6.0, 0.5), cone_table(ring, 6.0, 0.5, with_ancestors=True)
     weights = np.random.default_rng(1).random((1, 15, 15, 9))
-    origins, bins = np.array([[7, 7, 4], [2, 3, 4]]), np.array([1, 9])
-    a = cone_sums(plain, origins, bins, weights)
-    b = cone_sums(tree, origins, bins, weights, blocked=np.zeros((15, 15, 9), dtype=bool))
+    origins, axes = np.array([[7, 7, 4], [2, 3, 4]]), np.array([1, 9])
+    a = cone_sums(plain, origins, axes, weights)
+    b = cone_sums(tree, origins, axes, weights, blocked=np.zeros((15, 15, 9), dtype=bool))
     assert np.allclose(a[0], b[0]) and np.array_equal(a[2], b[2])
     with pytest.raises(ValueError, match="with_ancestors"):
-        cone_sums(plain, origins, bins, weights, blocked=np.zeros((15, 15, 9), dtype=bool))
+        cone_sums(plain, origins, axes, weights, blocked=np.zeros((15, 15, 9), dtype=bool))
 
 
 def test_a_wall_hides_what_lies_behind_it():

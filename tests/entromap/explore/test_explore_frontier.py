@@ -17,7 +17,7 @@ def test_the_3d_frontier_is_the_unobserved_voxels_beside_known_free_ones():
     m = corridor_map()
     ctx = SelectionContext(m, Pose([0.55, 0.65, 0.35]), R, ALPHA, search_radius=7.0)
     found = frontier_voxels(ctx)
-    x = ctx.grid.center(found.local + ctx.lo)[:, 0]
+    x = ctx.grid.centre(found.local + ctx.lo)[:, 0]
     assert len(x) > 0 and np.allclose(x, 3.05)                 # the first unexplored column
     assert np.all(found.gradient > 0) and np.all(found.gradient <= 1)
 
@@ -29,7 +29,7 @@ def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
     assert vp is not None and vp.terms["fallback"] == 1.0 and vp.path is not None
     assert 2.0 <= vp.position[0] < 3.05 and vp.gaze @ [1, 0, 0] > 0.9
     assert vp.path.waypoints[-1] == pytest.approx(vp.position[:2] - 0.1 * vp.gaze[:2])   # base behind the sensor
-    seen = m.grid.center(unpack_keys(vp.targets))
+    seen = m.grid.centre(unpack_keys(vp.targets))
     assert len(seen) > 0 and np.allclose(seen[:, 0], 3.05)       # what it goes to see: the frontier
     t = vp.terms                                                 # its terms give its utility back
     assert 0 < t["share"] <= 1

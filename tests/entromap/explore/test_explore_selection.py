@@ -107,7 +107,7 @@ def test_occlusion_aware_views_stop_at_covered_voxels(wall_map):
     for aware in (False, True):
         ctx = SelectionContext(m, pose, R, ALPHA, [mate], ExploreParams(frontier_views="fallback", occlusion_aware=aware))
         i = int(np.flatnonzero(np.all(np.isclose(ctx.candidates.centres, [1.55, 0.55, 0.35]), axis=1))[0])
-        assert ctx.gaze_bins[i] == 0                             # facing the wall (+x): no gradient here
+        assert ctx.gaze_axis[i] == 0                             # facing the wall (+x): no gradient here
         sums, _, counts = ctx.cone_sums(behind[None], [i])
         got[aware] = (sums[0, 0], counts[0], ctx.team_visible[21:].sum())
     assert got[False][0] > 100 and got[False][2] > 100           # without occlusion: seen through the wall

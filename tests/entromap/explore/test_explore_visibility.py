@@ -24,7 +24,7 @@ def test_region_is_a_cone_of_range_r_and_half_angle_alpha():
 
 def test_visible_voxels_of_a_3x3x3_box():
     grid = VoxelGrid(1.0)
-    x = grid.center([[1, 1, 1]])[0]
+    x = grid.centre([[1, 1, 1]])[0]
     # r = 1.5 reaches face (1 voxel) and edge (1.41) neighbours; alpha = 50 deg admits the edges.
     z = visible_voxels(grid, [0, 0, 0], [3, 3, 3], x, [1.0, 0, 0], 1.5, np.deg2rad(50))
     expect = {(1, 1, 1), (2, 1, 1), (2, 0, 1), (2, 2, 1), (2, 1, 0), (2, 1, 2)}
