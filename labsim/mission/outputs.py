@@ -18,6 +18,7 @@ from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
                 "entropy.png", "mission.png")
+"""The files every mission leaves (besides ``robot<i>_map.npz``): what tools reading a run may rely on."""
 SELECTIONS = "selections.csv"
 """Written too when the mission was traced (``MissionRunner(trace=True)``, ``entromap mission --trace``)."""
 

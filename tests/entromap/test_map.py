@@ -143,7 +143,7 @@ def test_bad_max_range_raises():
     assert len(m) == 0
 
 
-# -- voxel indices beyond the 21-bit keys are refused, the map untouched (issue 12, items 6 and 11) ----------
+# -- voxel indices beyond the 21-bit keys are refused, the map untouched ----------
 
 REACH = 2 ** 20 * 0.1      # metres per axis an index reaches at 0.1 m voxels
 
