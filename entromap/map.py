@@ -47,7 +47,7 @@ class VoxelMap:
     bins : int
         Number b of coverage bins of each pdf.
     bounds : ((x0, y0, z0), (x1, y1, z1)) or None
-        The mapped volume; rays are clipped to it and only voxels inside are kept.
+        The mapped volume in metres; rays are clipped to it and only voxels inside are kept.
     model : SensorModel, optional
         Measurement model parameters.
     """
@@ -84,7 +84,8 @@ class VoxelMap:
 
         Hit evidence where a ray ends, free evidence where rays cross: one count per
         ray (at most ``model.max_rays_per_voxel`` of each class per voxel) with
-        ``evidence="per-ray"``, one per voxel, hit winning, with ``"per-scan"``.
+        ``evidence="per-ray"``, one per voxel, hit winning, with ``"per-scan"``. Rays longer
+        than ``max_range`` metres (None: no limit) are truncated there.
         """
         self.integrate_scan(self.scan(points, origin, max_range))
 

@@ -124,7 +124,7 @@ class Robot:
         Defaults for :meth:`move_to` and :meth:`sonar`.
     """
 
-    def __init__(self, sim, robot_id: int, body_id: int, pose: tuple[float, float, float], params: RobotParams):
+    def __init__(self, sim, robot_id: int, body_id: int, base_pose: tuple[float, float, float], params: RobotParams):
         self.sim = sim
         self.id = int(robot_id)
         self.body_id = int(body_id)
@@ -154,7 +154,7 @@ class Robot:
         for link, rgba in zip(("marker_front", "marker_back"), marker_colors(self.id)):
             p.changeVisualShape(body_id, links[link], rgbaColor=list(rgba), physicsClientId=client)
         self._stereo = None
-        self.set_base_pose(*pose)
+        self.set_base_pose(*base_pose)
 
     @property
     def body(self) -> RobotBody:
@@ -166,29 +166,30 @@ class Robot:
     # --- pose -------------------------------------------------------------------------------
     def base_pose(self) -> tuple[float, float, float]:
         """Ground-truth base pose (x, y, yaw) in m, m, rad."""
-        return self._pose
+        return self._base_pose
 
     def set_base_pose(self, x: float, y: float, yaw: float) -> None:
         """Place the robot there from now on (no collision check; :meth:`follow` is the checked way to move)."""
         self._put(*_finite3(x, y, yaw, "set_base_pose"))
-        self.trajectory = Trajectory(getattr(self, "trajectory", Trajectory(0.0, self._pose)).end_time, self._pose)
+        t0 = getattr(self, "trajectory", Trajectory(0.0, self._base_pose)).end_time
+        self.trajectory = Trajectory(t0, self._base_pose)
 
     def _put(self, x: float, y: float, yaw: float) -> None:
         """Put the body at a pose in PyBullet, leaving the trajectory alone."""
-        self._pose = (x, y, wrap_angle(yaw))
+        self._base_pose = (x, y, wrap_angle(yaw))
         p.resetBasePositionAndOrientation(self.body_id, [x, y, 0.0], p.getQuaternionFromEuler([0, 0, yaw]),
                                           physicsClientId=self.sim.client)
 
     def base_matrix(self, x: float | None = None, y: float | None = None, yaw: float | None = None) -> np.ndarray:
         """4x4 world-from-base transform of the current pose, or of the given (x, y, yaw)."""
         if x is None:
-            x, y, yaw = self._pose
+            x, y, yaw = self._base_pose
         c, s = math.cos(yaw), math.sin(yaw)
         return np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=np.float64)
 
     def sensor_pose(self) -> Pose:
         """Pose of the stereo rig's centre (midway between the cameras) from the true base pose."""
-        return self.sensor_pose_from_base(*self._pose)
+        return self.sensor_pose_from_base(*self._base_pose)
 
     def sensor_pose_from_base(self, x: float, y: float, yaw: float) -> Pose:
         """Sensor pose for a base pose (x, y, yaw): yaw = base yaw, pitch = head pitch, roll 0."""
@@ -285,8 +286,8 @@ class Robot:
         turned += turn
         self.trajectory.append(t, x0, y0, final_yaw)
         self._put(x0, y0, final_yaw)
-        return MoveResult(reason == "reached", float(t - start_s), float(travelled), float(turned), self._pose, reason,
-                          blocked_at)
+        return MoveResult(reason == "reached", float(t - start_s), float(travelled), float(turned), self._base_pose,
+                          reason, blocked_at)
 
     def place_at(self, time_s: float) -> None:
         """Put the body where its trajectory has it at ``time_s``."""

@@ -54,17 +54,17 @@ class Simulation:
         self.spec = spec
         self.params = params
         radius, height = scout_footprint()
-        poses = _start_poses(spec, int(n_robots), radius, height, float(start_jitter_m), rng)
+        starts = _start_poses(spec, int(n_robots), radius, height, float(start_jitter_m), rng)
         self.clearance = spec.clearance_map(height)
         self.robots: list[Robot] = []
         self.client = p.connect(p.DIRECT)
         try:
             self.static_bodies = spec.spawn(self.client)
             self.floor_body = self.static_bodies.get("floor", -1)
-            for i, pose in enumerate(poses):
+            for i, start in enumerate(starts):
                 body = p.loadURDF(str(SCOUT_URDF), flags=p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
                                   physicsClientId=self.client)
-                self.robots.append(Robot(self, i, body, pose, params))
+                self.robots.append(Robot(self, i, body, start, params))
             for robot in self.robots:
                 if robot._in_contact():
                     raise ValueError(f"{spec.path}: starts[{robot.id}]: robot {robot.id} at "
@@ -95,7 +95,7 @@ class Simulation:
 def _start_poses(spec: WorldSpec, n: int, radius: float, height: float, jitter: float,
                  rng: np.random.Generator | None) -> list[tuple[float, float, float]]:
     """Start pose of each robot: its listed start, moved by a collision-free jitter draw."""
-    poses: list[tuple[float, float, float]] = []
+    starts: list[tuple[float, float, float]] = []
     draws = MAX_JITTER_DRAWS if jitter > 0 else 1
     for i in range(n):
         x0, y0, yaw = spec.starts[i]
@@ -106,7 +106,7 @@ def _start_poses(spec: WorldSpec, n: int, radius: float, height: float, jitter: 
                 x, y = x0 + r * math.cos(a), y0 + r * math.sin(a)
             problem = spec.start_problem(x, y, radius, height)
             if problem is None:
-                problem = next((f"it overlaps robot {j}" for j, q in enumerate(poses)
+                problem = next((f"it overlaps robot {j}" for j, q in enumerate(starts)
                                 if math.hypot(x - q[0], y - q[1]) < 2 * radius), None)
             if problem is None:
                 break
@@ -114,5 +114,5 @@ def _start_poses(spec: WorldSpec, n: int, radius: float, height: float, jitter: 
             if jitter > 0:
                 problem = f"no collision-free pose within {jitter} m after {draws} draws (last: {problem})"
             raise ValueError(f"{spec.path}: starts[{i}]: {problem}")
-        poses.append((x, y, yaw))
-    return poses
+        starts.append((x, y, yaw))
+    return starts

@@ -15,9 +15,9 @@ import numpy as np
 class Trajectory:
     """Keyframes (t, x, y, yaw) of one robot's base, in time order."""
 
-    def __init__(self, t0: float, pose: tuple[float, float, float]):
+    def __init__(self, t0: float, base_pose: tuple[float, float, float]):
         self._t = [float(t0)]
-        self._xyz = [(float(pose[0]), float(pose[1]), float(pose[2]))]
+        self._xyz = [(float(base_pose[0]), float(base_pose[1]), float(base_pose[2]))]
 
     @classmethod
     def from_keyframes(cls, keyframes) -> "Trajectory":

@@ -32,12 +32,16 @@ from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
+from entromap.validate import one_of
+
 if TYPE_CHECKING:
     from entromap.map import VoxelMap
 
 CLOUD_EXTENSIONS = (".ply", ".pcd")
 MANIFEST_EXTENSIONS = (".toml", ".csv")
 POSE_FIELDS = ("x", "y", "z", "roll", "pitch", "yaw")
+FRAMES = ("sensor", "world")
+"""What a manifest entry's points are given in (``frame``)."""
 _PLY_SIZES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2, "uint16": 2,
               "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4, "double": 8, "float64": 8}
 _HEADER_LIMIT = 1 << 16
@@ -76,9 +80,9 @@ def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
                      [-sp, cp * sr, cp * cr]])
 
 
-def _to_world(points: np.ndarray, pose) -> tuple[np.ndarray, np.ndarray]:
-    origin = np.array(pose[:3], dtype=np.float64)
-    return points @ rotation(*pose[3:]).T + origin, origin
+def _to_world(points: np.ndarray, pose6d) -> tuple[np.ndarray, np.ndarray]:
+    origin = np.array(pose6d[:3], dtype=np.float64)
+    return points @ rotation(*pose6d[3:]).T + origin, origin
 
 
 # -- scan graph -----------------------------------------------------------------------
@@ -96,11 +100,11 @@ def _scan_graph(path: Path) -> list[ScanSource]:
                          f"before the points, got {lines[first].strip()[:40]!r})")
     scans = []
     for a, b in zip(nodes, nodes[1:] + [len(lines)]):
-        pose = _numbers(path, a + 1, lines[a].split()[1:], 6, "NODE x y z roll pitch yaw")
+        pose6d = _numbers(path, a + 1, lines[a].split()[1:], 6, "NODE x y z roll pitch yaw")
         pts = _points(path, lines, a + 1, b)
         if not len(pts):
             raise ValueError(f"{path}:{a + 1}: NODE has no points")
-        world, origin = _to_world(pts, pose)
+        world, origin = _to_world(pts, pose6d)
         scans.append(ScanSource(f"{path}:{a + 1}", lambda w=world, o=origin: (w, o)))
     return scans
 
@@ -185,7 +189,7 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
     name = entry.get("file")
     if not isinstance(name, str) or not name:
         raise ValueError(f"{where}: 'file' must name a .ply or .pcd file")
-    pose = []
+    pose6d = []
     for f in POSE_FIELDS:
         try:
             val = float(entry[f])
@@ -195,10 +199,9 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
             raise ValueError(f"{where}: {f} must be a number, got {entry[f]!r}") from None
         if not np.isfinite(val):
             raise ValueError(f"{where}: {f} must be finite, got {entry[f]!r}")
-        pose.append(val)
+        pose6d.append(val)
     frame = entry.get("frame", "sensor") or "sensor"
-    if frame not in ("sensor", "world"):
-        raise ValueError(f"{where}: frame must be 'sensor' or 'world', got {frame!r}")
+    one_of(f"{where}: frame", frame, FRAMES)
     cloud = (path.parent / name)
     if cloud.suffix.lower() not in CLOUD_EXTENSIONS:
         raise ValueError(f"{where}: {name} is not a .ply or .pcd file")
@@ -207,7 +210,7 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
 
     def load():
         pts = read_cloud(cloud)
-        return (pts, np.array(pose[:3])) if frame == "world" else _to_world(pts, pose)
+        return (pts, np.array(pose6d[:3])) if frame == "world" else _to_world(pts, pose6d)
 
     return ScanSource(str(cloud), load)
 
