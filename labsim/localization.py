@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from entromap.validate import non_negative, number, one_of
+from entromap.validate import integer, non_negative, number, one_of
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix
 from labsim.robot import MARKER_HUES_DEG, wrap_angle
 
@@ -196,9 +196,7 @@ class LocalizationServer:
 
     def _robot(self, robot_id):
         robots = self.sim.robots
-        if isinstance(robot_id, bool) or not isinstance(robot_id, (int, np.integer)) or not 0 <= robot_id < len(robots):
-            raise ValueError(f"robot_id must be an integer in [0, {len(robots)}), got {robot_id!r}")
-        return robots[robot_id]
+        return robots[integer("robot_id", robot_id, 0, len(robots) - 1)]
 
 
 def dead_reckon(last_fix: Sequence[float], move_start: Sequence[float],

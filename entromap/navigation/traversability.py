@@ -25,6 +25,7 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.body import RobotBody
+from entromap.validate import one_of
 
 UNKNOWN_CELLS = ("traversable", "blocked")
 COVERED_ABOVE = 0.5
@@ -80,8 +81,7 @@ class Traversability:
 
     def __init__(self, m, body: RobotBody, margin_m: float, ground_clearance_m: float, position=None,
                  obstacles=(), unknown: str = "traversable", region=None):
-        if unknown not in UNKNOWN_CELLS:
-            raise ValueError(f"unknown cells must be one of {UNKNOWN_CELLS}, got {unknown!r}")
+        one_of("unknown cells", unknown, UNKNOWN_CELLS)
         grid = m.grid
         eps = grid.voxel_size
         self.cell_m = eps
