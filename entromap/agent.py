@@ -25,7 +25,7 @@ from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import outside_bodies, pack_keys
+from entromap.geometry import outside_swept_bodies, pack_keys
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
@@ -88,6 +88,7 @@ class SurveyController:
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
         self._done_polls = 0
+        self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
         self.done = False
 
     # -- map updating ------------------------------------------------------------
@@ -116,12 +117,17 @@ class SurveyController:
                 self.map.integrate(pts, content.origin, max_range=self.params.max_range_m)
 
     def drop_teammate_points(self, points: np.ndarray) -> np.ndarray:
-        """Remove points inside a teammate's body: where it stood as it announced, up to its sensor."""
+        """Remove points on the team's bodies, which would stay in the map as obstacles where nothing
+        stands once the robots move on: inside a teammate's body anywhere from where it stood as it
+        announced to where its announced viewpoint puts its base (up to its sensor), and inside the
+        robot's own body along the path it is driving (a teammate's scan of it)."""
         pts = np.asarray(points, dtype=np.float64)
         margin = self.params.teammate_margin_m
-        bodies = [(m.position, m.body_radius + margin, m.pose.position[2] + margin)
-                  for m in self.teammates.values()]
-        return pts[outside_bodies(pts, bodies)]
+        sweeps = [(m.position, self.body.base_of(m.pose.position, m.pose.yaw), m.body_radius + margin,
+                   m.pose.position[2] + margin) for m in self.teammates.values()]
+        legs = list(zip(self._route[:-1], self._route[1:])) or [(p, p) for p in self._route]
+        sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
+        return pts[outside_swept_bodies(pts, sweeps)]
 
     def note_obstacle(self, xy) -> None:
         """Remember where the platform's sonars stopped a drive: the planner avoids it from then on
@@ -175,6 +181,7 @@ class SurveyController:
             self._done_polls = 0
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
         at = (float(here[0]), float(here[1]))
+        self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]
         if self.done:
             return None, (None if was_done else ViewpointAnnouncement(sensor_pose, self.r, self.alpha,
                                                                       self.body.radius_m, at))

@@ -111,9 +111,19 @@ class VoxelGrid:
 
 def outside_bodies(points: np.ndarray, bodies) -> np.ndarray:
     """Which points lie outside every vertical cylinder ``(xy centre, radius, top z)`` standing on the floor."""
+    return outside_swept_bodies(points, [(centre, centre, radius, top) for centre, radius, top in bodies])
+
+
+def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
+    """Which points lie outside every body swept along a floor segment ``(xy start, xy end, radius, top z)``:
+    farther than the radius from the segment, or above the top."""
     keep = np.ones(len(points), dtype=bool)
-    for centre, radius, top in bodies:
-        keep &= ~((np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) < radius) & (points[:, 2] <= top))
+    xy = points[:, :2]
+    for start, end, radius, top in sweeps:
+        a, d = np.asarray(start, dtype=np.float64), np.asarray(end, dtype=np.float64) - start
+        t = np.clip((xy - a) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
+        near = np.hypot(*(xy - a - t[:, None] * d).T) < radius
+        keep &= ~(near & (points[:, 2] <= top))
     return keep
 
 

@@ -88,6 +88,25 @@ def test_a_teammates_new_announcement_moves_the_body_that_is_filtered():
     np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[:1])
 
 
+def test_points_on_a_teammates_way_to_its_announced_viewpoint_are_dropped():
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
+    mate = Pose([3.1, 0.6, SENSOR_Z])                           # its base will stand at (3.0, 0.6)
+    agent.receive(Message(1, 0.0, ViewpointAnnouncement(mate, 1.5, 0.5, 0.2, (2.0, 0.6))))
+    pts = np.array([[2.5, 0.6, 0.2],        # on its way there
+                    [3.0, 0.6, 0.2],        # where it goes
+                    [2.5, 0.95, 0.2],       # 0.35 m beside its way
+                    [3.4, 0.6, 0.2]])       # beyond where it goes
+    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[[2, 3]])
+
+
+def test_a_teammates_scan_of_the_robot_leaves_no_obstacle_where_it_stands():
+    agent = SurveyController(0, corridor_map(), RobotBody())
+    vp, _ = agent.select_next(HERE)
+    base = vp.path.waypoints[0]
+    pts = np.array([[*base, 0.3], [base[0], base[1] + 0.4, 0.3], [*base, 0.6]])   # on it, beside it, above it
+    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[1:])
+
+
 def hits_on(point, n=5):
     return np.repeat(np.asarray(point, dtype=float)[None], n, axis=0)
 
@@ -108,3 +127,13 @@ def test_a_teammate_seen_in_a_batch_does_not_become_an_obstacle_in_the_map(via):
         maps[mate_announced] = agent.map
     assert maps[False].expected_coverage(body[None])[0] > 0.5   # without the announcement: an obstacle
     assert len(maps[True]) == 0                                  # with it: nothing integrated at all
+
+
+def test_a_swept_body_covers_its_whole_segment_and_a_standing_one_its_disc():
+    from entromap.geometry import outside_bodies, outside_swept_bodies
+    pts = np.array([[0.0, 0.0, 0.1], [1.0, 0.1, 0.1], [2.0, 0.0, 0.1], [2.3, 0.0, 0.1], [1.0, 0.3, 0.1],
+                    [1.0, 0.0, 0.5]])
+    keep = outside_swept_bodies(pts, [((0.0, 0.0), (2.0, 0.0), 0.2, 0.4)])
+    np.testing.assert_array_equal(keep, [False, False, False, True, True, True])
+    np.testing.assert_array_equal(outside_bodies(pts, [((1.0, 0.0), 0.2, 0.4)]),
+                                  [True, False, True, True, True, True])
