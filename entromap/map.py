@@ -217,6 +217,12 @@ class VoxelMap:
         """E[C] over the index box [lo, hi), unobserved voxels at 0.5."""
         return self._dense(lo, hi, self.observed_coverage(), 0.5, np.float64)
 
+    def dense_scan_information(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
+        """Expected entropy drop (bits) of one more scan over the index box [lo, hi)
+        (:meth:`SensorModel.scan_information`; unobserved voxels at that of no counts)."""
+        table = self.model.scan_information(self.bins)
+        return self._dense(lo, hi, table[self._counts[:, 0], self._counts[:, 1]], table[0, 0], np.float64)
+
     def observed_covered(self) -> np.ndarray:
         """Whether each stored voxel is believed covered, in key order: a ray returned from it
         (n_hit > 0) and its E[C] is above the sensor model's ``obstacle_coverage``. (Without a

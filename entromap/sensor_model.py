@@ -136,6 +136,29 @@ class SensorModel:
         """(entropy bits, E[C]) for every count pair, arrays of shape (cap+1, cap+1)."""
         return _tables(self, bins)
 
+    def scan_information(self, bins: int) -> np.ndarray:
+        """Expected entropy drop (bits) one more scan makes in a voxel, for every count pair (cap+1, cap+1).
+
+        A scan that meets the voxel observes it :attr:`rays_per_scan` times, all hits with the
+        predictive probability P(hit) = p_false_alarm + (1 − p_false_alarm)·E[C], else all free:
+        ΔH(n_hit, n_free) = H(n_hit, n_free) − P(hit)·H(n_hit + k, n_free) − P(free)·H(n_hit, n_free + k),
+        counts beyond the cap held at it, and none below 0 (all-or-none outcomes overrate the
+        surprise of k hits in a voxel observed free many times). Unexplored voxels lose the
+        most; a voxel observed many times, little: the information a teammate's scan of it takes away.
+        """
+        return _scan_information(self, bins)
+
+
+@lru_cache(maxsize=8)
+def _scan_information(model: SensorModel, bins: int) -> np.ndarray:
+    entropy, coverage = model.tables(bins)
+    n, k = model.count_cap + 1, model.rays_per_scan
+    more = np.minimum(np.arange(n) + k, n - 1)
+    p_hit = model.p_false_alarm + (1.0 - model.p_false_alarm) * coverage
+    drop = np.maximum(entropy - p_hit * entropy[more, :] - (1.0 - p_hit) * entropy[:, more], 0.0)
+    drop.setflags(write=False)
+    return drop
+
 
 def bin_centres(bins: int) -> np.ndarray:
     """Coverage value at the centre of each of the b bins of [0, 1]."""

@@ -342,6 +342,13 @@ class SelectionContext:
         return np.where(self.team_visible, self.entropy, 0.0)[None]
 
     @cached_property
+    def team_drop_weights(self) -> np.ndarray:
+        """ΔH(C_l)·[l ∈ W_i], with ΔH the entropy one more scan is expected to remove from voxel l
+        (:meth:`entromap.VoxelMap.dense_scan_information`): summed over Z_i(Y_l), what the
+        teammates' scans take from this view's information (for the ``coordinated-drop`` strategy)."""
+        return np.where(self.team_visible, self.map.dense_scan_information(self.lo, self.hi), 0.0)[None]
+
+    @cached_property
     @_timed
     def team_bodies(self) -> np.ndarray:
         """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""

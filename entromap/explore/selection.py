@@ -37,7 +37,7 @@ Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
 TEAM_AWARE: set[str] = set()
 """Strategies that leave teammates' announced views to them (their fallback does too)."""
-EQ33_STRATEGIES = ("coordinated", "uncoordinated")
+EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop")
 """The paper's methods, whose utility (eq. 33) the views of the frontier anywhere compete with."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
@@ -135,14 +135,26 @@ def coordinated(ctx: SelectionContext) -> Viewpoint | None:
     return _entropy_gradient(ctx, coordinate=True)
 
 
+@register_strategy("coordinated-drop")
+def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
+    """Beyond the paper: ``coordinated`` with λ (eq. 29) charging each voxel of the view that a
+    teammate's view W_i shares the entropy one more scan is expected to remove from it
+    (:attr:`SelectionContext.team_drop_weights`) rather than its whole entropy. A teammate's scan
+    takes only that much of what this robot's view would learn there: under the default evidence
+    1.1 bits of an unexplored voxel's 7, less once it is observed, so overlap costs what it wastes."""
+    return _entropy_gradient(ctx, coordinate=True, weights=ctx.team_drop_weights)
+
+
 @register_strategy("uncoordinated", team_aware=False)
 def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
     return _entropy_gradient(ctx, coordinate=False)
 
 
-def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
-    """Eq. (33) over N_Γ(x, r), or None when no candidate has positive utility."""
+def _entropy_gradient(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None
+                      ) -> Viewpoint | None:
+    """Eq. (33) over N_Γ(x, r), or None when no candidate has positive utility; λ's mutual information
+    is the cone sum of ``weights`` (:attr:`SelectionContext.team_weights`, eq. 9, by default)."""
     kappa = ctx.params.kappa
     grad, cost = ctx.gradient.magnitude, ctx.cost
     # λ, ρ, η <= 1, so gradient − κϑ bounds the utility: the rest can never win.
@@ -161,12 +173,12 @@ def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | No
     if not coordinate:
         best = int(np.argmax(bound))
         offer_runner_up(ctx, bound, best, cand)
-        return _result(ctx, cand[best], bound[best], 1.0, rho[best], 1.0, False)
+        return _result(ctx, cand[best], bound[best], 1.0, rho[best], 1.0, None)
     # Exact branch and bound: visit candidates by decreasing bound g·ρ − κϑ and stop
     # once no remaining bound can beat the best utility found (λ·η <= 1), or, when
     # tracing, the runner-up.
     order = np.argsort(-bound, kind="stable")
-    weights = ctx.team_weights
+    weights = ctx.team_weights if weights is None else weights
     ctx.cone_table(cand)           # one table for every candidate the search may visit
     places = 1 if ctx.trace is None else 2
     best = []                      # the best `places` (u, candidate, λ, η), best first; the first found wins ties
@@ -184,12 +196,12 @@ def _entropy_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | No
         return None
     offer_runner_up(ctx, [b[0] for b in best], 0, cand[[b[1] for b in best]])
     best_u, k, lam, eta = best[0]
-    return _result(ctx, cand[k], best_u, lam, rho[k], eta, True)
+    return _result(ctx, cand[k], best_u, lam, rho[k], eta, weights[0])
 
 
 def _result(ctx: SelectionContext, i: int, value: float, lam: float, rho: float, eta: float,
-            coordinate: bool) -> Viewpoint:
-    team = ctx.team_weights[0] if coordinate else np.zeros(ctx.shape)   # T_i is empty when ignored
+            team: np.ndarray | None) -> Viewpoint:
+    team = np.zeros(ctx.shape) if team is None else team       # T_i is empty when ignored
     sums, _, _ = ctx.cone_sums(np.stack([ctx.entropy, team]), [i])
     terms = {"gradient": float(ctx.gradient.magnitude[i]), "lambda": float(lam), "rho": float(rho),
              "eta": float(eta), "cost": float(ctx.cost[i]),

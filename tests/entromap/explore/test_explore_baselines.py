@@ -156,7 +156,7 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
     for name in BASELINES + ("coordinated", "uncoordinated"):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
-    with pytest.raises(ValueError, match="known: coordinated, coverage, nearest-frontier, uncoordinated, "
+    with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coverage, nearest-frontier, uncoordinated, "
                                          "utility-reduction"):
         MissionConfig(strategy="frontier")
 

@@ -69,6 +69,33 @@ def test_overlap_with_a_teammate_lowers_lambda_for_that_view(quadrant_map):
     assert ctx.interference(flags, [i])[0] < 0.05                # right on the line of sight
 
 
+def test_coordinated_drop_charges_the_overlap_what_a_teammates_scan_takes_from_it(quadrant_map):
+    """Beyond the paper: λ's overlap counted in expected entropy drop, not in whole entropy."""
+    pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33)
+    mate = Teammate(alone.pose, R, ALPHA)
+    ctx = SelectionContext(quadrant_map, pose, R, ALPHA, [mate])
+    i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
+    whole = ctx.cone_sums(ctx.team_weights, [i])[0][0, 0]
+    drop = ctx.cone_sums(ctx.team_drop_weights, [i])[0][0, 0]
+    table = quadrant_map.model.scan_information(quadrant_map.bins)
+    assert 0 < drop < whole * table[0, 0] / np.log2(quadrant_map.bins) * 1.001   # at most 1.09 of 7 bits a voxel
+    paper = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], params=EQ33, strategy="coordinated")
+    ours = select_viewpoint(quadrant_map, pose, R, ALPHA, [mate], params=EQ33, strategy="coordinated-drop")
+    assert ours.terms["mutual_information"] == pytest.approx(
+        ctx.cone_sums(ctx.team_drop_weights, [ctx.candidates.index.tolist().index(list(ours.index))])[0][0, 0])
+    assert ours.terms["lambda"] >= paper.terms["lambda"] and ours.utility >= paper.utility
+
+
+def test_one_more_scan_removes_less_from_a_voxel_the_more_it_was_observed():
+    from entromap.sensor_model import SensorModel
+    for model in (SensorModel(), SensorModel(evidence="per-scan")):
+        drop = model.scan_information(128)
+        entropy, _ = model.tables(128)
+        assert drop[0, 0] == pytest.approx(entropy[0, 0] - entropy[0, model.rays_per_scan], rel=0.2)
+        assert np.all(np.diff(drop[0, :40]) < 0) and np.all(drop >= 0) and drop[0, 200] < 0.01
+
+
 def test_nothing_to_gain_gives_none():
     blank = VoxelMap(0.1, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))     # a flat prior: no gradient anywhere
     assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA) is None
