@@ -41,6 +41,14 @@ def as_point(point, name: str = "point") -> np.ndarray:
     return arr
 
 
+def as_xy(position, name: str = "position") -> np.ndarray:
+    """Validate one finite (x, y) floor position and return it as a float64 (2,) array."""
+    arr = np.asarray(position, dtype=np.float64).reshape(-1)
+    if arr.shape != (2,) or not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be a finite (x, y) position, got {arr.tolist()}")
+    return arr
+
+
 class VoxelGrid:
     """The grid Y with edge ``voxel_size`` (m), optionally clipped to axis-aligned bounds.
 

@@ -7,6 +7,7 @@ import numpy as np
 
 from entromap.body import RobotBody
 from entromap.explore.visibility import check_visibility
+from entromap.geometry import as_xy
 from entromap.pose import Pose
 from entromap.validate import positive
 
@@ -47,10 +48,7 @@ class Teammate:
         object.__setattr__(self, "alpha", alpha)
         object.__setattr__(self, "body_radius", positive("Teammate.body_radius", self.body_radius))
         xy = self.pose.position[:2] if self.position is None else self.position
-        xy = np.array(xy, dtype=np.float64).reshape(-1)
-        if xy.shape != (2,) or not np.isfinite(xy).all():
-            raise ValueError(f"Teammate.position must be a finite (x, y), got {self.position!r}")
-        object.__setattr__(self, "position", xy)
+        object.__setattr__(self, "position", as_xy(xy, "Teammate.position").copy())    # not a view of the caller's
 
     def centre_of_mass(self, floor: float) -> np.ndarray:
         """Centre of its body cylinder, m."""

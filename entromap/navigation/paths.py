@@ -12,6 +12,7 @@ import numba
 import numpy as np
 from skimage.graph import MCP_Geometric
 
+from entromap.geometry import as_xy
 from entromap.navigation.traversability import Traversability
 
 _LOS_STEP = 0.25    # line-of-sight samples per cell
@@ -43,9 +44,7 @@ class PathField:
     """
 
     def __init__(self, grid: Traversability, start, goals=None):
-        start = np.asarray(start, dtype=np.float64).reshape(-1)
-        if start.shape != (2,) or not np.isfinite(start).all():
-            raise ValueError(f"start must be a finite (x, y) position, got {start.tolist()}")
+        start = as_xy(start, "start")
         cell, inside = grid.cells(start)
         if not inside[0]:
             raise ValueError(f"start {start.tolist()} lies outside the planning grid")
@@ -105,9 +104,7 @@ class PathField:
 
     def path_to(self, goal) -> Path | None:
         """The path to ``goal`` (2,) m, shortened to a few waypoints, or None when there is none."""
-        goal = np.asarray(goal, dtype=np.float64).reshape(-1)
-        if goal.shape != (2,) or not np.isfinite(goal).all():
-            raise ValueError(f"goal must be a finite (x, y) position, got {goal.tolist()}")
+        goal = as_xy(goal, "goal")
         if not np.isfinite(self.distance_to(goal)[0]):
             return None
         idx, _ = self.grid.cells(goal)

@@ -25,6 +25,7 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.body import RobotBody
+from entromap.geometry import as_xy
 from entromap.validate import one_of
 
 UNKNOWN_CELLS = ("traversable", "blocked")
@@ -105,9 +106,7 @@ class Traversability:
         centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
-            p = np.asarray(position, dtype=np.float64).reshape(2)
-            if not np.isfinite(p).all():
-                raise ValueError(f"position must be finite, got {p.tolist()}")
+            p = as_xy(position)
             here = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= body.radius_m * (1 + _TOL)
             coverage = np.where(here, np.minimum(coverage, COVERED_ABOVE), coverage)
             covered &= ~here

@@ -84,6 +84,12 @@ def test_bad_positions_raise_a_clear_error(start, goal):
         PathField(g, start).path_to(goal)
 
 
+@pytest.mark.parametrize("position", [(np.nan, 0.5), (0.5, 0.5, 0.2)])
+def test_a_bad_robot_position_is_named(position):
+    with pytest.raises(ValueError, match=r"position must be a finite \(x, y\) position"):
+        grid(wall_map(), position=position)
+
+
 def test_a_start_off_the_grid_is_refused():
     with pytest.raises(ValueError, match="outside the planning grid"):
         PathField(grid(wall_map()), (7.0, 1.0))
