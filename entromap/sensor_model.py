@@ -13,11 +13,11 @@ of a voxel falls in one of two classes:
 
 How many observations one scan makes of a voxel is the ``evidence`` mode:
 
-* ``"per-ray"`` — every ray that crosses a voxel is one free
+* ``"per-ray"`` (the default) — every ray that crosses a voxel is one free
   observation and every ray that ends in it one hit (the counting, or
   reflection, model: the share of entering rays that stop estimates the
   covered share), at most ``max_rays_per_voxel`` of each class per scan;
-* ``"per-scan"`` (the default) — one observation per voxel per scan, hit winning where both
+* ``"per-scan"`` — one observation per voxel per scan, hit winning where both
   occur (OctoMap's rule for occupancy).
 
 Range noise of standard deviation σ makes the voxels just in front of the end
