@@ -3,7 +3,9 @@
 A plan is the traversability grid from the map (:class:`entromap.navigation.Traversability`),
 the geodesic costs from the robot outwards until the goal is reached (scikit-image's
 ``MCP_Geometric``) and the path traced back and shortened; the costs to every cell, as a
-selection needs them, are timed beside. Two maps:
+selection needs them, are timed beside. The planner merges voxel columns into cells of at most half
+the body's radius (``entromap.navigation.traversability.cells_per_side``): 2 x 2 at 0.05 m, none at 0.1 m.
+Two maps:
 
 - a 20 x 20 m hall at ε = 0.05 m (400 x 400 cells): walls with doors and scattered boxes, observed
   by rays along x up to the first obstacle of each row (the rest unobserved, traversable);
@@ -64,7 +66,9 @@ def plan_once(m: VoxelMap, start, goal, every_cell: bool) -> tuple[float, bool]:
 
 
 def bench(name: str, m: VoxelMap, pairs, runs: int) -> None:
-    cells = np.prod(Traversability(m, RobotBody(), 0.1, 0.1).shape)
+    grid = Traversability(m, RobotBody(), 0.1, 0.1)
+    columns = int(np.prod(m.grid.shape[:2]))
+    cells = f"{columns} voxel columns, planned on {int(np.prod(grid.shape))} cells of {grid.cell_m:g} m"
     for every_cell in (False, True):
         plan_once(m, *pairs[0], every_cell)                      # warm up
         times, found = [], 0
@@ -73,7 +77,7 @@ def bench(name: str, m: VoxelMap, pairs, runs: int) -> None:
             times.append(dt)
             found += ok
         what = "costs to every cell" if every_cell else "one plan"
-        print(f"{name} ({cells} cells), {what}: median {1000 * np.median(times):.1f} ms "
+        print(f"{name} ({cells}), {what}: median {1000 * np.median(times):.1f} ms "
               f"(min {1000 * min(times):.1f}, max {1000 * max(times):.1f}) over {runs}, {found} found a path")
 
 

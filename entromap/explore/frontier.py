@@ -277,7 +277,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     order = np.argsort(distance, kind="stable")
     cells, distance = cells[order], distance[order]
     eps = whole.voxel_size
-    spots = np.column_stack([(cells + field.grid.lo + 0.5) * eps, np.full(len(cells), ctx.pose.position[2])])
+    spots = np.column_stack([(cells + field.grid.lo + 0.5) * field.grid.cell_m,
+                             np.full(len(cells), ctx.pose.position[2])])
     rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
     cost = cost_factor(distance, ctx.r)
     targets = whole.grid.centre(local + whole.lo)

@@ -1,14 +1,14 @@
 """Where the robot's body fits: a 2-D traversability grid over the floor, from the robot's own map.
 
-A floor cell (a voxel column of the map) is an obstacle when a voxel of the
-body's height band — above ``ground_clearance``, below the body's top — is
-believed covered (:meth:`entromap.VoxelMap.observed_covered`: a ray returned
-from it and its E[C] is above the sensor model's ``obstacle_coverage``), or when
-a teammate's body stands on it (at its reported current position). The body fits
-on a cell when no obstacle cell lies within ``radius + margin`` of it (a
-distance transform of the obstacles); the map's bounds are walls. Unobserved
-columns are traversable (optimistic: the plan is remade as the map fills) or
-obstacles, by parameter.
+A floor cell (a voxel column of the map, or a square of them on a fine map:
+:func:`cells_per_side`) is an obstacle when a voxel of the body's height band —
+above ``ground_clearance``, below the body's top — is believed covered
+(:meth:`entromap.VoxelMap.observed_covered`: a ray returned from it and its E[C]
+is above the sensor model's ``obstacle_coverage``), or when a teammate's body
+stands on it (at its reported current position). The body fits on a cell when no
+obstacle cell lies within ``radius + margin`` of it (a distance transform of the
+obstacles); the map's bounds are walls. Unobserved columns are traversable
+(optimistic: the plan is remade as the map fills) or obstacles, by parameter.
 
 The robot's own footprint never blocks itself: evidence inside the body where
 it stands is the robot's own noise (or a teammate's scan of it), so it is
@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -63,12 +64,16 @@ class Traversability:
     unknown : str
         ``"traversable"`` or ``"blocked"``, for columns with no observed voxel in the band.
     region : ((i0, j0), (i1, j1)), optional
-        Cell index box (``i1, j1`` exclusive); the map's bounds by default (required when unbounded).
+        Voxel-column index box (``i1, j1`` exclusive); the map's bounds by default (required when
+        unbounded).
 
     Attributes
     ----------
     lo : (2,) int64
-        Global cell index of cell [0, 0] (the map's voxel columns).
+        Global index of cell [0, 0], in cells of ``cell_m`` (the map's voxel columns, merged
+        :func:`cells_per_side` to a side).
+    cell_m : float
+        A cell's side, m.
     obstacle : (X, Y) bool
         Cells holding an obstacle.
     clearance : (X, Y) float64
@@ -85,7 +90,8 @@ class Traversability:
         one_of("unknown cells", unknown, UNKNOWN_CELLS)
         grid = m.grid
         eps = grid.voxel_size
-        self.cell_m = eps
+        merge = cells_per_side(body, eps)
+        self.cell_m = merge * eps
         self.body = body
         self.reach_m = body.radius_m + margin_m
         if region is None:
@@ -95,6 +101,7 @@ class Traversability:
         lo2, hi2 = (np.asarray(v, dtype=np.int64).reshape(2) for v in region)
         if np.any(hi2 <= lo2):
             raise ValueError(f"planning region {lo2.tolist()}..{hi2.tolist()} holds no cell")
+        lo2, hi2 = lo2 // merge, -(-hi2 // merge)
         self.lo, self.shape = lo2, tuple(int(n) for n in hi2 - lo2)
         floor = float(grid.bounds[0, 2]) if grid.bounds is not None else 0.0
         k0 = int(np.floor((floor + ground_clearance_m) / eps + _TOL))
@@ -102,7 +109,7 @@ class Traversability:
         if grid.bounds is not None:
             k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
         k1 = max(k0, k1)
-        coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1)
+        coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1, merge)
         centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
@@ -121,14 +128,15 @@ class Traversability:
         self.obstacle = obstacle
         # The bounds are walls: pad with obstacle cells before measuring clearance.
         free = np.pad(~obstacle, 1, constant_values=False)
-        self.clearance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * eps
-        fits = self.clearance > self.reach_m * (1 + _TOL)
+        self.clearance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.cell_m
+        # an obstacle anywhere in a merged cell is measured from the cell's centre: allow for the offset
+        fits = self.clearance > (self.reach_m + (merge - 1) * eps / np.sqrt(2)) * (1 + _TOL)
         self.cost = np.where(fits, 1.0, np.inf)
         if position is not None:
             around = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= self.reach_m * (1 + _TOL)
             cell, on_grid = self.cells(p)
             if on_grid[0]:      # leaving, not closing in: no nearer an obstacle than it stands
-                around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * eps
+                around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * self.cell_m
             self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
         self.passable_cells = np.isfinite(self.cost)
         self._band = coverage
@@ -156,20 +164,39 @@ class Traversability:
 
 
 
-def _band_columns(m, lo, hi, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per floor cell of the box [lo, hi): the largest E[C] in the layers k0..k1 (at least 0.5, the
-    prior, where one of them is unobserved), whether one of them is believed covered, and whether
-    any of them is observed; from the stored voxels."""
+def cells_per_side(body: RobotBody, voxel_size: float) -> int:
+    """How many voxel columns a side of a planning cell merges: the most that keep a cell at most half
+    the body's radius across (1 at ε = 0.1 m for a Scout, 2 at 0.05 m). A finer grid places the body
+    no better than its margin does, and costs the planner with the square of its resolution."""
+    return max(1, int(np.floor(body.radius_m / (2.0 * voxel_size) + _TOL)))
+
+
+def _band_columns(m, lo, hi, k0: int, k1: int, merge: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per floor cell of the box [lo, hi) (cells of ``merge`` × ``merge`` voxel columns): the largest
+    E[C] in the layers k0..k1 (at least 0.5, the prior, where one of them is unobserved), whether one
+    of them is believed covered, and whether any of them is observed; from the stored voxels."""
     shape = tuple(int(n) for n in hi - lo)
-    idx = m.observed_indices()
-    sel = np.flatnonzero((idx[:, 2] >= k0) & (idx[:, 2] <= k1) & np.all((idx[:, :2] >= lo) & (idx[:, :2] < hi), axis=1))
-    column = np.ravel_multi_index((idx[sel, :2] - lo).T, shape)
-    largest = np.zeros(int(np.prod(shape)))
-    np.maximum.at(largest, column, m.observed_coverage()[sel])
-    covered = np.bincount(column, weights=m.observed_covered()[sel], minlength=largest.size) > 0
-    seen = np.bincount(column, minlength=largest.size)
-    with_prior = np.where(seen < k1 - k0 + 1, np.maximum(largest, COVERED_ABOVE), largest)
-    return with_prior.reshape(shape), covered.reshape(shape), (seen > 0).reshape(shape)
+    largest, any_covered, seen = _columns(m.observed_indices(), m.observed_coverage(), m.observed_covered(),
+                                          lo[0], lo[1], shape[0], shape[1], k0, k1, merge)
+    with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, COVERED_ABOVE), largest)
+    return with_prior, any_covered, seen > 0
+
+
+@numba.njit(cache=True)
+def _columns(idx, coverage, covered, lo0, lo1, nx, ny, k0, k1, merge):
+    """One pass over the stored voxels: per cell, the band's largest E[C], whether one is covered, and how many."""
+    largest = np.zeros((nx, ny))
+    any_covered = np.zeros((nx, ny), dtype=np.bool_)
+    seen = np.zeros((nx, ny), dtype=np.int64)
+    for v in range(idx.shape[0]):
+        if idx[v, 2] < k0 or idx[v, 2] > k1:
+            continue
+        i, j = idx[v, 0] // merge - lo0, idx[v, 1] // merge - lo1
+        if 0 <= i < nx and 0 <= j < ny:
+            largest[i, j] = max(largest[i, j], coverage[v])
+            any_covered[i, j] |= covered[v]
+            seen[i, j] += 1
+    return largest, any_covered, seen
 
 
 # Half-widths (along x, along y) of rectangles whose union covers a disc of radius 1 and reaches at

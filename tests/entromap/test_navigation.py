@@ -149,3 +149,20 @@ def test_an_obstacle_is_where_a_ray_returned_not_where_few_rays_passed(evidence)
     g = grid(m)
     assert not g.obstacle[5:30, 10].any()
     assert g.obstacle[20, 30]
+
+
+@pytest.mark.parametrize("gap, open_", [((1.0, 1.9), True), ((1.0, 1.45), False)])
+def test_a_fine_map_is_planned_on_cells_of_half_the_body_radius_and_keeps_its_doors(gap, open_):
+    eps = 0.05
+    m = VoxelMap(eps, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    ys = np.arange(eps / 2, 3.0, eps)
+    ys = ys[(ys < gap[0]) | (ys > gap[1])]
+    for z in np.arange(0.125, 0.7, 0.1):
+        for _ in range(3):
+            for x0 in (0.025, 3.975):
+                m.integrate(np.column_stack([np.full(len(ys), 2.025), ys, np.full(len(ys), z)]), [x0, 1.5, z])
+    g = grid(m)
+    assert g.cell_m == pytest.approx(0.1) and g.shape == (40, 40)
+    assert g.obstacle[20, :10].all()                               # the wall, on the merged cells
+    path = PathField(g, (0.5, 0.5)).path_to((3.5, 0.5))
+    assert (path is not None and path.length_m < 6.0) == open_      # through the door, not round the wall
