@@ -17,7 +17,7 @@ as soon as a selection finds something to do.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,8 +37,8 @@ from entromap.validate import integer, non_negative, positive
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
 RETRY_POLLS = 10
-"""A done robot tries, every this many selections (30 s at the mission's 3 s), whether forgetting its
-sonar obstacles or planning through its teammates opens a way."""
+"""A done robot tries again, every this many selections (30 s at the mission's 3 s), whether
+forgetting its sonar obstacles, planning through its teammates or squeezing opens a way."""
 
 
 @dataclass(frozen=True)
@@ -156,22 +156,25 @@ class SurveyController:
         as it becomes done) an announcement of where it stays, for its teammates' planners.
 
         Nowhere to go may come of the planner's obstacles rather than the map: what the sonars
-        stopped it at (stale, or misplaced) or teammates standing in the way, which will move. So
-        a robot that has been done for :data:`RETRY_POLLS` selections tries once without the first
-        and then through the second (its platform stops short of a teammate still there).
-        ``trace`` is filled with the last of those selections (:mod:`entromap.explore.trace`).
+        stopped it at (stale, or misplaced), teammates standing in the way, which will move, or a
+        gap the body fits through but not with the planner's margin (a robot started in a pocket).
+        So a robot about to become done, and every :data:`RETRY_POLLS` selections while it is,
+        tries without the first, then through the second (its platform stops short of a teammate
+        still there), then with no margin (``standoff_m = 0``: its platform stops where the body
+        does not fit). ``trace`` is filled with the last of those selections (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
-        relax = ((False, True),)
+        attempts = [(False, True, self.explore)]
         if self.done:
             self._done_polls += 1
-            if self._done_polls % RETRY_POLLS == 0:
-                relax = ((False, True), (True, True), (True, False))
-        for forget, avoid in relax:
+        if not self.done or self._done_polls % RETRY_POLLS == 0:
+            attempts += [(True, True, self.explore), (True, False, self.explore),
+                         (True, False, replace(self.explore, standoff_m=0.0))]
+        for forget, avoid, explore in attempts:
             if forget:
                 self.obstacles = []
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
-                                  params=self.explore, strategy=self.strategy, body=self.body,
+                                  params=explore, strategy=self.strategy, body=self.body,
                                   obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid,
                                   sensor_range=self.params.max_range_m, trace=trace)
             if vp is not None and vp.path is not None:
