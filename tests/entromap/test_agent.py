@@ -1,17 +1,19 @@
 """The survey controller: a done robot keeps reading the bus and wakes when it has work; points on
 teammates' bodies never enter its map."""
+import itertools
+
 import numpy as np
 import pytest
 
 from entromap import VoxelMap
 from entromap.agent import AgentParams, SurveyController
 from entromap.body import RobotBody
-from entromap.explore import Pose
+from entromap.explore import Pose, select_viewpoint
 from entromap.explore.useful import MeasurementBatch
 from entromap.geometry import unpack_keys
 from entromap.messages import Message, ViewpointAnnouncement
 
-from explore_maps import EPS, SENSOR_Z, corridor_map
+from explore_maps import EPS, SENSOR_Z, corridor_map, explore_columns
 
 HERE = Pose([0.55, 0.65, SENSOR_Z])
 
@@ -137,3 +139,31 @@ def test_a_swept_body_covers_its_whole_segment_and_a_standing_one_its_disc():
     np.testing.assert_array_equal(keep, [False, False, False, True, True, True])
     np.testing.assert_array_equal(outside_bodies(pts, [((1.0, 0.0), 0.2, 0.4)]),
                                   [True, False, True, True, True, True])
+
+
+def pocket_map() -> VoxelMap:
+    """A 6 x 2 m room explored to x = 3 m, a robot's pocket at its south-west corner: a wall along
+    x = 0.8 m from y = 0 to 1.6 m and crates along y = 1.5 m, leaving a 0.5 m way out north between
+    them (the 0.41 m body fits, not with the planner's 0.1 m margin each side), from which the
+    frontier at x = 3 m is out of sight."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 2.0, 0.7)))
+    explore_columns(m, [(i, j) for i in range(30) for j in range(20)])
+    solid = [(8, j) for j in range(16)] + [(i, 15) for i in (0, 6, 7)]          # the pocket's sides
+    for _ in range(3):
+        for (i, j), z in itertools.product(solid, (0.15, 0.25, 0.35, 0.45, 0.55)):
+            x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
+            origin = [0.3, y, z] if i == 8 else [x, y - 0.3, z]
+            m.integrate(np.repeat([[x, y, z]], m.model.rays_per_scan, axis=0), origin)
+    return m
+
+
+def test_a_robot_in_a_pocket_it_fits_out_of_only_without_the_margin_squeezes_out():
+    m = pocket_map()
+    pose = Pose([0.5, 0.5, SENSOR_Z])
+    agent = SurveyController(0, m, RobotBody(), strategy="nearest-frontier")     # work only at the frontier
+    tight = select_viewpoint(m, pose, 1.0, 0.5, body=RobotBody(), strategy="nearest-frontier",
+                             sensor_range=agent.params.max_range_m)
+    assert tight is None or tight.path is None                                   # the margin shuts it in
+    agent.r, agent.alpha = 1.0, 0.5
+    vp, _ = agent.select_next(pose)
+    assert not agent.done and vp is not None and vp.path.waypoints[:, 1].max() > 1.6       # out through the gap
