@@ -1,6 +1,7 @@
 """The ``entromap`` command line: missions, comparisons, and map files."""
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import signal
@@ -35,7 +36,18 @@ STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+class _Commands(click.Group):
+    """The command group. Ctrl-C while ``mission``'s options are still being read (its choices import
+    the libraries) is the same request as during the mission (:class:`_CtrlC`), not click's abort."""
+
+    def resolve_command(self, ctx, args):
+        name, command, rest = super().resolve_command(ctx, args)
+        if name == "mission":
+            ctx.obj = ctx.with_resource(_CtrlC())
+        return name, command, rest
+
+
+@click.group(cls=_Commands, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(package_name="entromap")
 def main():
     """Cooperative 3-D mapping with entropy-gradient exploration (Rocha, Dias & Carvalho).
@@ -84,7 +96,8 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     time), which --resume DIR continues from. Ctrl-C stops the mission between
     two cycles, still writes the outputs whole, and exits with 130.
     """
-    with _CtrlC() as ctrl_c:
+    installed = click.get_current_context().find_object(_CtrlC)
+    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c:
         result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
                                    quiet, record_name, resume_dir, trace)
     s = result.summary
