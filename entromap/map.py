@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
-from entromap.sensor_model import SensorModel
+from entromap.sensor_model import SensorModel, believed_covered
 from entromap.validate import integer, number, positive
 
 
@@ -228,7 +228,7 @@ class VoxelMap:
         (n_hit > 0) and its E[C] is above the sensor model's ``obstacle_coverage``. (Without a
         return, a high E[C] is only the prior's spread over a few free observations.) What
         obstructs a body, hides what lies behind it, and is not known free."""
-        return (self._counts[:, 0] > 0) & (self.observed_coverage() > self.model.obstacle_coverage)
+        return believed_covered(self._counts[:, 0], self.observed_coverage(), self.model.obstacle_coverage)
 
     def dense_covered(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) are believed covered (:meth:`observed_covered`)."""

@@ -36,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numba
 import numpy as np
 
 from entromap.entropy import voxel_entropy
@@ -158,6 +159,15 @@ def _scan_information(model: SensorModel, bins: int) -> np.ndarray:
     drop = np.maximum(entropy - p_hit * entropy[more, :] - (1.0 - p_hit) * entropy[:, more], 0.0)
     drop.setflags(write=False)
     return drop
+
+
+@numba.njit(cache=True)
+def believed_covered(n_hit, expected_coverage, obstacle_coverage):
+    """Whether a voxel (or each of arrays of them) is believed covered: a ray returned from it and its
+    E[C] is above ``obstacle_coverage`` (:attr:`SensorModel.obstacle_coverage`). Without a return, a
+    high E[C] is only the prior's spread over a few free observations. Compiled, so that kernels
+    walking the stored voxels apply the same rule."""
+    return (n_hit > 0) & (expected_coverage > obstacle_coverage)
 
 
 def bin_centres(bins: int) -> np.ndarray:

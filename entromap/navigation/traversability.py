@@ -27,6 +27,7 @@ from scipy import ndimage
 
 from entromap.body import RobotBody
 from entromap.geometry import as_xy
+from entromap.sensor_model import believed_covered
 from entromap.validate import one_of
 
 UNKNOWN_CELLS = ("traversable", "blocked")
@@ -176,15 +177,17 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int) -> tuple[np.ndarray, 
     E[C] in the layers k0..k1 (at least 0.5, the prior, where one of them is unobserved), whether one
     of them is believed covered, and whether any of them is observed; from the stored voxels."""
     shape = tuple(int(n) for n in hi - lo)
-    largest, any_covered, seen = _columns(m.observed_indices(), m.observed_coverage(), m.observed_covered(),
+    table = m.model.tables(m.bins)[1]
+    largest, any_covered, seen = _columns(m.observed_indices(), m.observed_counts(), table, m.model.obstacle_coverage,
                                           lo[0], lo[1], shape[0], shape[1], k0, k1, merge)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, COVERED_ABOVE), largest)
     return with_prior, any_covered, seen > 0
 
 
 @numba.njit(cache=True)
-def _columns(idx, coverage, covered, lo0, lo1, nx, ny, k0, k1, merge):
-    """One pass over the stored voxels: per cell, the band's largest E[C], whether one is covered, and how many."""
+def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, nx, ny, k0, k1, merge):
+    """One pass over the stored voxels: per cell, the band's largest E[C], whether one is believed
+    covered, and how many are observed (E[C] from the model's table, as VoxelMap.observed_coverage)."""
     largest = np.zeros((nx, ny))
     any_covered = np.zeros((nx, ny), dtype=np.bool_)
     seen = np.zeros((nx, ny), dtype=np.int64)
@@ -193,8 +196,9 @@ def _columns(idx, coverage, covered, lo0, lo1, nx, ny, k0, k1, merge):
             continue
         i, j = idx[v, 0] // merge - lo0, idx[v, 1] // merge - lo1
         if 0 <= i < nx and 0 <= j < ny:
-            largest[i, j] = max(largest[i, j], coverage[v])
-            any_covered[i, j] |= covered[v]
+            c = coverage_table[counts[v, 0], counts[v, 1]]
+            largest[i, j] = max(largest[i, j], c)
+            any_covered[i, j] |= believed_covered(counts[v, 0], c, obstacle_coverage)
             seen[i, j] += 1
     return largest, any_covered, seen
 
