@@ -129,12 +129,26 @@ class SurveyController:
         sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
         return pts[outside_swept_bodies(pts, sweeps)]
 
-    def note_obstacle(self, xy) -> None:
+    def note_obstacle(self, xy, stopped_at=None) -> None:
         """Remember where the platform's sonars stopped a drive: the planner avoids it from then on
-        (an obstacle the camera has not mapped, a table leg thinner than a voxel, say)."""
+        (an obstacle the camera has not mapped, a table leg thinner than a voxel, say).
+
+        With ``stopped_at``, the base position (x, y) where the platform stopped, the disc grows to
+        reach the body's edge there: the sonars keep the body farther from what lies ahead than the
+        planner's margin does, so a smaller disc would let the planner choose, again and again, a
+        spot the platform refuses to drive to (squeezing, with no margin, still gets as near as it
+        stopped)."""
         xy = np.asarray(xy, dtype=np.float64).reshape(2)
-        if all(np.hypot(*(xy - o.xy)) > 0.5 * self.map.voxel_size for o in self.obstacles):
-            self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), 0.5 * self.map.voxel_size))
+        radius = 0.5 * self.map.voxel_size
+        if stopped_at is not None:
+            gap = float(np.hypot(*(xy - np.asarray(stopped_at, dtype=np.float64).reshape(2))))
+            radius = max(radius, gap - self.body.radius_m)
+        near = [k for k, o in enumerate(self.obstacles) if np.hypot(*(xy - o.xy)) <= 0.5 * self.map.voxel_size]
+        if near:
+            k = near[0]
+            self.obstacles[k] = Obstacle(self.obstacles[k].xy, max(radius, self.obstacles[k].radius_m))
+        else:
+            self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
 
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a

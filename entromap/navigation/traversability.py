@@ -40,7 +40,8 @@ _TOL = 1e-9
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A disc the body must keep out of: a teammate's body at its reported position (m)."""
+    """A disc the body must keep out of (m): a teammate's body at its reported position, or what
+    the platform's sonars stopped it at."""
 
     xy: tuple[float, float]
     radius_m: float

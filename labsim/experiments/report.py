@@ -30,13 +30,13 @@ def flatten(record: dict, fractions) -> dict:
     if s is None:
         return row
     acc = s["accuracy"]
-    free_key = next(k for k in s if k.startswith("time_to_") and k.endswith("_free_observed_s"))
+    free_times = {k: v for k, v in s.items() if k.startswith("time_to_") and k.endswith("_free_observed_s")}
     dist = list(s["distance_m"].values())
     per_kind = [k for robot in s["messages"].values() for k in robot.values()]
     row.update({
         "mission_time_s": s["mission_time_s"], "stop_reason": s["stop_reason"],
         "final_entropy_fraction": s["final_entropy_fraction"],
-        "observed_free_share": acc["observed_free_share"], free_key: s[free_key],
+        "observed_free_share": acc["observed_free_share"], **free_times,
         "occupied_precision": acc["occupied_precision"], "occupied_recall": acc["occupied_recall"],
         "path_length_mean_m": float(np.mean(dist)), "path_lengths_m": ";".join(f"{d:.2f}" for d in dist),
         "overlap_rate": s["overlap_rate"], "workload_cv": s["workload_cv"],

@@ -55,6 +55,7 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
         "levels": [float(v) for v in run.levels],
         "odometry": [[i, *map(list, v)] for i, v in run.odometry.items()],
         "free_seen_at": run.free_seen.reached_at, "reachable_at": run.reachable.reached_at,
+        "reachable_part_at": run.reachable_part.reached_at,
         "selections": run.selections,
         "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
                 "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue]},
@@ -137,6 +138,7 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
     run.levels = [float(v) for v in state["levels"]]
     run.odometry = {int(i): tuple(tuple(map(float, v)) for v in rest) for i, *rest in state["odometry"]}
     run.free_seen.reached_at, run.reachable.reached_at = state["free_seen_at"], state["reachable_at"]
+    run.reachable_part.reached_at = state.get("reachable_part_at")
     run.selections = state.get("selections")
     if run.selections is not None and not all(isinstance(r, list) and len(r) == len(SELECTION_COLUMNS)
                                               for r in run.selections):

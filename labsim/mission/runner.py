@@ -111,6 +111,7 @@ class _Run:
     scorer: MapScorer
     free_seen: FreeVolumeTracker
     reachable: FreeVolumeTracker
+    reachable_part: FreeVolumeTracker     # the reachable free volume at free_volume_fraction
     fail_at: dict
     rows: list = field(default_factory=list)
     reached: dict = field(default_factory=dict)
@@ -233,6 +234,7 @@ class MissionRunner:
                    logs=[RobotLog() for _ in sim.robots], rng=sensor_rng, scorer=scorer,
                    free_seen=FreeVolumeTracker(scorer.truth.grid, scorer.truth.free, cfg.free_volume_fraction),
                    reachable=FreeVolumeTracker(scorer.truth.grid, visible, REACHABLE_FRACTION),
+                   reachable_part=FreeVolumeTracker(scorer.truth.grid, visible, cfg.free_volume_fraction),
                    fail_at={f.robot: f.fail_at_s for f in cfg.faults if f.fail_at_s is not None},
                    levels=list(np.linspace(1.0, cfg.stop_entropy_fraction, cfg.snapshots + 1)[1:-1]),
                    selections=[] if self.trace else None)
@@ -291,7 +293,7 @@ class MissionRunner:
         move = robot.follow(waypoints, vp.yaw, t_select)
         run.odometry[i] = (base, start, move.final_pose)
         if move.blocked_at is not None:
-            agent.note_obstacle(move.blocked_at)
+            agent.note_obstacle(move.blocked_at, move.final_pose[:2])
         log.distance_m += move.distance_m
         log.viewpoints.append((t_select, vp.position.copy(), vp.gaze.copy()))
         if not move.reached and move.distance_m < MIN_MOTION_M:
@@ -303,6 +305,7 @@ class MissionRunner:
         cfg = self.config
         run.free_seen.update(run.team.map, t)
         run.reachable.update(run.team.map, t)
+        run.reachable_part.update(run.team.map, t)
         run.rows.append(self._entropy_row(t, run))
         frac = run.rows[-1][1] / run.team.initial_entropy
         for f in cfg.report_fractions:
@@ -433,6 +436,7 @@ class MissionRunner:
             "accuracy": run.scorer.score(run.team.map),
             f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": run.free_seen.reached_at,
             "reachable_free_share": run.reachable.share(run.team.map),
+            f"time_to_{cfg.free_volume_fraction:g}_reachable_free_observed_s": run.reachable_part.reached_at,
             f"time_to_{REACHABLE_FRACTION:g}_reachable_free_observed_s": run.reachable.reached_at,
             **team_metrics([len(o.map) for o in run.own], len(run.team.map)),
             "stop_reason": self.master.stop_reason,

@@ -167,3 +167,19 @@ def test_a_robot_in_a_pocket_it_fits_out_of_only_without_the_margin_squeezes_out
     agent.r, agent.alpha = 1.0, 0.5
     vp, _ = agent.select_next(pose)
     assert not agent.done and vp is not None and vp.path.waypoints[:, 1].max() > 1.6       # out through the gap
+
+
+def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():
+    # The platform stopped at its start with an echo ahead, towards the frontier: the planner must
+    # keep the base at least as far from the echo from then on, or it would choose, again and again,
+    # a way the platform refuses to drive.
+    agent = SurveyController(0, corridor_map(explored_to=30), RobotBody())
+    start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
+    echo = start + np.array([0.4, 0.0])
+    agent.note_obstacle(echo, start)
+    vp, _ = agent.select_next(HERE)
+    w = vp.path.waypoints
+    along = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    assert np.linalg.norm(along - echo, axis=1).min() >= 0.4 - EPS / 2
+    agent.note_obstacle(echo + 0.01, None)                        # the same echo, ranged again: the disc stays
+    assert len(agent.obstacles) == 1 and agent.obstacles[0].radius_m == pytest.approx(0.4 - agent.body.radius_m)

@@ -117,5 +117,5 @@ def test_the_checkpoint_knows_every_piece_of_mission_state():
     assert {f.name for f in dataclasses.fields(RobotLog)} == {
         "path", "viewpoints", "distance_m", "acquisitions", "failed_at_s", "done_at_s", "idle_s", "planning_ms"}
     assert {f.name for f in dataclasses.fields(_Run)} == {
-        "sim", "loc", "bus", "team", "own", "agents", "logs", "rng", "scorer", "free_seen", "reachable", "fail_at",
-        "rows", "reached", "snapshots", "levels", "odometry", "range_cameras", "selections"}
+        "sim", "loc", "bus", "team", "own", "agents", "logs", "rng", "scorer", "free_seen", "reachable",
+        "reachable_part", "fail_at", "rows", "reached", "snapshots", "levels", "odometry", "range_cameras", "selections"}
