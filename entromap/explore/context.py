@@ -267,12 +267,21 @@ class SelectionContext:
         (:mod:`entromap.navigation`): the whole bounds, or the region when unbounded.
         Teammates' bodies stand where they reported being and where they said they were going
         (unless not :attr:`avoid_teammates`), beside :attr:`obstacles`."""
+        return self.field_from(self.base, self.traversability(self._teammate_discs() + self.obstacles))
+
+    def traversability(self, obstacles) -> Traversability:
+        """The robot's traversability grid over its own map with ``obstacles``: the whole bounds, or
+        the region when unbounded."""
         region = None if self.grid.bounds is not None else (self.lo[:2], self.hi[:2])
-        grid = Traversability(self.map, self.body, self.params.standoff_m, self.params.ground_clearance,
+        return Traversability(self.map, self.body, self.params.standoff_m, self.params.ground_clearance,
                               position=self.base, region=region, unknown=self.params.unknown_cells,
-                              obstacles=self._teammate_discs() + self.obstacles)
-        start = self.base
-        if not grid.cells(start)[1][0]:      # a base beyond the bounds plans from the nearest cell
+                              obstacles=obstacles)
+
+    @staticmethod
+    def field_from(start, grid: Traversability) -> PathField:
+        """Geodesic distances over ``grid`` from a base at ``start``; a base beyond the grid plans from
+        the nearest cell."""
+        if not grid.cells(start)[1][0]:
             start = np.clip(start, (grid.lo + 0.5) * grid.cell_m, (grid.lo + np.array(grid.shape) - 0.5) * grid.cell_m)
         return PathField(grid, start)
 

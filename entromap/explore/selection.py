@@ -37,7 +37,7 @@ Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
 TEAM_AWARE: set[str] = set()
 """Strategies that leave teammates' announced views to them (their fallback does too)."""
-EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop")
+EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop", "partitioned")
 """The paper's methods, whose utility (eq. 33) the views of the frontier anywhere compete with."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
@@ -151,15 +151,16 @@ def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     return _entropy_gradient(ctx, coordinate=False)
 
 
-def _entropy_gradient(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None
-                      ) -> Viewpoint | None:
-    """Eq. (33) over N_Γ(x, r), or None when no candidate has positive utility; λ's mutual information
-    is the cone sum of ``weights`` (:attr:`SelectionContext.team_weights`, eq. 9, by default)."""
+def _entropy_gradient(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None,
+                      within: np.ndarray | None = None) -> Viewpoint | None:
+    """Eq. (33) over N_Γ(x, r), or over the candidates ``within`` (bool) of it, or None when no candidate
+    has positive utility; λ's mutual information is the cone sum of ``weights``
+    (:attr:`SelectionContext.team_weights`, eq. 9, by default)."""
     kappa = ctx.params.kappa
     grad, cost = ctx.gradient.magnitude, ctx.cost
     # λ, ρ, η <= 1, so gradient − κϑ bounds the utility: the rest can never win.
     # (Candidates with no path there have an infinite cost.)
-    reachable = np.isfinite(cost)
+    reachable = np.isfinite(cost) if within is None else np.isfinite(cost) & within
     cand = np.flatnonzero(reachable & (grad - kappa * np.where(reachable, cost, 0.0) > 0))
     if len(cand) == 0:
         return None
