@@ -16,6 +16,7 @@ view of the frontier selects nothing.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Callable, Collection, Sequence
 
 import numpy as np
@@ -37,7 +38,7 @@ Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
 TEAM_AWARE: set[str] = set()
 """Strategies that leave teammates' announced views to them (their fallback does too)."""
-EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop", "partitioned")
+EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop", "coordinated-occlusion-aware", "partitioned")
 """The paper's methods, whose utility (eq. 33) the views of the frontier anywhere compete with."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
@@ -143,6 +144,17 @@ def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     takes only that much of what this robot's view would learn there: under the default evidence
     1.1 bits of an unexplored voxel's 7, less once it is observed, so overlap costs what it wastes."""
     return _entropy_gradient(ctx, coordinate=True, weights=ctx.team_drop_weights)
+
+
+@register_strategy("coordinated-occlusion-aware")
+def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
+    """Beyond the paper: ``coordinated`` with every visible region occlusion-aware
+    (``ExploreParams.occlusion_aware``): the robot's views Z_i (eq. 15), the teammates' W_i (eq. 18,
+    for λ) and the views η looks for teammates in (eq. 31) end at the first voxel believed covered, so
+    λ and η count only space a camera can see, not the inside of a shelf or the room behind a wall."""
+    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))
+    seen.path_field = ctx.path_field       # the same floor: planned once
+    return _entropy_gradient(seen, coordinate=True)
 
 
 @register_strategy("uncoordinated", team_aware=False)

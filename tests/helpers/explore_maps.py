@@ -26,3 +26,18 @@ def corridor_map(explored_to: int = 30) -> VoxelMap:
     """6 x 1.2 m corridor explored from x = 0 up to column ``explored_to``: the frontier is at its end."""
     m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 1.2, 0.7)))
     return explore_columns(m, [(i, j) for i in range(explored_to) for j in range(12)])
+
+
+def walled_room() -> VoxelMap:
+    """4 x 2.4 m, every column observed free, with a wall at x = 2.0-2.1 m from y = 0 to 1.8 m: the way
+    from one side to the other is round its end."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
+    wall = [(20, j) for j in range(18)]
+    explore_columns(m, [(i, j) for i in range(40) for j in range(24) if (i, j) not in wall])
+    z = (np.arange(1, 6) + 0.5) * EPS
+    for i, j in wall:
+        x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
+        hits = np.column_stack([np.full(5, x), np.full(5, y), z])
+        for _ in range(4):
+            m.integrate(np.repeat(hits, m.model.rays_per_scan, axis=0), [x - 0.4, y, SENSOR_Z])
+    return m

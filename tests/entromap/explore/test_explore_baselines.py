@@ -156,8 +156,8 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
     for name in BASELINES + ("coordinated", "uncoordinated"):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
-    with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coverage, nearest-frontier, partitioned, "
-                                         "uncoordinated, utility-reduction"):
+    with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
+                                         "nearest-frontier, partitioned, uncoordinated, utility-reduction"):
         MissionConfig(strategy="frontier")
 
 

@@ -244,3 +244,19 @@ def test_interference_switch_keeps_eta_at_one(half_map):
     assert with_eta.utility <= alone.utility
     with pytest.raises(ValueError, match="non_interference"):
         ExploreParams(frontier_views="fallback", non_interference="no")
+
+
+def test_coordinated_occlusion_aware_leaves_out_what_a_teammate_cannot_see_through_a_wall():
+    """Beyond the paper: W_i (eq. 18) ends at the first voxel believed covered."""
+    from explore_maps import SENSOR_Z, walled_room
+    m = walled_room()                                    # a wall at x = 2 m, from y = 0 to 1.8 m
+    mate = Teammate(Pose([2.6, 0.6, SENSOR_Z], yaw=0.75 * np.pi), R, ALPHA)   # facing the wall, north-west
+    pose = Pose([0.6, 0.6, SENSOR_Z])
+    for aware, behind in ((False, True), (True, False)):
+        ctx = SelectionContext(m, pose, R, ALPHA, [mate], ExploreParams(occlusion_aware=aware))
+        x = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
+        assert (ctx.team_visible[x < 1.9].sum() > 100) == behind
+    paper = select_viewpoint(m, pose, R, ALPHA, [mate], params=EQ33, strategy="coordinated")
+    aware = select_viewpoint(m, pose, R, ALPHA, [mate], params=EQ33, strategy="coordinated-occlusion-aware")
+    assert tuple(paper.index) == tuple(aware.index)      # the same view, on the robot's side of the wall
+    assert paper.terms["lambda"] < 0.95 and aware.terms["lambda"] == 1.0

@@ -2,28 +2,12 @@
 import numpy as np
 import pytest
 
-from entromap import VoxelMap
 from entromap.explore import ExploreParams, Pose, SelectionContext, Teammate, select_viewpoint
 from entromap.explore.partition import own_part
 
-from explore_maps import EPS, SENSOR_Z, corridor_map, explore_columns
+from explore_maps import SENSOR_Z, corridor_map, walled_room
 
 R, ALPHA = 2.0, 0.5
-
-
-def walled_room() -> VoxelMap:
-    """4 x 2.4 m, every column observed free, with a wall at x = 2.0-2.1 m from y = 0 to 1.8 m: the way
-    from one side to the other is round its end."""
-    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
-    wall = [(20, j) for j in range(18)]
-    explore_columns(m, [(i, j) for i in range(40) for j in range(24) if (i, j) not in wall])
-    z = (np.arange(1, 6) + 0.5) * EPS
-    for i, j in wall:
-        x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
-        hits = np.column_stack([np.full(5, x), np.full(5, y), z])
-        for _ in range(4):
-            m.integrate(np.repeat(hits, m.model.rays_per_scan, axis=0), [x - 0.4, y, SENSOR_Z])
-    return m
 
 
 def announced(x: float, y: float) -> Teammate:
