@@ -173,17 +173,21 @@ class SurveyController:
         stopped it at (stale, or misplaced), teammates standing in the way, which will move, or a
         gap the body fits through but not with the planner's margin (a robot started in a pocket).
         So a robot about to become done, and every :data:`RETRY_POLLS` selections while it is,
-        tries without the first, then through the second (its platform stops short of a teammate
-        still there), then with no margin (``standoff_m = 0``: its platform stops where the body
-        does not fit). ``trace`` is filled with the last of those selections (:mod:`entromap.explore.trace`).
+        tries through the second (its platform stops short of a teammate still there), then with no
+        margin (``standoff_m = 0``: its platform stops where the body does not fit); only the retries
+        of a done robot also forget the first, for a robot with work would otherwise choose again,
+        cycle after cycle, the spot its sonars refused. ``trace`` is filled with the last of those
+        selections (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
         attempts = [(False, True, self.explore)]
         if self.done:
             self._done_polls += 1
-        if not self.done or self._done_polls % RETRY_POLLS == 0:
-            attempts += [(True, True, self.explore), (True, False, self.explore),
-                         (True, False, replace(self.explore, standoff_m=0.0))]
+        retry = self.done and self._done_polls % RETRY_POLLS == 0
+        if not self.done or retry:
+            attempts += [(False, False, self.explore), (False, False, replace(self.explore, standoff_m=0.0))]
+        if retry:
+            attempts += [(True, False, replace(self.explore, standoff_m=0.0))]
         for forget, avoid, explore in attempts:
             if forget:
                 self.obstacles = []

@@ -21,6 +21,7 @@ from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
 from entromap.explore.reachability import reachability
 from entromap.explore.sight import sees, visible_counts
+from entromap.explore.team import body_mask
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
 from entromap.navigation import COVERED_ABOVE
@@ -247,7 +248,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     a doorway onto an unexplored room more.) With
     ``coordinate``, frontier voxels in a teammate's announced visible region W_i
     (eq. 18) are left to it while others remain; ``ignore`` (packed voxel keys)
-    are left out — voxels the robot went to see and could not. None when no
+    are left out — voxels the robot went to see and could not —, and so is what
+    the teammates' bodies stand on (:func:`standing_bodies`). None when no
     place sees any.
     """
     whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))
@@ -256,6 +258,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
         whole.timings["path_field"] = ctx.timings.get("path_field", 0.0)
     local, grad = frontier_voxels(whole)
     keep = np.ones(len(local), dtype=bool)
+    if len(local) and ctx.teammates:
+        keep &= ~standing_bodies(whole)[tuple(local.T)]
     if len(local) and len(ignore):
         keep &= ~np.isin(pack_keys(local + whole.lo), np.fromiter(ignore, dtype=np.int64))
     if coordinate and keep.any():
@@ -309,6 +313,20 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     terms = {"gradient": chosen_gradient, "share": share, "rho": float(rho[k]), "cost": float(cost[k]),
              "distance_m": float(distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
     return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+
+
+def standing_bodies(ctx: SelectionContext) -> np.ndarray:
+    """The voxels (bool, over the context's region) of the teammates' bodies, a voxel wider than their
+    radius, where they reported standing and where their announced viewpoints put them. Points on a
+    teammate's body are dropped from every batch, so what it stands on stays unobserved until it moves
+    on: without this, the space under a robot is frontier to its teammates, and two robots waiting for
+    each other's spots deadlock."""
+    out = np.zeros(ctx.shape, dtype=bool)
+    for mate in ctx.teammates:
+        z = mate.pose.position[2]
+        for x, y in (mate.position, ctx.body.base_of(mate.pose.position, mate.pose.yaw)):
+            out |= body_mask(ctx.grid, ctx.lo, ctx.hi, (x, y, z), mate.body_radius + ctx.voxel_size, ctx.floor)
+    return out
 
 
 def _best_heading(spot, targets, seen, half_fov: float, default) -> tuple[np.ndarray, np.ndarray]:

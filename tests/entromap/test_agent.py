@@ -183,3 +183,18 @@ def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():
     assert np.linalg.norm(along - echo, axis=1).min() >= 0.4 - EPS / 2
     agent.note_obstacle(echo + 0.01, None)                        # the same echo, ranged again: the disc stays
     assert len(agent.obstacles) == 1 and agent.obstacles[0].radius_m == pytest.approx(0.4 - agent.body.radius_m)
+
+
+def test_a_robot_keeps_its_sonar_memory_until_it_retries_while_done():
+    # A sonar echo walls off the corridor short of the frontier: the robot does not forget it at once
+    # (it would drive back, cycle after cycle, to what its sonars refused) but is done; its periodic
+    # retry forgets it and finds the way open.
+    from entromap.agent import RETRY_POLLS
+    from entromap.navigation import Obstacle
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())   # the frontier beyond the sensor's 4 m
+    agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
+    assert agent.select_next(HERE)[0] is None and agent.done and len(agent.obstacles) == 1
+    for _ in range(RETRY_POLLS - 1):
+        assert agent.select_next(HERE)[0] is None and len(agent.obstacles) == 1
+    vp, _ = agent.select_next(HERE)
+    assert vp is not None and not agent.done and agent.obstacles == []

@@ -74,3 +74,23 @@ def test_the_robot_gives_up_on_voxels_it_went_to_see_and_did_not_then_is_done():
     assert vp is None and agent.done and agent.unseeable
     assert announcement is not None                             # where it stays, said once
     assert agent.select_next(pose) == (None, None)
+
+
+def test_what_a_teammate_stands_on_is_no_frontier_to_its_teammates():
+    # Every column observed but those under a teammate standing at (2.5, 0.6): points on its body are
+    # dropped, so they stay unobserved while it stands there; going to look at them would deadlock two
+    # robots waiting for each other's spots.
+    from explore_maps import SENSOR_Z, explore_columns
+    from entromap import VoxelMap
+    from entromap.explore import Teammate
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 1.2, 0.7)))
+    under = {(i, j) for i in range(21, 30) for j in range(2, 11) if np.hypot(i + 0.5 - 25, j + 0.5 - 6) < 2.5}
+    explore_columns(m, [(i, j) for i in range(40) for j in range(12) if (i, j) not in under])
+    for j in {j for _, j in under}:                      # above its sensor, seen across it
+        for z in (0.45, 0.55, 0.65):
+            y = (j + 0.5) * 0.1
+            m.integrate(np.repeat([[3.95, y, z]], m.model.rays_per_scan, axis=0), [1.05, y, z])
+    pose = Pose([0.55, 0.65, SENSOR_Z])
+    assert view_frontier(SelectionContext(m, pose, R, ALPHA), coordinate=False) is not None
+    mate = Teammate(Pose([2.6, 0.6, SENSOR_Z]), R, ALPHA, position=(2.5, 0.6))
+    assert view_frontier(SelectionContext(m, pose, R, ALPHA, [mate]), coordinate=False) is None
