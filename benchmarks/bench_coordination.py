@@ -10,8 +10,8 @@ paired by seed (a seed gives every configuration the same start poses and noise)
 - each method's time to ``--fraction`` H0 against ``uncoordinated``'s, as "% sooner" (1 − t / t_unc);
 - bytes each robot sent per simulated minute.
 
-Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storeroom,tworooms]
-[--robots 2,4] [--strategies coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned] [--seeds 20]
+Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storeroom,tworooms] [--robots 2,4]
+[--strategies coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned] [--seeds 20]
 [--fraction 0.7] [--workers 2] [--out coordination.csv]`` (one line a run, then the tables; rows already
 in ``--out`` are not run again, so an interrupted sweep resumes). The README's figures are
 ``benchmarks/results/coordination.csv`` and ``coordination.log``.

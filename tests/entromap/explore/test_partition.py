@@ -33,8 +33,8 @@ def test_the_split_runs_along_the_floor_not_the_straight_line():
     base = ctx.base_goals(np.arange(len(own)))
     near_wall = (np.abs(base[:, 0] - 1.65) < 0.1) & (base[:, 1] < 1.0) & np.isfinite(ctx.travel())
     assert near_wall.any() and own[near_wall].all()
-    straight = np.linalg.norm(base[near_wall] - [2.5, 0.6], axis=1) < np.linalg.norm(base[near_wall] - [0.5, 0.6], axis=1)
-    assert straight.all()                       # the straight line would have given them to the teammate
+    to_mate = np.linalg.norm(base[near_wall] - [2.5, 0.6], axis=1)
+    assert (to_mate < np.linalg.norm(base[near_wall] - [0.5, 0.6], axis=1)).all()   # nearer it in a straight line
 
 
 def test_partitioned_leaves_the_teammates_side_and_chooses_alone_as_uncoordinated(half_map):
