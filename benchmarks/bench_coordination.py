@@ -8,6 +8,8 @@ paired by seed (a seed gives every configuration the same start poses and noise)
 - team time to ``--fraction`` H0, and to 90 % of the reachable free volume, as a share of one
   robot's, mean ± the half-width of its 95 % t-interval;
 - each method's time to ``--fraction`` H0 against ``uncoordinated``'s, as "% sooner" (1 − t / t_unc);
+- the scans the team took (all robots), against one robot's: a team that needs more of them than one
+  robot does repeats itself;
 - bytes each robot sent per simulated minute.
 
 Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storeroom,tworooms] [--robots 2,4]
@@ -31,7 +33,7 @@ STRATEGIES = "coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-a
 SINGLE = "uncoordinated"
 REACHABLE = "time_to_0.9_reachable_free_observed_s"
 FIELDS = ["world", "robots", "strategy", "seed", "stop_reason", "mission_time_s", "time_to_fraction_s", REACHABLE,
-          "bytes_per_robot_per_min", "wall_s"]
+          "scans", "path_m", "idle_s", "bytes_per_robot_per_min", "wall_s"]
 
 
 def one(args):
@@ -44,6 +46,8 @@ def one(args):
     return {"world": world, "robots": robots, "strategy": strategy, "seed": seed, "stop_reason": s["stop_reason"],
             "mission_time_s": s["mission_time_s"],
             "time_to_fraction_s": s["time_to_entropy_fraction_s"].get(f"{fraction:g}"), REACHABLE: s[REACHABLE],
+            "scans": sum(s["acquisitions"].values()), "path_m": sum(s["distance_m"].values()),
+            "idle_s": sum(s["idle_s"].values()),
             "bytes_per_robot_per_min": s["message_rate"]["bytes_per_robot_per_min"],
             "wall_s": time.perf_counter() - t0}
 
@@ -64,12 +68,13 @@ def tables(rows, fraction: float) -> str:
     """The paired tables, one line per (world, team size, strategy)."""
     key = {(r["world"], int(r["robots"]), r["strategy"], int(r["seed"])): r for r in rows}
     lines = [f"| world | robots | strategy | seeds | time to {fraction:g} H0, % of one robot's | "
-             f"time to 90 % reachable free, % | sooner than uncoordinated to {fraction:g} H0, % | kB/robot/min |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"time to 90 % reachable free, % | sooner than uncoordinated to {fraction:g} H0, % | "
+             "scans, % of one robot's | kB/robot/min |",
+             "|---|---|---|---|---|---|---|---|---|"]
     configs = sorted({(w, n, s) for w, n, s, _ in key if n > 1}, key=lambda c: (c[0], c[1], c[2]))
     for world, n, strategy in configs:
         seeds = sorted(sd for w, m, s, sd in key if (w, m, s) == (world, n, strategy))
-        share, reach, sooner, rate = [], [], [], []
+        share, reach, sooner, scans, rate = [], [], [], [], []
         for sd in seeds:
             r, one_r, unc = key[(world, n, strategy, sd)], key.get((world, 1, SINGLE, sd)), \
                 key.get((world, n, SINGLE, sd))
@@ -78,11 +83,13 @@ def tables(rows, fraction: float) -> str:
                 share.append(100 * t / _number(one_r["time_to_fraction_s"]))
             if one_r and _number(r[REACHABLE]) and _number(one_r[REACHABLE]):
                 reach.append(100 * _number(r[REACHABLE]) / _number(one_r[REACHABLE]))
+            if one_r:
+                scans.append(100 * _number(r["scans"]) / _number(one_r["scans"]))
             if unc and t and _number(unc["time_to_fraction_s"]):
                 sooner.append(100 * (1 - t / _number(unc["time_to_fraction_s"])))
             rate.append(_number(r["bytes_per_robot_per_min"]) / 1000)
         lines.append(f"| {world} | {n} | {strategy} | {len(seeds)} | {mean_ci(share)} | {mean_ci(reach)} | "
-                     f"{'—' if strategy == SINGLE else mean_ci(sooner)} | {np.mean(rate):.1f} |")
+                     f"{'—' if strategy == SINGLE else mean_ci(sooner)} | {mean_ci(scans)} | {np.mean(rate):.1f} |")
     return "\n".join(lines)
 
 
