@@ -36,11 +36,6 @@ from entromap.validate import integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
-RETRY_POLLS = 10
-"""A done robot tries again, every this many selections (30 s at the mission's 3 s), whether
-forgetting its sonar obstacles, planning through its teammates or squeezing opens a way."""
-
-
 @dataclass(frozen=True)
 class AgentParams:
     """The survey controller's own settings."""
@@ -87,7 +82,6 @@ class SurveyController:
         self.unseeable: set[int] = set()
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
-        self._done_polls = 0
         self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
         self.done = False
 
@@ -150,6 +144,15 @@ class SurveyController:
         else:
             self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
 
+    def _refused(self, sensor_pose: Pose, vp: Viewpoint) -> bool:
+        """Whether ``vp`` puts the base nearer a sonar echo beside the robot than its memory of the echo
+        lets the planner go (with no margin): where the platform just stopped it short."""
+        here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
+        goal = vp.path.waypoints[-1]
+        beside = self.body.radius_m + self.explore.standoff_m + self.map.voxel_size
+        return any(np.hypot(*(here - o.xy)) - o.radius_m <= beside
+                   and np.hypot(*(goal - o.xy)) < o.radius_m + self.body.radius_m for o in self.obstacles)
+
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a
         voxel at its second miss."""
@@ -172,34 +175,28 @@ class SurveyController:
         Nowhere to go may come of the planner's obstacles rather than the map: what the sonars
         stopped it at (stale, or misplaced), teammates standing in the way, which will move, or a
         gap the body fits through but not with the planner's margin (a robot started in a pocket).
-        So a robot about to become done, and every :data:`RETRY_POLLS` selections while it is,
-        tries through the second (its platform stops short of a teammate still there), then with no
-        margin (``standoff_m = 0``: its platform stops where the body does not fit); only the retries
-        of a done robot also forget the first, for a robot with work would otherwise choose again,
-        cycle after cycle, the spot its sonars refused. ``trace`` is filled with the last of those
-        selections (:mod:`entromap.explore.trace`).
+        So whenever its plain selection finds nothing (a done robot's too, every poll), a robot
+        tries without the first, then through the second (its platform stops short of a teammate
+        still there), then with no margin (``standoff_m = 0``: its platform stops where the body
+        does not fit). Without its sonar memory it may not choose a spot its sonars just refused (one
+        nearer an echo beside it than the memory lets the planner go): it would choose it again,
+        cycle after cycle. ``trace`` is filled with the last of those selections
+        (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
-        attempts = [(False, True, self.explore)]
-        if self.done:
-            self._done_polls += 1
-        retry = self.done and self._done_polls % RETRY_POLLS == 0
-        if not self.done or retry:
-            attempts += [(False, False, self.explore), (False, False, replace(self.explore, standoff_m=0.0))]
-        if retry:
-            attempts += [(True, False, replace(self.explore, standoff_m=0.0))]
+        attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
+                    (True, False, replace(self.explore, standoff_m=0.0))]
         for forget, avoid, explore in attempts:
-            if forget:
-                self.obstacles = []
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=explore, strategy=self.strategy, body=self.body,
-                                  obstacles=self.obstacles, ignore=self.unseeable, avoid_teammates=avoid,
-                                  sensor_range=self.params.max_range_m, trace=trace)
-            if vp is not None and vp.path is not None:
+                                  obstacles=[] if forget else self.obstacles, ignore=self.unseeable,
+                                  avoid_teammates=avoid, sensor_range=self.params.max_range_m, trace=trace)
+            if vp is not None and vp.path is not None and not (forget and self._refused(sensor_pose, vp)):
+                if forget:
+                    self.obstacles = []
                 break
+            vp = None
         was_done, self.done = self.done, vp is None or vp.path is None
-        if not self.done:
-            self._done_polls = 0
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
         at = (float(here[0]), float(here[1]))
         self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]

@@ -171,7 +171,7 @@ def _agent_state(agent) -> dict:
                            m.body_radius, m.position.tolist()] for j, m in agent.teammates.items()],
             "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles],
             "unseeable": sorted(agent.unseeable), "tries": [[k, v] for k, v in agent._tries.items()],
-            "aimed_at": agent._aimed_at.tolist(), "done_polls": agent._done_polls,
+            "aimed_at": agent._aimed_at.tolist(),
             "route": [list(p) for p in agent._route]}
 
 
@@ -183,7 +183,6 @@ def _restore_agent(agent, s: dict) -> None:
     agent.unseeable = {int(k) for k in s["unseeable"]}
     agent._tries = {int(k): int(v) for k, v in s["tries"]}
     agent._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
-    agent._done_polls = int(s["done_polls"])
     agent._route = [(float(x), float(y)) for x, y in s["route"]]
 
 

@@ -185,16 +185,19 @@ def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():
     assert len(agent.obstacles) == 1 and agent.obstacles[0].radius_m == pytest.approx(0.4 - agent.body.radius_m)
 
 
-def test_a_robot_keeps_its_sonar_memory_until_it_retries_while_done():
-    # A sonar echo walls off the corridor short of the frontier: the robot does not forget it at once
-    # (it would drive back, cycle after cycle, to what its sonars refused) but is done; its periodic
-    # retry forgets it and finds the way open.
-    from entromap.agent import RETRY_POLLS
-    from entromap.navigation import Obstacle
-    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())   # the frontier beyond the sensor's 4 m
+def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refused():
+    # A remembered echo walls off the corridor short of the frontier (beyond the sensor's 4 m): rather
+    # than give up, the robot forgets it and drives on.
+    import dataclasses
+    from entromap.navigation import Obstacle, Path
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
     agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
-    assert agent.select_next(HERE)[0] is None and agent.done and len(agent.obstacles) == 1
-    for _ in range(RETRY_POLLS - 1):
-        assert agent.select_next(HERE)[0] is None and len(agent.obstacles) == 1
     vp, _ = agent.select_next(HERE)
     assert vp is not None and not agent.done and agent.obstacles == []
+    # But a spot nearer an echo beside the robot than where its sonars just stopped it is refused,
+    # whichever attempt chose it; a spot beyond it is not.
+    start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
+    agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]
+    def going(dx):
+        return dataclasses.replace(vp, path=Path(np.array([start, start + [dx, 0.0]]), dx))
+    assert agent._refused(HERE, going(0.1)) and not agent._refused(HERE, going(0.9))
