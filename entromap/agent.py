@@ -36,6 +36,8 @@ from entromap.validate import integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
+
+
 @dataclass(frozen=True)
 class AgentParams:
     """The survey controller's own settings."""
