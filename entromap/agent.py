@@ -2,8 +2,8 @@
 
 A cycle, driven by the platform that owns the sensor:
 read the teammates' messages (their announced (Y_s, r, α) and positions, and
-their batches R_k) → integrate a batch V_{k+1} (points on teammates' bodies
-dropped) → choose the useful subset U_k and share S_k = (x_k, U_k)
+their batches R_k) → integrate a batch V_{k+1} (rays cut where they meet a
+teammate's body) → choose the useful subset U_k and share S_k = (x_k, U_k)
 → re-estimate (r̂, α̂), eq. (14) → select the next viewpoint, eq. (33), and the
 path there → announce its own (Y_s, r, α) and where it stands.
 
@@ -25,7 +25,7 @@ from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import outside_swept_bodies, pack_keys
+from entromap.geometry import cut_at_swept_bodies, pack_keys
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
@@ -53,7 +53,7 @@ class AgentParams:
     initial_alpha_rad: float = 0.5
     """Visibility half-angle α before the first batch, rad."""
     teammate_margin_m: float = 0.05
-    """Points within a teammate's body radius plus this margin are dropped."""
+    """Rays are cut where they come within a teammate's body radius plus this margin."""
 
     def __post_init__(self):
         non_negative("AgentParams.useful_threshold_bits", self.useful_threshold_bits)
@@ -89,16 +89,18 @@ class SurveyController:
 
     # -- map updating ------------------------------------------------------------
     def integrate_batch(self, points: np.ndarray, sensor_pose: Pose) -> MeasurementBatch:
-        """Integrate the robot's own batch V_{k+1}; return S_k, the share-worthy part of it."""
-        pts = self.drop_teammate_points(points)
+        """Integrate the robot's own batch V_{k+1}; return S_k, the share-worthy part of it (rays that
+        end on the world, not on a teammate)."""
         origin = sensor_pose.position
-        if len(pts) == 0:
-            return MeasurementBatch(origin, pts)
+        ends, cut = self.cut_at_team_bodies(points, origin)
+        pts = ends[~cut]
         useful = select_useful(self.map, pts, origin, threshold_bits=self.params.useful_threshold_bits,
                                max_points=self.params.max_shared_points, max_range=self.params.max_range_m)
-        self.map.integrate(pts, origin, max_range=self.params.max_range_m)
-        self.r, self.alpha = measured_visibility(pts, origin, sensor_pose.heading())
-        self.r = min(self.r, self.params.max_range_m)
+        if len(ends):
+            self.map.integrate(ends, origin, max_range=self.params.max_range_m, cut=cut)
+        if len(pts):
+            self.r, self.alpha = measured_visibility(pts, origin, sensor_pose.heading())
+            self.r = min(self.r, self.params.max_range_m)
         return MeasurementBatch(origin, pts[useful])
 
     def receive(self, message: Message) -> None:
@@ -107,23 +109,22 @@ class SurveyController:
         if isinstance(content, ViewpointAnnouncement):
             self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius,
                                                       np.asarray(content.position))
-        else:
-            pts = self.drop_teammate_points(content.points)
-            if len(pts):
-                self.map.integrate(pts, content.origin, max_range=self.params.max_range_m)
+        elif len(content.points):
+            ends, cut = self.cut_at_team_bodies(content.points, content.origin)
+            self.map.integrate(ends, content.origin, max_range=self.params.max_range_m, cut=cut)
 
-    def drop_teammate_points(self, points: np.ndarray) -> np.ndarray:
-        """Remove points on the team's bodies, which would stay in the map as obstacles where nothing
-        stands once the robots move on: inside a teammate's body anywhere from where it stood as it
-        announced to where its announced viewpoint puts its base (up to its sensor), and inside the
-        robot's own body along the path it is driving (a teammate's scan of it)."""
-        pts = np.asarray(points, dtype=np.float64)
+    def cut_at_team_bodies(self, points: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rays from ``origin`` cut where they meet the team's bodies, which would stay in the map as
+        obstacles where nothing stands once the robots move on; the free evidence before them is kept.
+        The bodies: a teammate's anywhere from where it stood as it announced to where its announced
+        viewpoint puts its base (up to its sensor), and the robot's own along the path it is driving
+        (a teammate's scan of it). Returns the rays' ends and which were cut."""
         margin = self.params.teammate_margin_m
         sweeps = [(m.position, self.body.base_of(m.pose.position, m.pose.yaw), m.body_radius + margin,
                    m.pose.position[2] + margin) for m in self.teammates.values()]
         legs = list(zip(self._route[:-1], self._route[1:])) or [(p, p) for p in self._route]
         sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
-        return pts[outside_swept_bodies(pts, sweeps)]
+        return cut_at_swept_bodies(points, origin, sweeps)
 
     def note_obstacle(self, xy, stopped_at=None) -> None:
         """Remember where the platform's sonars stopped a drive: the planner avoids it from then on

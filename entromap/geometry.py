@@ -117,9 +117,9 @@ class VoxelGrid:
         return np.all((index >= self.lo_index) & (index < self.hi_index), axis=1)
 
 
-def outside_bodies(points: np.ndarray, bodies) -> np.ndarray:
-    """Which points lie outside every vertical cylinder ``(xy centre, radius, top z)`` standing on the floor."""
-    return outside_swept_bodies(points, [(centre, centre, radius, top) for centre, radius, top in bodies])
+def standing_sweeps(bodies) -> list:
+    """Vertical cylinders ``(xy centre, radius, top z)`` standing on the floor, as bodies swept along no way."""
+    return [(centre, centre, radius, top) for centre, radius, top in bodies]
 
 
 def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
@@ -133,6 +133,30 @@ def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
         near = np.hypot(*(xy - a - t[:, None] * d).T) < radius
         keep &= ~(near & (points[:, 2] <= top))
     return keep
+
+
+BISECTIONS = 20
+"""Halvings of a ray's length when finding where it enters a body: 1e-6 of the ray."""
+
+
+def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps) -> tuple[np.ndarray, np.ndarray]:
+    """Rays from ``origin`` to ``points`` cut where they enter a swept body (as in
+    :func:`outside_swept_bodies`): the end points, those inside a body moved back to just before
+    where their ray enters it, and which were cut (N bools). A body is convex, so the entry is
+    found by bisection along the ray."""
+    ends = np.array(points, dtype=np.float64)
+    cut = ~outside_swept_bodies(ends, sweeps)
+    if cut.any():
+        o = np.asarray(origin, dtype=np.float64)
+        d = ends[cut] - o
+        outside, inside = np.zeros(len(d)), np.ones(len(d))
+        for _ in range(BISECTIONS):
+            t = 0.5 * (outside + inside)
+            within = ~outside_swept_bodies(o + t[:, None] * d, sweeps)
+            inside = np.where(within, t, inside)
+            outside = np.where(within, outside, t)
+        ends[cut] = o + outside[:, None] * d
+    return ends, cut
 
 
 def pack_key(ix, iy, iz):

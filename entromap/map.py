@@ -79,22 +79,30 @@ class VoxelMap:
         return self._keys.nbytes + self._counts.nbytes
 
     # -- measurement update ----------------------------------------------------------
-    def integrate(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None) -> None:
+    def integrate(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None,
+                  cut: ArrayLike | None = None) -> None:
         """Bayesian update with one batch M_k = (x_k, V_k) of rays from ``origin`` to ``points``.
 
         Hit evidence where a ray ends, free evidence where rays cross: one count per
         ray (at most ``model.max_rays_per_voxel`` of each class per voxel) with
         ``evidence="per-ray"``, one per voxel, hit winning, with ``"per-scan"``. Rays longer
-        than ``max_range`` metres (None: no limit) are truncated there.
+        than ``max_range`` metres (None: no limit) are truncated there. Rays flagged in
+        ``cut`` (N bools) ended at something not to be mapped, a teammate's body: they
+        give their free evidence and no hit.
         """
-        self.integrate_scan(self.scan(points, origin, max_range))
+        self.integrate_scan(self.scan(points, origin, max_range, cut))
 
-    def scan(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None) -> "Scan":
+    def scan(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None,
+             cut: ArrayLike | None = None) -> "Scan":
         """The voxels one batch touches and their class, without updating: integrate it with
         :meth:`integrate_scan`, into this map or any map of the same grid and sensor model."""
         pts, org, mr = self._rays(points, origin, max_range)
+        if cut is not None:
+            cut = np.asarray(cut)
+            if cut.shape != (len(pts),) or cut.dtype != np.bool_:
+                raise ValueError(f"cut must be {len(pts)} bools, one per point, got {cut.dtype} of shape {cut.shape}")
         keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
-                                   self.model.evidence == "per-scan")
+                                   self.model.evidence == "per-scan", cut)
         return Scan(keys, counts, self._layout())
 
     def integrate_scan(self, scan: "Scan") -> None:

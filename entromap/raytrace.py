@@ -207,8 +207,11 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX,
 
 
 @numba.njit(cache=True, inline="always")
-def _ray_setup(origin, end, a):
-    """One measurement ray's end voxel, unit direction, clipped interval [t0, t1], free length and hit flag."""
+def _ray_setup(origin, end, a, surface):
+    """One measurement ray's end voxel, unit direction, clipped interval [t0, t1], free length and hit flag.
+
+    A ray whose end is no ``surface`` (cut short at something not to be mapped) has
+    its free evidence end as a hit's does, and no hit."""
     eps, max_range = a.eps, a.max_range
     e = (np.int64(np.floor(end[0] / eps)), np.int64(np.floor(end[1] / eps)), np.int64(np.floor(end[2] / eps)))
     d0, d1, d2 = end[0] - origin[0], end[1] - origin[1], end[2] - origin[2]
@@ -216,12 +219,13 @@ def _ray_setup(origin, end, a):
     if length == 0.0:
         return e, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, False
     d = (d0 / length, d1 / length, d2 / length)
-    hit = True
+    hit = surface
     reach = length
+    stopped = True
     if max_range > 0.0 and length > max_range:
-        hit = False
+        hit = stopped = False
         reach = max_range
-    free_len = reach - a.free_margin if hit else reach
+    free_len = reach - a.free_margin if stopped else reach
     t0, t1 = 0.0, reach
     if a.bounded:
         t0, t1 = _clip(origin, d, reach, a.lo, a.hi)
@@ -230,13 +234,14 @@ def _ray_setup(origin, end, a):
 
 
 @numba.njit(cache=True)
-def ray_segment(origin, end, a, buf):
-    """Voxels of one measurement ray (``a``: its :class:`RayArgs`): writes the free ones to ``buf``.
+def ray_segment(origin, end, a, buf, surface=True):
+    """Voxels of one measurement ray (``a``: its :class:`RayArgs`; ``surface``: whether it ends on
+    one, see :func:`_ray_setup`): writes the free ones to ``buf``.
 
     Returns ``(n_free, hit, end_index)``: the number of free voxels written,
     whether the ray ends in a voxel of the grid (a hit), and that voxel's index.
     """
-    e, d, t0, t1, free_len, hit = _ray_setup(origin, end, a)
+    e, d, t0, t1, free_len, hit = _ray_setup(origin, end, a, surface)
     eps = a.eps
     n_free = 0
     if t1 > t0:
@@ -256,17 +261,17 @@ def ray_segment(origin, end, a, buf):
 
 
 @numba.njit(cache=True)
-def traced_ray(origin, end, a, buf):
+def traced_ray(origin, end, a, buf, surface=True):
     """:func:`ray_segment`, first growing ``buf`` if the ray needs more room: ``(buf, n_free, hit, end_index)``."""
-    n_free, hit, e = ray_segment(origin, end, a, buf)
+    n_free, hit, e = ray_segment(origin, end, a, buf, surface)
     if n_free < 0:
         buf = np.empty((-n_free, 3), dtype=np.int64)
-        n_free, hit, e = ray_segment(origin, end, a, buf)
+        n_free, hit, e = ray_segment(origin, end, a, buf, surface)
     return buf, n_free, hit, e
 
 
 @numba.njit(cache=True)
-def _scan(origin, ends, a, capacity, cap):
+def _scan(origin, ends, surfaces, a, capacity, cap):
     """Count every voxel's observations in one scan (hits where rays end, free where they cross,
     at most ``cap`` of each) in a hash set; returns the set's keys and counts, unordered."""
     keys = np.full(capacity, _EMPTY, dtype=np.int64)
@@ -274,7 +279,7 @@ def _scan(origin, ends, a, capacity, cap):
     count = 0
     buf = np.empty((256, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        buf, n_free, hit, e = traced_ray(origin, ends[r], a, buf)
+        buf, n_free, hit, e = traced_ray(origin, ends[r], a, buf, surfaces[r])
         if 2 * (count + n_free + 1) > len(keys):
             while 2 * (count + n_free + 1) > len(keys):
                 keys, counts = _grow(keys, counts)
@@ -300,7 +305,7 @@ def _in(idx, lo_idx, hi_idx):
 
 
 @numba.njit(cache=True)
-def _scan_dense(origin, ends, a, box_lo, box_hi, cap, hit_wins):
+def _scan_dense(origin, ends, surfaces, a, box_lo, box_hi, cap, hit_wins):
     """As :func:`_scan`, with counts kept in a dense array over the index box [box_lo, box_hi).
 
     The box holds every voxel the scan can touch; its flat C-order indices sort
@@ -312,7 +317,7 @@ def _scan_dense(origin, ends, a, box_lo, box_hi, cap, hit_wins):
     dense = np.zeros(((box_hi[0] - box_lo[0]) * ny * nz, 2), dtype=np.uint8)
     no_buf = np.empty((0, 3), dtype=np.int64)
     for r in range(ends.shape[0]):
-        e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], a)
+        e, d, t0, t1, free_len, hit = _ray_setup(origin, ends[r], a, surfaces[r])
         if t1 > t0:      # the box lies within the bounds, so its test drops what the clip tolerance lets in
             _walk(origin, d, t0, t1, a.eps, free_len, no_buf, dense, box_lo, box_hi, cap, e)
         if hit and _in(e, box_lo, box_hi):
@@ -354,7 +359,7 @@ def ray_args(grid: VoxelGrid, max_range: float | None = None, free_margin: float
 
 def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
                 max_range: float | None = None, free_margin: float = 0.0, max_rays: int = 1,
-                hit_wins: bool = True):
+                hit_wins: bool = True, cut: np.ndarray | None = None):
     """The voxels one scan touches and its observations of each: sorted keys and count pairs.
 
     Every ray adds one free count to each voxel it crosses and one hit count to
@@ -379,6 +384,9 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
         Most counts of one class a voxel gets from this scan, in [1, 255].
     hit_wins : bool
         Drop the free count of voxels that also have a hit.
+    cut : (N,) bool or None
+        Rays cut short at something not to be mapped (a teammate's body): free
+        evidence up to the margin before their end points, and no hit.
 
     Returns
     -------
@@ -394,9 +402,10 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     if np.any(box_hi <= box_lo):
         return empty
     cap, hit_wins = np.uint8(max_rays), bool(hit_wins)
+    surfaces = np.ones(len(points), dtype=np.bool_) if cut is None else ~np.asarray(cut, dtype=np.bool_)
     if np.prod((box_hi - box_lo).astype(np.float64)) <= DENSE_SCAN_LIMIT:
-        return _scan_dense(origin, points, a, box_lo, box_hi, cap, hit_wins)
-    keys, set_keys, set_counts = _scan(origin, points, a, _initial_capacity(grid, origin, points, a.max_range), cap)
+        return _scan_dense(origin, points, surfaces, a, box_lo, box_hi, cap, hit_wins)
+    keys, set_keys, set_counts = _scan(origin, points, surfaces, a, _initial_capacity(grid, origin, points, a.max_range), cap)
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,
     # then look their counts up in the set.
     keys = np.sort(keys)

@@ -180,7 +180,10 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
     entropy gradient's. Views are occlusion-aware (:func:`rebuilt`), show at
     least ``ExploreParams.coverage_min_share`` of a cone unobserved, and are
     taken from :func:`reachable` candidates: those of N_Γ(x, r) as in eq.
-    (33), or of all Γ when none of those is worth it.
+    (33), or of all Γ when none of those is worth it. The view's unobserved
+    voxels are its targets: those the camera does not observe from it twice
+    (outside its real field, say) are not counted again
+    (:attr:`SelectionContext.ignore`), as for the views of the frontier.
     """
     return _best_coverage(rebuilt(ctx)) or _best_coverage(rebuilt(ctx, whole_map=True))
 
@@ -194,7 +197,7 @@ def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
         return None
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
     cost = cost_factor(ctx.travel(which, gaze), ctx.r)
-    unobserved = ~ctx.observed
+    unobserved = ~ctx.observed & ~ctx.ignored
     weights = np.stack([unobserved, unobserved & ctx.team_visible]).astype(np.float64)
     sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze)
     lam = non_redundancy(np.log2(ctx.map.bins) * sums[:, 1], ctx.params.xi_bits)
@@ -210,4 +213,4 @@ def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
     terms = {"coverage": float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
              "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0]),
              "shared_unobserved_voxels": float(sums[k, 1])}
-    return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k])
+    return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k], targets=ctx.view_keys(i, gaze[k], unobserved))

@@ -29,6 +29,7 @@ from entromap.explore.trace import SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
 from entromap.explore.visibility import check_visibility, visible_voxels
 from entromap.navigation import Obstacle, Path, PathField, Traversability
+from entromap.geometry import pack_keys, unpack_keys
 from entromap.pose import Pose
 from entromap.validate import positive
 
@@ -99,11 +100,14 @@ class SelectionContext:
     trace : SelectionTrace, optional
         Where strategies note their runner-up (:func:`~entromap.explore.selection.offer_runner_up`);
         None (the default) skips that bookkeeping.
+    ignore : collection of int
+        Packed keys of voxels the robot went to see and could not (:attr:`ignored`): strategies
+        that aim at unobserved voxels leave them out.
     """
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
-                 avoid_teammates: bool = True, trace: SelectionTrace | None = None):
+                 avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=()):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
@@ -130,6 +134,7 @@ class SelectionContext:
         if trace is not None and not isinstance(trace, SelectionTrace):
             raise ValueError(f"trace must be a SelectionTrace, got {type(trace).__name__}")
         self.trace = trace
+        self.ignore = np.fromiter(ignore, dtype=np.int64)
         if not all(isinstance(o, Obstacle) for o in self.obstacles):
             raise ValueError("obstacles must be entromap.navigation.Obstacle discs")
         self.grid = m.grid
@@ -174,6 +179,15 @@ class SelectionContext:
     def covered(self) -> np.ndarray:
         """Which voxels of the region are believed covered (:meth:`VoxelMap.observed_covered`)."""
         return self.map.dense_covered(self.lo, self.hi)
+
+    @cached_property
+    def ignored(self) -> np.ndarray:
+        """Which voxels of the region are in :attr:`ignore`."""
+        out = np.zeros(self.shape, dtype=bool)
+        local = unpack_keys(self.ignore) - self.lo
+        inside = np.all((local >= 0) & (local < self.shape), axis=1)
+        out[tuple(local[inside].T)] = True
+        return out
 
     @cached_property
     def blocked(self) -> np.ndarray | None:
@@ -239,7 +253,7 @@ class SelectionContext:
         return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
                                 self.params if params is None else params, search_radius=search_radius,
                                 body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates,
-                                trace=self.trace)
+                                trace=self.trace, ignore=self.ignore)
 
     # -- navigation over the robot's own map -------------------------------------------
     @property
@@ -426,13 +440,22 @@ class SelectionContext:
         centres = body_centre(self.candidates.centres[which], self.floor)
         return non_interference(self._gazes(which, gaze), centres, mates, flags, self.r)
 
+    def view_keys(self, i: int, gaze, where: np.ndarray) -> np.ndarray:
+        """Packed keys of the voxels of candidate ``i``'s visible region Z_i(Y_l), gazing along ``gaze``
+        (3,), where the dense mask ``where`` (over the region) holds."""
+        which, gaze = np.array([i]), np.reshape(gaze, (1, 3))
+        view = cone_mask(self.cone_table(which, gaze), self.candidates.local[i], int(self._axes(which, gaze)[0]),
+                         self.shape, self.blocked)
+        return pack_keys(np.argwhere(view & where) + self.lo)
+
     # -- the result -----------------------------------------------------------------------
-    def viewpoint(self, i: int, utility: float, terms: dict, gaze=None) -> Viewpoint:
-        """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) (or ``gaze`` (3,), in Γ) and the sensor pose on arrival."""
+    def viewpoint(self, i: int, utility: float, terms: dict, gaze=None, targets=None) -> Viewpoint:
+        """The Viewpoint of candidate ``i``: w(l), gaze p̂(l) (or ``gaze`` (3,), in Γ) and the sensor pose on
+        arrival; ``targets`` as :attr:`Viewpoint.targets`."""
         position = self.candidates.centres[i].copy()
         gaze = self._gazes(np.array([i]), None if gaze is None else np.reshape(gaze, (1, 3)))[0].copy()
         return self._viewpoint(position, gaze, utility, terms, self.candidates.index[i].copy(),
-                               self.body.base_of(position, float(np.arctan2(gaze[1], gaze[0]))))
+                               self.body.base_of(position, float(np.arctan2(gaze[1], gaze[0]))), targets)
 
     def viewpoint_from(self, base, gaze, utility: float, terms: dict, targets=None) -> Viewpoint:
         """The Viewpoint of the robot's base standing at ``base`` (2,) with its sensor (at its current

@@ -229,7 +229,7 @@ def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
     return Frontier3D(local, drop[tuple(local.T)] / (np.sqrt(2.0) * np.log2(ctx.map.bins)))
 
 
-def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_range: float | None = None) -> Viewpoint | None:
+def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float | None = None) -> Viewpoint | None:
     """Beyond the paper: the nearest place in all the map from which the camera sees the 3-D frontier.
 
     The places are the floor cells the robot's planner reaches with room for its
@@ -247,8 +247,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     pocket of a few unseen voxels is worth less than refining a view nearby,
     a doorway onto an unexplored room more.) With
     ``coordinate``, frontier voxels in a teammate's announced visible region W_i
-    (eq. 18) are left to it while others remain; ``ignore`` (packed voxel keys)
-    are left out — voxels the robot went to see and could not —, and so is what
+    (eq. 18) are left to it while others remain; the context's ``ignore`` (packed
+    voxel keys) are left out — voxels the robot went to see and could not —, and so is what
     the teammates' bodies stand on (:func:`standing_bodies`). None when no
     place sees any.
     """
@@ -260,8 +260,8 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, ignore=(), sensor_ran
     keep = np.ones(len(local), dtype=bool)
     if len(local) and ctx.teammates:
         keep &= ~standing_bodies(whole)[tuple(local.T)]
-    if len(local) and len(ignore):
-        keep &= ~np.isin(pack_keys(local + whole.lo), np.fromiter(ignore, dtype=np.int64))
+    if len(local):
+        keep &= ~whole.ignored[tuple(local.T)]
     if coordinate and keep.any():
         announced = whole.team_visible[tuple(local.T)]
         if not announced[keep].all():

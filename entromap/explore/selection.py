@@ -85,7 +85,8 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     obstacles : sequence of entromap.navigation.Obstacle
         More obstacles for the planner (see :class:`SelectionContext`).
     ignore : collection of int
-        Packed keys of voxels the fallback no longer tries to see.
+        Packed keys of voxels the robot went to see twice and did not: the views of the frontier
+        and the coverage baseline no longer aim at them.
     avoid_teammates : bool
         Whether the planner keeps out of the teammates' bodies (see :class:`SelectionContext`).
     sensor_range : float, optional
@@ -97,13 +98,13 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
     ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles,
-                           avoid_teammates=avoid_teammates, trace=trace)
+                           avoid_teammates=avoid_teammates, trace=trace, ignore=ignore)
     own = EQ33 if strategy in EQ33_STRATEGIES else BASELINE
     if trace is not None:
         trace.reset(strategy, own)
     vp, far = STRATEGIES[strategy](ctx), None
     if vp is None or (strategy in EQ33_STRATEGIES and ctx.params.frontier_views == "compete"):
-        far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), ignore, sensor_range)
+        far = view_frontier(ctx, strategy in TEAM_AWARE and bool(ctx.teammates), sensor_range)
     chosen = far if vp is None or (far is not None and far.utility > vp.utility) else vp
     if trace is not None:
         trace.settle(chosen, FRONTIER if chosen is far else own,

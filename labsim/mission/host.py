@@ -12,7 +12,7 @@ import threading
 
 import numpy as np
 
-from entromap.geometry import outside_bodies
+from entromap.geometry import cut_at_swept_bodies, standing_sweeps
 from entromap.map import VoxelMap
 
 
@@ -64,7 +64,7 @@ class MasterController:
 
 
 class MapCollector:
-    """The team map: every robot's batches, with points on any robot's body removed (true poses)."""
+    """The team map: every robot's batches, rays cut where they meet any robot's body (true poses)."""
 
     def __init__(self, voxel_map: VoxelMap, max_range: float):
         self.map = voxel_map
@@ -77,9 +77,9 @@ class MapCollector:
 
         The batch is traced once and the same scan also updates the collectors in ``also``.
         """
-        keep = outside_bodies(points, bodies)
-        if keep.any():
-            scan = self.map.scan(points[keep], origin, max_range=self.max_range)
+        if len(points):
+            ends, cut = cut_at_swept_bodies(points, origin, standing_sweeps(bodies))
+            scan = self.map.scan(ends, origin, max_range=self.max_range, cut=cut)
             for collector in (self, *also):
                 collector.map.integrate_scan(scan)
 

@@ -70,7 +70,14 @@ def announce(agent, sender, base_xy, sensor_z=SENSOR_Z, radius=0.2):
     agent.receive(Message(sender, 0.0, ViewpointAnnouncement(pose, 1.5, 0.5, radius, tuple(base_xy))))
 
 
-def test_points_on_a_teammates_body_are_dropped_up_to_its_sensor_with_the_margin():
+FAR = np.array([0.05, 0.6, 0.3])      # a sensor far from every body
+
+
+def cut_mask(agent, pts):
+    return agent.cut_at_team_bodies(pts, FAR)[1]
+
+
+def test_rays_to_a_teammates_body_are_cut_up_to_its_sensor_with_the_margin():
     agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), params=AgentParams(teammate_margin_m=0.05))
     announce(agent, 1, (2.0, 0.6))                              # radius 0.2, sensor at 0.35 m
     pts = np.array([[2.24, 0.6, 0.2],       # 0.24 m from its axis: inside radius + margin
@@ -78,19 +85,18 @@ def test_points_on_a_teammates_body_are_dropped_up_to_its_sensor_with_the_margin
                     [2.0, 0.6, 0.39],       # just above its sensor, within the margin
                     [2.0, 0.6, 0.45],       # above its sensor: a shelf over the robot, say
                     [1.0, 0.6, 0.2]])       # nowhere near it
-    kept = agent.drop_teammate_points(pts)
-    np.testing.assert_array_equal(kept, pts[[1, 3, 4]])
+    np.testing.assert_array_equal(cut_mask(agent, pts), [True, False, True, False, False])
 
 
-def test_a_teammates_new_announcement_moves_the_body_that_is_filtered():
+def test_a_teammates_new_announcement_moves_the_body_that_cuts_rays():
     agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
     announce(agent, 1, (2.0, 0.6))
     announce(agent, 1, (3.0, 0.6))                              # it has moved on
     pts = np.array([[2.0, 0.6, 0.2], [3.0, 0.6, 0.2]])
-    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[:1])
+    np.testing.assert_array_equal(cut_mask(agent, pts), [False, True])
 
 
-def test_points_on_a_teammates_way_to_its_announced_viewpoint_are_dropped():
+def test_rays_to_a_teammates_way_to_its_announced_viewpoint_are_cut():
     agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
     mate = Pose([3.1, 0.6, SENSOR_Z])                           # its base will stand at (3.0, 0.6)
     agent.receive(Message(1, 0.0, ViewpointAnnouncement(mate, 1.5, 0.5, 0.2, (2.0, 0.6))))
@@ -98,7 +104,7 @@ def test_points_on_a_teammates_way_to_its_announced_viewpoint_are_dropped():
                     [3.0, 0.6, 0.2],        # where it goes
                     [2.5, 0.95, 0.2],       # 0.35 m beside its way
                     [3.4, 0.6, 0.2]])       # beyond where it goes
-    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[[2, 3]])
+    np.testing.assert_array_equal(cut_mask(agent, pts), [True, True, False, False])
 
 
 def test_a_teammates_scan_of_the_robot_leaves_no_obstacle_where_it_stands():
@@ -106,7 +112,7 @@ def test_a_teammates_scan_of_the_robot_leaves_no_obstacle_where_it_stands():
     vp, _ = agent.select_next(HERE)
     base = vp.path.waypoints[0]
     pts = np.array([[*base, 0.3], [base[0], base[1] + 0.4, 0.3], [*base, 0.6]])   # on it, beside it, above it
-    np.testing.assert_array_equal(agent.drop_teammate_points(pts), pts[1:])
+    np.testing.assert_array_equal(cut_mask(agent, pts), [True, False, False])
 
 
 def hits_on(point, n=5):
@@ -128,17 +134,29 @@ def test_a_teammate_seen_in_a_batch_does_not_become_an_obstacle_in_the_map(via):
             agent.receive(Message(1, 0.0, MeasurementBatch(origin.position, hits_on(body))))
         maps[mate_announced] = agent.map
     assert maps[False].expected_coverage(body[None])[0] > 0.5   # without the announcement: an obstacle
-    assert len(maps[True]) == 0                                  # with it: nothing integrated at all
+    assert maps[True].expected_coverage(body[None])[0] == 0.5   # with it: the body is left unobserved,
+    before = np.array([[1.55, 0.65, 0.25]])                      # and the free space before it is kept
+    assert maps[True].expected_coverage(before)[0] < 0.5
+    assert maps[True].expected_coverage(before)[0] == pytest.approx(maps[False].expected_coverage(before)[0])
 
 
 def test_a_swept_body_covers_its_whole_segment_and_a_standing_one_its_disc():
-    from entromap.geometry import outside_bodies, outside_swept_bodies
+    from entromap.geometry import outside_swept_bodies, standing_sweeps
     pts = np.array([[0.0, 0.0, 0.1], [1.0, 0.1, 0.1], [2.0, 0.0, 0.1], [2.3, 0.0, 0.1], [1.0, 0.3, 0.1],
                     [1.0, 0.0, 0.5]])
     keep = outside_swept_bodies(pts, [((0.0, 0.0), (2.0, 0.0), 0.2, 0.4)])
     np.testing.assert_array_equal(keep, [False, False, False, True, True, True])
-    np.testing.assert_array_equal(outside_bodies(pts, [((1.0, 0.0), 0.2, 0.4)]),
+    np.testing.assert_array_equal(outside_swept_bodies(pts, standing_sweeps([((1.0, 0.0), 0.2, 0.4)])),
                                   [True, False, True, True, True, True])
+
+
+def test_a_ray_into_a_body_is_cut_where_it_enters():
+    from entromap.geometry import cut_at_swept_bodies, standing_sweeps
+    pts = np.array([[1.0, 0.0, 0.1], [1.0, 0.5, 0.1]])            # into the body; beside it
+    ends, cut = cut_at_swept_bodies(pts, [0.0, 0.0, 0.1], standing_sweeps([((1.0, 0.0), 0.2, 0.4)]))
+    np.testing.assert_array_equal(cut, [True, False])
+    np.testing.assert_allclose(ends, [[0.8, 0.0, 0.1], [1.0, 0.5, 0.1]], atol=1e-5)
+    assert ends[0, 0] < 0.8                                       # just before the body, not in it
 
 
 def pocket_map() -> VoxelMap:

@@ -129,6 +129,16 @@ def test_bad_input_raises_and_leaves_map_unchanged(points, origin, message):
     np.testing.assert_array_equal(m.arrays()["counts"], before[1])
 
 
+@pytest.mark.parametrize("cut", [np.array([True, False]), np.array([1]), np.array([[True]])])
+def test_a_cut_flag_per_ray_is_required_and_a_wrong_one_leaves_the_map_unchanged(cut):
+    m = bounded_map()
+    m.integrate(END, ORIGIN)
+    before = m.arrays()["counts"].copy()
+    with pytest.raises(ValueError, match="cut must be 1 bools"):
+        m.integrate(END, ORIGIN, cut=cut)
+    np.testing.assert_array_equal(m.arrays()["counts"], before)
+
+
 @pytest.mark.parametrize("kwargs", [dict(voxel_size=0), dict(voxel_size=-0.1), dict(voxel_size=float("nan")),
                                     dict(bins=1), dict(bounds=((0, 0, 0), (1, 0, 1))), dict(bounds=((0, 0), (1, 1)))])
 def test_bad_construction_raises(kwargs):

@@ -111,6 +111,15 @@ def test_free_margin_withholds_free_evidence_near_end():
     assert c1[-1].tolist() == HIT_ONLY
 
 
+def test_a_cut_ray_gives_the_free_evidence_of_a_hit_and_no_hit():
+    grid = VoxelGrid(0.1)
+    o, e = np.array([0.05, 0.05, 0.05]), np.array([[1.05, 0.05, 0.05]])
+    k_hit, c_hit = scan_voxels(grid, o, e, free_margin=0.3)
+    k_cut, c_cut = scan_voxels(grid, o, e, free_margin=0.3, cut=np.array([True]))
+    np.testing.assert_array_equal(k_cut, k_hit[:-1])        # all but the end voxel
+    assert np.all(c_cut == FREE_ONLY)
+
+
 @pytest.mark.parametrize("bounds", [None, ((-1, -1, -1), (1.5, 1.5, 1.5))])
 @pytest.mark.parametrize("max_range", [None, 1.2])
 @pytest.mark.parametrize("max_rays, hit_wins", [(1, True), (4, False)])
@@ -122,9 +131,10 @@ def test_hash_and_dense_scans_agree(monkeypatch, bounds, max_range, max_rays, hi
     origin = rng.uniform(-0.5, 0.5, 3)
     pts = origin + rng.normal(size=(3000, 3)) * rng.uniform(0.1, 2.0, (3000, 1))
     pts[:50] = np.round(pts[:50], 1)                       # ends on voxel faces and corners
-    dense = scan_voxels(grid, origin, pts, max_range, 0.05, max_rays, hit_wins)
+    cut = rng.random(len(pts)) < 0.1
+    dense = scan_voxels(grid, origin, pts, max_range, 0.05, max_rays, hit_wins, cut)
     monkeypatch.setattr(rt, "DENSE_SCAN_LIMIT", 0)
-    hashed = scan_voxels(grid, origin, pts, max_range, 0.05, max_rays, hit_wins)
+    hashed = scan_voxels(grid, origin, pts, max_range, 0.05, max_rays, hit_wins, cut)
     np.testing.assert_array_equal(dense[0], hashed[0])
     np.testing.assert_array_equal(dense[1], hashed[1])
     assert len(dense[0]) > 1000

@@ -127,6 +127,15 @@ def test_coverage_looks_into_unobserved_space(half_map):
     assert 0 < vp.terms["coverage"] <= 1 and vp.utility > 0
 
 
+def test_coverage_aims_at_its_views_unobserved_voxels_and_not_at_those_given_up_on(half_map):
+    pose = Pose([1.05, 1.25, 0.35], yaw=np.pi)
+    first = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")
+    assert len(first.targets) == first.terms["unobserved_voxels"] > 100   # what it counted, it aims at
+    again = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage", ignore=set(first.targets.tolist()))
+    assert again is None or not np.isin(again.targets, first.targets).any()
+    assert again is None or not (np.allclose(again.position, first.position) and np.allclose(again.gaze, first.gaze))
+
+
 def test_coverage_avoids_a_teammates_view(half_map):
     pose = Pose([1.05, 1.25, 0.35])
     alone = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")

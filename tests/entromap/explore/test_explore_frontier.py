@@ -57,7 +57,8 @@ def test_frontier_voxels_given_up_on_are_left_out():
     ctx = SelectionContext(m, Pose([0.55, 0.65, 0.35]), 1.0, ALPHA)
     every = pack_keys(frontier_voxels(SelectionContext(m, ctx.pose, 1.0, ALPHA, search_radius=7.0)).local
                       + ctx.grid.lo_index)
-    assert view_frontier(ctx, coordinate=False, ignore=set(every.tolist())) is None
+    assert view_frontier(SelectionContext(m, ctx.pose, 1.0, ALPHA, ignore=set(every.tolist())),
+                         coordinate=False) is None
 
 
 def test_the_robot_gives_up_on_voxels_it_went_to_see_and_did_not_then_is_done():
