@@ -194,7 +194,10 @@ class SurveyController:
                                   params=explore, strategy=self.strategy, body=self.body,
                                   obstacles=[] if forget else self.obstacles, ignore=self.unseeable,
                                   avoid_teammates=avoid, sensor_range=self.params.max_range_m, trace=trace)
-            if vp is not None and vp.path is not None and not (forget and self._refused(sensor_pose, vp)):
+            if vp is not None and vp.path is not None and forget and self._refused(sensor_pose, vp):
+                if trace is not None:
+                    trace.refuse()
+            elif vp is not None and vp.path is not None:
                 if forget:
                     self.obstacles = []
                 break

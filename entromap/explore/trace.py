@@ -33,6 +33,7 @@ EQ33, BASELINE, FRONTIER = "eq33", "baseline", "frontier"
 search, or :func:`~entromap.explore.frontier.view_frontier`."""
 NOTHING = "nothing to do: no candidate of positive utility and no reachable view of the frontier"
 NO_PATH = "no path to the chosen viewpoint"
+REFUSED = "refused: it puts the base nearer a sonar echo than the platform was just stopped"
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,10 @@ class SelectionTrace:
             self.reason = NOTHING
         elif chosen.path is None:
             self.reason = NO_PATH
+
+    def refuse(self) -> None:
+        """The robot would not take the choice (:data:`REFUSED`); it stays in the row, for the record."""
+        self.reason = REFUSED
 
     def row(self, time_s: float, robot: int) -> list:
         """The selection as a row of :data:`SELECTION_COLUMNS` (None where a column does not apply)."""

@@ -219,3 +219,16 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
     def going(dx):
         return dataclasses.replace(vp, path=Path(np.array([start, start + [dx, 0.0]]), dx))
     assert agent._refused(HERE, going(0.1)) and not agent._refused(HERE, going(0.9))
+
+
+def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
+    from entromap.explore.trace import REFUSED, SelectionTrace
+    from entromap.navigation import Obstacle
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
+    start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
+    agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]   # just stopped by it
+    trace = SelectionTrace()
+    vp, _ = agent.select_next(HERE, trace)
+    assert vp is None and agent.done
+    assert trace.reason == REFUSED
+    assert trace.row(0.0, 0)[4] > start[0]                      # the refused spot, past the echo
