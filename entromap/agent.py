@@ -25,7 +25,7 @@ from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import cut_at_swept_bodies, pack_keys
+from entromap.geometry import cut_at_swept_bodies, distance_to_segment, pack_keys
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
@@ -36,6 +36,8 @@ from entromap.validate import integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
+APPROACH_TOLERANCE_M = 1e-6
+"""How much nearer a sonar echo than where the platform stopped a way may pass and not count as nearer."""
 
 
 @dataclass(frozen=True)
@@ -148,13 +150,21 @@ class SurveyController:
             self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
 
     def _refused(self, sensor_pose: Pose, vp: Viewpoint) -> bool:
-        """Whether ``vp`` puts the base nearer a sonar echo beside the robot than its memory of the echo
-        lets the planner go (with no margin): where the platform just stopped it short."""
+        """Whether the way to ``vp`` takes the base nearer a sonar echo beside the robot than the platform
+        was stopped (than its memory of the echo lets the planner go with no margin, or than the base
+        stands now, if nearer): where the platform just stopped it short, and would again."""
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
-        goal = vp.path.waypoints[-1]
+        way = np.vstack([here, vp.path.waypoints[1:]])
         beside = self.body.radius_m + self.explore.standoff_m + self.map.voxel_size
-        return any(np.hypot(*(here - o.xy)) - o.radius_m <= beside
-                   and np.hypot(*(goal - o.xy)) < o.radius_m + self.body.radius_m for o in self.obstacles)
+        for o in self.obstacles:
+            now = float(np.hypot(*(here - o.xy)))
+            if now - o.radius_m > beside:
+                continue
+            nearest = min(float(distance_to_segment(np.reshape(o.xy, (1, 2)), a, b)[0])
+                          for a, b in zip(way[:-1], way[1:])) if len(way) > 1 else now
+            if nearest < min(now, o.radius_m + self.body.radius_m) - APPROACH_TOLERANCE_M:
+                return True
+        return False
 
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a
@@ -181,14 +191,15 @@ class SurveyController:
         So whenever its plain selection finds nothing (a done robot's too, every poll), a robot
         tries without the first, then through the second (its platform stops short of a teammate
         still there), then with no margin (``standoff_m = 0``: its platform stops where the body
-        does not fit). Without its sonar memory it may not choose a spot its sonars just refused (one
-        nearer an echo beside it than the memory lets the planner go): it would choose it again,
-        cycle after cycle. ``trace`` is filled with the last of those selections
+        does not fit), first with its sonar memory, then without. Without the memory it may not
+        choose a way its sonars just refused (one passing nearer an echo beside it than where the
+        platform stopped): it would choose it again, cycle after cycle. ``trace`` is filled with the last of those selections
         (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
+        tight = replace(self.explore, standoff_m=0.0)
         attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
-                    (True, False, replace(self.explore, standoff_m=0.0))]
+                    (False, False, tight), (True, False, tight)]
         for forget, avoid, explore in attempts:
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=explore, strategy=self.strategy, body=self.body,

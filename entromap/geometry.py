@@ -126,13 +126,17 @@ def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     """Which points lie outside every body swept along a floor segment ``(xy start, xy end, radius, top z)``:
     farther than the radius from the segment, or above the top."""
     keep = np.ones(len(points), dtype=bool)
-    xy = points[:, :2]
     for start, end, radius, top in sweeps:
-        a, d = np.asarray(start, dtype=np.float64), np.asarray(end, dtype=np.float64) - start
-        t = np.clip((xy - a) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
-        near = np.hypot(*(xy - a - t[:, None] * d).T) < radius
-        keep &= ~(near & (points[:, 2] <= top))
+        keep &= ~((distance_to_segment(points[:, :2], start, end) < radius) & (points[:, 2] <= top))
     return keep
+
+
+def distance_to_segment(xy: np.ndarray, start, end) -> np.ndarray:
+    """Distance of each floor point ``xy`` (N, 2) to the segment from ``start`` to ``end`` (2,), m."""
+    a = np.asarray(start, dtype=np.float64)
+    d = np.asarray(end, dtype=np.float64) - a
+    t = np.clip((xy - a) @ d / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return np.hypot(*(xy - a - t[:, None] * d).T)
 
 
 BISECTIONS = 20

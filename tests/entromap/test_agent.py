@@ -212,13 +212,16 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
     agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
     vp, _ = agent.select_next(HERE)
     assert vp is not None and not agent.done and agent.obstacles == []
-    # But a spot nearer an echo beside the robot than where its sonars just stopped it is refused,
-    # whichever attempt chose it; a spot beyond it is not.
+    # But a way nearer an echo beside the robot than where its sonars just stopped it is refused,
+    # whichever attempt chose it: to a spot nearer, or past it to one beyond. A way round it is not.
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
     agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]
-    def going(dx):
-        return dataclasses.replace(vp, path=Path(np.array([start, start + [dx, 0.0]]), dx))
-    assert agent._refused(HERE, going(0.1)) and not agent._refused(HERE, going(0.9))
+    def going(*legs):
+        return dataclasses.replace(vp, path=Path(start + np.array([(0.0, 0.0), *legs]), 1.0))
+    assert agent._refused(HERE, going((0.1, 0.0)))
+    assert agent._refused(HERE, going((0.4, 0.15), (0.9, 0.0)))                   # grazing it
+    assert not agent._refused(HERE, going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0)))   # round it
+    assert not agent._refused(HERE, going((-0.5, 0.0)))                          # away from it
 
 
 def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
@@ -226,9 +229,23 @@ def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
     from entromap.navigation import Obstacle
     agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
-    agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]   # just stopped by it
+    agent.obstacles = [Obstacle((start[0] + 0.6, start[1]), 0.6 - agent.body.radius_m)]   # walls it off
     trace = SelectionTrace()
     vp, _ = agent.select_next(HERE, trace)
     assert vp is None and agent.done
     assert trace.reason == REFUSED
     assert trace.row(0.0, 0)[4] > start[0]                      # the refused spot, past the echo
+
+
+def test_with_no_margin_a_robot_goes_round_a_remembered_echo_before_it_forgets_the_echo():
+    from entromap.geometry import distance_to_segment
+    from entromap.navigation import Obstacle
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
+    start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
+    echo = Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)    # leaves a gap only with no margin
+    agent.obstacles = [echo]
+    vp, _ = agent.select_next(HERE)
+    assert vp is not None and agent.obstacles == [echo]
+    way = np.vstack([start, vp.path.waypoints[1:]])
+    nearest = min(distance_to_segment(np.reshape(echo.xy, (1, 2)), a, b)[0] for a, b in zip(way[:-1], way[1:]))
+    assert nearest >= 0.4 - np.sqrt(2) * EPS        # round it, to within a cell of the planner's grid
