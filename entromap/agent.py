@@ -149,11 +149,11 @@ class SurveyController:
         else:
             self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
 
-    def _refused(self, sensor_pose: Pose, vp: Viewpoint) -> bool:
+    def _refused(self, here: np.ndarray, vp: Viewpoint) -> bool:
         """Whether the way to ``vp`` takes the base nearer a sonar echo beside the robot than the platform
         was stopped (than its memory of the echo lets the planner go with no margin, or than the base
-        stands now, if nearer): where the platform just stopped it short, and would again."""
-        here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
+        stands now, if nearer): where the platform just stopped it short, and would again. ``here``: where
+        the base stands, (x, y) m."""
         way = np.vstack([here, vp.path.waypoints[1:]])
         beside = self.body.radius_m + self.explore.standoff_m + self.map.voxel_size
         for o in self.obstacles:
@@ -197,6 +197,7 @@ class SurveyController:
         (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
+        here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         tight = replace(self.explore, standoff_m=0.0)
         attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
                     (False, False, tight), (True, False, tight)]
@@ -205,7 +206,7 @@ class SurveyController:
                                   params=explore, strategy=self.strategy, body=self.body,
                                   obstacles=[] if forget else self.obstacles, ignore=self.unseeable,
                                   avoid_teammates=avoid, sensor_range=self.params.max_range_m, trace=trace)
-            if vp is not None and vp.path is not None and forget and self._refused(sensor_pose, vp):
+            if vp is not None and vp.path is not None and forget and self._refused(here, vp):
                 if trace is not None:
                     trace.refuse()
             elif vp is not None and vp.path is not None:
@@ -214,7 +215,6 @@ class SurveyController:
                 break
             vp = None
         was_done, self.done = self.done, vp is None or vp.path is None
-        here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)
         at = (float(here[0]), float(here[1]))
         self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]
         if self.done:

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from entromap.explore.context import SelectionContext
-from entromap.explore.selection import _entropy_gradient, register_strategy
+from entromap.explore.selection import eq33_choice, register_strategy
 from entromap.explore.viewpoint import Viewpoint
 
 
@@ -50,6 +50,6 @@ def partitioned(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) without λ and η over the robot's part of the floor (:func:`own_part`), else over
     all of N_Γ(x, r)."""
     if not ctx.teammates:
-        return _entropy_gradient(ctx, coordinate=False)
-    vp = _entropy_gradient(ctx, coordinate=False, within=own_part(ctx))
-    return vp if vp is not None else _entropy_gradient(ctx, coordinate=False)
+        return eq33_choice(ctx, coordinate=False)
+    vp = eq33_choice(ctx, coordinate=False, within=own_part(ctx))
+    return vp if vp is not None else eq33_choice(ctx, coordinate=False)

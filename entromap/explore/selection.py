@@ -134,7 +134,7 @@ def utility(gradient: ArrayLike, lam: ArrayLike, rho: ArrayLike, eta: ArrayLike,
 @register_strategy("coordinated")
 def coordinated(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) with non-redundancy, reachability through the team, and non-interference."""
-    return _entropy_gradient(ctx, coordinate=True)
+    return eq33_choice(ctx, coordinate=True)
 
 
 @register_strategy("coordinated-drop")
@@ -144,7 +144,7 @@ def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     (:attr:`SelectionContext.team_drop_weights`) rather than its whole entropy. A teammate's scan
     takes only that much of what this robot's view would learn there: under the default evidence
     1.1 bits of an unexplored voxel's 7, less once it is observed, so overlap costs what it wastes."""
-    return _entropy_gradient(ctx, coordinate=True, weights=ctx.team_drop_weights)
+    return eq33_choice(ctx, coordinate=True, weights=ctx.team_drop_weights)
 
 
 @register_strategy("coordinated-occlusion-aware")
@@ -155,17 +155,17 @@ def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     λ and η count only space a camera can see, not the inside of a shelf or the room behind a wall."""
     seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))
     seen.path_field = ctx.path_field       # the same floor: planned once
-    return _entropy_gradient(seen, coordinate=True)
+    return eq33_choice(seen, coordinate=True)
 
 
 @register_strategy("uncoordinated", team_aware=False)
 def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
-    return _entropy_gradient(ctx, coordinate=False)
+    return eq33_choice(ctx, coordinate=False)
 
 
-def _entropy_gradient(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None,
-                      within: np.ndarray | None = None) -> Viewpoint | None:
+def eq33_choice(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None,
+                within: np.ndarray | None = None) -> Viewpoint | None:
     """Eq. (33) over N_Γ(x, r), or over the candidates ``within`` (bool) of it, or None when no candidate
     has positive utility; λ's mutual information is the cone sum of ``weights``
     (:attr:`SelectionContext.team_weights`, eq. 9, by default)."""

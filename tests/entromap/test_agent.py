@@ -218,10 +218,10 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
     agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]
     def going(*legs):
         return dataclasses.replace(vp, path=Path(start + np.array([(0.0, 0.0), *legs]), 1.0))
-    assert agent._refused(HERE, going((0.1, 0.0)))
-    assert agent._refused(HERE, going((0.4, 0.15), (0.9, 0.0)))                   # grazing it
-    assert not agent._refused(HERE, going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0)))   # round it
-    assert not agent._refused(HERE, going((-0.5, 0.0)))                          # away from it
+    assert agent._refused(start, going((0.1, 0.0)))
+    assert agent._refused(start, going((0.4, 0.15), (0.9, 0.0)))                   # grazing it
+    assert not agent._refused(start, going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0)))   # round it
+    assert not agent._refused(start, going((-0.5, 0.0)))                          # away from it
 
 
 def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
