@@ -38,6 +38,8 @@ FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
 APPROACH_TOLERANCE_M = 1e-6
 """How much nearer a sonar echo than where the platform stopped a way may pass and not count as nearer."""
+ECHO_TRIES = 2
+"""Stops at one sonar echo after which no way past it is taken without the sonar memory."""
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,7 @@ class SurveyController:
         self.alpha = self.params.initial_alpha_rad
         self.teammates: dict[int, Teammate] = {}
         self.obstacles: list[Obstacle] = []
+        self._stops: list = []      # [x, y, stops]: how often the sonars stopped the platform at each echo, kept
         self.unseeable: set[int] = set()
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
@@ -143,6 +146,11 @@ class SurveyController:
             gap = float(np.hypot(*(xy - np.asarray(stopped_at, dtype=np.float64).reshape(2))))
             radius = max(radius, gap - self.body.radius_m)
         near = [k for k, o in enumerate(self.obstacles) if np.hypot(*(xy - o.xy)) <= 0.5 * self.map.voxel_size]
+        seen = [e for e in self._stops if np.hypot(xy[0] - e[0], xy[1] - e[1]) <= 0.5 * self.map.voxel_size]
+        if seen:
+            seen[0][2] += 1
+        else:
+            self._stops.append([float(xy[0]), float(xy[1]), 1])
         if near:
             k = near[0]
             self.obstacles[k] = Obstacle(self.obstacles[k].xy, max(radius, self.obstacles[k].radius_m))
@@ -152,19 +160,27 @@ class SurveyController:
     def _refused(self, here: np.ndarray, vp: Viewpoint) -> bool:
         """Whether the way to ``vp`` takes the base nearer a sonar echo beside the robot than the platform
         was stopped (than its memory of the echo lets the planner go with no margin, or than the base
-        stands now, if nearer): where the platform just stopped it short, and would again. ``here``: where
-        the base stands, (x, y) m."""
+        stands now, if nearer): where the platform just stopped it short, and would again. Past an echo
+        that stopped the platform fewer than :data:`ECHO_TRIES` times only the goal counts: the memory
+        is a disc about the echo, wider than what stopped the platform head-on, so a way past it
+        sideways may well be clear. ``here``: where the base stands, (x, y) m."""
         way = np.vstack([here, vp.path.waypoints[1:]])
         beside = self.body.radius_m + self.explore.standoff_m + self.map.voxel_size
         for o in self.obstacles:
             now = float(np.hypot(*(here - o.xy)))
             if now - o.radius_m > beside:
                 continue
-            nearest = min(float(distance_to_segment(np.reshape(o.xy, (1, 2)), a, b)[0])
-                          for a, b in zip(way[:-1], way[1:])) if len(way) > 1 else now
+            legs = list(zip(way[:-1], way[1:])) if self._stops_at(o.xy) >= ECHO_TRIES else [(way[-1], way[-1])]
+            nearest = min((float(distance_to_segment(np.reshape(o.xy, (1, 2)), a, b)[0]) for a, b in legs),
+                          default=now)
             if nearest < min(now, o.radius_m + self.body.radius_m) - APPROACH_TOLERANCE_M:
                 return True
         return False
+
+    def _stops_at(self, xy) -> int:
+        """How often the sonars stopped the platform at the echo ``xy``."""
+        near = 0.5 * self.map.voxel_size
+        return max((int(n) for x, y, n in self._stops if np.hypot(xy[0] - x, xy[1] - y) <= near), default=0)
 
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a
@@ -192,9 +208,9 @@ class SurveyController:
         tries without the first, then through the second (its platform stops short of a teammate
         still there), then with no margin (``standoff_m = 0``: its platform stops where the body
         does not fit), first with its sonar memory, then without. Without the memory it may not
-        choose a way its sonars just refused (one passing nearer an echo beside it than where the
-        platform stopped): it would choose it again, cycle after cycle. ``trace`` is filled with the last of those selections
-        (:mod:`entromap.explore.trace`).
+        choose a spot its sonars just refused, nor, once they refused it twice, a way past it
+        (:meth:`_refused`): it would choose it again, cycle after cycle. ``trace`` is filled with
+        the last of those selections (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]

@@ -405,7 +405,8 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     surfaces = np.ones(len(points), dtype=np.bool_) if cut is None else ~np.asarray(cut, dtype=np.bool_)
     if np.prod((box_hi - box_lo).astype(np.float64)) <= DENSE_SCAN_LIMIT:
         return _scan_dense(origin, points, surfaces, a, box_lo, box_hi, cap, hit_wins)
-    keys, set_keys, set_counts = _scan(origin, points, surfaces, a, _initial_capacity(grid, origin, points, a.max_range), cap)
+    capacity = _initial_capacity(grid, origin, points, a.max_range)
+    keys, set_keys, set_counts = _scan(origin, points, surfaces, a, capacity, cap)
     # np.sort of bare int64 is several times faster than an argsort: sort the keys,
     # then look their counts up in the set.
     keys = np.sort(keys)

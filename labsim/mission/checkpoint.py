@@ -5,7 +5,7 @@ with more members beside it: each robot's own map (``robot<i>_``) and the map co
 maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
 flight on the bus (``bus``), and everything else as JSON (``state``): the configuration, the event
 queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
-teammates, sonar obstacles, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
+teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
 counters and queue, the odometry fallback, the fractions reached, the state of every random
 stream and, in a traced mission, the selections so far. What the mission recomputes from the
 configuration (the PyBullet world, ground truth, scorer, range cameras) is not stored. It is written
@@ -169,7 +169,7 @@ def _agent_state(agent) -> dict:
     return {"r": agent.r, "alpha": agent.alpha, "done": agent.done,
             "teammates": [[j, [*m.pose.position.tolist(), m.pose.yaw, m.pose.pitch, m.pose.roll], m.r, m.alpha,
                            m.body_radius, m.position.tolist()] for j, m in agent.teammates.items()],
-            "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles],
+            "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles], "stops": agent._stops,
             "unseeable": sorted(agent.unseeable), "tries": [[k, v] for k, v in agent._tries.items()],
             "aimed_at": agent._aimed_at.tolist(),
             "route": [list(p) for p in agent._route]}
@@ -180,6 +180,7 @@ def _restore_agent(agent, s: dict) -> None:
     agent.teammates = {int(j): Teammate(Pose(np.array(p[:3]), *p[3:]), r, alpha, radius, np.array(xy))
                        for j, p, r, alpha, radius, xy in s["teammates"]}
     agent.obstacles = [Obstacle((float(x), float(y)), float(r)) for x, y, r in s["obstacles"]]
+    agent._stops = [[float(x), float(y), int(n)] for x, y, n in s["stops"]]
     agent.unseeable = {int(k) for k in s["unseeable"]}
     agent._tries = {int(k): int(v) for k, v in s["tries"]}
     agent._aimed_at = np.array(s["aimed_at"], dtype=np.int64)

@@ -212,24 +212,30 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
     agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
     vp, _ = agent.select_next(HERE)
     assert vp is not None and not agent.done and agent.obstacles == []
-    # But a way nearer an echo beside the robot than where its sonars just stopped it is refused,
-    # whichever attempt chose it: to a spot nearer, or past it to one beyond. A way round it is not.
+    # But a spot nearer an echo beside the robot than where its sonars just stopped it is refused; once
+    # they stopped it there twice, so is any way nearer it (a way past it sideways may be clear, once).
+    # A way round it or away from it never is.
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
-    agent.obstacles = [Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)]
+    echo = (start[0] + 0.4, start[1])
+    agent.note_obstacle(echo, start)
+    assert agent.obstacles == [Obstacle(echo, 0.4 - agent.body.radius_m)]
     def going(*legs):
         return dataclasses.replace(vp, path=Path(start + np.array([(0.0, 0.0), *legs]), 1.0))
+    grazing, away = going((0.4, 0.15), (0.9, 0.0)), going((-0.5, 0.0))
+    round_it = going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0))
     assert agent._refused(start, going((0.1, 0.0)))
-    assert agent._refused(start, going((0.4, 0.15), (0.9, 0.0)))                   # grazing it
-    assert not agent._refused(start, going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0)))   # round it
-    assert not agent._refused(start, going((-0.5, 0.0)))                          # away from it
+    assert not agent._refused(start, grazing)
+    agent.note_obstacle(echo, start)
+    assert agent._refused(start, going((0.1, 0.0))) and agent._refused(start, grazing)
+    assert not agent._refused(start, round_it) and not agent._refused(start, away)
 
 
 def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
     from entromap.explore.trace import REFUSED, SelectionTrace
-    from entromap.navigation import Obstacle
     agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
-    agent.obstacles = [Obstacle((start[0] + 0.6, start[1]), 0.6 - agent.body.radius_m)]   # walls it off
+    for _ in range(2):                          # stopped twice at an echo that walls the corridor off
+        agent.note_obstacle((start[0] + 0.6, start[1]), start)
     trace = SelectionTrace()
     vp, _ = agent.select_next(HERE, trace)
     assert vp is None and agent.done
