@@ -145,8 +145,8 @@ class SurveyController:
         if stopped_at is not None:
             gap = float(np.hypot(*(xy - np.asarray(stopped_at, dtype=np.float64).reshape(2))))
             radius = max(radius, gap - self.body.radius_m)
-        near = [k for k, o in enumerate(self.obstacles) if np.hypot(*(xy - o.xy)) <= 0.5 * self.map.voxel_size]
-        seen = [e for e in self._stops if np.hypot(xy[0] - e[0], xy[1] - e[1]) <= 0.5 * self.map.voxel_size]
+        near = [k for k, o in enumerate(self.obstacles) if self._same_echo(xy, o.xy)]
+        seen = [e for e in self._stops if self._same_echo(xy, e[:2])]
         if seen:
             seen[0][2] += 1
         else:
@@ -179,8 +179,11 @@ class SurveyController:
 
     def _stops_at(self, xy) -> int:
         """How often the sonars stopped the platform at the echo ``xy``."""
-        near = 0.5 * self.map.voxel_size
-        return max((int(n) for x, y, n in self._stops if np.hypot(xy[0] - x, xy[1] - y) <= near), default=0)
+        return max((int(n) for x, y, n in self._stops if self._same_echo(xy, (x, y))), default=0)
+
+    def _same_echo(self, a, b) -> bool:
+        """Whether two echo positions (x, y) lie within half a voxel: one echo, ranged twice."""
+        return bool(np.hypot(a[0] - b[0], a[1] - b[1]) <= 0.5 * self.map.voxel_size)
 
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a
@@ -222,13 +225,13 @@ class SurveyController:
                                   params=explore, strategy=self.strategy, body=self.body,
                                   obstacles=[] if forget else self.obstacles, ignore=self.unseeable,
                                   avoid_teammates=avoid, sensor_range=self.params.max_range_m, trace=trace)
-            if vp is not None and vp.path is not None and forget and self._refused(here, vp):
+            if vp is not None and vp.path is not None:
+                if not (forget and self._refused(here, vp)):
+                    if forget:
+                        self.obstacles = []
+                    break
                 if trace is not None:
                     trace.refuse()
-            elif vp is not None and vp.path is not None:
-                if forget:
-                    self.obstacles = []
-                break
             vp = None
         was_done, self.done = self.done, vp is None or vp.path is None
         at = (float(here[0]), float(here[1]))
