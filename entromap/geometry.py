@@ -8,6 +8,9 @@ orders voxels by x, then y, then z.
 """
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from entromap.validate import positive
@@ -94,6 +97,8 @@ class VoxelGrid:
         """Every point's voxel index must fit a key (|index| within 2**20), or keys of distant voxels
         would wrap onto near ones: a ValueError otherwise, before anything uses them."""
         scaled = np.asarray(points, dtype=np.float64).reshape(-1, 3) / self.voxel_size
+        if len(scaled) and scaled.min() >= -KEY_OFFSET and scaled.max() < KEY_OFFSET:
+            return                            # the common case, in two reductions (NaN fails both)
         bad = ~np.all((scaled >= -KEY_OFFSET) & (scaled < KEY_OFFSET), axis=1)
         if bad.any():
             first = np.asarray(points, dtype=np.float64).reshape(-1, 3)[np.argmax(bad)]
@@ -125,9 +130,24 @@ def standing_sweeps(bodies) -> list:
 def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     """Which points lie outside every body swept along a floor segment ``(xy start, xy end, radius, top z)``:
     farther than the radius from the segment, or above the top."""
-    keep = np.ones(len(points), dtype=bool)
-    for start, end, radius, top in sweeps:
-        keep &= ~((distance_to_segment(points[:, :2], start, end) < radius) & (points[:, 2] <= top))
+    table = np.array([(*start, *end, radius, top) for start, end, radius, top in sweeps],
+                     dtype=np.float64).reshape(-1, 6)
+    return _outside_swept(np.asarray(points, dtype=np.float64).reshape(-1, 3), table)
+
+
+@numba.njit(cache=True)
+def _outside_swept(points, sweeps):
+    # compiled: every batch of thousands of points is tested against every teammate's way
+    keep = np.ones(points.shape[0], dtype=np.bool_)
+    for s in range(sweeps.shape[0]):
+        ax, ay, bx, by, radius, top = sweeps[s]
+        dx, dy = bx - ax, by - ay
+        dd = max(dx * dx + dy * dy, 1e-12)
+        for i in range(points.shape[0]):
+            if keep[i] and points[i, 2] <= top:
+                px, py = points[i, 0] - ax, points[i, 1] - ay
+                t = min(max((px * dx + py * dy) / dd, 0.0), 1.0)
+                keep[i] = not math.hypot(px - t * dx, py - t * dy) < radius
     return keep
 
 

@@ -211,10 +211,7 @@ class VoxelMap:
         if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
             raise ValueError(f"dense region needs lo < hi index 3-vectors, got {lo} and {hi}")
         out = np.full(tuple(hi - lo), fill, dtype=dtype)
-        idx = self.observed_indices()
-        inside = np.all((idx >= lo) & (idx < hi), axis=1)
-        rel = idx[inside] - lo
-        out[rel[:, 0], rel[:, 1], rel[:, 2]] = values[inside]
+        _scatter_box(self.observed_indices(), lo, np.asarray(values, dtype=dtype), out)
         return out
 
     def dense_entropy(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
@@ -314,6 +311,16 @@ class VoxelMap:
     def __repr__(self):
         return (f"VoxelMap(voxel_size={self.voxel_size}, bins={self.bins}, "
                 f"bounds={None if self.grid.bounds is None else self.grid.bounds.tolist()}, observed={len(self)})")
+
+
+@numba.njit(cache=True)
+def _scatter_box(indices, lo, values, out):
+    """out[l − lo] = values[n] for every voxel index l = indices[n] inside the box ``out`` covers from lo."""
+    nx, ny, nz = out.shape
+    for n in range(indices.shape[0]):
+        i, j, k = indices[n, 0] - lo[0], indices[n, 1] - lo[1], indices[n, 2] - lo[2]
+        if 0 <= i < nx and 0 <= j < ny and 0 <= k < nz:
+            out[i, j, k] = values[n]
 
 
 @numba.njit(cache=True)

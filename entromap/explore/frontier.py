@@ -299,7 +299,11 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
         if k >= 0:                                 # the horizon counts from the first place that sees some
             left -= 1
         chunk = slice(start, start + SPOT_CHUNK)
-        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocked, origin, eps, reach, tan_low, tan_high)
+        # a place wins only with value < g · ρ − κ·cost (share ≤ 1), and its share is full at `face`
+        with np.errstate(invalid="ignore", divide="ignore"):
+            least = np.where(np.isfinite(value), (value + kappa * cost[chunk]) / rho[chunk], -np.inf)
+        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocked, origin, eps, reach, tan_low,
+                                        tan_high, int(np.ceil(face)), least)
         v = np.where(counts > 0, g_seen * np.minimum(1.0, counts / face) * rho[chunk] - kappa * cost[chunk], -np.inf)
         j = int(np.argmax(v))
         if v[j] > value:

@@ -43,16 +43,26 @@ def line_clear(sx, sy, sz, px, py, pz, blocked, origin, eps) -> bool:
 
 
 @numba.njit(cache=True)
-def visible_counts(spots, targets, weights, blocked, origin, eps, max_range, tan_low, tan_high):
-    """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, and
-    the largest of their ``weights`` (T,): two (S,) arrays."""
+def visible_counts(spots, targets, weights, blocked, origin, eps, max_range, tan_low, tan_high, cap, least):
+    """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, up to
+    ``cap``, and the largest of their ``weights`` (T,, in descending order): two (S,) arrays.
+
+    A spot whose largest weight in view is at most ``least`` (S,) counts nothing: the caller needs
+    neither. Both bounds end a spot's search early, which is where the time goes."""
     counts = np.zeros(spots.shape[0], dtype=np.int64)
     best = np.zeros(spots.shape[0])
     for s in range(spots.shape[0]):
+        n = 0
         for t in range(targets.shape[0]):
+            if n == 0 and weights[t] <= least[s]:
+                break
             if sees(spots[s], targets[t], blocked, origin, eps, max_range, tan_low, tan_high):
-                counts[s] += 1
-                best[s] = max(best[s], weights[t])
+                if n == 0:
+                    best[s] = weights[t]
+                n += 1
+                if n >= cap:
+                    break
+        counts[s] = n
     return counts, best
 
 
