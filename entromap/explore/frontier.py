@@ -20,7 +20,7 @@ from entromap.explore.cost import cost_factor
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
 from entromap.explore.reachability import reachability
-from entromap.explore.sight import sees, visible_counts
+from entromap.explore.sight import blocking_distance, sees, visible_counts
 from entromap.explore.team import body_mask
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
@@ -286,7 +286,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
     cost = cost_factor(distance, ctx.r)
     targets = whole.grid.centre(local + whole.lo)
-    blocked = whole.covered
+    blocking = blocking_distance(whole.covered)
     origin = whole.lo * eps
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
     reach = ctx.r if sensor_range is None else float(sensor_range)
@@ -302,7 +302,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
         # a place wins only with value < g · ρ − κ·cost (share ≤ 1), and its share is full at `face`
         with np.errstate(invalid="ignore", divide="ignore"):
             least = np.where(np.isfinite(value), (value + kappa * cost[chunk]) / rho[chunk], -np.inf)
-        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocked, origin, eps, reach, tan_low,
+        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocking, origin, eps, reach, tan_low,
                                         tan_high, int(np.ceil(face)), least)
         v = np.where(counts > 0, g_seen * np.minimum(1.0, counts / face) * rho[chunk] - kappa * cost[chunk], -np.inf)
         j = int(np.argmax(v))
@@ -311,7 +311,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
             chosen_gradient, share = float(g_seen[j]), float(min(1.0, counts[j] / face))
     if k < 0:
         return None
-    seen = np.array([sees(spots[k], t, blocked, origin, eps, reach, tan_low, tan_high) for t in targets])
+    seen = np.array([sees(spots[k], t, blocking, origin, eps, reach, tan_low, tan_high) for t in targets])
     gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
     # the terms the place was chosen by: value = gradient · share · ρ − κ · cost
     terms = {"gradient": chosen_gradient, "share": share, "rho": float(rho[k]), "cost": float(cost[k]),

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from scipy import ndimage
 
-from entromap.explore.sight import sees
+from entromap.explore.sight import blocking_distance, sees
 
 REACHABLE_FRACTION = 0.99
 """The summary reports when the team map first observed this share of the reachable free volume."""
@@ -62,7 +62,7 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
     swept = ndimage.binary_dilation(stands, _disc(radius_m / eps))[:, :, None] & (cz <= z0 + body.height_m)[None, None]
     sensors = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)[stands]
     sensors = np.column_stack([sensors, np.full(len(sensors), z0 + body.sensor_height_m)])
-    seen = _seen(truth.free & ~swept, truth.occupied, sensors, grid.lo_index.astype(np.float64) * eps, eps,
+    seen = _seen(truth.free & ~swept, blocking_distance(truth.occupied), sensors, grid.lo_index.astype(np.float64) * eps, eps,
                  float(max_range_m), *np.tan(body.elevation_range()))
     return truth.free & (swept | seen)
 
@@ -74,7 +74,7 @@ def _disc(radius_cells: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _seen(targets, occupied, sensors, origin, eps, max_range, tan_low, tan_high):
+def _seen(targets, occupied_distance, sensors, origin, eps, max_range, tan_low, tan_high):
     """Which target voxels some sensor sees (:func:`entromap.explore.sight.sees`)."""
     nx, ny, nz = targets.shape
     out = np.zeros(targets.shape, dtype=np.bool_)
@@ -88,7 +88,7 @@ def _seen(targets, occupied, sensors, origin, eps, max_range, tan_low, tan_high)
                 point[1] = origin[1] + (j + 0.5) * eps
                 point[2] = origin[2] + (k + 0.5) * eps
                 for s in range(sensors.shape[0]):
-                    if sees(sensors[s], point, occupied, origin, eps, max_range, tan_low, tan_high):
+                    if sees(sensors[s], point, occupied_distance, origin, eps, max_range, tan_low, tan_high):
                         out[i, j, k] = True
                         break
     return out
