@@ -9,7 +9,8 @@ the next waypoint, drive straight, and at the end turn to the gaze — and its
 straight drive is checked with a swept circle against the world's floor
 clearance map (static obstacles) and against the other robots where their
 trajectories have them at that time, and stops ``sonar_stop_m`` short of the
-first contact, where the forward sonars would have stopped the real platform.
+first contact, where the forward sonars would have stopped the real platform;
+where a drive stops, it keeps clear of the ways teammates are already driving.
 A final PyBullet contact query at the end pose guards against obstacles
 thinner than the clearance raster.
 """
@@ -24,6 +25,7 @@ import numpy as np
 import pybullet as p
 
 from entromap.body import RobotBody
+from entromap.geometry import distance_to_segment
 from entromap.pose import Pose
 from entromap.validate import non_negative, positive
 from labsim.urdf import urdf_solids
@@ -237,8 +239,9 @@ class Robot:
         Each leg turns in place towards its waypoint and drives straight;
         time is ``distance / linear_speed + |turns| / angular_speed``. A drive
         stops ``sonar_stop_m`` short of the first contact with a static obstacle
-        or with a teammate where it is at that instant; the rest of the path is
-        dropped and ``reached`` is False. The motion is appended to
+        or with a teammate where it is at that instant, and where it stops it must
+        be clear of the way a teammate's motion under way still takes it; the rest
+        of the path is dropped and ``reached`` is False. The motion is appended to
         :attr:`trajectory`, which must not extend past ``start_s``.
         """
         params = self.params if params is None else params
@@ -255,7 +258,8 @@ class Robot:
         self.trajectory.append(t, x0, y0, yaw)
         turned = travelled = 0.0
         reason, blocked_at = "reached", None
-        for x, y in pts:
+        last_leg = _last_leg(pts, (x0, y0))
+        for k, (x, y) in enumerate(pts):
             dist = math.hypot(x - x0, y - y0)
             if dist <= 1e-9:
                 continue
@@ -265,6 +269,9 @@ class Robot:
             turned, yaw = turned + turn, heading
             self.trajectory.append(t, x0, y0, yaw)
             travel, reason = self._free_travel(x0, y0, heading, dist, params, t)
+            if reason != "reached" or k == last_leg:           # the platform stops at the end of this leg
+                kept = self._yield_to_teammates(x0, y0, heading, travel, params, t)
+                travel, reason = (kept, "robot") if kept < travel else (travel, reason)
             travel = self._settle(x0, y0, heading, travel, params)
             if travel < dist and reason == "reached":
                 reason = "obstacle"
@@ -321,6 +328,24 @@ class Robot:
         travel = travel if travel >= MIN_MOTION_M else 0.0
         return travel, ("robot" if hit_robot < hit_static else "obstacle")
 
+    def _yield_to_teammates(self, x0, y0, heading, travel, params, t0: float) -> float:
+        """The longest drive, up to ``travel``, that stops clear of where the teammates' motions under
+        way take them after this robot gets there. Those were checked against this robot standing at
+        its start, not against where it stops (a real platform's sonar would stop them; here their
+        ways are fixed), so the stop backs off towards the start."""
+        if travel < MIN_MOTION_M:
+            return travel
+        reach = 2 * self.body_radius + params.step_m / 2
+        start, u = np.array([x0, y0]), np.array([math.cos(heading), math.sin(heading)])
+        while travel >= MIN_MOTION_M:
+            stop = start + travel * u
+            ways = [other.trajectory.positions_after(t0 + travel / params.linear_speed_mps)
+                    for other in self.sim.robots if other is not self]
+            if all(_distance_to_way(stop, way) >= reach for way in ways):
+                return travel
+            travel -= params.step_m
+        return 0.0
+
     def _nearest_obstacle(self, x: float, y: float) -> tuple[float, float]:
         """The obstacle point nearest the centre (x, y), m: down the clearance's gradient by the clearance,
         as the sonar facing it ranges it."""
@@ -343,7 +368,7 @@ class Robot:
             if other is self:
                 continue
             d = np.linalg.norm(ours - other.trajectory.poses_at(times)[:, :2], axis=1)
-            blocked = (d < reach) & (np.diff(d, prepend=d[0] + 1.0) < 0)
+            blocked = (d < reach) & (np.diff(d, prepend=d[0]) < 0)
             if blocked.any():
                 first = min(first, float(s[int(np.argmax(blocked))]))
         return first
@@ -372,6 +397,22 @@ class Robot:
             if any(pt[8] < -tolerance_m for pt in pts):
                 return True
         return False
+
+
+def _last_leg(waypoints: np.ndarray, start) -> int:
+    """Index of the last waypoint that moves the platform (the legs to where it already is are skipped)."""
+    last, here = -1, start
+    for k, (x, y) in enumerate(waypoints):
+        if math.hypot(x - here[0], y - here[1]) > 1e-9:
+            last, here = k, (x, y)
+    return last
+
+
+def _distance_to_way(point: np.ndarray, way: np.ndarray) -> float:
+    """Distance (m) of a floor point to a polyline (K, 2) of one or more points."""
+    if len(way) == 1:
+        return float(np.hypot(*(point - way[0])))
+    return min(float(distance_to_segment(point[None], a, b)[0]) for a, b in zip(way[:-1], way[1:]))
 
 
 def _link_frame(client: int, body: int, link: int) -> np.ndarray:

@@ -65,6 +65,12 @@ class Trajectory:
         x, y, yaw = self.poses_at([time_s])[0]
         return float(x), float(y), float(yaw)
 
+    def positions_after(self, time_s: float) -> np.ndarray:
+        """(K, 2): the position at ``time_s`` and every keyframe's after it, the way the robot goes from
+        then on (it stays at the last)."""
+        later = [xyz[:2] for t, xyz in zip(self._t, self._xyz) if t > time_s]
+        return np.array([self.pose_at(time_s)[:2], *later], dtype=np.float64)
+
     def waypoints(self) -> list[tuple[float, float, float]]:
         """(t, x, y) of every keyframe where the position changes, the first included."""
         out = [(self._t[0], *self._xyz[0][:2])]

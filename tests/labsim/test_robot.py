@@ -292,6 +292,31 @@ def test_a_drive_stops_for_a_teammate_where_it_is_at_that_instant(empty_world):
         assert later.follow([(3.5, 1.5)], 0.0, 40.0).reached
 
 
+def test_a_robot_wedged_against_a_teammate_drives_away(empty_world):
+    with Simulation(empty_world, n_robots=2, params=QUIET) as s:
+        a, b = s.robots
+        a.set_base_pose(1.0, 1.0, 0.0)
+        b.set_base_pose(1.0 + 2 * a.body_radius, 1.0, 0.0)              # touching
+        assert not a.move_to(1.5, 1.0, 0.0).reached                       # into b: no
+        away = a.move_to(1.0, 2.5, 0.0)                                   # sideways and away: free
+        assert away.reached and away.distance_m == pytest.approx(1.5)
+
+
+def test_a_drive_stops_clear_of_where_a_teammate_is_going(empty_world):
+    with Simulation(empty_world, n_robots=2, params=QUIET) as s:
+        a, b = s.robots
+        a.set_base_pose(1.0, 1.0, 0.0)
+        b.set_base_pose(3.5, 3.5, 0.0)
+        b.follow([(2.0, 2.0)], 0.0, 0.0)          # b's motion is fixed first, with a standing at (1, 1)
+        stop = a.follow([(2.0, 1.7)], 0.0, 0.0)   # a would get there long before b, and b drive into it
+        assert not stop.reached and stop.reason == "robot"
+        reach = 2 * a.body_radius + QUIET.step_m / 2
+        assert math.dist(stop.final_pose[:2], (2.0, 2.0)) >= reach
+        for t in np.linspace(0.0, max(a.trajectory.end_time, b.trajectory.end_time), 400):
+            gap = math.dist(a.trajectory.pose_at(t)[:2], b.trajectory.pose_at(t)[:2])
+            assert gap >= 2 * a.body_radius                                 # the bodies never overlap
+
+
 def test_the_simulation_places_every_robot_where_it_is_at_a_time(empty_world):
     with Simulation(empty_world, n_robots=2, params=QUIET) as s:
         a, b = s.robots
