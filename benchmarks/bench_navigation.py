@@ -53,9 +53,14 @@ def main() -> None:
     runs = list(itertools.product(a.worlds.split(","), [int(r) for r in a.robots.split(",")],
                                   a.strategies.split(","), range(a.seeds)))
     rows = []
-    with mp.get_context("spawn").Pool(a.workers) as pool:
+    with mp.get_context("spawn").Pool(a.workers) as pool, open(a.out, "w", newline="") as f:
         for k, row in enumerate(pool.imap_unordered(one, runs), 1):
             rows.append(row)
+            if k == 1:
+                w = csv.DictWriter(f, fieldnames=list(row))
+                w.writeheader()
+            w.writerow(row)           # row by row as they finish: an interrupted sweep keeps its rows
+            f.flush()
             print(f"[{k}/{len(runs)}] {row['world']} {row['robots']}r {row['strategy']} s{row['seed']}: "
                   f"{100 * row['reachable_free_share']:.1f}% reachable, {row['stop_reason']} at "
                   f"{row['mission_time_s']:.0f} s, idle {100 * row['idle_share']:.1f}%, wall {row['wall_s']:.0f} s",
