@@ -1,6 +1,6 @@
 """Baseline strategies from the field, on the same interface as the paper's.
 
-Three strategies, registered on ``import entromap.explore``, to compare the
+Four strategies, registered on ``import entromap.explore``, to compare the
 paper's method against:
 
 ``"nearest-frontier"``
@@ -13,11 +13,13 @@ paper's method against:
 ``"coverage"``
     Next-best-view by coverage: the number of still-unobserved voxels in the
     view, under the paper's coordination (λ, ρ, η and the cost of eq. 33).
+``"coverage-uncoordinated"``
+    The same views without the coordination (λ = η = 1).
 
 Each works on the robot's :class:`~entromap.explore.context.SelectionContext`
 and picks a voxel of the sensor's motion plane Γ (eq. 24) and a gaze in it;
 the frontier methods search all of Γ, coverage its neighbourhood N_Γ(x, r)
-first. Each returns None when nothing positive remains. All three see the
+first. Each returns None when nothing positive remains. All four see the
 problem through :func:`rebuilt`: views are occlusion-aware (a count of
 unobserved voxels must not include the inside of a box), and targets must be
 :func:`reachable` along the straight path of eq. (30) with room to spare, for
@@ -188,7 +190,16 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
     return _best_coverage(rebuilt(ctx)) or _best_coverage(rebuilt(ctx, whole_map=True))
 
 
-def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
+@register_strategy("coverage-uncoordinated", team_aware=False)
+def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``coverage`` without its coordination: λ_c = η = 1, the teammates' announced views ignored (their
+    bodies still obstacles on the way, ρ), as ``uncoordinated`` is the paper's method without it. Beside
+    ``coverage`` it tells what the choice of views gains from what coordinating them does."""
+    return (_best_coverage(rebuilt(ctx), coordinate=False)
+            or _best_coverage(rebuilt(ctx, whole_map=True), coordinate=False))
+
+
+def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint | None:
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
     n = len(ctx.candidates.index)
     which, gaze = np.repeat(np.arange(n), len(fan)), np.tile(fan, (n, 1))
@@ -200,8 +211,11 @@ def _best_coverage(ctx: SelectionContext) -> Viewpoint | None:
     unobserved = ~ctx.observed & ~ctx.ignored
     weights = np.stack([unobserved, unobserved & ctx.team_visible]).astype(np.float64)
     sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze)
-    lam = non_redundancy(np.log2(ctx.map.bins) * sums[:, 1], ctx.params.xi_bits)
-    eta = ctx.interference(flags, which, gaze=gaze)
+    if coordinate:
+        lam = non_redundancy(np.log2(ctx.map.bins) * sums[:, 1], ctx.params.xi_bits)
+        eta = ctx.interference(flags, which, gaze=gaze)
+    else:
+        lam = eta = np.ones(len(which))
     share = sums[:, 0] / cone_voxels(ctx)
     u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
     u[share < ctx.params.coverage_min_share] = -np.inf

@@ -1,4 +1,5 @@
-"""The baseline strategies (nearest-frontier, utility-reduction, coverage) on small real maps."""
+"""The baseline strategies (nearest-frontier, utility-reduction, coverage with and without coordination) on
+small real maps."""
 import numpy as np
 import pytest
 
@@ -10,7 +11,7 @@ from entromap.explore.frontier import frontier_targets
 from explore_maps import EPS, explore_columns
 
 R, ALPHA = 1.5, 0.5
-BASELINES = ("nearest-frontier", "utility-reduction", "coverage")
+BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated")
 
 
 @pytest.fixture(scope="module")
@@ -151,11 +152,27 @@ def test_coverage_avoids_a_teammates_view(half_map):
     assert counts[0] > 100 and sums[0, 0] > 0.95 * counts[0]
 
 
+def test_uncoordinated_coverage_ignores_what_a_teammate_is_looking_at(half_map):
+    pose = Pose([1.05, 1.25, 0.35])
+    alone = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")
+    # the same body where it stands, looking at the view coverage would take, or at nothing
+    looking, blind = Teammate(alone.pose, R, ALPHA), Teammate(alone.pose, 0.05, ALPHA)
+    picks = {mate.r: [select_viewpoint(half_map, pose, R, ALPHA, [mate], strategy=s)
+                      for s in ("coverage", "coverage-uncoordinated")] for mate in (looking, blind)}
+    (coordinated, uncoordinated), (coordinated_blind, uncoordinated_blind) = picks[R], picks[0.05]
+    assert np.allclose(uncoordinated.position, uncoordinated_blind.position)
+    assert np.allclose(uncoordinated.gaze, uncoordinated_blind.gaze)
+    assert uncoordinated.terms["lambda"] == uncoordinated.terms["eta"] == 1.0
+    assert coordinated.terms["lambda"] < coordinated_blind.terms["lambda"] or not (
+        np.allclose(coordinated.position, coordinated_blind.position)
+        and np.allclose(coordinated.gaze, coordinated_blind.gaze))
+
+
 @pytest.mark.parametrize("strategy", BASELINES)
 def test_nothing_left_to_see_gives_none(explored_map, strategy):
     assert select_viewpoint(explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
     blank = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))      # nothing known free: no frontier
-    if strategy != "coverage":
+    if not strategy.startswith("coverage"):
         assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
 
 
@@ -166,7 +183,8 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
     with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
-                                         "nearest-frontier, partitioned, uncoordinated, utility-reduction"):
+                                         "coverage-uncoordinated, nearest-frontier, partitioned, uncoordinated, "
+                                         "utility-reduction"):
         MissionConfig(strategy="frontier")
 
 
