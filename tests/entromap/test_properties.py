@@ -57,6 +57,7 @@ def reference_scan(origin, ends, lo_idx=None, hi_idx=None) -> dict:
     return out
 
 
+@pytest.mark.slow   # several seconds: the full suite runs it, the fast loop does not
 @SETTINGS
 @given(b=bounds, origin=point, scans=st.lists(st.lists(point, min_size=1, max_size=12), min_size=1, max_size=3))
 def test_integrate_counts_equal_the_reference_traversal(b, origin, scans):

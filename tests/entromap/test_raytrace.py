@@ -22,6 +22,7 @@ def as_set(idx):
     return {tuple(r) for r in np.asarray(idx)}
 
 
+@pytest.mark.slow   # several seconds: the full suite runs it, the fast loop does not
 def test_dda_matches_brute_force_on_random_rays():
     rng = np.random.default_rng(1)
     eps = 0.1

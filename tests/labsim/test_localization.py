@@ -30,6 +30,7 @@ def random_free_poses(sim, rng, n):
     return poses
 
 
+@pytest.mark.slow   # several seconds: the full suite runs it, the fast loop does not
 def test_ceiling_camera_localizes_within_a_few_centimetres(sim):
     loc = LocalizationServer(sim, mode="ceiling")
     rng = np.random.default_rng(42)

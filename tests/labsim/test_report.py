@@ -80,6 +80,7 @@ def test_bad_run_folders_give_one_line_errors_and_no_report(run_dir, tmp_path, b
     assert not list(tmp_path.rglob("*.html")) and not list(tmp_path.rglob(".report*"))
 
 
+@pytest.mark.slow   # several seconds: the full suite runs it, the fast loop does not
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="no Chromium at /usr/bin/chromium (apt-get install chromium; "
                                                   "scripts/bootstrap.sh does)")
 def test_report_renders_the_map_in_headless_chromium(run_dir, tmp_path):
