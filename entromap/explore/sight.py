@@ -70,7 +70,7 @@ def line_clear(sx, sy, sz, px, py, pz, distance, origin, eps) -> bool:
 @numba.njit(cache=True)
 def visible_counts(spots, targets, weights, distance, origin, eps, max_range, tan_low, tan_high, cap, least):
     """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, up to
-    ``cap``, and the largest of their ``weights`` (T,, in descending order): two (S,) arrays.
+    ``cap``, and the largest of their ``weights`` ((T,), in descending order): two (S,) arrays.
 
     A spot whose largest weight in view is at most ``least`` (S,) counts nothing: the caller needs
     neither. Both bounds end a spot's search early, which is where the time goes."""
