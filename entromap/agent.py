@@ -210,16 +210,20 @@ class SurveyController:
         So whenever its plain selection finds nothing (a done robot's too, every poll), a robot
         tries without the first, then through the second (its platform stops short of a teammate
         still there), then with no margin (``standoff_m = 0``: its platform stops where the body
-        does not fit), first with its sonar memory, then without. Without the memory it may not
-        choose a spot its sonars just refused, nor, once they refused it twice, a way past it
-        (:meth:`_refused`): it would choose it again, cycle after cycle. ``trace`` is filled with
-        the last of those selections (:mod:`entromap.explore.trace`).
+        does not fit): first with its sonar memory; then, with it, letting only voxels that returned
+        two rays obstruct (``obstacle_returns = 2``), for a single noisy return in the body's band may
+        close the one gap out, low before the body, where the camera never looks again to clear it
+        (were something there, the sonars stop the platform and the memory keeps it); last without
+        the memory. Without the memory it may not choose a spot its sonars just refused, nor, once
+        they refused it twice, a way past it (:meth:`_refused`): it would choose it again, cycle
+        after cycle. ``trace`` is filled with the last of those selections
+        (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         tight = replace(self.explore, standoff_m=0.0)
         attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
-                    (False, False, tight), (True, False, tight)]
+                    (False, False, tight), (False, False, replace(tight, obstacle_returns=2)), (True, False, tight)]
         for forget, avoid, explore in attempts:
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=explore, strategy=self.strategy, body=self.body,

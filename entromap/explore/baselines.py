@@ -1,6 +1,6 @@
 """Baseline strategies from the field, on the same interface as the paper's.
 
-Four strategies, registered on ``import entromap.explore``, to compare the
+Five strategies, registered on ``import entromap.explore``, to compare the
 paper's method against:
 
 ``"nearest-frontier"``
@@ -15,11 +15,14 @@ paper's method against:
     view, under the paper's coordination (λ, ρ, η and the cost of eq. 33).
 ``"coverage-uncoordinated"``
     The same views without the coordination (λ = η = 1).
+``"information-gain"``
+    Next-best-view by expected information gain: ``coverage`` with each voxel of
+    the view weighted by the entropy one more scan is expected to remove from it.
 
 Each works on the robot's :class:`~entromap.explore.context.SelectionContext`
 and picks a voxel of the sensor's motion plane Γ (eq. 24) and a gaze in it;
 the frontier methods search all of Γ, coverage its neighbourhood N_Γ(x, r)
-first. Each returns None when nothing positive remains. All four see the
+first. Each returns None when nothing positive remains. All of them see the
 problem through :func:`rebuilt`: views are occlusion-aware (a count of
 unobserved voxels must not include the inside of a box), and targets must be
 :func:`reachable` along the straight path of eq. (30) with room to spare, for
@@ -34,10 +37,15 @@ References
    multi-robot exploration", Proc. IEEE ICRA, 2000, pp. 476-481.
 .. [3] C. Connolly, "The determination of next best views", Proc. IEEE ICRA,
    1985, pp. 432-435 (views scored by the unseen volume they cover).
+.. [4] S. Isler, R. Sabzevari, J. Delmerico and D. Scaramuzza, "An information gain formulation
+   for active volumetric 3D reconstruction", Proc. IEEE ICRA, 2016, pp. 3477-3484 (views scored
+   by the expected information of the voxels they see).
 """
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
+
 import numpy as np
 
 from entromap.explore.context import SelectionContext
@@ -199,7 +207,55 @@ def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
             or _best_coverage(rebuilt(ctx, whole_map=True), coordinate=False))
 
 
+@register_strategy("information-gain")
+def information_gain(ctx: SelectionContext) -> Viewpoint | None:
+    """Next-best view by expected information gain [4]_ under the paper's coordination: ``coverage``
+    with, for each voxel of the view, the entropy one more scan is expected to remove from it.
+
+    g(l, a) = Σ_{v ∈ Z_i(Y_l, a)} ΔH(C_v) / (|V(r, α)|·ΔH_0),   λ_g(l, a) = exp(−Σ_{v ∈ Z_i ∩ W_i} ΔH(C_v) / ξ),
+
+    ΔH of :meth:`entromap.VoxelMap.dense_scan_information` (ΔH_0 ≈ 1.1 bits that of an unobserved
+    voxel, so g ≤ 1 is the share of a whole view's most), and the mutual information of λ (eq. 29)
+    the part of that gain the teammates' views W_i (eq. 18) take. An unobserved voxel weighs most,
+    but a voxel observed a few times still weighs a fraction: the robot refines where the map is
+    still uncertain once little is unobserved, where ``coverage`` has nothing left to look at.
+    Otherwise as ``coverage`` (views, gazes, reachability, the least share, N_Γ(x, r) then all Γ).
+    """
+    return _best_view(rebuilt(ctx), _scan_gain) or _best_view(rebuilt(ctx, whole_map=True), _scan_gain)
+
+
+class ViewGain(NamedTuple):
+    """What a view-scoring strategy gains per voxel of a view: ``voxels`` (dense over the region),
+    ``bits`` of mutual information (λ) per unit of it, ``unit`` the gain of one unobserved voxel,
+    and the ``name`` of the view's share in its terms."""
+    voxels: np.ndarray
+    bits: float
+    unit: float
+    name: str
+
+
+def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
+    """Coverage's: 1 for each voxel still unobserved (and not ignored), worth log2 b bits in λ
+    (an unobserved voxel's entropy)."""
+    return ViewGain((~ctx.observed & ~ctx.ignored).astype(np.float64), float(np.log2(ctx.map.bins)), 1.0,
+                    "coverage")
+
+
+def _scan_gain(ctx: SelectionContext) -> ViewGain:
+    """Information gain's: the entropy one more scan is expected to remove from each voxel, bits
+    (0 where ignored)."""
+    drop = ctx.map.dense_scan_information(ctx.lo, ctx.hi)
+    return ViewGain(np.where(ctx.ignored, 0.0, drop), 1.0, float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]),
+                    "information")
+
+
 def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint | None:
+    return _best_view(ctx, _unobserved_gain, coordinate)
+
+
+def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Viewpoint | None:
+    """The best view, of a fan of gazes at each reachable candidate, by the cone sum of the
+    :class:`ViewGain` ``view_gain(ctx)``, as a share of a whole view of unobserved voxels."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
     n = len(ctx.candidates.index)
     which, gaze = np.repeat(np.arange(n), len(fan)), np.tile(fan, (n, 1))
@@ -208,15 +264,15 @@ def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint 
         return None
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
     cost = cost_factor(ctx.travel(which, gaze), ctx.r)
-    unobserved = ~ctx.observed & ~ctx.ignored
-    weights = np.stack([unobserved, unobserved & ctx.team_visible]).astype(np.float64)
-    sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze)
+    gain = view_gain(ctx)
+    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.voxels, 0.0)]),
+                                   which, gaze=gaze)
     if coordinate:
-        lam = non_redundancy(np.log2(ctx.map.bins) * sums[:, 1], ctx.params.xi_bits)
+        lam = non_redundancy(gain.bits * sums[:, 1], ctx.params.xi_bits)
         eta = ctx.interference(flags, which, gaze=gaze)
     else:
         lam = eta = np.ones(len(which))
-    share = sums[:, 0] / cone_voxels(ctx)
+    share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)
     u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
     u[share < ctx.params.coverage_min_share] = -np.inf
     k = int(np.argmax(u))
@@ -224,7 +280,9 @@ def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint 
         return None
     i = int(which[k])
     offer_runner_up(ctx, u, k, which, gaze)
-    terms = {"coverage": float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
-             "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0]),
-             "shared_unobserved_voxels": float(sums[k, 1])}
+    # the view's gain in unobserved voxels' worth (coverage: their number)
+    terms = {gain.name: float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
+             "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0] / gain.unit),
+             "shared_unobserved_voxels": float(sums[k, 1] / gain.unit)}
+    unobserved = ~ctx.observed & ~ctx.ignored
     return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k], targets=ctx.view_keys(i, gaze[k], unobserved))

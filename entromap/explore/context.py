@@ -289,7 +289,7 @@ class SelectionContext:
         region = None if self.grid.bounds is not None else (self.lo[:2], self.hi[:2])
         return Traversability(self.map, self.body, self.params.standoff_m, self.params.ground_clearance,
                               position=self.base, region=region, unknown=self.params.unknown_cells,
-                              obstacles=obstacles)
+                              obstacles=obstacles, min_returns=self.params.obstacle_returns)
 
     @staticmethod
     def field_from(start, grid: Traversability) -> PathField:

@@ -114,6 +114,12 @@ class ExploreParams:
     """Planner: floor cells with no observed voxel in the body's height band are ``"traversable"``
     (optimistic: the path is replanned every cycle as the map fills) or ``"blocked"``."""
 
+    obstacle_returns: int = 1
+    """Planner: how many rays must have returned from a voxel of the body's height band for it
+    to obstruct the body (1: any believed covered voxel). A robot that finds nothing to do tries
+    again with 2 (:meth:`entromap.agent.SurveyController.select_next`): a single noisy return may
+    close a gap no view of the camera can clear."""
+
     def __post_init__(self):
         one_of("ExploreParams.path", self.path, PATHS)
         one_of("ExploreParams.frontier_views", self.frontier_views, FRONTIER_VIEWS)
@@ -126,6 +132,7 @@ class ExploreParams:
         integer("ExploreParams.gaze_directions", self.gaze_directions, 8, 1440)
         number("ExploreParams.coverage_min_share", self.coverage_min_share, 0, 1, hi_open=True)
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
+        integer("ExploreParams.obstacle_returns", self.obstacle_returns, 1)
         flag("ExploreParams.occlusion_aware", self.occlusion_aware)
         if self.occlusion_threshold is not None:
             number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)

@@ -3,8 +3,9 @@
 A floor cell (a voxel column of the map, or a square of them on a fine map:
 :func:`cells_per_side`) is an obstacle when a voxel of the body's height band —
 above ``ground_clearance``, below the body's top — is believed covered
-(:meth:`entromap.VoxelMap.observed_covered`: a ray returned from it and its E[C]
-is above the sensor model's ``obstacle_coverage``), or when a teammate's body
+(:meth:`entromap.VoxelMap.observed_covered`: ``min_returns`` rays returned from it
+(one, by default), and its E[C] is above the sensor model's
+``obstacle_coverage``), or when a teammate's body
 stands on it (at its reported current position). The body fits on a cell when no
 obstacle cell lies within ``radius + margin`` of it (a distance transform of the
 obstacles); the map's bounds are walls. Unobserved columns are traversable
@@ -28,7 +29,7 @@ from scipy import ndimage
 from entromap.body import RobotBody
 from entromap.geometry import as_xy
 from entromap.sensor_model import believed_covered
-from entromap.validate import one_of
+from entromap.validate import integer, one_of
 
 UNKNOWN_CELLS = ("traversable", "blocked")
 COVERED_ABOVE = 0.5
@@ -65,6 +66,9 @@ class Traversability:
         Teammates' bodies.
     unknown : str
         ``"traversable"`` or ``"blocked"``, for columns with no observed voxel in the band.
+    min_returns : int
+        Rays that must have returned from a band voxel for it to obstruct (1: any, as
+        :meth:`entromap.VoxelMap.observed_covered`).
     region : ((i0, j0), (i1, j1)), optional
         Voxel-column index box (``i1, j1`` exclusive); the map's bounds by default (required when
         unbounded).
@@ -88,8 +92,9 @@ class Traversability:
     """
 
     def __init__(self, m, body: RobotBody, margin_m: float, ground_clearance_m: float, position=None,
-                 obstacles=(), unknown: str = "traversable", region=None):
+                 obstacles=(), unknown: str = "traversable", region=None, min_returns: int = 1):
         one_of("unknown cells", unknown, UNKNOWN_CELLS)
+        integer("min_returns", min_returns, 1)
         grid = m.grid
         eps = grid.voxel_size
         merge = cells_per_side(body, eps)
@@ -111,7 +116,7 @@ class Traversability:
         if grid.bounds is not None:
             k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
         k1 = max(k0, k1)
-        coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1, merge)
+        coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1, merge, min_returns)
         centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
@@ -173,22 +178,25 @@ def cells_per_side(body: RobotBody, voxel_size: float) -> int:
     return max(1, int(np.floor(body.radius_m / (2.0 * voxel_size) + _TOL)))
 
 
-def _band_columns(m, lo, hi, k0: int, k1: int, merge: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int = 1
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per floor cell of the box [lo, hi) (cells of ``merge`` × ``merge`` voxel columns): the largest
     E[C] in the layers k0..k1 (at least 0.5, the prior, where one of them is unobserved), whether one
-    of them is believed covered, and whether any of them is observed; from the stored voxels."""
+    of them is believed covered with ``min_returns`` returns, and whether any of them is observed;
+    from the stored voxels."""
     shape = tuple(int(n) for n in hi - lo)
     table = m.model.tables(m.bins)[1]
     largest, any_covered, seen = _columns(m.observed_indices(), m.observed_counts(), table, m.model.obstacle_coverage,
-                                          lo[0], lo[1], shape[0], shape[1], k0, k1, merge)
+                                          lo[0], lo[1], shape[0], shape[1], k0, k1, merge, min_returns)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, COVERED_ABOVE), largest)
     return with_prior, any_covered, seen > 0
 
 
 @numba.njit(cache=True)
-def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, nx, ny, k0, k1, merge):
+def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, nx, ny, k0, k1, merge, min_returns):
     """One pass over the stored voxels: per cell, the band's largest E[C], whether one is believed
-    covered, and how many are observed (E[C] from the model's table, as VoxelMap.observed_coverage)."""
+    covered (with ``min_returns`` returns), and how many are observed (E[C] from the model's table,
+    as VoxelMap.observed_coverage)."""
     largest = np.zeros((nx, ny))
     any_covered = np.zeros((nx, ny), dtype=np.bool_)
     seen = np.zeros((nx, ny), dtype=np.int64)
@@ -199,7 +207,7 @@ def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, nx, ny, k
         if 0 <= i < nx and 0 <= j < ny:
             c = coverage_table[counts[v, 0], counts[v, 1]]
             largest[i, j] = max(largest[i, j], c)
-            any_covered[i, j] |= believed_covered(counts[v, 0], c, obstacle_coverage)
+            any_covered[i, j] |= believed_covered(counts[v, 0], c, obstacle_coverage) and counts[v, 0] >= min_returns
             seen[i, j] += 1
     return largest, any_covered, seen
 

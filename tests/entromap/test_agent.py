@@ -8,7 +8,7 @@ import pytest
 from entromap import VoxelMap
 from entromap.agent import AgentParams, SurveyController
 from entromap.body import RobotBody
-from entromap.explore import Pose, select_viewpoint
+from entromap.explore import ExploreParams, Pose, select_viewpoint
 from entromap.explore.useful import MeasurementBatch
 from entromap.geometry import unpack_keys
 from entromap.messages import Message, ViewpointAnnouncement
@@ -185,6 +185,35 @@ def test_a_robot_in_a_pocket_it_fits_out_of_only_without_the_margin_squeezes_out
     agent.r, agent.alpha = 1.0, 0.5
     vp, _ = agent.select_next(pose)
     assert not agent.done and vp is not None and vp.path.waypoints[:, 1].max() > 1.6       # out through the gap
+
+
+def test_a_single_noisy_return_in_the_only_gap_out_does_not_shut_a_robot_in():
+    # The pocket's way north is 0.7 m wide (x = 0.1-0.8 m), room for the body and its margin, but
+    # one ray returned from a voxel in its middle, low in the body's band, where the camera does not
+    # look from close by: to the planner the gap is two 0.3 m halves.
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (6.0, 2.0, 0.7)))
+    explore_columns(m, [(i, j) for i in range(30) for j in range(20)])
+    solid = [(8, j) for j in range(16)] + [(0, 15)]
+    for _ in range(3):
+        for (i, j), z in itertools.product(solid, (0.15, 0.25, 0.35, 0.45, 0.55)):
+            x, y = (i + 0.5) * EPS, (j + 0.5) * EPS
+            m.integrate(np.repeat([[x, y, z]], m.model.rays_per_scan, axis=0), [x - 0.3, y, z])
+    speck = [0.45, 1.55, 0.15]
+    m.integrate(np.array([speck]), [0.45, 1.0, 0.15])
+    at = np.all(np.isclose(m.grid.centre(m.observed_indices()), speck), axis=1)
+    assert m.observed_covered()[at] and m.observed_counts()[at, 0] == 1          # one return, believed covered
+    pose = Pose([0.5, 0.5, SENSOR_Z])
+    for tight in (ExploreParams(), ExploreParams(standoff_m=0.0)):
+        shut = select_viewpoint(m, pose, 1.0, 0.5, body=RobotBody(), strategy="nearest-frontier", params=tight,
+                                avoid_teammates=False, sensor_range=AgentParams().max_range_m)
+        assert shut is None or shut.path is None                                 # the speck shuts it in
+    agent = SurveyController(0, m, RobotBody(), strategy="nearest-frontier")
+    agent.r, agent.alpha = 1.0, 0.5
+    vp, _ = agent.select_next(pose)
+    assert not agent.done and vp.path.waypoints[:, 1].max() > 1.6                # out past the speck
+    w = vp.path.waypoints
+    along = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    assert np.hypot(*(along - speck[:2]).T).min() < agent.body.radius_m          # through where it lies
 
 
 def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():

@@ -1,5 +1,5 @@
-"""The baseline strategies (nearest-frontier, utility-reduction, coverage with and without coordination) on
-small real maps."""
+"""The baseline strategies (nearest-frontier, utility-reduction, coverage with and without coordination,
+information gain) on small real maps."""
 import numpy as np
 import pytest
 
@@ -11,7 +11,7 @@ from entromap.explore.frontier import frontier_targets
 from explore_maps import EPS, explore_columns
 
 R, ALPHA = 1.5, 0.5
-BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated")
+BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated", "information-gain")
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +25,14 @@ def band_map():
 def explored_map():
     m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
     return explore_columns(m, [(i, j) for i in range(20) for j in range(20)])
+
+
+@pytest.fixture(scope="module")
+def well_explored_map():
+    """Every voxel observed by ten scans: one more would take little of what is left (under 5 % of
+    what it takes from an unobserved voxel)."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(20) for j in range(20)], times=10)
 
 
 def test_baselines_are_registered_on_import():
@@ -168,11 +176,30 @@ def test_uncoordinated_coverage_ignores_what_a_teammate_is_looking_at(half_map):
         and np.allclose(coordinated.gaze, coordinated_blind.gaze))
 
 
+def test_information_gain_looks_into_unobserved_space_first(half_map):
+    pose = Pose([1.05, 1.25, 0.35], yaw=np.pi)
+    vp = select_viewpoint(half_map, pose, R, ALPHA, strategy="information-gain")
+    assert vp.gaze @ [1.0, 0, 0] > 0.8                            # towards the unexplored half
+    assert 0 < vp.terms["information"] <= 1 and vp.terms["lambda"] == 1.0 and vp.utility > 0
+    cov = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")
+    assert vp.terms["information"] > cov.terms["coverage"]       # the observed voxels of the view count too
+
+
+def test_information_gain_refines_where_coverage_has_nothing_left(explored_map, well_explored_map):
+    pose = Pose([1.05, 1.05, 0.35])
+    assert select_viewpoint(explored_map, pose, R, ALPHA, strategy="coverage") is None
+    vp = select_viewpoint(explored_map, pose, R, ALPHA, strategy="information-gain")
+    drop = explored_map.model.scan_information(128)
+    once = drop[0, explored_map.model.rays_per_scan] / drop[0, 0]     # a voxel seen free by one scan
+    assert vp is not None and 0.05 <= vp.terms["information"] <= once + 1e-9
+    assert select_viewpoint(well_explored_map, pose, R, ALPHA, strategy="information-gain") is None
+
+
 @pytest.mark.parametrize("strategy", BASELINES)
-def test_nothing_left_to_see_gives_none(explored_map, strategy):
-    assert select_viewpoint(explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
+def test_nothing_left_to_see_gives_none(well_explored_map, strategy):
+    assert select_viewpoint(well_explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
     blank = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))      # nothing known free: no frontier
-    if not strategy.startswith("coverage"):
+    if not strategy.startswith("coverage") and strategy != "information-gain":
         assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
 
 
@@ -183,8 +210,8 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
     with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
-                                         "coverage-uncoordinated, nearest-frontier, partitioned, uncoordinated, "
-                                         "utility-reduction"):
+                                         "coverage-uncoordinated, information-gain, nearest-frontier, partitioned, "
+                                         "uncoordinated, utility-reduction"):
         MissionConfig(strategy="frontier")
 
 
