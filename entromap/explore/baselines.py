@@ -212,41 +212,43 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     """Next-best view by expected information gain [4]_ under the paper's coordination: ``coverage``
     with, for each voxel of the view, the entropy one more scan is expected to remove from it.
 
-    g(l, a) = Σ_{v ∈ Z_i(Y_l, a)} ΔH(C_v) / (|V(r, α)|·ΔH_0),   λ_g(l, a) = exp(−Σ_{v ∈ Z_i ∩ W_i} ΔH(C_v) / ξ),
+    g(l, a) = Σ_{v ∈ Z_i(Y_l, a)} ΔH(C_v) / (|V(r, α)|·ΔH_0),
+    λ_g(l, a) = exp(−Σ_{v ∈ Z_i(Y_l, a) ∩ W_i, ΔH(C_v) > 0} H(C_v) / ξ),
 
-    ΔH of :meth:`entromap.VoxelMap.dense_scan_information` (ΔH_0 ≈ 1.1 bits that of an unobserved
-    voxel, so g ≤ 1 is the share of a whole view's most), and the mutual information of λ (eq. 29)
-    the part of that gain the teammates' views W_i (eq. 18) take. An unobserved voxel weighs most,
-    but a voxel observed a few times still weighs a fraction: the robot refines where the map is
-    still uncertain once little is unobserved, where ``coverage`` has nothing left to look at.
-    Otherwise as ``coverage`` (views, gazes, reachability, the least share, N_Γ(x, r) then all Γ).
+    ΔH of :meth:`entromap.VoxelMap.dense_scan_information` (ΔH_0 ≈ 1.1 bits, that of an
+    unobserved voxel, so g ≤ 1 is a share of the most a whole view can gain), and λ eq. (29) with
+    the mutual information of eq. (9): the entropy of the view's voxels that the teammates' views
+    W_i (eq. 18) hold. An unobserved voxel weighs most, but one observed a few times still weighs a
+    fraction, so the robot refines where the map is still uncertain once little is unobserved,
+    where ``coverage`` has nothing left to look at. Otherwise as ``coverage`` (views, gazes,
+    reachability, the least share, N_Γ(x, r) then all Γ).
     """
     return _best_view(rebuilt(ctx), _scan_gain) or _best_view(rebuilt(ctx, whole_map=True), _scan_gain)
 
 
 class ViewGain(NamedTuple):
-    """What a view-scoring strategy gains per voxel of a view: ``voxels`` (dense over the region),
-    ``bits`` of mutual information (λ) per unit of it, ``unit`` the gain of one unobserved voxel,
-    and the ``name`` of the view's share in its terms."""
+    """What a view-scoring strategy gains from each voxel of a view (dense arrays over the region):
+    ``voxels``, and ``shared``, the bits of mutual information (eq. 9) it has with a teammate's
+    view that holds it, for λ (eq. 29); ``unit``, the gain of one unobserved voxel, and the
+    ``name`` of the view's share in its terms."""
     voxels: np.ndarray
-    bits: float
+    shared: np.ndarray
     unit: float
     name: str
 
 
 def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
-    """Coverage's: 1 for each voxel still unobserved (and not ignored), worth log2 b bits in λ
-    (an unobserved voxel's entropy)."""
-    return ViewGain((~ctx.observed & ~ctx.ignored).astype(np.float64), float(np.log2(ctx.map.bins)), 1.0,
-                    "coverage")
+    """Coverage's: 1 for each voxel still unobserved (and not ignored), sharing its entropy, log2 b."""
+    unobserved = (~ctx.observed & ~ctx.ignored).astype(np.float64)
+    return ViewGain(unobserved, np.log2(ctx.map.bins) * unobserved, 1.0, "coverage")
 
 
 def _scan_gain(ctx: SelectionContext) -> ViewGain:
     """Information gain's: the entropy one more scan is expected to remove from each voxel, bits
-    (0 where ignored)."""
-    drop = ctx.map.dense_scan_information(ctx.lo, ctx.hi)
-    return ViewGain(np.where(ctx.ignored, 0.0, drop), 1.0, float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]),
-                    "information")
+    (0 where ignored), sharing its entropy H(C_l), as eq. (9) does."""
+    drop = np.where(ctx.ignored, 0.0, ctx.map.dense_scan_information(ctx.lo, ctx.hi))
+    return ViewGain(drop, np.where(drop > 0, ctx.entropy, 0.0),
+                    float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
 
 
 def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint | None:
@@ -265,10 +267,10 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Vie
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
     cost = cost_factor(ctx.travel(which, gaze), ctx.r)
     gain = view_gain(ctx)
-    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.voxels, 0.0)]),
+    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.shared, 0.0)]),
                                    which, gaze=gaze)
     if coordinate:
-        lam = non_redundancy(gain.bits * sums[:, 1], ctx.params.xi_bits)
+        lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
         eta = ctx.interference(flags, which, gaze=gaze)
     else:
         lam = eta = np.ones(len(which))
@@ -280,9 +282,10 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Vie
         return None
     i = int(which[k])
     offer_runner_up(ctx, u, k, which, gaze)
-    # the view's gain in unobserved voxels' worth (coverage: their number)
+    # the view's gain and its mutual information in unobserved voxels' worth (coverage: their number)
     terms = {gain.name: float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
              "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0] / gain.unit),
-             "shared_unobserved_voxels": float(sums[k, 1] / gain.unit)}
+             "shared_unobserved_voxels": float(sums[k, 1] / np.log2(ctx.map.bins)),
+             "mutual_information": float(sums[k, 1])}
     unobserved = ~ctx.observed & ~ctx.ignored
     return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k], targets=ctx.view_keys(i, gaze[k], unobserved))
