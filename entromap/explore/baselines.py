@@ -195,7 +195,7 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
     (outside its real field, say) are not counted again
     (:attr:`SelectionContext.ignore`), as for the views of the frontier.
     """
-    return _best_coverage(rebuilt(ctx)) or _best_coverage(rebuilt(ctx, whole_map=True))
+    return _near_then_anywhere(ctx, _unobserved_gain)
 
 
 @register_strategy("coverage-uncoordinated", team_aware=False)
@@ -203,8 +203,7 @@ def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coverage`` without its coordination: λ_c = η = 1, the teammates' announced views ignored (their
     bodies still obstacles on the way, ρ), as ``uncoordinated`` is the paper's method without it. Beside
     ``coverage`` it tells what the choice of views gains from what coordinating them does."""
-    return (_best_coverage(rebuilt(ctx), coordinate=False)
-            or _best_coverage(rebuilt(ctx, whole_map=True), coordinate=False))
+    return _near_then_anywhere(ctx, _unobserved_gain, coordinate=False)
 
 
 @register_strategy("information-gain")
@@ -223,7 +222,7 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     where ``coverage`` has nothing left to look at. Otherwise as ``coverage`` (views, gazes,
     reachability, the least share, N_Γ(x, r) then all Γ).
     """
-    return _best_view(rebuilt(ctx), _scan_gain) or _best_view(rebuilt(ctx, whole_map=True), _scan_gain)
+    return _near_then_anywhere(ctx, _scan_gain)
 
 
 class ViewGain(NamedTuple):
@@ -251,8 +250,10 @@ def _scan_gain(ctx: SelectionContext) -> ViewGain:
                     float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
 
 
-def _best_coverage(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint | None:
-    return _best_view(ctx, _unobserved_gain, coordinate)
+def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Viewpoint | None:
+    """The best view in N_Γ(x, r) or, when none of those is worth it, in all Γ (:func:`_best_view`)."""
+    return (_best_view(rebuilt(ctx), view_gain, coordinate)
+            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate))
 
 
 def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Viewpoint | None:
