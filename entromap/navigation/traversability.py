@@ -178,7 +178,7 @@ def cells_per_side(body: RobotBody, voxel_size: float) -> int:
     return max(1, int(np.floor(body.radius_m / (2.0 * voxel_size) + _TOL)))
 
 
-def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int = 1
+def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per floor cell of the box [lo, hi) (cells of ``merge`` × ``merge`` voxel columns): the largest
     E[C] in the layers k0..k1 (at least 0.5, the prior, where one of them is unobserved), whether one
