@@ -29,6 +29,8 @@ import time
 
 import numpy as np
 
+from entromap.cores import per_worker, set_threads
+
 STRATEGIES = "coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned"
 SINGLE = "uncoordinated"
 REACHABLE = "time_to_0.9_reachable_free_observed_s"
@@ -110,7 +112,7 @@ def main() -> None:
     runs = [(w, n, s, sd, a.fraction) for w, sd in itertools.product(worlds, seeds)
             for n, s in [(1, SINGLE), *teams] if (w, n, s, sd) not in done]
     new = not os.path.exists(a.out)
-    with open(a.out, "a", newline="") as fh, mp.get_context("spawn").Pool(a.workers) as pool:
+    with open(a.out, "a", newline="") as fh, mp.get_context("spawn").Pool(a.workers, set_threads, (per_worker(a.workers),)) as pool:
         writer = csv.DictWriter(fh, fieldnames=FIELDS)
         if new:
             writer.writeheader()

@@ -135,7 +135,7 @@ def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     return _outside_swept(np.asarray(points, dtype=np.float64).reshape(-1, 3), table)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _outside_swept(points, sweeps):
     # compiled: every batch of thousands of points is tested against every teammate's way
     keep = np.ones(points.shape[0], dtype=np.bool_)

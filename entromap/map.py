@@ -8,6 +8,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
+from entromap.cores import deal
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
@@ -126,8 +127,10 @@ class VoxelMap:
         """Bits each ray alone would remove from the map's entropy if integrated now, (N,)."""
         pts, org, mr = self._rays(points, origin, max_range)
         entropy, _ = self.model.tables(self.bins)
-        return _ray_information(org, pts, ray_args(self.grid, mr, self.model.free_margin_m), self._keys,
-                                self._counts, self._dense_counts(), entropy, self.model.count_cap)
+        out = np.zeros(len(pts))
+        deal(_ray_information, org, pts, ray_args(self.grid, mr, self.model.free_margin_m), self._keys,
+             self._counts, self._dense_counts(), entropy, self.model.count_cap, out)
+        return out
 
     def _dense_counts(self) -> np.ndarray:
         """Counts over the whole bounds in C order, for direct look-up; empty when too large or unbounded."""
@@ -313,7 +316,7 @@ class VoxelMap:
                 f"bounds={None if self.grid.bounds is None else self.grid.bounds.tolist()}, observed={len(self)})")
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scatter_box(indices, lo, values, out):
     """out[l − lo] = values[n] for every voxel index l = indices[n] inside the box ``out`` covers from lo."""
     nx, ny, nz = out.shape
@@ -323,7 +326,7 @@ def _scatter_box(indices, lo, values, out):
             out[i, j, k] = values[n]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _merge(keys, counts, skeys, scounts, cap):
     """Merge a scan's sorted keys and count pairs into the sorted store, adding the counts."""
     n, m = len(keys), len(skeys)
@@ -356,15 +359,15 @@ def _merge(keys, counts, skeys, scounts, cap):
     return out_k[:o].copy(), out_c[:o].copy()
 
 
-@numba.njit(cache=True)
-def _ray_information(origin, ends, a, keys, counts, dense, entropy, cap):
-    """Per ray, the entropy its integration alone would remove (one count per voxel it meets)."""
-    out = np.zeros(ends.shape[0])
+@numba.njit(cache=True, nogil=True)
+def _ray_information(origin, ends, a, keys, counts, dense, entropy, cap, out, first, step):
+    """Per ray of first, first + step, ... (:func:`entromap.cores.deal`), into ``out``: the entropy its
+    integration alone would remove (one count per voxel it meets)."""
     buf = np.empty((256, 3), dtype=np.int64)
     use_dense = dense.shape[0] > 0
     lo_idx = a.lo_idx
     ny, nz = a.hi_idx[1] - lo_idx[1], a.hi_idx[2] - lo_idx[2]
-    for r in range(ends.shape[0]):
+    for r in range(first, ends.shape[0], step):
         buf, n_free, hit, e = traced_ray(origin, ends[r], a, buf)
         if hit:   # the buffer always has room past the free voxels (ray_segment sizes it with a margin)
             buf[n_free, 0], buf[n_free, 1], buf[n_free, 2] = e[0], e[1], e[2]
@@ -385,4 +388,3 @@ def _ray_information(origin, ends, a, keys, counts, dense, entropy, cap):
             else:
                 drop += entropy[h, f] - entropy[min(h + 1, cap), f]
         out[r] = drop
-    return out

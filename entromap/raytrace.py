@@ -60,7 +60,7 @@ def _slot(key, mask):
 _HIT_COL, _FREE_COL = 0, 1   # columns of a count pair, as in VoxelMap's store
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _set_slot(keys, key):
     """Slot of ``key`` in an open-addressing set, claiming an empty one if absent; (slot, is_new)."""
     mask = len(keys) - 1
@@ -75,7 +75,7 @@ def _set_slot(keys, key):
         i = (i + 1) & mask
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _set_count(keys, counts, key, col, cap):
     """Add one observation of class column ``col`` to ``key``, at most ``cap``. Returns 1 if the key is new."""
     i, new = _set_slot(keys, key)
@@ -84,7 +84,7 @@ def _set_count(keys, counts, key, col, cap):
     return 1 if new else 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _grow(keys, counts):
     new_keys = np.full(2 * len(keys), _EMPTY, dtype=np.int64)
     new_counts = np.zeros((2 * len(keys), 2), dtype=np.uint8)
@@ -96,7 +96,7 @@ def _grow(keys, counts):
     return new_keys, new_counts
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _set_lookup(keys, counts, sorted_keys, hit_wins):
     """The count pairs of ``sorted_keys`` (all present in the set), hit-wins applied if asked."""
     out = np.empty((len(sorted_keys), 2), dtype=np.uint8)
@@ -107,7 +107,7 @@ def _set_lookup(keys, counts, sorted_keys, hit_wins):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _clip(o, d, length, lo, hi):
     """Slab test: the parameter interval [t0, t1] of o + t·d, t in [0, length], inside [lo, hi]."""
     t0 = 0.0
@@ -140,7 +140,7 @@ _NO_DENSE = np.zeros((0, 2), dtype=np.uint8)
 _NO_BOX = np.zeros(3, dtype=np.int64)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX, box_hi=_NO_BOX, cap=0,
           end=(0, 0, 0)):
     """DDA over [t0, t1] of the unit ray o + t·d; writes visited voxel indices.
@@ -233,7 +233,7 @@ def _ray_setup(origin, end, a, surface):
     return e, d, t0, t1, free_len, hit
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def ray_segment(origin, end, a, buf, surface=True):
     """Voxels of one measurement ray (``a``: its :class:`RayArgs`; ``surface``: whether it ends on
     one, see :func:`_ray_setup`): writes the free ones to ``buf``.
@@ -260,7 +260,7 @@ def ray_segment(origin, end, a, buf, surface=True):
     return n_free, hit, e
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def traced_ray(origin, end, a, buf, surface=True):
     """:func:`ray_segment`, first growing ``buf`` if the ray needs more room: ``(buf, n_free, hit, end_index)``."""
     n_free, hit, e = ray_segment(origin, end, a, buf, surface)
@@ -270,7 +270,7 @@ def traced_ray(origin, end, a, buf, surface=True):
     return buf, n_free, hit, e
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scan(origin, ends, surfaces, a, capacity, cap):
     """Count every voxel's observations in one scan (hits where rays end, free where they cross,
     at most ``cap`` of each) in a hash set; returns the set's keys and counts, unordered."""
@@ -304,7 +304,7 @@ def _in(idx, lo_idx, hi_idx):
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scan_dense(origin, ends, surfaces, a, box_lo, box_hi, cap, hit_wins):
     """As :func:`_scan`, with counts kept in a dense array over the index box [box_lo, box_hi).
 
@@ -413,7 +413,7 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
     return keys, _set_lookup(set_keys, set_counts, keys, hit_wins)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _hull(points, origin):
     """Axis-aligned bounds of the points and the origin (numpy's axis-0 min over (N, 3) is slower)."""
     lo = origin.copy()

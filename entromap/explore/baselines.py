@@ -1,6 +1,6 @@
 """Baseline strategies from the field, on the same interface as the paper's.
 
-Five strategies, registered on ``import entromap.explore``, to compare the
+Six strategies, registered on ``import entromap.explore``, to compare the
 paper's method against:
 
 ``"nearest-frontier"``
@@ -18,6 +18,9 @@ paper's method against:
 ``"information-gain"``
     Next-best-view by expected information gain: ``coverage`` with each voxel of
     the view weighted by the entropy one more scan is expected to remove from it.
+``"information-rate"``
+    ``information-gain`` per second of the cycle (acquisition and drive), then the
+    paper's eq. (33) once no view is worth it.
 
 Each works on the robot's :class:`~entromap.explore.context.SelectionContext`
 and picks a voxel of the sensor's motion plane Γ (eq. 24) and a gaze in it;
@@ -40,6 +43,9 @@ References
 .. [4] S. Isler, R. Sabzevari, J. Delmerico and D. Scaramuzza, "An information gain formulation
    for active volumetric 3D reconstruction", Proc. IEEE ICRA, 2016, pp. 3477-3484 (views scored
    by the expected information of the voxels they see).
+.. [5] H. H. González-Baños and J.-C. Latombe, "Navigation strategies for exploring indoor
+   environments", Int. J. Robotics Research 21(10-11), 2002, pp. 829-848 (a view's gain
+   discounted by the length of the way there).
 """
 from __future__ import annotations
 
@@ -53,7 +59,7 @@ from entromap.explore.cost import cost_factor
 from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
-from entromap.explore.selection import offer_runner_up, register_strategy, utility
+from entromap.explore.selection import eq33_choice, offer_runner_up, register_strategy, utility
 from entromap.explore.viewpoint import Viewpoint
 
 def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
@@ -225,6 +231,24 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     return _near_then_anywhere(ctx, _scan_gain)
 
 
+@register_strategy("information-rate")
+def information_rate(ctx: SelectionContext) -> Viewpoint | None:
+    """``information-gain`` per second of the robot's cycle rather than less a cost [5]_, and the
+    paper's eq. (33) once no view is worth it.
+
+    Y_s = argmax_{l ∈ N_Γ, a ∈ A} g(l, a)·λ_g(l, a)·ρ(x, l)·η(l, a) / (1 + ‖u(x, l)‖ / d),
+
+    g and λ_g as ``information-gain``'s, ρ and η eqs. (30)-(31), ‖u‖ the planned path's length
+    and d = ``ExploreParams.rate_distance_m`` the drive that takes as long as one acquisition: a
+    cycle lasts t_a·(1 + ‖u‖/d), so the view with the most information per second wins. Eq.
+    (33)'s κ·ϑ hardly weighs against a view's gain (κ = 0.025 for a whole range r): the robot
+    drives as long as it scans to take a slightly better view. N_Γ(x, r) first, then all Γ, as
+    ``information-gain``; when no view anywhere shows ``coverage_min_share`` of a cone's worth,
+    the map is refined by the entropy gradient of eq. (33) (``coordinated``).
+    """
+    return _near_then_anywhere(ctx, _scan_gain, rate=True) or eq33_choice(ctx, coordinate=True)
+
+
 class ViewGain(NamedTuple):
     """What a view-scoring strategy gains from each voxel of a view (dense arrays over the region):
     ``voxels``, and ``shared``, the bits of mutual information (eq. 9) it has with a teammate's
@@ -250,13 +274,14 @@ def _scan_gain(ctx: SelectionContext) -> ViewGain:
                     float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
 
 
-def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Viewpoint | None:
+def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
+                        ) -> Viewpoint | None:
     """The best view in N_Γ(x, r) or, when none of those is worth it, in all Γ (:func:`_best_view`)."""
-    return (_best_view(rebuilt(ctx), view_gain, coordinate)
-            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate))
+    return (_best_view(rebuilt(ctx), view_gain, coordinate, rate)
+            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate))
 
 
-def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Viewpoint | None:
+def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False) -> Viewpoint | None:
     """The best view, of a fan of gazes at each reachable candidate, by the cone sum of the
     :class:`ViewGain` ``view_gain(ctx)``, as a share of a whole view of unobserved voxels."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
@@ -266,7 +291,8 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Vie
     if not keep.any():
         return None
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
-    cost = cost_factor(ctx.travel(which, gaze), ctx.r)
+    travel = ctx.travel(which, gaze)
+    cost = cost_factor(travel, ctx.r)
     gain = view_gain(ctx)
     sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.shared, 0.0)]),
                                    which, gaze=gaze)
@@ -276,7 +302,10 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True) -> Vie
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)
-    u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
+    if rate:
+        u = share * lam * rho * eta / (1.0 + travel / ctx.params.rate_distance_m)
+    else:
+        u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
     u[share < ctx.params.coverage_min_share] = -np.inf
     k = int(np.argmax(u))
     if u[k] <= 0:

@@ -92,6 +92,10 @@ class ExploreParams:
     (eq. 14), reaches higher and lower than the camera's vertical field, so the last few
     unobserved voxels near a viewpoint stay unseen however often it looks."""
 
+    rate_distance_m: float = 0.9
+    """The drive, m, that takes as long as one acquisition (the ``information-rate`` strategy):
+    0.9 m for a platform at 0.3 m/s taking 3 s a batch."""
+
     non_interference: bool = True
     """Ablation switch: False sets η (eq. 31) to 1 in the coordinated selection, keeping λ and
     the teammates' bodies in ρ, to measure what the interference term costs or gains."""
@@ -126,6 +130,7 @@ class ExploreParams:
         one_of("ExploreParams.unknown_cells", self.unknown_cells, UNKNOWN_CELLS)
         flag("ExploreParams.non_interference", self.non_interference)
         positive("ExploreParams.xi_bits", self.xi_bits)
+        positive("ExploreParams.rate_distance_m", self.rate_distance_m)
         for name in ("kappa", "ground_clearance", "utility_cost_beta", "standoff_m"):
             non_negative(f"ExploreParams.{name}", getattr(self, name))
         one_of("ExploreParams.plane", self.plane, PLANES)

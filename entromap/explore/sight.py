@@ -21,6 +21,8 @@ import numba
 import numpy as np
 from scipy import ndimage
 
+from entromap.cores import deal
+
 
 @numba.njit(cache=True)
 def in_view(dx, dy, dz, max_range, tan_low, tan_high) -> bool:
@@ -67,16 +69,24 @@ def line_clear(sx, sy, sz, px, py, pz, distance, origin, eps) -> bool:
     return True
 
 
-@numba.njit(cache=True)
 def visible_counts(spots, targets, weights, distance, origin, eps, max_range, tan_low, tan_high, cap, least):
     """How many of the ``targets`` (T, 3) each sensor spot (S, 3) has in view with a clear line, up to
     ``cap``, and the largest of their ``weights`` ((T,), in descending order): two (S,) arrays.
 
     A spot whose largest weight in view is at most ``least`` (S,) counts nothing: the caller needs
     neither. Both bounds end a spot's search early, which is where the time goes."""
-    counts = np.zeros(spots.shape[0], dtype=np.int64)
-    best = np.zeros(spots.shape[0])
-    for s in range(spots.shape[0]):
+    counts = np.zeros(len(spots), dtype=np.int64)
+    best = np.zeros(len(spots))
+    deal(_visible_counts, spots, targets, weights, distance, origin, eps, max_range, tan_low, tan_high, cap, least,
+         counts, best)
+    return counts, best
+
+
+@numba.njit(cache=True, nogil=True)
+def _visible_counts(spots, targets, weights, distance, origin, eps, max_range, tan_low, tan_high, cap, least,
+                    counts, best, first, step):
+    """:func:`visible_counts` of the spots first, first + step, ... (:func:`entromap.cores.deal`)."""
+    for s in range(first, spots.shape[0], step):
         n = 0
         for t in range(targets.shape[0]):
             if n == 0 and weights[t] <= least[s]:
@@ -88,7 +98,6 @@ def visible_counts(spots, targets, weights, distance, origin, eps, max_range, ta
                 if n >= cap:
                     break
         counts[s] = n
-    return counts, best
 
 
 @numba.njit(cache=True)

@@ -23,6 +23,7 @@ import math
 import signal
 import threading
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -120,6 +121,9 @@ class _Run:
     odometry: dict = field(default_factory=dict)
     range_cameras: list = field(default_factory=list)
     selections: list | None = None
+    # the host integrates a batch into the team map while the robot selects (its kernels free the GIL)
+    host: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, thread_name_prefix="entromap-host"))
+    hosting: Future | None = None
 
 
 class MissionRunner:
@@ -203,6 +207,8 @@ class MissionRunner:
                     self.master.stop("all_done")
             except KeyboardInterrupt:
                 self.master.stop("interrupted")
+            finally:
+                run.host.shutdown()
             end_time = min(max(r[0] for r in run.rows), cfg.max_time_s)
             run.snapshots.append(self._snapshot(run, end_time))
             for robot, log in zip(sim.robots, run.logs):
@@ -260,8 +266,8 @@ class MissionRunner:
             sonar = robot.sonar(run.rng)
             if sonar.min() >= cfg.acquire_clearance_m:
                 points = self._acquire(run, robot, believed)
-                run.team.integrate(points, believed.position, self._bodies(run.sim, cfg.agent.teammate_margin_m),
-                                  also=[run.own[i]])
+                run.hosting = run.host.submit(run.team.integrate, points, believed.position,
+                                              self._bodies(run.sim, cfg.agent.teammate_margin_m), also=[run.own[i]])
                 batch = agent.integrate_batch(points, believed)
                 log.acquisitions += 1
                 if len(batch.points):
@@ -303,6 +309,9 @@ class MissionRunner:
     def _account(self, run: _Run, t: float) -> str | None:
         """Entropy, fractions reached, snapshots and progress after a cycle; why to stop, if so."""
         cfg = self.config
+        if run.hosting is not None:
+            run.hosting.result()
+            run.hosting = None
         run.free_seen.update(run.team.map, t)
         run.reachable.update(run.team.map, t)
         run.reachable_part.update(run.team.map, t)

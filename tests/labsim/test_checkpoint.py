@@ -118,4 +118,5 @@ def test_the_checkpoint_knows_every_piece_of_mission_state():
         "path", "viewpoints", "distance_m", "acquisitions", "failed_at_s", "done_at_s", "idle_s", "planning_ms"}
     assert {f.name for f in dataclasses.fields(_Run)} == {
         "sim", "loc", "bus", "team", "own", "agents", "logs", "rng", "scorer", "free_seen", "reachable",
-        "reachable_part", "fail_at", "rows", "reached", "snapshots", "levels", "odometry", "range_cameras", "selections"}
+        "reachable_part", "fail_at", "rows", "reached", "snapshots", "levels", "odometry", "range_cameras", "selections",
+        "host", "hosting"}       # the host's thread, idle between cycles (when checkpoints are written)

@@ -1,5 +1,5 @@
 """The baseline strategies (nearest-frontier, utility-reduction, coverage with and without coordination,
-information gain) on small real maps."""
+information gain, information rate) on small real maps."""
 import numpy as np
 import pytest
 
@@ -11,7 +11,8 @@ from entromap.explore.frontier import frontier_targets
 from explore_maps import EPS, explore_columns
 
 R, ALPHA = 1.5, 0.5
-BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated", "information-gain")
+BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated", "information-gain",
+             "information-rate")
 
 
 @pytest.fixture(scope="module")
@@ -195,11 +196,38 @@ def test_information_gain_refines_where_coverage_has_nothing_left(explored_map, 
     assert select_viewpoint(well_explored_map, pose, R, ALPHA, strategy="information-gain") is None
 
 
+def test_information_rate_weighs_a_views_gain_against_the_time_to_get_there(band_map):
+    pose = Pose([1.75, 1.25, 0.35])
+    gain = select_viewpoint(band_map, pose, R, ALPHA, strategy="information-gain")
+    rate = select_viewpoint(band_map, pose, R, ALPHA, strategy="information-rate")
+    t = rate.terms
+    drive = 1.0 + t["cost"] * R / ExploreParams().rate_distance_m        # a cycle's time, in acquisitions
+    assert rate.utility == pytest.approx(t["information"] * t["lambda"] * t["rho"] * t["eta"] / drive)
+    patient = select_viewpoint(band_map, pose, R, ALPHA, params=ExploreParams(rate_distance_m=1e6),
+                               strategy="information-rate")
+    assert np.allclose(patient.position, gain.position) and np.allclose(patient.gaze, gain.gaze)
+    hasty = select_viewpoint(band_map, pose, R, ALPHA, params=ExploreParams(rate_distance_m=0.05),
+                             strategy="information-rate")
+    assert hasty.terms["cost"] < gain.terms["cost"] and hasty.terms["information"] < gain.terms["information"]
+
+
+def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_it():
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
+    explore_columns(m, [(i, j) for i in range(20) for j in range(20)], times=10)
+    explore_columns(m, [(i, j) for i in range(10) for j in range(20)], times=10)   # one half twice as known
+    pose = Pose([1.05, 1.05, 0.35])
+    assert select_viewpoint(m, pose, R, ALPHA, strategy="information-gain") is None
+    paper = select_viewpoint(m, pose, R, ALPHA, strategy="coordinated")
+    rate = select_viewpoint(m, pose, R, ALPHA, strategy="information-rate")
+    assert paper is not None and np.allclose(rate.position, paper.position) and np.allclose(rate.gaze, paper.gaze)
+    assert rate.terms["gradient"] > 0 and rate.utility == pytest.approx(paper.utility)
+
+
 @pytest.mark.parametrize("strategy", BASELINES)
 def test_nothing_left_to_see_gives_none(well_explored_map, strategy):
     assert select_viewpoint(well_explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
     blank = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))      # nothing known free: no frontier
-    if not strategy.startswith("coverage") and strategy != "information-gain":
+    if not strategy.startswith(("coverage", "information")):
         assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
 
 
@@ -210,7 +238,8 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
     with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
-                                         "coverage-uncoordinated, information-gain, nearest-frontier, partitioned, "
+                                         "coverage-uncoordinated, information-gain, information-rate, nearest-frontier, "
+                                         "partitioned, "
                                          "uncoordinated, utility-reduction"):
         MissionConfig(strategy="frontier")
 
@@ -240,7 +269,7 @@ def test_search_radius_widens_the_candidates_not_the_views(half_map):
 
 @pytest.mark.parametrize("field, value", [
     ("utility_cost_beta", -1.0), ("coverage_gazes", 0), ("coverage_gazes", 2.5), ("standoff_m", -0.1),
-    ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")),
+    ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")), ("rate_distance_m", 0.0),
 ])
 def test_baseline_parameters_are_checked(field, value):
     with pytest.raises(ValueError, match=field):
