@@ -1,6 +1,6 @@
 """Baseline strategies from the field, on the same interface as the paper's.
 
-Six strategies, registered on ``import entromap.explore``, to compare the
+Seven strategies, registered on ``import entromap.explore``, to compare the
 paper's method against:
 
 ``"nearest-frontier"``
@@ -20,7 +20,8 @@ paper's method against:
     the view weighted by the entropy one more scan is expected to remove from it.
 ``"information-rate"``
     ``information-gain`` per second of the cycle (acquisition and drive), then the
-    paper's eq. (33) once no view is worth it.
+    paper's eq. (33) once no view is worth it; ``"information-rate-uncoordinated"``
+    the same without coordination.
 
 Each works on the robot's :class:`~entromap.explore.context.SelectionContext`
 and picks a voxel of the sensor's motion plane Γ (eq. 24) and a gaze in it;
@@ -246,7 +247,20 @@ def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     ``information-gain``; when no view anywhere shows ``coverage_min_share`` of a cone's worth,
     the map is refined by the entropy gradient of eq. (33) (``coordinated``).
     """
-    return _near_then_anywhere(ctx, _scan_gain, rate=True) or eq33_choice(ctx, coordinate=True)
+    return _rate_then_gradient(ctx, coordinate=True)
+
+
+@register_strategy("information-rate-uncoordinated", team_aware=False)
+def information_rate_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``information-rate`` without its coordination (λ = η = 1, the teammates' announced views
+    ignored, their bodies still obstacles; then eq. 33 as ``uncoordinated``): what the choice of
+    views gains, apart from what coordinating them does."""
+    return _rate_then_gradient(ctx, coordinate=False)
+
+
+def _rate_then_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
+    return (_near_then_anywhere(ctx, _scan_gain, coordinate, rate=True)
+            or eq33_choice(ctx, coordinate=coordinate))
 
 
 class ViewGain(NamedTuple):

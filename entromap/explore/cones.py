@@ -25,6 +25,8 @@ from functools import lru_cache
 import numba
 import numpy as np
 
+from entromap.cores import deal
+
 _TOL = 1e-9
 
 
@@ -142,10 +144,13 @@ def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None)
         raise ValueError("occlusion-aware sums need a ConeTable built with_ancestors=True")
     bits = np.zeros(shape, dtype=np.int64) if bits is None else np.ascontiguousarray(bits, dtype=np.int64)
     blocked = np.zeros(shape, dtype=np.bool_) if blocked is None else np.ascontiguousarray(blocked, dtype=np.bool_)
-    return _cone_sums(table.starts, table.offsets, table.parent, table.in_cone,
-                      np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3),
-                      np.ascontiguousarray(axes, dtype=np.int64).reshape(-1),
-                      weights, bits, blocked, occlusion, max(table.max_length, 1))
+    origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
+    sums = np.zeros((len(origins), len(weights)))
+    flags, counts = np.zeros(len(origins), dtype=np.int64), np.zeros(len(origins), dtype=np.int64)
+    deal(_cone_sums, table.starts, table.offsets, table.parent, table.in_cone, origins,
+         np.ascontiguousarray(axes, dtype=np.int64).reshape(-1), weights, bits, blocked, occlusion,
+         max(table.max_length, 1), sums, flags, counts)
+    return sums, flags, counts
 
 
 def cone_mask(table: ConeTable, origin, axis: int, shape, blocked=None) -> np.ndarray:
@@ -292,14 +297,13 @@ def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use
         use[k - s0] = 1 if (use[k - s0] > 0 and flag[k] and inside) else 0
 
 
-@numba.njit(cache=True)
-def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, occlusion, maxlen):
-    n_c, n_w = origins.shape[0], weights.shape[0]
-    sums = np.zeros((n_c, n_w))
-    flags = np.zeros(n_c, dtype=np.int64)
-    counts = np.zeros(n_c, dtype=np.int64)
+@numba.njit(cache=True, nogil=True)
+def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, occlusion, maxlen,
+               sums, flags, counts, first, step):
+    """:func:`cone_sums` of the viewpoints first, first + step, ... (:func:`entromap.cores.deal`)."""
+    n_w = weights.shape[0]
     use = np.empty(maxlen, dtype=np.int8)
-    for n in range(n_c):
+    for n in range(first, origins.shape[0], step):
         a = axes[n]
         s0, s1 = starts[a], starts[a + 1]
         ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
@@ -312,7 +316,6 @@ def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocke
             flags[n], counts[n] = _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits)
             for w in range(n_w):
                 sums[n, w] = _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weights[w])
-    return sums, flags, counts
 
 
 # One pass per quantity keeps each accumulator in a register.

@@ -1,4 +1,5 @@
-"""Kernels dealt to threads: the same result on any number of threads, and in a forked child."""
+"""Kernels dealt to threads (ray information, lines of sight, cone sums): the same result on any
+number of threads, and in a forked child."""
 import multiprocessing as mp
 
 import numpy as np
@@ -75,3 +76,17 @@ def test_a_forked_child_deals_its_own_kernels(threads):
 def test_bad_thread_counts_are_refused(threads, bad):
     with pytest.raises(ValueError, match="threads must be an integer"):
         threads(bad)
+
+
+def test_cone_sums_are_the_same_on_any_number_of_threads(threads):
+    from entromap.explore import Pose, SelectionContext
+    from explore_maps import EPS, explore_columns
+    m = explore_columns(VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7))), [(i, j) for i in range(20) for j in range(24)])
+    ctx = SelectionContext(m, Pose([1.05, 1.25, 0.35]), 1.5, 0.5, search_radius=3.0)
+    which = np.arange(len(ctx.candidates.index))
+    weights = np.stack([ctx.entropy, (~ctx.observed).astype(float)])
+    threads(1)
+    alone = ctx.cone_sums(weights, which)
+    threads(2)
+    assert all(np.array_equal(a, b) for a, b in zip(alone, ctx.cone_sums(weights, which)))
+    assert len(set(alone[0][:, 1].tolist())) > 10        # views that see more or less of the unexplored half

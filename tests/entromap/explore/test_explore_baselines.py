@@ -12,7 +12,7 @@ from explore_maps import EPS, explore_columns
 
 R, ALPHA = 1.5, 0.5
 BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated", "information-gain",
-             "information-rate")
+             "information-rate", "information-rate-uncoordinated")
 
 
 @pytest.fixture(scope="module")
@@ -161,13 +161,14 @@ def test_coverage_avoids_a_teammates_view(half_map):
     assert counts[0] > 100 and sums[0, 0] > 0.95 * counts[0]
 
 
-def test_uncoordinated_coverage_ignores_what_a_teammate_is_looking_at(half_map):
+@pytest.mark.parametrize("strategy", ["coverage", "information-rate"])
+def test_the_uncoordinated_views_ignore_what_a_teammate_is_looking_at(half_map, strategy):
     pose = Pose([1.05, 1.25, 0.35])
-    alone = select_viewpoint(half_map, pose, R, ALPHA, strategy="coverage")
-    # the same body where it stands, looking at the view coverage would take, or at nothing
+    alone = select_viewpoint(half_map, pose, R, ALPHA, strategy=strategy)
+    # the same body where it stands, looking at the view the strategy would take, or at nothing
     looking, blind = Teammate(alone.pose, R, ALPHA), Teammate(alone.pose, 0.05, ALPHA)
     picks = {mate.r: [select_viewpoint(half_map, pose, R, ALPHA, [mate], strategy=s)
-                      for s in ("coverage", "coverage-uncoordinated")] for mate in (looking, blind)}
+                      for s in (strategy, f"{strategy}-uncoordinated")] for mate in (looking, blind)}
     (coordinated, uncoordinated), (coordinated_blind, uncoordinated_blind) = picks[R], picks[0.05]
     assert np.allclose(uncoordinated.position, uncoordinated_blind.position)
     assert np.allclose(uncoordinated.gaze, uncoordinated_blind.gaze)
@@ -238,8 +239,8 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
     with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
-                                         "coverage-uncoordinated, information-gain, information-rate, nearest-frontier, "
-                                         "partitioned, "
+                                         "coverage-uncoordinated, information-gain, information-rate, "
+                                         "information-rate-uncoordinated, nearest-frontier, partitioned, "
                                          "uncoordinated, utility-reduction"):
         MissionConfig(strategy="frontier")
 
