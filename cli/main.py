@@ -64,7 +64,7 @@ def main():
               help="Mission TOML (any MissionConfig field; command-line options override it).")
 @click.option("--world", help=WORLD_HELP)
 @click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
-@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy.  [default: coordinated]")
+@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy (`coordinated` is the paper's).  [default: information-rate]")
 @click.option("--sensor", type=SENSOR_CHOICE, help="Range sensor.  [default: stereo]")
 @click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
@@ -218,7 +218,7 @@ class _CtrlC:
 @click.option("--world", help=WORLD_HELP)
 @click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
 @click.option("--strategies", help="Comma-separated strategies.  [default: every registered one, as `mission "
-                                   "--help` lists them]")
+                                   "--help` lists them, the mission's default first]")
 @click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
@@ -250,7 +250,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     from entromap.explore.selection import STRATEGIES
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
     from labsim.experiments.sweep import plan, run_sweep
-    from labsim.mission.config import MissionConfig, load_config
+    from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
 
     try:
         sizes = [int(x) for x in robots.split(",") if x.strip()]
@@ -258,7 +258,10 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
         raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
     if not sizes or min(sizes) < 1:
         raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
-    names = list(STRATEGIES) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
+    if strategies is None:      # the default first
+        names = [DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)]
+    else:
+        names = [s.strip() for s in strategies.split(",") if s.strip()]
     unknown = [s for s in names if s not in STRATEGIES]
     if unknown or not names:
         raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "

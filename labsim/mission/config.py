@@ -57,6 +57,11 @@ class Fault:
                 non_negative(f"faults (robot {self.robot}).{name}", getattr(self, name))
 
 
+DEFAULT_STRATEGY = "information-rate"
+"""The strategy of a mission that names none: the coordinated method that beat the paper's (README,
+Results); the paper's own is ``"coordinated"``."""
+
+
 @dataclass(frozen=True)
 class MissionConfig:
     """Everything a mission depends on; the same config and seed give the same mission."""
@@ -64,7 +69,7 @@ class MissionConfig:
     world: str = "lab"
     """World name (under assets/worlds) or path to a world TOML file."""
     robots: int = 2
-    strategy: str = "coordinated"
+    strategy: str = DEFAULT_STRATEGY
     sensor: str = "stereo"
     """``stereo``: rendered images matched by entromap.stereo; ``raycast``: ray-cast range camera."""
     seed: int = 0

@@ -78,7 +78,7 @@ def test_other_seed_gives_another_mission(two_robots, seed_1):
 
 
 def test_mission_completes_with_message_loss_and_a_failed_robot():
-    fail_at = 60.0      # well inside the mission: a team of two reaches the stop fraction after about 100 s
+    fail_at = 25.0      # well inside the mission: a team of two reaches the stop fraction after about 50 s
     res = run(robots=2, channel=ChannelParams(loss_rate=0.3), faults=(Fault(robot=1, fail_at_s=fail_at),))
     s = res.summary
     assert s["messages_dropped"] > 0

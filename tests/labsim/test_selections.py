@@ -99,7 +99,7 @@ def test_tracing_changes_nothing_in_the_mission(traced):
     _, _, _, summary, _ = traced
     if summary["strategy"] != "coordinated":
         pytest.skip("one strategy is enough")
-    cfg = MissionConfig(sensor="raycast", max_time_s=float(MAX_TIME))
+    cfg = MissionConfig(sensor="raycast", max_time_s=float(MAX_TIME), strategy=summary["strategy"])
     untraced = json.loads(json.dumps(MissionRunner(cfg).run().summary))
     for s in (summary, untraced):
         for key in WALL_CLOCK_FIELDS:
