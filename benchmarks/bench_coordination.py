@@ -13,7 +13,7 @@ paired by seed (a seed gives every configuration the same start poses and noise)
 - bytes each robot sent per simulated minute.
 
 Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storeroom,tworooms] [--robots 2,4]
-[--strategies coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned] [--seeds 20]
+[--strategies information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned] [--seeds 20]
 [--fraction 0.7] [--workers 2] [--out coordination.csv]`` (one line a run, then the tables; rows already
 in ``--out`` are not run again, so an interrupted sweep resumes). The README's figures are
 ``benchmarks/results/coordination.csv`` and ``coordination.log``.
@@ -31,7 +31,7 @@ import numpy as np
 
 from entromap.cores import per_worker, set_threads
 
-STRATEGIES = "coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned"
+STRATEGIES = "information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned"
 SINGLE = "uncoordinated"
 REACHABLE = "time_to_0.9_reachable_free_observed_s"
 FIELDS = ["world", "robots", "strategy", "seed", "stop_reason", "mission_time_s", "time_to_fraction_s", REACHABLE,

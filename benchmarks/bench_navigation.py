@@ -24,7 +24,7 @@ import numpy as np
 
 from entromap.cores import per_worker, set_threads
 
-STRATEGIES = "coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage"
+STRATEGIES = "information-rate,coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage,information-gain"
 
 
 def one(args):
