@@ -13,7 +13,8 @@ paired by seed (a seed gives every configuration the same start poses and noise)
 - bytes each robot sent per simulated minute.
 
 Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storeroom,tworooms] [--robots 2,4]
-[--strategies information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned] [--seeds 20]
+[--strategies information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned]
+[--seeds 20]
 [--fraction 0.7] [--workers 2] [--out coordination.csv]`` (one line a run, then the tables; rows already
 in ``--out`` are not run again, so an interrupted sweep resumes). The README's figures are
 ``benchmarks/results/coordination.csv`` and ``coordination.log``.
@@ -29,7 +30,7 @@ import time
 
 import numpy as np
 
-from entromap.cores import per_worker, set_threads
+from entromap.cores import shared_among
 
 STRATEGIES = "information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned"
 SINGLE = "uncoordinated"
@@ -112,7 +113,7 @@ def main() -> None:
     runs = [(w, n, s, sd, a.fraction) for w, sd in itertools.product(worlds, seeds)
             for n, s in [(1, SINGLE), *teams] if (w, n, s, sd) not in done]
     new = not os.path.exists(a.out)
-    with open(a.out, "a", newline="") as fh, mp.get_context("spawn").Pool(a.workers, set_threads, (per_worker(a.workers),)) as pool:
+    with open(a.out, "a", newline="") as fh, mp.get_context("spawn").Pool(a.workers, **shared_among(a.workers)) as pool:
         writer = csv.DictWriter(fh, fieldnames=FIELDS)
         if new:
             writer.writeheader()

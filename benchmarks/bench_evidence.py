@@ -33,7 +33,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from entromap.cores import per_worker, set_threads  # noqa: E402
+from entromap.cores import shared_among  # noqa: E402
 from entromap.explore import ExploreParams  # noqa: E402
 from entromap.sensor_model import EVIDENCE_MODES, SensorModel  # noqa: E402
 from labsim.mission.config import MissionConfig  # noqa: E402
@@ -148,7 +148,7 @@ def main(argv=None) -> int:
     print(f"{len(jobs)} missions: lab, 2 robots, coordinated, stereo, seeds {list(seeds)}, to {args.max_time:g} s "
           f"(stop at H = {args.fraction:g} H0), kappa {kappas}, {args.workers} worker(s)", flush=True)
     runs = []
-    with ProcessPoolExecutor(args.workers, initializer=set_threads, initargs=(per_worker(args.workers),)) as pool:
+    with ProcessPoolExecutor(args.workers, **shared_among(args.workers)) as pool:
         for r in pool.map(run_one, jobs):
             runs.append(r)
             print(f"  {r['mode']:<9} seed {r['seed']}: H/H0 {' '.join(f'{f:.3f}' for f in r['fractions'])}, "

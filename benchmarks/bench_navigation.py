@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from entromap.cores import per_worker, set_threads
+from entromap.cores import shared_among
 
 STRATEGIES = "information-rate,coordinated,uncoordinated,nearest-frontier,utility-reduction,coverage,information-gain"
 
@@ -55,7 +55,7 @@ def main() -> None:
     runs = list(itertools.product(a.worlds.split(","), [int(r) for r in a.robots.split(",")],
                                   a.strategies.split(","), range(a.seeds)))
     rows = []
-    with mp.get_context("spawn").Pool(a.workers, set_threads, (per_worker(a.workers),)) as pool, open(a.out, "w", newline="") as f:
+    with mp.get_context("spawn").Pool(a.workers, **shared_among(a.workers)) as pool, open(a.out, "w", newline="") as f:
         for k, row in enumerate(pool.imap_unordered(one, runs), 1):
             rows.append(row)
             if k == 1:

@@ -64,7 +64,8 @@ def main():
               help="Mission TOML (any MissionConfig field; command-line options override it).")
 @click.option("--world", help=WORLD_HELP)
 @click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
-@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy (`coordinated` is the paper's).  [default: information-rate]")
+@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy (`coordinated` is the paper's).  "
+                                                              "[default: information-rate]")
 @click.option("--sensor", type=SENSOR_CHOICE, help="Range sensor.  [default: stereo]")
 @click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),

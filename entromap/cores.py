@@ -30,10 +30,11 @@ def set_threads(n: int) -> None:
     _threads = n
 
 
-def per_worker(workers: int) -> int:
-    """The threads for each of ``workers`` processes run side by side: together they fill the cores
-    once (a pool's ``initializer=set_threads, initargs=(per_worker(workers),)``)."""
-    return max(1, CORES // max(1, workers))
+def shared_among(workers: int) -> dict:
+    """The ``initializer`` and ``initargs`` of a pool of ``workers`` processes run side by side, each
+    dealing kernels to its share of the cores, so that together they fill them once:
+    ``ProcessPoolExecutor(workers, **shared_among(workers))``."""
+    return {"initializer": set_threads, "initargs": (max(1, CORES // max(1, workers)),)}
 
 
 def deal(kernel, *args) -> None:

@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from entromap.cores import per_worker, set_threads
+from entromap.cores import shared_among
 from entromap.io.atomic import atomic_path
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.preflight import check_mission
@@ -110,7 +110,7 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
         for key, cfg in todo:
             keep(key, run_one(key, cfg))
     else:
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=set_threads, initargs=(per_worker(workers),))
+        pool = ProcessPoolExecutor(max_workers=workers, **shared_among(workers))
         try:
             futures = {pool.submit(run_one, key, cfg): key for key, cfg in todo}
             for fut in as_completed(futures):

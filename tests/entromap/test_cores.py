@@ -81,7 +81,8 @@ def test_bad_thread_counts_are_refused(threads, bad):
 def test_cone_sums_are_the_same_on_any_number_of_threads(threads):
     from entromap.explore import Pose, SelectionContext
     from explore_maps import EPS, explore_columns
-    m = explore_columns(VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7))), [(i, j) for i in range(20) for j in range(24)])
+    m = explore_columns(VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7))),
+                        [(i, j) for i in range(20) for j in range(24)])
     ctx = SelectionContext(m, Pose([1.05, 1.25, 0.35]), 1.5, 0.5, search_radius=3.0)
     which = np.arange(len(ctx.candidates.index))
     weights = np.stack([ctx.entropy, (~ctx.observed).astype(float)])
@@ -90,3 +91,9 @@ def test_cone_sums_are_the_same_on_any_number_of_threads(threads):
     threads(2)
     assert all(np.array_equal(a, b) for a, b in zip(alone, ctx.cone_sums(weights, which)))
     assert len(set(alone[0][:, 1].tolist())) > 10        # views that see more or less of the unexplored half
+
+
+def test_a_pool_of_workers_shares_the_cores_out():
+    alone, crowd = cores.shared_among(1), cores.shared_among(2 * cores.CORES)
+    assert alone["initializer"] is crowd["initializer"] is cores.set_threads
+    assert alone["initargs"] == (cores.CORES,) and crowd["initargs"] == (1,)     # never fewer than one each
