@@ -108,11 +108,26 @@ class PathField:
         if not np.isfinite(self.distance_to(goal)[0]):
             return None
         idx, _ = self.grid.cells(goal)
-        cells = np.array(self._mcp.traceback(tuple(int(v) for v in idx[0])), dtype=np.int64)
+        cells = _traced(self._traceback, np.asarray(self._mcp.offsets, dtype=np.int64), idx[0, 0], idx[0, 1])
         centres = (cells + self.grid.lo + 0.5) * self.grid.cell_m
         centres[0], centres[-1] = self.start, goal
         waypoints = shorten(centres, self.grid)
         return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
+
+
+@numba.njit(cache=True)
+def _traced(traceback, offsets, i, j):
+    """Cells (K, 2) from the start to cell (i, j), following each cell's offset from its predecessor
+    (as ``MCP.traceback``, compiled: a long path is thousands of cells)."""
+    cells = [(i, j)]
+    while traceback[i, j] >= 0:
+        k = traceback[i, j]
+        i, j = i - offsets[k, 0], j - offsets[k, 1]
+        cells.append((i, j))
+    out = np.empty((len(cells), 2), dtype=np.int64)
+    for n in range(len(cells)):
+        out[len(cells) - 1 - n, 0], out[len(cells) - 1 - n, 1] = cells[n]
+    return out
 
 
 def shorten(points, grid: Traversability) -> np.ndarray:
@@ -122,23 +137,32 @@ def shorten(points, grid: Traversability) -> np.ndarray:
     a path of cell centres becomes a few straight legs through passable cells.
     """
     points = np.asarray(points, dtype=np.float64)
-    kept = [0]
-    j = 1
-    while j < len(points):
-        anchor = kept[-1]
-        k = j
-        while k + 1 < len(points) and line_of_sight(grid, points[anchor], points[k + 1]):
-            k += 1
-        kept.append(k)
-        j = k + 1
-    return points[kept]
+    return points[_kept(grid.passable_cells, _local(points, grid))]
 
 
 def line_of_sight(grid: Traversability, a, b) -> bool:
     """Whether the straight leg from ``a`` to ``b`` crosses only passable cells (sampled every quarter cell)."""
-    a = (np.asarray(a, dtype=np.float64) / grid.cell_m) - grid.lo
-    b = (np.asarray(b, dtype=np.float64) / grid.cell_m) - grid.lo
+    a, b = _local(np.stack([np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)]), grid)
     return _clear(grid.passable_cells, a[0], a[1], b[0], b[1])
+
+
+def _local(points, grid: Traversability) -> np.ndarray:
+    """Points (K, 2), m, in the grid's cell units from its cell [0, 0]."""
+    return points / grid.cell_m - grid.lo
+
+
+@numba.njit(cache=True)
+def _kept(passable, points):
+    kept = [0]
+    j = 1
+    while j < len(points):
+        a = points[kept[-1]]
+        k = j
+        while k + 1 < len(points) and _clear(passable, a[0], a[1], points[k + 1, 0], points[k + 1, 1]):
+            k += 1
+        kept.append(k)
+        j = k + 1
+    return np.array(kept)
 
 
 @numba.njit(cache=True)

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import cv2
 import numba
 import numpy as np
 from scipy import ndimage
@@ -117,30 +118,29 @@ class Traversability:
             k0, k1 = max(k0, int(grid.lo_index[2])), min(k1, int(grid.hi_index[2]) - 1)
         k1 = max(k0, k1)
         coverage, covered, observed = _band_columns(m, lo2, hi2, k0, k1, merge, min_returns)
-        centres = self.centres()
         here = np.zeros(self.shape, dtype=bool)
         if position is not None:
             p = as_xy(position)
-            here = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= body.radius_m * (1 + _TOL)
+            here = self.disc(p, body.radius_m)
             coverage = np.where(here, np.minimum(coverage, COVERED_ABOVE), coverage)
             covered &= ~here
         obstacle = covered
         if unknown == "blocked":
             obstacle |= ~observed & ~here
         for ob in obstacles:      # a disc, and at least the cell holding its centre
-            obstacle |= np.hypot(centres[..., 0] - ob.xy[0], centres[..., 1] - ob.xy[1]) <= ob.radius_m * (1 + _TOL)
+            obstacle |= self.disc(ob.xy, ob.radius_m)
             cell, on_grid = self.cells(ob.xy)
             if on_grid[0]:
                 obstacle[cell[0, 0], cell[0, 1]] = True
         self.obstacle = obstacle
         # The bounds are walls: pad with obstacle cells before measuring clearance.
         free = np.pad(~obstacle, 1, constant_values=False)
-        self.clearance = ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.cell_m
+        self.clearance = distance_to_blocked(free)[1:-1, 1:-1] * self.cell_m
         # an obstacle anywhere in a merged cell is measured from the cell's centre: allow for the offset
         fits = self.clearance > (self.reach_m + (merge - 1) * eps / np.sqrt(2)) * (1 + _TOL)
         self.cost = np.where(fits, 1.0, np.inf)
         if position is not None:
-            around = np.hypot(centres[..., 0] - p[0], centres[..., 1] - p[1]) <= self.reach_m * (1 + _TOL)
+            around = self.disc(p, self.reach_m)
             cell, on_grid = self.cells(p)
             if on_grid[0]:      # leaving, not closing in: no nearer an obstacle than it stands
                 around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * self.cell_m
@@ -160,6 +160,23 @@ class Traversability:
         j = (np.arange(self.shape[1]) + self.lo[1] + 0.5) * self.cell_m
         return np.stack(np.meshgrid(i, j, indexing="ij"), axis=-1)
 
+    def disc(self, xy, radius_m: float) -> np.ndarray:
+        """Cells (X, Y) whose centres lie within ``radius_m`` of ``xy`` (2,), m; measured only in the
+        disc's bounding box (none for a point that is not finite)."""
+        out = np.zeros(self.shape, dtype=bool)
+        xy = np.asarray(xy, dtype=np.float64).reshape(2)
+        r = radius_m * (1 + _TOL)
+        if not (np.all(np.isfinite(xy)) and np.isfinite(r)):
+            return out
+        lo = np.maximum(np.floor((xy - r) / self.cell_m).astype(np.int64) - self.lo - 1, 0)
+        hi = np.minimum(np.ceil((xy + r) / self.cell_m).astype(np.int64) - self.lo + 1, self.shape)
+        if np.any(hi <= lo):
+            return out
+        i = (np.arange(lo[0], hi[0]) + self.lo[0] + 0.5) * self.cell_m
+        j = (np.arange(lo[1], hi[1]) + self.lo[1] + 0.5) * self.cell_m
+        out[lo[0]:hi[0], lo[1]:hi[1]] = np.hypot(i[:, None] - xy[0], j[None, :] - xy[1]) <= r
+        return out
+
     def cells(self, xy) -> tuple[np.ndarray, np.ndarray]:
         """Local cell indices (N, 2) of points (N, 2), and which of them lie on the grid."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
@@ -169,6 +186,14 @@ class Traversability:
         inside = finite & np.all((idx >= 0) & (idx < np.array(self.shape)), axis=1)
         return idx, inside
 
+
+def distance_to_blocked(free) -> np.ndarray:
+    """Euclidean distance (X, Y), in cells, from each cell of ``free`` (bool, with a False cell) to the
+    nearest False one. OpenCV's exact transform (Felzenszwalb's) in a quarter of scipy's time; its
+    float32 squares are rounded back to the integers they are, so that the distances equal
+    ``scipy.ndimage.distance_transform_edt``'s bit for bit."""
+    d = cv2.distanceTransform(np.ascontiguousarray(free).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return np.sqrt(np.rint(np.square(d, dtype=np.float64)))
 
 
 def cells_per_side(body: RobotBody, voxel_size: float) -> int:
@@ -186,25 +211,28 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
     from the stored voxels."""
     shape = tuple(int(n) for n in hi - lo)
     table = m.model.tables(m.bins)[1]
+    cell_i, cell_j = (np.arange(n * merge) // merge for n in shape)     # a voxel column's cell, looked up
     largest, any_covered, seen = _columns(m.observed_indices(), m.observed_counts(), table, m.model.obstacle_coverage,
-                                          lo[0], lo[1], shape[0], shape[1], k0, k1, merge, min_returns)
+                                          lo[0] * merge, lo[1] * merge, k0, k1, cell_i, cell_j, min_returns)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, COVERED_ABOVE), largest)
     return with_prior, any_covered, seen > 0
 
 
 @numba.njit(cache=True)
-def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, nx, ny, k0, k1, merge, min_returns):
-    """One pass over the stored voxels: per cell, the band's largest E[C], whether one is believed
-    covered (with ``min_returns`` returns), and how many are observed (E[C] from the model's table,
-    as VoxelMap.observed_coverage)."""
-    largest = np.zeros((nx, ny))
-    any_covered = np.zeros((nx, ny), dtype=np.bool_)
-    seen = np.zeros((nx, ny), dtype=np.int64)
+def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, cell_i, cell_j, min_returns):
+    """One pass over the stored voxels (voxel columns from ``(lo0, lo1)``, in cells ``cell_i``,
+    ``cell_j``): per cell, the band's largest E[C], whether one is believed covered (with
+    ``min_returns`` returns), and how many are observed (E[C] from the model's table, as
+    VoxelMap.observed_coverage)."""
+    largest = np.zeros((cell_i[-1] + 1, cell_j[-1] + 1))
+    any_covered = np.zeros(largest.shape, dtype=np.bool_)
+    seen = np.zeros(largest.shape, dtype=np.int64)
     for v in range(idx.shape[0]):
         if idx[v, 2] < k0 or idx[v, 2] > k1:
             continue
-        i, j = idx[v, 0] // merge - lo0, idx[v, 1] // merge - lo1
-        if 0 <= i < nx and 0 <= j < ny:
+        a, b = idx[v, 0] - lo0, idx[v, 1] - lo1
+        if 0 <= a < len(cell_i) and 0 <= b < len(cell_j):
+            i, j = cell_i[a], cell_j[b]
             c = coverage_table[counts[v, 0], counts[v, 1]]
             largest[i, j] = max(largest[i, j], c)
             any_covered[i, j] |= believed_covered(counts[v, 0], c, obstacle_coverage) and counts[v, 0] >= min_returns

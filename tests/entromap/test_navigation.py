@@ -166,3 +166,20 @@ def test_a_fine_map_is_planned_on_cells_of_half_the_body_radius_and_keeps_its_do
     assert g.obstacle[20, :10].all()                               # the wall, on the merged cells
     path = PathField(g, (0.5, 0.5)).path_to((3.5, 0.5))
     assert (path is not None and path.length_m < 6.0) == open_      # through the door, not round the wall
+
+
+def test_clearance_is_scipys_exact_euclidean_distance_transform():
+    from scipy import ndimage
+    from entromap.navigation.traversability import distance_to_blocked
+    rng = np.random.default_rng(5)
+    for share in (0.002, 0.05, 0.4):
+        free = np.pad(rng.random((173, 211)) > share, 1, constant_values=False)
+        assert np.array_equal(distance_to_blocked(free), ndimage.distance_transform_edt(free))
+
+
+def test_a_disc_holds_the_cells_whose_centres_lie_within_its_radius():
+    g = Traversability(VoxelMap(0.1, 128, ((0, 0, 0), (3.0, 2.0, 0.7))), RobotBody(), 0.1, 0.1)
+    c = g.centres()
+    for xy, r in (((1.23, 0.77), 0.3), ((0.0, 0.0), 0.45), ((2.95, 1.0), 1.2), ((-0.2, 1.0), 0.25)):
+        assert np.array_equal(g.disc(xy, r), np.hypot(c[..., 0] - xy[0], c[..., 1] - xy[1]) <= r * (1 + 1e-9))
+    assert not g.disc((9.0, 9.0), 0.3).any() and not g.disc((np.nan, 1.0), 0.3).any()
