@@ -7,8 +7,8 @@ above ``ground_clearance``, below the body's top — is believed covered
 (one, by default), and its E[C] is above the sensor model's
 ``obstacle_coverage``), or when a teammate's body
 stands on it (at its reported current position). The body fits on a cell when no
-obstacle cell lies within ``radius + margin`` of it (a distance transform of the
-obstacles); the map's bounds are walls. Unobserved columns are traversable
+obstacle cell lies within ``radius + margin`` of it (the obstacles dilated by
+that disc; the same as a distance transform's threshold); the map's bounds are walls. Unobserved columns are traversable
 (optimistic: the plan is remade as the map fills) or obstacles, by parameter.
 
 The robot's own footprint never blocks itself: evidence inside the body where
@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import cv2
 import numba
 import numpy as np
 from scipy import ndimage
@@ -85,6 +84,8 @@ class Traversability:
         Cells holding an obstacle.
     clearance : (X, Y) float64
         Distance from each cell's centre to the nearest obstacle cell's centre, m.
+    fit_m : float
+        The clearance a cell needs for the body to fit on it, m.
     cost : (X, Y) float64
         Cost per metre of crossing a cell: 1 where the body fits, :data:`ESCAPE_COST`
         around the robot where only the margin blocks it, inf elsewhere.
@@ -133,20 +134,35 @@ class Traversability:
             if on_grid[0]:
                 obstacle[cell[0, 0], cell[0, 1]] = True
         self.obstacle = obstacle
-        # The bounds are walls: pad with obstacle cells before measuring clearance.
-        free = np.pad(~obstacle, 1, constant_values=False)
-        self.clearance = distance_to_blocked(free)[1:-1, 1:-1] * self.cell_m
         # an obstacle anywhere in a merged cell is measured from the cell's centre: allow for the offset
-        fits = self.clearance > (self.reach_m + (merge - 1) * eps / np.sqrt(2)) * (1 + _TOL)
+        self.fit_m = (self.reach_m + (merge - 1) * eps / np.sqrt(2)) * (1 + _TOL)
+        fits = self.clearance_above(self.fit_m)
         self.cost = np.where(fits, 1.0, np.inf)
         if position is not None:
-            around = self.disc(p, self.reach_m)
+            around = self.disc(p, self.reach_m) & ~fits & ~obstacle
             cell, on_grid = self.cells(p)
-            if on_grid[0]:      # leaving, not closing in: no nearer an obstacle than it stands
+            if on_grid[0] and around.any():      # leaving, not closing in: no nearer an obstacle than it stands
                 around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * self.cell_m
-            self.cost[around & ~fits & ~obstacle] = ESCAPE_COST
+            self.cost[around] = ESCAPE_COST
         self.passable_cells = np.isfinite(self.cost)
         self._band = coverage
+
+    @cached_property
+    def clearance(self) -> np.ndarray:
+        """Distance (X, Y) from each cell's centre to the nearest obstacle cell's centre, m (the bounds
+        are walls); made when first asked for, as plans need it only where the robot stands close in."""
+        free = np.pad(~self.obstacle, 1, constant_values=False)
+        return ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.cell_m
+
+    def clearance_above(self, limit_m: float) -> np.ndarray:
+        """``clearance > limit_m`` (X, Y), without the distance transform: the obstacles (and the
+        bounds) dilated by the cells at most ``limit_m`` from a centre, measured as :attr:`clearance`
+        measures them, so that the two agree bit for bit."""
+        r = int(np.ceil(limit_m / self.cell_m))
+        d = np.arange(-r, r + 1, dtype=np.float64)
+        near = ~(np.sqrt(d[:, None] ** 2 + d[None, :] ** 2) * self.cell_m > limit_m)
+        blocked = ndimage.binary_dilation(np.pad(self.obstacle, 1, constant_values=True), structure=near)
+        return ~blocked[1:-1, 1:-1]
 
     @cached_property
     def coverage(self) -> np.ndarray:
@@ -185,15 +201,6 @@ class Traversability:
         idx[finite] = np.floor(xy[finite] / self.cell_m).astype(np.int64) - self.lo
         inside = finite & np.all((idx >= 0) & (idx < np.array(self.shape)), axis=1)
         return idx, inside
-
-
-def distance_to_blocked(free) -> np.ndarray:
-    """Euclidean distance (X, Y), in cells, from each cell of ``free`` (bool, with a False cell) to the
-    nearest False one. OpenCV's exact transform (Felzenszwalb's) in a quarter of scipy's time; its
-    float32 squares are rounded back to the integers they are, so that the distances equal
-    ``scipy.ndimage.distance_transform_edt``'s bit for bit."""
-    d = cv2.distanceTransform(np.ascontiguousarray(free).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return np.sqrt(np.rint(np.square(d, dtype=np.float64)))
 
 
 def cells_per_side(body: RobotBody, voxel_size: float) -> int:

@@ -168,13 +168,17 @@ def test_a_fine_map_is_planned_on_cells_of_half_the_body_radius_and_keeps_its_do
     assert (path is not None and path.length_m < 6.0) == open_      # through the door, not round the wall
 
 
-def test_clearance_is_scipys_exact_euclidean_distance_transform():
-    from scipy import ndimage
-    from entromap.navigation.traversability import distance_to_blocked
+def test_the_body_fits_where_the_clearance_exceeds_its_reach_by_dilation_and_by_distance_transform():
     rng = np.random.default_rng(5)
-    for share in (0.002, 0.05, 0.4):
-        free = np.pad(rng.random((173, 211)) > share, 1, constant_values=False)
-        assert np.array_equal(distance_to_blocked(free), ndimage.distance_transform_edt(free))
+    for share, eps in ((0.0005, 0.05), (0.02, 0.1), (0.005, 0.05)):
+        m = VoxelMap(eps, 128, ((0, 0, 0), (7.0, 5.0, 0.7)))
+        ends = rng.uniform((0, 0, 0.2), (7.0, 5.0, 0.5), (int(share * 7 * 5 / eps ** 2), 3))
+        m.integrate(ends, (3.5, 2.5, 0.35))
+        g = Traversability(m, RobotBody(), 0.1, 0.1)
+        for limit in (0.0, g.cell_m, g.fit_m, 0.7):
+            assert np.array_equal(g.clearance_above(limit), g.clearance > limit)
+        assert np.array_equal(g.passable_cells, g.clearance > g.fit_m)
+        assert g.passable_cells.any() and not g.passable_cells.all()
 
 
 def test_a_disc_holds_the_cells_whose_centres_lie_within_its_radius():
