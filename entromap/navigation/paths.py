@@ -51,7 +51,7 @@ class PathField:
         self.grid = grid
         self.start = start
         self._start_cell = tuple(int(v) for v in cell[0])
-        cost = grid.cost.copy()
+        cost = np.array(grid.cost, order="F")      # MCP walks the grid in Fortran order: no second copy
         if not np.isfinite(cost[self._start_cell]):
             cost[self._start_cell] = 1.0      # a robot standing where it does not fit may still leave
         self._mcp = MCP_Geometric(cost, fully_connected=True)
