@@ -196,11 +196,21 @@ class Traversability:
     def cells(self, xy) -> tuple[np.ndarray, np.ndarray]:
         """Local cell indices (N, 2) of points (N, 2), and which of them lie on the grid."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        finite = np.isfinite(xy).all(axis=1)
-        idx = np.zeros((len(xy), 2), dtype=np.int64)
-        idx[finite] = np.floor(xy[finite] / self.cell_m).astype(np.int64) - self.lo
-        inside = finite & np.all((idx >= 0) & (idx < np.array(self.shape)), axis=1)
-        return idx, inside
+        return _cells(xy, self.cell_m, self.lo[0], self.lo[1], self.shape[0], self.shape[1])
+
+
+@numba.njit(cache=True)
+def _cells(xy, cell_m, lo0, lo1, nx, ny):
+    """:meth:`Traversability.cells`, compiled (a selection asks for thousands of goals several times):
+    0 for points that are not finite."""
+    idx = np.zeros((xy.shape[0], 2), dtype=np.int64)
+    inside = np.zeros(xy.shape[0], dtype=np.bool_)
+    for k in range(xy.shape[0]):
+        i, j = np.floor(xy[k, 0] / cell_m) - lo0, np.floor(xy[k, 1] / cell_m) - lo1
+        if abs(i) < 2.0 ** 62 and abs(j) < 2.0 ** 62:     # finite, and an index
+            idx[k, 0], idx[k, 1] = int(i), int(j)
+            inside[k] = 0 <= i < nx and 0 <= j < ny
+    return idx, inside
 
 
 def cells_per_side(body: RobotBody, voxel_size: float) -> int:
