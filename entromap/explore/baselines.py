@@ -62,6 +62,7 @@ from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.selection import eq33_choice, offer_runner_up, register_strategy, utility
 from entromap.explore.viewpoint import Viewpoint
+from entromap.geometry import pack_keys
 
 def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     """The same selection problem as the baselines see it.
@@ -290,17 +291,25 @@ def _scan_gain(ctx: SelectionContext) -> ViewGain:
 
 def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
                         ) -> Viewpoint | None:
-    """The best view in N_Γ(x, r) or, when none of those is worth it, in all Γ (:func:`_best_view`)."""
-    return (_best_view(rebuilt(ctx), view_gain, coordinate, rate)
-            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate))
+    """The best view in N_Γ(x, r) or, when none of those is worth it, in the rest of Γ (:func:`_best_view`;
+    a traced choice's runner-up is then the best of the rest)."""
+    near = rebuilt(ctx)
+    return (_best_view(near, view_gain, coordinate, rate)
+            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
 
 
-def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False) -> Viewpoint | None:
+def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
+               ) -> Viewpoint | None:
     """The best view, of a fan of gazes at each reachable candidate, by the cone sum of the
-    :class:`ViewGain` ``view_gain(ctx)``, as a share of a whole view of unobserved voxels."""
+    :class:`ViewGain` ``view_gain(ctx)``, as a share of a whole view of unobserved voxels; not at the
+    candidates ``weighed`` (global indices (n, 3)), whose views were weighed and found wanting
+    already (in N_Γ: their regions hold their whole cones, so their utilities are the same here)."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
     n = len(ctx.candidates.index)
-    which, gaze = np.repeat(np.arange(n), len(fan)), np.tile(fan, (n, 1))
+    fresh = np.arange(n)
+    if weighed is not None:
+        fresh = fresh[~np.isin(pack_keys(ctx.candidates.index), pack_keys(weighed))]
+    which, gaze = np.repeat(fresh, len(fan)), np.tile(fan, (len(fresh), 1))
     keep, rho = reachable(ctx, which, gaze)
     if not keep.any():
         return None

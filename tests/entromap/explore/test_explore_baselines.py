@@ -8,6 +8,7 @@ from entromap.explore import STRATEGIES, ExploreParams, Pose, SelectionContext, 
 from entromap.explore.baselines import coverage_reduction, frontiers, reachable, rebuilt
 from entromap.explore.frontier import frontier_targets
 
+from entromap.geometry import pack_keys
 from explore_maps import EPS, explore_columns
 
 R, ALPHA = 1.5, 0.5
@@ -210,6 +211,27 @@ def test_information_rate_weighs_a_views_gain_against_the_time_to_get_there(band
     hasty = select_viewpoint(band_map, pose, R, ALPHA, params=ExploreParams(rate_distance_m=0.05),
                              strategy="information-rate")
     assert hasty.terms["cost"] < gain.terms["cost"] and hasty.terms["information"] < gain.terms["information"]
+
+
+@pytest.mark.parametrize("strategy", ["coverage", "information-rate"])
+def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(strategy, monkeypatch):
+    from entromap.explore import baselines
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
+    explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
+    ctx = SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA)   # N_Γ sees only the band
+    gain, rate = (baselines._unobserved_gain, False) if strategy == "coverage" else (baselines._scan_gain, True)
+    weighed = []           # the candidates (packed global indices) whose views each search weighs
+    real = SelectionContext.cone_sums
+    monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None:
+                        weighed.append(set(pack_keys(c.candidates.index[which]).tolist())) or real(c, w, which, gaze))
+    near = rebuilt(ctx)
+    assert baselines._best_view(near, gain, rate=rate) is None
+    everywhere = baselines._best_view(rebuilt(ctx, whole_map=True), gain, rate=rate)
+    del weighed[:]
+    chosen = baselines._near_then_anywhere(ctx, gain, rate=rate)
+    assert np.array_equal(chosen.position, everywhere.position) and np.array_equal(chosen.gaze, everywhere.gaze)
+    assert chosen.utility == everywhere.utility and np.hypot(*(chosen.position[:2] - [2.05, 1.25])) > 0.5
+    assert len(weighed) == 2 and weighed[0] and not weighed[0] & weighed[1]     # none weighed twice
 
 
 def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_it():
