@@ -55,6 +55,7 @@ class PathField:
         if not np.isfinite(cost[self._start_cell]):
             cost[self._start_cell] = 1.0      # a robot standing where it does not fit may still leave
         self._mcp = MCP_Geometric(cost, fully_connected=True)
+        self._offsets = np.asarray(self._mcp.offsets, dtype=np.int64)    # a cell's from its predecessor
         ends = None
         if goals is not None:
             idx, inside = grid.cells(goals)
@@ -67,32 +68,36 @@ class PathField:
     def distance_to(self, xy) -> np.ndarray:
         """Path length (N,) from the start to goals at points (N, 2), m; inf off the grid, unreachable,
         or where the body does not fit (cells passable only to leave the robot's spot are no goals)."""
+        return self._goals(xy)[1]
+
+    def _goals(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """The cells (N, 2) of points (N, 2) and their :meth:`distance_to`."""
         idx, inside = self.grid.cells(xy)
         out = np.full(len(idx), np.inf)
         i, j = idx[inside, 0], idx[inside, 1]
         goal = (self.grid.cost[i, j] == 1.0) | ((i == self._start_cell[0]) & (j == self._start_cell[1]))
         out[inside] = np.where(goal, self.distance[i, j], np.inf)
-        return out
+        return idx, out
 
     def swept_coverage(self, xy) -> np.ndarray:
         """max E[C] (N,) the body sweeps along the path to each point's cell: over the body's band
         and footprint on every cell of the path (1 where there is no path)."""
         if self._bottleneck is None:
             self._bottleneck = self._path_maxima()
-        idx, inside = self.grid.cells(xy)
+        idx, distance = self._goals(xy)
+        reached = np.isfinite(distance)
         out = np.ones(len(idx))
-        out[inside] = self._bottleneck[idx[inside, 0], idx[inside, 1]]
-        return np.where(np.isfinite(self.distance_to(xy)), out, 1.0)
+        out[reached] = self._bottleneck[idx[reached, 0], idx[reached, 1]]
+        return out
 
     def _path_maxima(self) -> np.ndarray:
         """Max of the grid's swept coverage along each cell's traced-back path, by pointer doubling."""
         shape = self.grid.shape
         flat = np.arange(int(np.prod(shape)))
-        offsets = np.asarray(self._mcp.offsets, dtype=np.int64)
         tb = self._traceback.reshape(-1).astype(np.int64)
         pred = flat.copy()
         step = tb >= 0
-        ij = np.stack(np.unravel_index(flat[step], shape), axis=1) - offsets[tb[step]]
+        ij = np.stack(np.unravel_index(flat[step], shape), axis=1) - self._offsets[tb[step]]
         pred[step] = np.ravel_multi_index(ij.T, shape)
         best = self.grid.coverage.reshape(-1).copy()
         while True:
@@ -108,7 +113,7 @@ class PathField:
         if not np.isfinite(self.distance_to(goal)[0]):
             return None
         idx, _ = self.grid.cells(goal)
-        cells = _traced(self._traceback, np.asarray(self._mcp.offsets, dtype=np.int64), idx[0, 0], idx[0, 1])
+        cells = _traced(self._traceback, self._offsets, idx[0, 0], idx[0, 1])
         centres = (cells + self.grid.lo + 0.5) * self.grid.cell_m
         centres[0], centres[-1] = self.start, goal
         waypoints = shorten(centres, self.grid)

@@ -7,9 +7,10 @@ above ``ground_clearance``, below the body's top — is believed covered
 (one, by default), and its E[C] is above the sensor model's
 ``obstacle_coverage``), or when a teammate's body
 stands on it (at its reported current position). The body fits on a cell when no
-obstacle cell lies within ``radius + margin`` of it (the obstacles dilated by
-that disc; the same as a distance transform's threshold); the map's bounds are walls. Unobserved columns are traversable
-(optimistic: the plan is remade as the map fills) or obstacles, by parameter.
+obstacle cell lies within ``radius + margin`` of it (the obstacles dilated by that
+disc: a distance transform's threshold); the map's bounds are walls. Unobserved
+columns are traversable (optimistic: the plan is remade as the map fills) or
+obstacles, by parameter.
 
 The robot's own footprint never blocks itself: evidence inside the body where
 it stands is the robot's own noise (or a teammate's scan of it), so it is
