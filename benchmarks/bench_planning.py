@@ -1,9 +1,8 @@
 """Path planning over a robot's own map: one plan from scratch, as the survey controller makes it.
 
 A plan is the traversability grid from the map (:class:`entromap.navigation.Traversability`),
-the geodesic costs from the robot outwards until the goal is reached (scikit-image's
-``MCP_Geometric``) and the path traced back and shortened; the costs to every cell, as a
-selection needs them, are timed beside. The planner merges voxel columns into cells of at most half
+the geodesic costs from the robot to every cell, as a selection needs them (scipy's Dijkstra,
+:class:`entromap.navigation.PathField`), and the path to the goal traced back and shortened. The planner merges voxel columns into cells of at most half
 the body's radius (``entromap.navigation.traversability.cells_per_side``): 2 x 2 at 0.05 m, none at 0.1 m.
 Two maps:
 
@@ -58,10 +57,10 @@ def lab_map() -> VoxelMap:
     return MissionRunner(cfg).run().robot_maps[0]
 
 
-def plan_once(m: VoxelMap, start, goal, every_cell: bool) -> tuple[float, bool]:
+def plan_once(m: VoxelMap, start, goal) -> tuple[float, bool]:
     t0 = time.perf_counter()
     grid = Traversability(m, RobotBody(), 0.1, 0.1, position=start)
-    path = PathField(grid, start, goals=None if every_cell else [goal]).path_to(goal)
+    path = PathField(grid, start).path_to(goal)
     return time.perf_counter() - t0, path is not None
 
 
@@ -69,16 +68,14 @@ def bench(name: str, m: VoxelMap, pairs, runs: int) -> None:
     grid = Traversability(m, RobotBody(), 0.1, 0.1)
     columns = int(np.prod(m.grid.shape[:2]))
     cells = f"{columns} voxel columns, planned on {int(np.prod(grid.shape))} cells of {grid.cell_m:g} m"
-    for every_cell in (False, True):
-        plan_once(m, *pairs[0], every_cell)                      # warm up
-        times, found = [], 0
-        for k in range(runs):
-            dt, ok = plan_once(m, *pairs[k % len(pairs)], every_cell)
-            times.append(dt)
-            found += ok
-        what = "costs to every cell" if every_cell else "one plan"
-        print(f"{name} ({cells}), {what}: median {1000 * np.median(times):.1f} ms "
-              f"(min {1000 * min(times):.1f}, max {1000 * max(times):.1f}) over {runs}, {found} found a path")
+    plan_once(m, *pairs[0])                      # warm up
+    times, found = [], 0
+    for k in range(runs):
+        dt, ok = plan_once(m, *pairs[k % len(pairs)])
+        times.append(dt)
+        found += ok
+    print(f"{name} ({cells}), one plan: median {1000 * np.median(times):.1f} ms "
+          f"(min {1000 * min(times):.1f}, max {1000 * max(times):.1f}) over {runs}, {found} found a path")
 
 
 def main() -> None:

@@ -2,7 +2,7 @@
 
 :class:`Traversability` turns the map into a floor grid for one body;
 :class:`PathField` gives the path length from the robot to every cell and the
-path to any of them (scikit-image's ``MCP_Geometric``). The exploration
+path to any of them (scipy's Dijkstra). The exploration
 strategies evaluate reachability (eq. 30) and cost (eq. 32) along these paths,
 and the platform follows them.
 """

@@ -1,21 +1,25 @@
-"""Geodesic costs and paths over a traversability grid (scikit-image's minimum-cost paths).
+"""Geodesic costs and paths over a traversability grid (scipy's Dijkstra on the grid's moves).
 
-One pass of :class:`skimage.graph.MCP_Geometric` from the robot's cell gives
-the path length to every cell (8-connected moves, diagonals √2 long); a path is
-traced back from its goal and shortened by line of sight to a few waypoints.
+One pass of :func:`scipy.sparse.csgraph.dijkstra` from the robot's cell gives
+the path length to every cell (8-connected moves, diagonals √2 long, each
+weighed by the mean cost of the two cells it joins); a path is traced back from
+its goal along the predecessors and shortened by line of sight to a few waypoints.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numba
 import numpy as np
-from skimage.graph import MCP_Geometric
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from entromap.geometry import as_xy
 from entromap.navigation.traversability import Traversability
 
 _LOS_STEP = 0.25    # line-of-sight samples per cell
+_MOVES = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)])
 
 
 @dataclass(frozen=True)
@@ -34,8 +38,6 @@ class PathField:
     grid : Traversability
     start : (2,) array
         The robot's base position, m; it must lie on the grid.
-    goals : (N, 2) array, optional
-        Stop once these are reached (one plan), rather than costing every cell.
 
     Attributes
     ----------
@@ -43,7 +45,7 @@ class PathField:
         Path length from the start to each cell's centre, m; inf where no path exists.
     """
 
-    def __init__(self, grid: Traversability, start, goals=None):
+    def __init__(self, grid: Traversability, start):
         start = as_xy(start, "start")
         cell, inside = grid.cells(start)
         if not inside[0]:
@@ -51,18 +53,15 @@ class PathField:
         self.grid = grid
         self.start = start
         self._start_cell = tuple(int(v) for v in cell[0])
-        cost = np.array(grid.cost, order="F")      # MCP walks the grid in Fortran order: no second copy
-        if not np.isfinite(cost[self._start_cell]):
-            cost[self._start_cell] = 1.0      # a robot standing where it does not fit may still leave
-        self._mcp = MCP_Geometric(cost, fully_connected=True)
-        self._offsets = np.asarray(self._mcp.offsets, dtype=np.int64)    # a cell's from its predecessor
-        ends = None
-        if goals is not None:
-            idx, inside = grid.cells(goals)
-            ends = [tuple(int(v) for v in c) for c in idx[inside]] or None
-        cumulative, traceback = self._mcp.find_costs([self._start_cell], ends=ends, find_all_ends=True)
-        self.distance = np.where(np.isfinite(cumulative), cumulative * grid.cell_m, np.inf)
-        self._traceback = traceback
+        cost = grid.cost.ravel()
+        source = int(np.ravel_multi_index(self._start_cell, grid.shape))
+        if not np.isfinite(cost[source]):
+            cost = cost.copy()
+            cost[source] = 1.0      # a robot standing where it does not fit may still leave
+        frm, to, length, indptr = _moves(grid.shape)
+        graph = csr_matrix((_weights(cost, frm, to, length), to, indptr), shape=(cost.size, cost.size))
+        distance, self._predecessor = dijkstra(graph, indices=source, return_predecessors=True)
+        self.distance = (distance * grid.cell_m).reshape(grid.shape)
         self._bottleneck = None
 
     def distance_to(self, xy) -> np.ndarray:
@@ -92,19 +91,13 @@ class PathField:
 
     def _path_maxima(self) -> np.ndarray:
         """Max of the grid's swept coverage along each cell's traced-back path, by pointer doubling."""
-        shape = self.grid.shape
-        flat = np.arange(int(np.prod(shape)))
-        tb = self._traceback.reshape(-1).astype(np.int64)
-        pred = flat.copy()
-        step = tb >= 0
-        ij = np.stack(np.unravel_index(flat[step], shape), axis=1) - self._offsets[tb[step]]
-        pred[step] = np.ravel_multi_index(ij.T, shape)
-        best = self.grid.coverage.reshape(-1).copy()
+        pred = np.where(self._predecessor >= 0, self._predecessor, np.arange(self._predecessor.size))
+        best = self.grid.coverage.ravel().copy()
         while True:
             nxt = pred[pred]
             best = np.maximum(best, best[pred])
             if np.array_equal(nxt, pred):
-                return best.reshape(shape)
+                return best.reshape(self.grid.shape)
             pred = nxt
 
     def path_to(self, goal) -> Path | None:
@@ -113,26 +106,50 @@ class PathField:
         if not np.isfinite(self.distance_to(goal)[0]):
             return None
         idx, _ = self.grid.cells(goal)
-        cells = _traced(self._traceback, self._offsets, idx[0, 0], idx[0, 1])
+        flat = _traced(self._predecessor, int(np.ravel_multi_index(tuple(idx[0]), self.grid.shape)))
+        cells = np.stack(np.unravel_index(flat, self.grid.shape), axis=1)
         centres = (cells + self.grid.lo + 0.5) * self.grid.cell_m
         centres[0], centres[-1] = self.start, goal
         waypoints = shorten(centres, self.grid)
         return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
 
 
+@lru_cache(maxsize=8)
+def _moves(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The 8-connected moves within a grid of ``shape``, in compressed-row order: each move's cell
+    and neighbour (flat indices), its length in cells, and the row pointer (one grid shape's
+    moves serve every plan on it; read only)."""
+    i, j = np.indices(shape)
+    ni, nj = i[..., None] + _MOVES[:, 0], j[..., None] + _MOVES[:, 1]
+    inside = (ni >= 0) & (ni < shape[0]) & (nj >= 0) & (nj < shape[1])
+    index = np.int32 if inside.size < 2 ** 31 else np.int64     # scipy's own choice: no conversion per plan
+    frm = np.broadcast_to((i * shape[1] + j)[..., None], inside.shape)[inside].astype(index)
+    to = (ni * shape[1] + nj)[inside].astype(index)
+    length = np.hypot(*_MOVES.T).astype(np.float64)[np.nonzero(inside)[2]]
+    indptr = np.concatenate([[0], np.cumsum(inside.sum(axis=2).ravel())]).astype(index)
+    for a in (frm, to, length, indptr):
+        a.flags.writeable = False
+    return frm, to, length, indptr
+
+
 @numba.njit(cache=True)
-def _traced(traceback, offsets, i, j):
-    """Cells (K, 2) from the start to cell (i, j), following each cell's offset from its predecessor
-    (as ``MCP.traceback``, compiled: a long path is thousands of cells)."""
-    cells = [(i, j)]
-    while traceback[i, j] >= 0:
-        k = traceback[i, j]
-        i, j = i - offsets[k, 0], j - offsets[k, 1]
-        cells.append((i, j))
-    out = np.empty((len(cells), 2), dtype=np.int64)
-    for n in range(len(cells)):
-        out[len(cells) - 1 - n, 0], out[len(cells) - 1 - n, 1] = cells[n]
+def _weights(cost, frm, to, length):
+    """Each move's cost: half its length in either cell (inf into a wall; compiled: a gather of
+    eight moves a cell)."""
+    out = np.empty(len(frm))
+    for e in range(len(frm)):
+        out[e] = length[e] * 0.5 * (cost[frm[e]] + cost[to[e]])
     return out
+
+
+@numba.njit(cache=True)
+def _traced(predecessor, end):
+    """Flat cells (K,) from the start to ``end`` along the predecessors (compiled: a long path is
+    thousands of cells)."""
+    cells = [end]
+    while predecessor[cells[-1]] >= 0:
+        cells.append(predecessor[cells[-1]])
+    return np.array(cells[::-1])
 
 
 def shorten(points, grid: Traversability) -> np.ndarray:

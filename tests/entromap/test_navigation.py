@@ -187,3 +187,42 @@ def test_a_disc_holds_the_cells_whose_centres_lie_within_its_radius():
     for xy, r in (((1.23, 0.77), 0.3), ((0.0, 0.0), 0.45), ((2.95, 1.0), 1.2), ((-0.2, 1.0), 0.25)):
         assert np.array_equal(g.disc(xy, r), np.hypot(c[..., 0] - xy[0], c[..., 1] - xy[1]) <= r * (1 + 1e-9))
     assert not g.disc((9.0, 9.0), 0.3).any() and not g.disc((np.nan, 1.0), 0.3).any()
+
+
+def _relaxed(cost, start):
+    """Path costs (X, Y) in cells by relaxing every 8-connected move until none improves (Bellman-Ford):
+    a move costs its length times the mean of the two cells' costs."""
+    d = np.full(cost.shape, np.inf)
+    d[start] = 0.0
+    pad = np.pad(cost, 1, constant_values=np.inf)
+    while True:
+        dp = np.pad(d, 1, constant_values=np.inf)
+        best = d.copy()
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                if di or dj:
+                    src = (slice(1 + di, 1 + di + cost.shape[0]), slice(1 + dj, 1 + dj + cost.shape[1]))
+                    best = np.minimum(best, dp[src] + np.hypot(di, dj) * 0.5 * (pad[src] + cost))
+        if np.array_equal(best, d):
+            return d
+        d = best
+
+
+def test_the_path_lengths_are_the_shortest_over_eight_connected_moves_on_a_grid_that_is_not_square():
+    rng = np.random.default_rng(3)
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (5.3, 2.9, 0.7)))
+    m.integrate(rng.uniform((0, 0, 0.2), (5.3, 2.9, 0.5), (40, 3)), (2.6, 1.4, 0.35))
+    g = Traversability(m, RobotBody(), 0.1, 0.1, position=(2.6, 1.4))
+    assert (g.cost > 1.0).any() and np.isfinite(g.cost).any() and not np.isfinite(g.cost).all()
+    field = PathField(g, (2.6, 1.4))
+    start = tuple(g.cells((2.6, 1.4))[0][0])
+    cost = g.cost.copy()
+    cost[start] = min(cost[start], 1.0)
+    expected = _relaxed(cost, start) * g.cell_m
+    assert np.array_equal(np.isfinite(field.distance), np.isfinite(expected))
+    assert np.allclose(field.distance[np.isfinite(expected)], expected[np.isfinite(expected)], rtol=1e-12)
+    far = np.unravel_index(np.argmax(np.where(np.isfinite(expected), expected, -1)), g.shape)
+    goal = (np.array(far) + g.lo + 0.5) * g.cell_m
+    path = field.path_to(goal)
+    assert np.allclose(path.waypoints[[0, -1]], [(2.6, 1.4), goal])
+    assert np.hypot(*(goal - (2.6, 1.4))) < path.length_m <= field.distance_to([goal])[0] + 1e-9
