@@ -277,7 +277,7 @@ def _gather(offsets, members):
 def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use):
     """Mark in ``use`` the entries of one viewpoint's list that are in the cone, in the box and seen."""
     nx, ny, nz = blocked.shape
-    _light(s0, s1, offsets, ppos, ox, oy, oz, blocked, occlusion, use)
+    _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, None, None, None)
     for k in range(s0, s1):
         i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
         inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
@@ -285,20 +285,27 @@ def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use
 
 
 @numba.njit(cache=True, inline="always")
-def _light(s0, s1, offsets, ppos, ox, oy, oz, blocked, occlusion, use):
+def _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, bits, weights, out):
     """Follow the ray tree of one viewpoint's list: ``use`` 0 for an unseen entry, 1 for a seen one
     that blocks, 2 for a seen one that passes light. An entry is seen when its parent is seen and
-    does not block; the apex (the sensor's own voxel) never blocks."""
+    does not block; the apex (the sensor's own voxel) never blocks. With ``bits`` given, the same
+    walk ORs them, counts, and sums ``weights`` into ``out`` over the seen entries of the cone in the box."""
     nx, ny, nz = blocked.shape
+    acc, count = np.int64(0), 0
     for k in range(s0, s1):
-        if occlusion:
-            i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
-            inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
-            p = ppos[k]
-            seen = p < 0 or use[p - s0] == 2
-            use[k - s0] = 0 if not seen else (1 if (inside and p >= 0 and blocked[i, j, l]) else 2)
-        else:
-            use[k - s0] = 2
+        i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+        inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
+        p = ppos[k]
+        if occlusion and not (p < 0 or use[p - s0] == 2):
+            use[k - s0] = 0
+            continue
+        use[k - s0] = 1 if (occlusion and inside and p >= 0 and blocked[i, j, l]) else 2
+        if bits is not None and flag[k] and inside:
+            acc |= bits[i, j, l]
+            count += 1
+            for w in range(weights.shape[0]):
+                out[w] += weights[w, i, j, l]
+    return acc, count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -311,9 +318,9 @@ def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocke
         a = axes[n]
         s0, s1 = starts[a], starts[a + 1]
         ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
-        if occlusion:       # one walk to light the cone, one pass to sum what it sees
-            _light(s0, s1, offsets, ppos, ox, oy, oz, blocked, True, use)
-            flags[n], counts[n] = _sum_lit(s0, s1, offsets, flag, ox, oy, oz, bits, weights, use, sums[n])
+        if occlusion:       # one walk lights the cone and sums what it sees
+            flags[n], counts[n] = _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, True, use, bits, weights,
+                                         sums[n])
         else:
             flags[n], counts[n] = _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits)
             for w in range(n_w):
@@ -342,22 +349,6 @@ def _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weight):
         if 0 <= i < nx and 0 <= j < ny and 0 <= l < nz and flag[k]:
             acc += weight[i, j, l]
     return acc
-
-
-@numba.njit(cache=True, inline="always")
-def _sum_lit(s0, s1, offsets, flag, ox, oy, oz, bits, weights, use, out):
-    """OR of ``bits``, count, and sums of ``weights`` into ``out`` over the seen entries of the cone in the box."""
-    nx, ny, nz = bits.shape
-    acc, count = np.int64(0), 0
-    for k in range(s0, s1):
-        if use[k - s0] > 0 and flag[k]:
-            i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
-            if 0 <= i < nx and 0 <= j < ny and 0 <= l < nz:
-                acc |= bits[i, j, l]
-                count += 1
-                for w in range(weights.shape[0]):
-                    out[w] += weights[w, i, j, l]
-    return acc, count
 
 
 @numba.njit(cache=True)
