@@ -143,13 +143,16 @@ def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None)
     if occlusion and not table.with_ancestors:
         raise ValueError("occlusion-aware sums need a ConeTable built with_ancestors=True")
     bits = np.zeros(shape, dtype=np.int64) if bits is None else np.ascontiguousarray(bits, dtype=np.int64)
-    blocked = np.zeros(shape, dtype=np.bool_) if blocked is None else np.ascontiguousarray(blocked, dtype=np.bool_)
     origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
     sums = np.zeros((len(origins), len(weights)))
     flags, counts = np.zeros(len(origins), dtype=np.int64), np.zeros(len(origins), dtype=np.int64)
-    deal(_cone_sums, table.starts, table.offsets, table.parent, table.in_cone, origins,
-         np.ascontiguousarray(axes, dtype=np.int64).reshape(-1), weights, bits, blocked, occlusion,
-         max(table.max_length, 1), sums, flags, counts)
+    axes = np.ascontiguousarray(axes, dtype=np.int64).reshape(-1)
+    if occlusion:
+        deal(_seen_sums, table.starts, table.offsets, table.parent, table.in_cone, origins, axes, weights, bits,
+             np.ascontiguousarray(blocked, dtype=np.bool_), max(table.max_length, 1), sums, flags, counts)
+    else:
+        deal(_cone_sums, table.starts, table.offsets, table.in_cone, origins, axes, weights, bits, sums, flags,
+             counts)
     return sums, flags, counts
 
 
@@ -309,22 +312,27 @@ def _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, bit
 
 
 @numba.njit(cache=True, nogil=True)
-def _cone_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, occlusion, maxlen,
-               sums, flags, counts, first, step):
-    """:func:`cone_sums` of the viewpoints first, first + step, ... (:func:`entromap.cores.deal`)."""
-    n_w = weights.shape[0]
+def _cone_sums(starts, offsets, flag, origins, axes, weights, bits, sums, flags, counts, first, step):
+    """:func:`cone_sums` without occlusion of the viewpoints first, first + step, ...
+    (:func:`entromap.cores.deal`)."""
+    for n in range(first, origins.shape[0], step):
+        s0, s1 = starts[axes[n]], starts[axes[n] + 1]
+        ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
+        flags[n], counts[n] = _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits)
+        for w in range(weights.shape[0]):
+            sums[n, w] = _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weights[w])
+
+
+@numba.njit(cache=True, nogil=True)
+def _seen_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, maxlen, sums, flags, counts,
+               first, step):
+    """:func:`cone_sums` with occlusion: one walk lights each cone and sums what it sees (a kernel of its
+    own: in one kernel with :func:`_cone_sums` it made the sums without occlusion about a tenth slower)."""
     use = np.empty(maxlen, dtype=np.int8)
     for n in range(first, origins.shape[0], step):
-        a = axes[n]
-        s0, s1 = starts[a], starts[a + 1]
-        ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
-        if occlusion:       # one walk lights the cone and sums what it sees
-            flags[n], counts[n] = _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, True, use, bits, weights,
-                                         sums[n])
-        else:
-            flags[n], counts[n] = _or_inside(s0, s1, offsets, flag, ox, oy, oz, bits)
-            for w in range(n_w):
-                sums[n, w] = _sum_inside(s0, s1, offsets, flag, ox, oy, oz, weights[w])
+        s0, s1 = starts[axes[n]], starts[axes[n] + 1]
+        flags[n], counts[n] = _light(s0, s1, offsets, ppos, flag, origins[n, 0], origins[n, 1], origins[n, 2],
+                                     blocked, True, use, bits, weights, sums[n])
 
 
 # One pass per quantity keeps each accumulator in a register.
