@@ -2,8 +2,9 @@
 
 A plan is the traversability grid from the map (:class:`entromap.navigation.Traversability`),
 the geodesic costs from the robot to every cell, as a selection needs them (scipy's Dijkstra,
-:class:`entromap.navigation.PathField`), and the path to the goal traced back and shortened. The planner merges voxel columns into cells of at most half
-the body's radius (``entromap.navigation.traversability.cells_per_side``): 2 x 2 at 0.05 m, none at 0.1 m.
+:class:`entromap.navigation.PathField`), and the path to the goal traced back and shortened. The
+planner merges voxel columns into cells of at most half the body's radius
+(``entromap.navigation.traversability.cells_per_side``): 2 x 2 at 0.05 m, none at 0.1 m.
 Two maps:
 
 - a 20 x 20 m hall at ε = 0.05 m (400 x 400 cells): walls with doors and scattered boxes, observed
