@@ -1,24 +1,53 @@
 #!/usr/bin/env bash
-# Idempotent set-up for a fresh Debian machine with Python 3.11: the system
-# library Open3D needs, a virtual environment in .venv, and the project in it.
+# Idempotent set-up for a fresh Debian machine with Python 3.11: the system library Open3D needs,
+# a virtual environment in .venv, and the project in it at the locked versions (requirements/*.lock,
+# the versions the results were measured with).
+#   bash scripts/bootstrap.sh         what a mission needs
+#   bash scripts/bootstrap.sh --dev   also the tests, docs, benchmarks, viewers and Debian's Chromium
+# Quiet unless something fails; then the failing step's output is shown.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+UV_VERSION=0.13.15
+mode=mission
+case "${1:-}" in
+    "") ;;
+    --dev) mode=dev ;;
+    *) echo "usage: bash scripts/bootstrap.sh [--dev]" >&2; exit 2 ;;
+esac
+
+log=$(mktemp); trap 'rm -f "$log"' EXIT
+step() {  # step "what" command...: run quietly, show the output only on failure
+    if ! "${@:2}" >"$log" 2>&1; then
+        echo "bootstrap: $1 failed:" >&2; cat "$log" >&2; exit 1
+    fi
+}
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+apt_install() { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "$@"; }
+
 if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0'; then
-    $SUDO apt-get update -qq && $SUDO apt-get install -y -qq libusb-1.0-0 >/dev/null
+    echo "bootstrap: installing libusb-1.0 (Open3D needs it)"
+    step "apt-get install libusb-1.0-0" apt_install libusb-1.0-0
 fi
 # Debian's Chromium for the report's browser test (playwright drives it; it never downloads a browser)
-if [ ! -x /usr/bin/chromium ] && command -v apt-get >/dev/null; then
-    $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
+if [ "$mode" = dev ] && [ ! -x /usr/bin/chromium ] && command -v apt-get >/dev/null; then
+    echo "bootstrap: installing Debian's Chromium (for the report's browser test)"
+    step "apt-get install chromium" apt_install chromium chromium-driver
 fi
+
 PY=${PYTHON:-python3.11}
 command -v "$PY" >/dev/null || PY=python3
-if [ ! -x .venv/bin/python ]; then
-    "$PY" -m venv .venv
-fi
+[ -x .venv/bin/python ] || step "creating .venv" "$PY" -m venv .venv
+[ -x .venv/bin/uv ] && .venv/bin/uv --version | grep -q " $UV_VERSION" ||
+    step "installing uv" .venv/bin/python -m pip install -q --disable-pip-version-check "uv==$UV_VERSION"
+
+# A dev install is a superset of a mission install: keep it when asked for the smaller one.
 stamp=.venv/.entromap-installed
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-    .venv/bin/python -m pip install -q --upgrade pip
-    .venv/bin/python -m pip install -q -e ".[test,bench,octomap,viz]"
-    touch "$stamp"
+[ "$mode" = mission ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = dev ] && mode=dev
+lock=requirements/$mode.lock
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+    echo "bootstrap: installing entromap and its locked dependencies ($lock) into .venv"
+    export VIRTUAL_ENV="$PWD/.venv"
+    step "installing $lock" .venv/bin/uv pip install -q -r "$lock"
+    step "installing entromap" .venv/bin/uv pip install -q --no-deps -e .
+    echo "$mode" > "$stamp"
 fi
