@@ -46,10 +46,13 @@ from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
+from labsim.provenance import package_versions
 from labsim.sim import Simulation
 
 
 WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
+PROVENANCE_FIELDS = ("versions",)
+"""Summary fields that say what produced the run, not what it did."""
 """Summary fields measured on the machine's clock: the only ones a rerun with the same seed changes."""
 
 
@@ -451,6 +454,7 @@ class MissionRunner:
             "stop_reason": self.master.stop_reason,
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
+            "versions": package_versions(),
         }
 
     @contextmanager

@@ -1,8 +1,10 @@
 """The behaviour pin: a short default mission's summary.json, field for field, against a stored one.
 
 A refactor must leave the default mission event for event as it was; this test says which summary
-field moved. Fields measured on the machine's clock (``WALL_CLOCK_FIELDS``) are left out; floats
-compare with a relative tolerance of 1e-9.
+field moved. Fields measured on the machine's clock (``WALL_CLOCK_FIELDS``) and the package versions
+(``PROVENANCE_FIELDS``) are left out of the comparison; floats compare with a relative tolerance of
+1e-9. The pin file records the versions it was pinned with: a mission is reproducible only with the
+same versions (``requirements/*.lock``), so a failure names the packages that differ.
 
 When behaviour changes on purpose (navigation, the evidence default, ...), re-pin with one command
 and commit the new ``tests/data/mission_pin.json`` with the change that explains it::
@@ -17,7 +19,8 @@ from pathlib import Path
 import pytest
 
 from labsim.mission.config import MissionConfig
-from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
+from labsim.mission.runner import PROVENANCE_FIELDS, WALL_CLOCK_FIELDS, MissionRunner
+from labsim.provenance import package_versions
 
 PIN = Path(__file__).resolve().parents[1] / "data" / "mission_pin.json"
 CONFIG = dict(sensor="raycast", world="lab", robots=2, seed=0, max_time_s=150.0)
@@ -28,7 +31,7 @@ REL_TOL = 1e-9
 def pinned_fields(summary: dict) -> dict:
     """The summary as summary.json holds it (a JSON round trip), less the wall-clock fields."""
     content = json.loads(json.dumps(summary))
-    for key in WALL_CLOCK_FIELDS:
+    for key in (*WALL_CLOCK_FIELDS, *PROVENANCE_FIELDS):
         content.pop(key, None)
     return content
 
@@ -68,10 +71,15 @@ def test_default_mission_runs_as_pinned():
     if os.environ.get("ENTROMAP_REPIN") == "1":
         PIN.parent.mkdir(exist_ok=True)
         tmp = PIN.with_suffix(".tmp")
-        tmp.write_text(json.dumps({"config": CONFIG, "summary": summary}, indent=1) + "\n")
+        tmp.write_text(json.dumps({"config": CONFIG, "versions": package_versions(), "summary": summary},
+                                  indent=1) + "\n")
         tmp.replace(PIN)
     pinned = json.loads(PIN.read_text())
     assert pinned["config"] == CONFIG, f"{PIN} was pinned with another configuration: re-pin"
     diff = differences(pinned["summary"], summary)
+    moved = {name: f"{v} → {package_versions().get(name)}" for name, v in pinned["versions"].items()
+             if package_versions().get(name) != v}
     assert not diff, (f"{len(diff)} summary field(s) differ from {PIN.name} "
-                      f"(re-pin with ENTROMAP_REPIN=1 if on purpose):\n" + "\n".join(diff[:30]))
+                      f"(re-pin with ENTROMAP_REPIN=1 if on purpose)"
+                      + (f"; pinned with other package versions: {moved}" if moved else "")
+                      + ":\n" + "\n".join(diff[:30]))
