@@ -44,6 +44,7 @@ def flatten(record: dict, fractions) -> dict:
         "bytes": sum(k["bytes"] for k in per_kind),
         "bytes_per_robot_per_min": message_rate(s["messages"], s["mission_time_s"])["bytes_per_robot_per_min"],
         "wall_time_s": s.get("wall_time_s"),
+        "versions": " ".join(f"{name}=={v}" for name, v in s.get("versions", {}).items()),
     })
     return row
 

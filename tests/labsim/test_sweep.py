@@ -1,4 +1,5 @@
 """A tiny sweep through the process pool and through a local Ray instance."""
+import csv
 import json
 
 import pytest
@@ -95,8 +96,10 @@ def test_compare_command_writes_tables_and_plots(tmp_path):
         assert (out / name).exists(), name
     header = (out / "compare.csv").read_text().splitlines()[0].split(",")
     for col in ("strategy", "robots", "seed", "time_to_0.3_s", "time_to_0.9_s", "overlap_rate", "workload_cv",
-                "occupied_precision", "path_length_mean_m", "bytes", "wall_time_s"):
+                "occupied_precision", "path_length_mean_m", "bytes", "wall_time_s", "versions"):
         assert col in header, col
+    with open(out / "compare.csv", newline="") as fh:
+        assert all("numpy==" in row["versions"] for row in csv.DictReader(fh))
     doc = json.loads((out / "compare.json").read_text())
     assert len(doc["runs"]) == 4 and doc["fraction"] == 0.9
 
