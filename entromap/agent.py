@@ -18,6 +18,7 @@ as soon as a selection finds something to do.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,6 +41,17 @@ APPROACH_TOLERANCE_M = 1e-6
 """How much nearer a sonar echo than where the platform stopped a way may pass and not count as nearer."""
 ECHO_TRIES = 2
 """Stops at one sonar echo after which no way past it is taken without the sonar memory."""
+
+
+class Attempt(NamedTuple):
+    """One rung of :meth:`SurveyController._retry_ladder`."""
+
+    forget_memory: bool
+    """Select without the sonar memory's obstacles."""
+    avoid_teammates: bool
+    """Teammates' bodies and routes are obstacles to the planner."""
+    explore: ExploreParams
+    """The selection's parameters (the planner's margin, the obstacle rule)."""
 
 
 @dataclass(frozen=True)
@@ -198,33 +210,40 @@ class SurveyController:
         self._aimed_at = np.empty(0, dtype=np.int64)
 
     # -- exploration ------------------------------------------------------------
+    def _retry_ladder(self) -> list[Attempt]:
+        """The selections a robot tries in turn until one finds a way, each less cautious.
+
+        What blocks a robot may be the planner's obstacles rather than the map: what the sonars
+        stopped it at (stale, or misplaced), teammates in the way (they will move; the platform
+        stops short of one still there), or a gap the body fits through but not with the planner's
+        margin (``standoff_m = 0``; the platform stops where the body does not fit). One noisy return
+        low in the body's band may close the one gap out where the camera never looks again, so one
+        rung lets only voxels of two returns obstruct (were something there, the sonars stop the
+        platform and the memory keeps it).
+        """
+        plain, tight = self.explore, replace(self.explore, standoff_m=0.0)
+        return [Attempt(forget_memory=False, avoid_teammates=True, explore=plain),
+                Attempt(forget_memory=True, avoid_teammates=True, explore=plain),
+                Attempt(forget_memory=True, avoid_teammates=False, explore=plain),
+                Attempt(forget_memory=False, avoid_teammates=False, explore=tight),
+                Attempt(forget_memory=False, avoid_teammates=False, explore=replace(tight, obstacle_returns=2)),
+                Attempt(forget_memory=True, avoid_teammates=False, explore=tight)]
+
     def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None
                     ) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
         """Select the next viewpoint (eq. 33, or a view of the frontier) with the path there, and the
         announcement to broadcast. When nothing is left to reach, :attr:`done`, no viewpoint, and (once,
         as it becomes done) an announcement of where it stays, for its teammates' planners.
 
-        Nowhere to go may come of the planner's obstacles rather than the map: what the sonars
-        stopped it at (stale, or misplaced), teammates standing in the way, which will move, or a
-        gap the body fits through but not with the planner's margin (a robot started in a pocket).
-        So whenever its plain selection finds nothing (a done robot's too, every poll), a robot
-        tries without the first, then through the second (its platform stops short of a teammate
-        still there), then with no margin (``standoff_m = 0``: its platform stops where the body
-        does not fit): first with its sonar memory; then, with it, letting only voxels that returned
-        two rays obstruct (``obstacle_returns = 2``), for a single noisy return in the body's band may
-        close the one gap out, low before the body, where the camera never looks again to clear it
-        (were something there, the sonars stop the platform and the memory keeps it); last without
-        the memory. Without the memory it may not choose a spot its sonars just refused, nor, once
-        they refused it twice, a way past it (:meth:`_refused`): it would choose it again, cycle
-        after cycle. ``trace`` is filled with the last of those selections
-        (:mod:`entromap.explore.trace`).
+        Nowhere to go may come of the planner's obstacles rather than the map, so when the plain
+        selection finds nothing a robot climbs :meth:`_retry_ladder`. Without the sonar memory it
+        may not choose a spot its sonars just refused, nor, once they refused it twice, a way past
+        it (:meth:`_refused`): it would choose it again, cycle after cycle. ``trace`` is filled with
+        the last of those selections (:mod:`entromap.explore.trace`).
         """
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
-        tight = replace(self.explore, standoff_m=0.0)
-        attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
-                    (False, False, tight), (False, False, replace(tight, obstacle_returns=2)), (True, False, tight)]
-        for forget, avoid, explore in attempts:
+        for forget, avoid, explore in self._retry_ladder():
             vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
                                   params=explore, strategy=self.strategy, body=self.body,
                                   obstacles=[] if forget else self.obstacles, ignore=self.unseeable,

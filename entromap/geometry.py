@@ -110,10 +110,6 @@ class VoxelGrid:
         """w(l): the centre ``(N, 3)`` of each voxel index, in metres."""
         return (np.asarray(index, dtype=np.float64) + 0.5) * self.voxel_size
 
-    def center(self, index) -> np.ndarray:
-        """Alias of :meth:`centre` (the project spells it the British way), kept for existing callers."""
-        return self.centre(index)
-
     def inside(self, index) -> np.ndarray:
         """Which voxel indices ``(N, 3)`` lie in the bounds (all, when unbounded)."""
         index = np.asarray(index)

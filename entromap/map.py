@@ -204,10 +204,6 @@ class VoxelMap:
         number("threshold", threshold, 0.0, 1.0)
         return self.grid.centre(self.observed_indices()[self.observed_coverage() > threshold])
 
-    def occupied_centers(self, threshold: float = 0.5) -> np.ndarray:
-        """Alias of :meth:`occupied_centres` (the project spells it the British way), kept for existing callers."""
-        return self.occupied_centres(threshold)
-
     def _dense(self, lo, hi, values, fill, dtype):
         lo = np.asarray(lo, dtype=np.int64)
         hi = np.asarray(hi, dtype=np.int64)

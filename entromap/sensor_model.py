@@ -66,9 +66,8 @@ class SensorModel:
     voxel is observed once per scan, hit winning (see the module docstring).
 
     Per-ray is the default because its maps are the more accurate in coverage, the map's own
-    quantity (``benchmarks/bench_evidence.py``, README "The map's evidence"): per-scan's
-    hit-wins rule rates every voxel a ray ends in as if each scan found it covered, so its
-    maps call voxels 0.96 covered whose true coverage is 0.56."""
+    quantity (``benchmarks/bench_evidence.py``): per-scan's hit-wins rule rates every voxel a ray
+    ends in as if each scan found it covered."""
     max_rays_per_voxel: int = 4
     """Per-ray mode: most observations of each class one scan adds to one voxel.
 

@@ -26,10 +26,9 @@ import cv2
 import numpy as np
 import open3d as o3d
 
-from entromap.frames import OPTICAL_IN_SENSOR, as_rigid_transform, optical_pose  # noqa: F401  (their old home)
+from entromap.frames import as_rigid_transform
 from entromap.geometry import as_points, pack_keys
 from entromap.validate import integer, non_negative, number, positive
-from entromap.visibility_estimate import measured_visibility  # noqa: F401  (its old home)
 
 
 @dataclass(frozen=True)

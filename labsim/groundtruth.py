@@ -65,10 +65,6 @@ class GroundTruth:
         """Centres ``(K, 3)`` of the occupied voxels, in metres."""
         return self.grid.centre(np.argwhere(self.occupied) + self.grid.lo_index)
 
-    def occupied_centers(self) -> np.ndarray:
-        """Alias of :meth:`occupied_centres` (the project spells it the British way), kept for existing callers."""
-        return self.occupied_centres()
-
     def coverage_at(self, points) -> np.ndarray:
         """Coverage ``(N,)`` of the voxels holding the points; NaN outside the grid."""
         idx = self.grid.index(np.asarray(points, dtype=np.float64).reshape(-1, 3))

@@ -315,11 +315,6 @@ class SelectionContext:
         """The ring axis (an index into :attr:`ring`) each candidate's visible region is taken at."""
         return self.ring.nearest(self.gaze)
 
-    @property
-    def gaze_bins(self) -> np.ndarray:
-        """Alias of :attr:`gaze_axis`, its old name ("bins" are the coverage pdf's), kept for existing callers."""
-        return self.gaze_axis
-
     @_timed
     def cone_table(self, which=None, gaze=None):
         """Visible-region offsets (eq. 12 in voxels) for at least the gaze axes of candidates ``which``.

@@ -58,8 +58,7 @@ class Fault:
 
 
 DEFAULT_STRATEGY = "information-rate"
-"""The strategy of a mission that names none: the coordinated method that beat the paper's (README,
-Results); the paper's own is ``"coordinated"``."""
+"""The strategy of a mission that names none (the paper's own is ``"coordinated"``)."""
 
 
 @dataclass(frozen=True)
@@ -78,9 +77,8 @@ class MissionConfig:
     voxel_size_m: float = 0.1
     bins: int = 128
     stop_entropy_fraction: float = 0.5
-    """Stop when the team map's entropy falls to this fraction of its initial value. Where missions
-    get: the default stereo mission (per-ray evidence) reaches 0.5 in about 640 s and 0.35 by
-    3 600 s; the paper's map was at 0.49 after 1 149 s (README, "The map's evidence")."""
+    """Stop when the team map's entropy falls to this fraction of its initial value (the paper's map
+    was at 0.49 after 1 149 s)."""
     stop_at_reachable_free: bool = False
     """Also stop once the team map observed 99 % of the free volume the robots can reach or see
     (``summary.json``'s ``reachable_free_share``; from the ground truth, so an experiment's stop, as

@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-import entromap.stereo
 from entromap.frames import OPTICAL_IN_SENSOR, as_rigid_transform, optical_pose
 from entromap.pose import Pose
 
@@ -34,9 +33,3 @@ def test_as_rigid_transform_returns_a_float_copy_of_a_rigid_transform():
     out = as_rigid_transform(T.astype(np.float32))
     assert out.dtype == np.float64
     np.testing.assert_allclose(out, T, atol=1e-6)
-
-
-def test_the_stereo_module_still_exports_the_frames():
-    assert entromap.stereo.optical_pose is optical_pose
-    assert entromap.stereo.as_rigid_transform is as_rigid_transform
-    assert entromap.stereo.OPTICAL_IN_SENSOR is OPTICAL_IN_SENSOR

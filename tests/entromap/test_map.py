@@ -87,8 +87,6 @@ def test_occupied_centres_and_dense_views():
     for _ in range(3):
         m.integrate(END, ORIGIN)
     np.testing.assert_allclose(m.occupied_centres(), END)
-    np.testing.assert_array_equal(m.occupied_centers(0.6), m.occupied_centres(0.6))    # the US-spelt aliases
-    np.testing.assert_array_equal(m.grid.center([[1, 2, 3]]), m.grid.centre([[1, 2, 3]]))
     h = m.dense_entropy(m.grid.lo_index, m.grid.hi_index)
     c = m.dense_expected_coverage(m.grid.lo_index, m.grid.hi_index)
     obs = m.dense_observed(m.grid.lo_index, m.grid.hi_index)

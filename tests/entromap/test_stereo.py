@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from entromap.pose import Pose
-from entromap.stereo import StereoRig, as_rigid_transform
+from entromap.frames import as_rigid_transform
+from entromap.stereo import StereoRig
 
 W, H = 160, 120
 FX = 80 / np.tan(np.radians(30))

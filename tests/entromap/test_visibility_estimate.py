@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import entromap.stereo
 from entromap.visibility_estimate import measured_visibility
 
 
@@ -35,10 +34,6 @@ def test_measured_visibility_bad_input():
         measured_visibility(np.full((2, 3), np.nan), np.zeros(3), [1.0, 0, 0])
     with pytest.raises(ValueError, match="origin"):
         measured_visibility(np.ones((2, 3)), [0.0, np.inf, 0.0], [1.0, 0, 0])
-
-
-def test_the_stereo_module_still_exports_it():
-    assert entromap.stereo.measured_visibility is measured_visibility
 
 
 def test_the_survey_controller_imports_neither_opencv_nor_open3d():

@@ -113,7 +113,6 @@ def test_ground_truth_uses_voxelgrid_indexing_and_coverage_shares(tmp_path):
     assert gt.occupied_volume_m3 == pytest.approx(0.05 * 0.4 * 0.2)
     centres = gt.occupied_centres()
     np.testing.assert_allclose(centres[:, 0], 1.05)
-    np.testing.assert_array_equal(gt.occupied_centers(), centres)         # the US-spelt alias
     strict = compute_ground_truth(load_world(path).solids(), [[0, 0, 0], [4, 4, 0.7]], 0.1, occupied_share=0.6)
     assert strict.occupied.sum() == 0
 

@@ -65,7 +65,7 @@ def test_compiled_visible_maps_match_eqs_9_and_15(strip_map, mate_position, mate
     ctx = SelectionContext(m, pose, 2.0, 0.5, [mate], ExploreParams())
     i = _candidate(ctx, [1.55, 2.05, 0.35])
     # No gradient there, so the gaze is the direction from the robot: +x, which the ring holds exactly.
-    assert np.allclose(ctx.gaze[i], [1.0, 0.0, 0.0]) and ctx.gaze_axis[i] == ctx.gaze_bins[i] == 0   # the old name
+    assert np.allclose(ctx.gaze[i], [1.0, 0.0, 0.0]) and ctx.gaze_axis[i] == 0
     sums, _, counts = ctx.cone_sums(np.stack([ctx.entropy, ctx.team_weights[0]]), [i])
 
     lo, hi = m.grid.lo_index, m.grid.hi_index
