@@ -305,13 +305,14 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
 @main.command()
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
 @click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
-              help="Export voxels whose expected coverage E[C] exceeds this.")
+@click.option("--threshold", type=click.FloatRange(0, 1), default=None,
+              help="Export voxels whose expected coverage E[C] exceeds this [default: the voxels the robots "
+                   "believe covered: a return and E[C] above the sensor model's obstacle coverage].")
 @click.option("--color-by", type=COLOR_BY_CHOICE,
               help="Colours of PLY/VRML cubes [default: coverage]; for .ot, writes a coloured ColorOcTree.")
 def export(map_path, out, threshold, color_by):
     """Export a saved map (MAP.npz) by OUT's extension: PLY or VRML 2.0 cubes (.ply, .wrl), an
-    OctoMap binary tree (.bt: occupied where E[C] > threshold, free where observed and not, unknown
+    OctoMap binary tree (.bt: occupied as the export's voxels, free where observed and not, unknown
     where unobserved) or full tree (.ot: each voxel's E[C] as its occupancy probability). OctoMap
     files need the octomap extra: pip install 'entromap[octomap]'."""
     import entromap.io
@@ -419,8 +420,9 @@ def view(target, web):
 
 @main.command()
 @click.argument("run_dir", metavar="DIR", type=click.Path(path_type=Path))
-@click.option("--threshold", type=click.FloatRange(0, 1), default=0.5, show_default=True,
-              help="Show voxels whose expected coverage E[C] exceeds this.")
+@click.option("--threshold", type=click.FloatRange(0, 1), default=None,
+              help="Draw voxels whose expected coverage E[C] exceeds this [default: the voxels the robots "
+                   "believe covered, as the exports].")
 @click.option("--color-by", type=COLOR_BY_CHOICE, default="coverage", show_default=True)
 def report(run_dir, threshold, color_by):
     """Write DIR/report.html: a mission's summary, entropy and mission pictures and an interactive
@@ -467,7 +469,7 @@ def info(map_path):
         click.echo(f"voxels        {m.grid.n_voxels} in bounds, {len(m)} observed")
     else:
         click.echo(f"voxels        {len(m)} observed")
-    click.echo(f"occupied      {len(m.occupied_centres())} (E[C] > 0.5)")
+    click.echo(f"occupied      {len(m.occupied_centres())} ({m.model.covered_rule})")
     click.echo(f"entropy       {m.entropy():.1f} bits")
     click.echo(f"storage       {m.nbytes} bytes")
 

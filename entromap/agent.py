@@ -24,6 +24,7 @@ import numpy as np
 
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
+from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.geometry import cut_at_swept_bodies, distance_to_segment, pack_keys
@@ -83,7 +84,7 @@ class SurveyController:
     """One robot's mapping and exploration software."""
 
     def __init__(self, robot_id: int, voxel_map: VoxelMap, body: RobotBody,
-                 strategy: str = "coordinated", explore: ExploreParams | None = None,
+                 strategy: str = DEFAULT_STRATEGY, explore: ExploreParams | None = None,
                  params: AgentParams | None = None):
         if not isinstance(body, RobotBody):
             raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")

@@ -6,11 +6,22 @@ One description serves the planner (footprint and height band), reachability
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from entromap.validate import number, positive
+
+CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG = 160, 120, 60.0
+"""The Scout's stereo head (§VI): 160 × 120 px over a 60° horizontal field of view."""
+
+
+def half_fovs(width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT, hfov_deg: float = CAMERA_HFOV_DEG
+              ) -> tuple[float, float]:
+    """(vertical, horizontal) half fields of view, rad, of a pinhole camera of square pixels."""
+    horizontal = math.radians(hfov_deg) / 2
+    return math.atan(math.tan(horizontal) * height / width), horizontal
 
 
 @dataclass(frozen=True)
@@ -31,10 +42,10 @@ class RobotBody:
     """Height of the sensor above the floor, m."""
     sensor_pitch_rad: float = 0.2094
     """Tilt of the sensor towards the floor (the Scout's stereo head: 12°), rad."""
-    vertical_half_fov_rad: float = 0.4086
-    """Half the camera's vertical field of view (160x120 px at 60° horizontal: 23.4°), rad."""
-    horizontal_half_fov_rad: float = 0.5236
-    """Half the camera's horizontal field of view (30°), rad."""
+    vertical_half_fov_rad: float = half_fovs()[0]
+    """Half the camera's vertical field of view (the Scout's: 23.4°), rad."""
+    horizontal_half_fov_rad: float = half_fovs()[1]
+    """Half the camera's horizontal field of view (the Scout's: 30°), rad."""
 
     def __post_init__(self):
         positive("RobotBody.radius_m", self.radius_m)

@@ -12,7 +12,7 @@ from entromap.cores import deal
 from entromap.entropy import map_entropy
 from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
-from entromap.sensor_model import SensorModel, believed_covered
+from entromap.sensor_model import SensorModel
 from entromap.validate import integer, number, positive
 
 
@@ -199,10 +199,17 @@ class VoxelMap:
         n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
         return map_entropy(self.observed_entropies(), n_prior, self.bins)
 
-    def occupied_centres(self, threshold: float = 0.5) -> np.ndarray:
-        """Centres (K, 3) of stored voxels whose E[C] exceeds ``threshold``."""
+    def occupied(self, threshold: float | None = None) -> np.ndarray:
+        """Which stored voxels are occupied, in key order: believed covered by the sensor model's
+        rule (:meth:`observed_covered`), or, given a ``threshold``, those whose E[C] exceeds it."""
+        if threshold is None:
+            return self.observed_covered()
         number("threshold", threshold, 0.0, 1.0)
-        return self.grid.centre(self.observed_indices()[self.observed_coverage() > threshold])
+        return self.observed_coverage() > threshold
+
+    def occupied_centres(self, threshold: float | None = None) -> np.ndarray:
+        """Centres (K, 3) of the stored voxels :meth:`occupied` picks."""
+        return self.grid.centre(self.observed_indices()[self.occupied(threshold)])
 
     def _dense(self, lo, hi, values, fill, dtype):
         lo = np.asarray(lo, dtype=np.int64)
@@ -232,7 +239,7 @@ class VoxelMap:
         (n_hit > 0) and its E[C] is above the sensor model's ``obstacle_coverage``. (Without a
         return, a high E[C] is only the prior's spread over a few free observations.) What
         obstructs a body, hides what lies behind it, and is not known free."""
-        return believed_covered(self._counts[:, 0], self.observed_coverage(), self.model.obstacle_coverage)
+        return self.model.covered(self._counts[:, 0], self.observed_coverage())
 
     def dense_covered(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) are believed covered (:meth:`observed_covered`)."""

@@ -45,6 +45,12 @@ from entromap.validate import integer, non_negative, number, one_of
 FREE = 1     # measurement class codes of SensorModel.likelihood
 HIT = 2
 EVIDENCE_MODES = ("per-ray", "per-scan")
+PRIOR_COVERAGE = 0.5
+"""E[C] of the uniform prior: an unobserved voxel's expected coverage."""
+PER_SCAN_COVERED_ABOVE = 0.5
+"""Per-scan evidence: E[C] above which a voxel with a return is believed covered."""
+PER_RAY_COVERED_ABOVE = 0.25
+"""Per-ray evidence: E[C] above which a voxel with a return is believed covered."""
 
 
 @dataclass(frozen=True)
@@ -98,16 +104,27 @@ class SensorModel:
 
     @property
     def obstacle_coverage(self) -> float:
-        """E[C] above which an observed voxel is probably covered enough to obstruct a body.
+        """E[C] above which an observed voxel with a return is believed covered (:meth:`covered`).
 
-        Per-scan evidence reads surfaces high (hit wins), so the pdf's own midpoint, 1/2,
-        separates them. Per-ray evidence estimates the covered *share*, and a surface
-        crosses a voxel at any offset, so a voxel holding one is often less than half
-        covered: above 1/4 instead. Measured on the band voxels of 600–900 s ray-cast
-        missions of two robots (lab and storeroom): 0.4 % and 1.1 % of free voxels lie
-        above 1/4, and 94 % and 96 % of the voxels more than half covered do.
+        Per-scan evidence reads surfaces high (hit wins), so the pdf's own midpoint separates them
+        (:data:`PER_SCAN_COVERED_ABOVE`). Per-ray evidence estimates the covered *share*, and a
+        surface crosses a voxel at any offset, so a voxel holding one is often less than half
+        covered (:data:`PER_RAY_COVERED_ABOVE`). Measured on the band voxels of 600–900 s ray-cast
+        missions of two robots (lab and storeroom): 0.4 % and 1.1 % of free voxels lie above 1/4,
+        and 94 % and 96 % of the voxels more than half covered do.
         """
-        return 0.5 if self.evidence == "per-scan" else 0.25
+        return PER_SCAN_COVERED_ABOVE if self.evidence == "per-scan" else PER_RAY_COVERED_ABOVE
+
+    def covered(self, n_hit, expected_coverage):
+        """Whether voxels are believed covered: THE rule of what counts as covered, one query for the
+        planner's obstacles, the occlusion of views, the scorer's occupied voxels, the exports and
+        the report (as OctoMap's ``isNodeOccupied``). See :func:`believed_covered`."""
+        return believed_covered(np.asarray(n_hit), np.asarray(expected_coverage), self.obstacle_coverage)
+
+    @property
+    def covered_rule(self) -> str:
+        """:meth:`covered` in words, for help texts and captions."""
+        return f"a return and E[C] > {self.obstacle_coverage:g}"
 
     @property
     def free_margin_m(self) -> float:

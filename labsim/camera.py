@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 import pybullet as p
 
+from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from entromap.frames import as_rigid_transform
 from entromap.stereo import StereoRig
 from entromap.validate import integer, non_negative, number
@@ -108,7 +109,8 @@ class StereoCamera:
         Clipping planes in metres (``far`` beyond ``max_depth`` keeps far surfaces textured).
     """
 
-    def __init__(self, client: int, width: int = 160, height: int = 120, hfov_deg: float = 60.0,
+    def __init__(self, client: int, width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT,
+                 hfov_deg: float = CAMERA_HFOV_DEG,
                  baseline_m: float = 0.09, min_depth: float = 0.2, max_depth: float = 4.0, *,
                  gray: bool = False, ambient: float = 0.6, diffuse: float = 0.4,
                  light_direction=(0.4, 0.3, 1.0), near: float = 0.02, far: float = 50.0):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
+from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from entromap.frames import as_rigid_transform
 from entromap.validate import integer, non_negative, positive
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics
@@ -82,7 +83,8 @@ class RangeCamera:
         :meth:`scan` casts through every ``stride``-th pixel along both axes.
     """
 
-    def __init__(self, client: int, width: int = 160, height: int = 120, hfov_deg: float = 60.0,
+    def __init__(self, client: int, width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT,
+                 hfov_deg: float = CAMERA_HFOV_DEG,
                  max_range: float = 4.0, noise: RangeNoise | None = None, stride: int = 1):
         positive("max_range", max_range)
         integer("stride", stride, 1)

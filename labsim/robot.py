@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from entromap.body import RobotBody
+from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, RobotBody, half_fovs
 from entromap.geometry import distance_to_segment
 from entromap.pose import Pose
 from entromap.validate import non_negative, positive
@@ -34,7 +34,6 @@ from labsim.trajectory import Trajectory
 
 SCOUT_URDF = Path(__file__).resolve().parents[1] / "assets" / "robots" / "scout.urdf"
 N_SONARS = 16
-CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG = 160, 120, 60.0
 MARKER_HUES_DEG = (0, 240, 120, 300, 60, 180, 30, 270, 90, 210, 330, 150)
 """Marker hues: robot i carries hues 2i (front) and 2i+1 (back); all 12 differ by >= 30°."""
 MAX_ROBOTS = len(MARKER_HUES_DEG) // 2
@@ -161,9 +160,8 @@ class Robot:
     @property
     def body(self) -> RobotBody:
         """The platform as the robot software knows it: footprint, height, sensor mount."""
-        half_fov = math.atan(math.tan(math.radians(CAMERA_HFOV_DEG) / 2) * CAMERA_HEIGHT / CAMERA_WIDTH)
         return RobotBody(self.body_radius, self.height, float(self._rig_offset[0]), float(self._rig_offset[2]),
-                         self.head_pitch_rad, half_fov, math.radians(CAMERA_HFOV_DEG) / 2)
+                         self.head_pitch_rad, *half_fovs())
 
     # --- pose -------------------------------------------------------------------------------
     def base_pose(self) -> tuple[float, float, float]:

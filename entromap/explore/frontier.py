@@ -24,11 +24,11 @@ from entromap.explore.sight import blocking_distance, sees, visible_counts
 from entromap.explore.team import body_mask
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
-from entromap.navigation import COVERED_ABOVE
+from entromap.sensor_model import PRIOR_COVERAGE
 
 CLEAR_RHO = 0.5
 """A target is reachable when ρ (eq. 30) is at least this: the straight sweep to it
-crosses no voxel believed covered (E[C] > 0.5), only free or unobserved ones, and
+crosses no voxel believed covered (:meth:`SensorModel.covered`), only free or unobserved ones, and
 no teammate's body (ρ = 0)."""
 
 # In-plane grid neighbours of a voxel (4-connectivity on a level Γ).
@@ -91,7 +91,7 @@ def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.n
     cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
     cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
     here = (cx[:, None] - x[0]) ** 2 + (cy[None, :] - x[1]) ** 2 <= ctx.clearance_radius ** 2
-    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, COVERED_ABOVE), ctx.expected_coverage)
+    coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, PRIOR_COVERAGE), ctx.expected_coverage)
     bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
     rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
     return rho >= CLEAR_RHO, rho

@@ -45,7 +45,7 @@ def own_part(ctx: SelectionContext) -> np.ndarray:
     return own
 
 
-@register_strategy("partitioned")
+@register_strategy("partitioned", eq33=True)
 def partitioned(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) without λ and η over the robot's part of the floor (:func:`own_part`), else over
     all of N_Γ(x, r)."""

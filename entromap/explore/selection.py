@@ -38,15 +38,18 @@ Strategy = Callable[[SelectionContext], "Viewpoint | None"]
 STRATEGIES: dict[str, Strategy] = {}
 TEAM_AWARE: set[str] = set()
 """Strategies that leave teammates' announced views to them (their fallback does too)."""
-EQ33_STRATEGIES = ("coordinated", "uncoordinated", "coordinated-drop", "coordinated-occlusion-aware", "partitioned")
-"""The paper's methods, whose utility (eq. 33) the views of the frontier anywhere compete with."""
+EQ33_STRATEGIES: set[str] = set()
+"""Strategies of eq. (33)'s utility, which the views of the frontier anywhere compete with."""
+DEFAULT_STRATEGY = "information-rate"
+"""The strategy of a robot (and a mission) that names none; the paper's own is ``"coordinated"``."""
 
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
 
 
-def register_strategy(name: str, team_aware: bool = True) -> Callable[[Strategy], Strategy]:
+def register_strategy(name: str, team_aware: bool = True, eq33: bool = False) -> Callable[[Strategy], Strategy]:
     """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``; ``team_aware``
-    when it takes the teammates' announced views into account (see :data:`TEAM_AWARE`)."""
+    when it takes the teammates' announced views into account (see :data:`TEAM_AWARE`), ``eq33``
+    when its utility is eq. (33)'s (see :data:`EQ33_STRATEGIES`)."""
     if not isinstance(name, str) or not name:
         raise ValueError(f"strategy name must be a non-empty string, got {name!r}")
 
@@ -56,12 +59,14 @@ def register_strategy(name: str, team_aware: bool = True) -> Callable[[Strategy]
         STRATEGIES[name] = fn
         if team_aware:
             TEAM_AWARE.add(name)
+        if eq33:
+            EQ33_STRATEGIES.add(name)
         return fn
     return decorate
 
 
 def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates: Sequence[Teammate] = (),
-                     params: ExploreParams | None = None, strategy: str = "coordinated",
+                     params: ExploreParams | None = None, strategy: str = DEFAULT_STRATEGY,
                      body: RobotBody | None = None, obstacles: Sequence[Obstacle] = (),
                      ignore: Collection[int] = (), avoid_teammates: bool = True, sensor_range: float | None = None,
                      trace: SelectionTrace | None = None) -> Viewpoint | None:
@@ -131,13 +136,13 @@ def utility(gradient: ArrayLike, lam: ArrayLike, rho: ArrayLike, eta: ArrayLike,
     return np.asarray(gradient) * lam * rho * eta - kappa * np.asarray(cost)
 
 
-@register_strategy("coordinated")
+@register_strategy("coordinated", eq33=True)
 def coordinated(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) with non-redundancy, reachability through the team, and non-interference."""
     return eq33_choice(ctx, coordinate=True)
 
 
-@register_strategy("coordinated-drop")
+@register_strategy("coordinated-drop", eq33=True)
 def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     """Beyond the paper: ``coordinated`` with λ (eq. 29) charging each voxel of the view that a
     teammate's view W_i shares the entropy one more scan is expected to remove from it
@@ -147,7 +152,7 @@ def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     return eq33_choice(ctx, coordinate=True, weights=ctx.team_drop_weights)
 
 
-@register_strategy("coordinated-occlusion-aware")
+@register_strategy("coordinated-occlusion-aware", eq33=True)
 def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     """Beyond the paper: ``coordinated`` with every visible region occlusion-aware
     (``ExploreParams.occlusion_aware``): the robot's views Z_i (eq. 15), the teammates' W_i (eq. 18,
@@ -158,7 +163,7 @@ def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     return eq33_choice(seen, coordinate=True)
 
 
-@register_strategy("uncoordinated", team_aware=False)
+@register_strategy("uncoordinated", team_aware=False, eq33=True)
 def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
     return eq33_choice(ctx, coordinate=False)

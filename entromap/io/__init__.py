@@ -12,7 +12,7 @@ if TYPE_CHECKING:
     from entromap.map import VoxelMap
 
 
-def _write_octomap(m, path, threshold: float = 0.5, color_by: str | None = None) -> None:
+def _write_octomap(m, path, threshold: float | None = None, color_by: str | None = None) -> None:
     from entromap.io.octomap import write_octomap   # the binding is an optional extra
     write_octomap(m, path, threshold=threshold, color_by=color_by)
 
@@ -21,8 +21,9 @@ EXPORTERS = {".ply": write_ply, ".wrl": write_vrml, ".vrml": write_vrml, ".bt": 
              ".ot": _write_octomap}
 
 
-def export(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str | None = None) -> None:
-    """Export the occupied voxels (E[C] > threshold) of map ``m``; the format follows the extension.
+def export(m: VoxelMap, path: str | os.PathLike, threshold: float | None = None, color_by: str | None = None) -> None:
+    """Export the occupied voxels of map ``m`` (:meth:`VoxelMap.occupied`: the sensor model's rule, or
+    E[C] > ``threshold``); the format follows the extension.
 
     Meshes are coloured by ``color_by`` (default coverage); an ``.ot`` tree is a coloured
     ``ColorOcTree`` only when ``color_by`` is given, a plain ``OcTree`` otherwise."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 
-from entromap.validate import number, one_of
+from entromap.validate import one_of
 
 COLOR_BY = ("coverage", "entropy")
 """What voxel colours show: E[C] (viridis) or H / log2 b (magma)."""
@@ -16,11 +16,16 @@ _TRIANGLES = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0
                        [2, 3, 7], [2, 7, 6], [1, 2, 6], [1, 6, 5], [0, 4, 7], [0, 7, 3]])
 
 
-def occupied_voxels(m, threshold: float, color_by: str):
-    """Centres (K, 3) of voxels with E[C] > threshold and their RGB colours (K, 3) in [0, 1]."""
-    number("threshold", threshold, 0.0, 1.0)
-    keep = m.observed_coverage() > threshold
+def occupied_voxels(m, threshold: float | None, color_by: str):
+    """Centres (K, 3) of the occupied voxels (:meth:`VoxelMap.occupied`: the sensor model's rule, or
+    E[C] > ``threshold``) and their RGB colours (K, 3) in [0, 1]."""
+    keep = m.occupied(threshold)
     return m.grid.centre(m.observed_indices()[keep]), voxel_colors(m, color_by)[keep]
+
+
+def occupied_rule(m, threshold: float | None) -> str:
+    """What :func:`occupied_voxels` keeps, in words, for captions and file headers."""
+    return m.model.covered_rule if threshold is None else f"E[C] > {threshold:g}"
 
 
 def voxel_colors(m, color_by: str) -> np.ndarray:

@@ -3,8 +3,9 @@
 Export
 ------
 * ``.bt`` — OctoMap's maximum-likelihood binary tree: a voxel is *occupied*
-  where E[C] > threshold, *free* where it was observed and E[C] <= threshold,
-  and absent (unknown) where it was never observed. The binding prunes it.
+  where the map holds it occupied (:meth:`VoxelMap.occupied`: the sensor model's
+  rule, or E[C] > threshold), *free* where it was observed and is not, and absent
+  (unknown) where it was never observed. The binding prunes it.
 * ``.ot`` — the full tree, one leaf per observed voxel holding the log-odds of
   its expected coverage, ``log(p / (1 − p))`` with p = E[C]. With ``color_by``
   it is a ``ColorOcTree`` coloured as the PLY export is (octovis shows the colours).
@@ -41,7 +42,6 @@ import numpy as np
 from entromap.geometry import pack_keys
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import voxel_colors
-from entromap.validate import number
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -69,13 +69,13 @@ def _binding():
 
 
 # -- export ---------------------------------------------------------------------------
-def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str | None = None) -> None:
+def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float | None = None, color_by: str | None = None) -> None:
     """Write map ``m`` as an OctoMap ``.bt`` (occupied / free) or ``.ot`` (probabilities), atomically."""
     path = Path(path)
     ext = path.suffix.lower()
     if ext not in (".bt", ".ot"):
         raise ValueError(f"cannot write {path} as OctoMap: the extension must be .bt or .ot")
-    number("threshold", threshold, 0.0, 1.0)
+    occupied = m.occupied(threshold)
     colors = voxel_colors(m, color_by) if ext == ".ot" and color_by is not None else None
     octomap = _binding()
     idx = m.observed_indices()
@@ -88,7 +88,6 @@ def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, 
     tree.setClampingThresMin(_CLAMP)
     tree.setClampingThresMax(1.0 - _CLAMP)
     if ext == ".bt":   # writeBinary keeps only the class of each voxel: a hit or a miss sets it
-        occupied = coverage > threshold
         groups = [(centres[occupied], True), (centres[~occupied], False)]
     else:              # updateNodes applies one log-odds value per call: group the voxels by value
         values, inverse = np.unique(np.log(coverage / (1.0 - coverage)).astype(np.float32), return_inverse=True)

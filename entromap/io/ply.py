@@ -16,8 +16,8 @@ _PROPERTIES = ("property double x\nproperty double y\nproperty double z\n"
                "property uchar red\nproperty uchar green\nproperty uchar blue\n")
 
 
-def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, color_by: str = "coverage", mesh: bool = True) -> None:
-    """Write the voxels with E[C] > ``threshold`` as cubes (``mesh``) or voxel-centre points.
+def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float | None = None, color_by: str = "coverage", mesh: bool = True) -> None:
+    """Write the occupied voxels (:meth:`VoxelMap.occupied`) as cubes (``mesh``) or voxel-centre points.
 
     A map with no such voxel is a valid map: it gets a valid PLY with no vertices
     (Open3D refuses to write one, so its header is written here, in Open3D's layout).

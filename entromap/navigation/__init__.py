@@ -7,7 +7,6 @@ strategies evaluate reachability (eq. 30) and cost (eq. 32) along these paths,
 and the platform follows them.
 """
 from entromap.navigation.paths import Path, PathField, line_of_sight, shorten
-from entromap.navigation.traversability import COVERED_ABOVE, UNKNOWN_CELLS, Obstacle, Traversability
+from entromap.navigation.traversability import UNKNOWN_CELLS, Obstacle, Traversability
 
-__all__ = ["Traversability", "Obstacle", "PathField", "Path", "shorten", "line_of_sight", "UNKNOWN_CELLS",
-           "COVERED_ABOVE"]
+__all__ = ["Traversability", "Obstacle", "PathField", "Path", "shorten", "line_of_sight", "UNKNOWN_CELLS"]

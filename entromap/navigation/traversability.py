@@ -29,12 +29,10 @@ from scipy import ndimage
 
 from entromap.body import RobotBody
 from entromap.geometry import as_xy
-from entromap.sensor_model import believed_covered
+from entromap.sensor_model import PRIOR_COVERAGE, believed_covered
 from entromap.validate import integer, one_of
 
 UNKNOWN_CELLS = ("traversable", "blocked")
-COVERED_ABOVE = 0.5
-"""E[C] of the prior: the most an unobserved voxel counts in the coverage the body sweeps."""
 ESCAPE_COST = 4.0
 """Cost per metre, relative to free cells, of the cells around the robot that only the margin blocks."""
 _TOL = 1e-9
@@ -124,7 +122,7 @@ class Traversability:
         if position is not None:
             p = as_xy(position)
             here = self.disc(p, body.radius_m)
-            coverage = np.where(here, np.minimum(coverage, COVERED_ABOVE), coverage)
+            coverage = np.where(here, np.minimum(coverage, PRIOR_COVERAGE), coverage)
             covered &= ~here
         obstacle = covered
         if unknown == "blocked":
@@ -232,7 +230,7 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
     cell_i, cell_j = (np.arange(n * merge) // merge for n in shape)     # a voxel column's cell, looked up
     largest, any_covered, seen = _columns(m.observed_indices(), m.observed_counts(), table, m.model.obstacle_coverage,
                                           lo[0] * merge, lo[1] * merge, k0, k1, cell_i, cell_j, min_returns)
-    with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, COVERED_ABOVE), largest)
+    with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, PRIOR_COVERAGE), largest)
     return with_prior, any_covered, seen > 0
 
 

@@ -9,7 +9,7 @@ from entromap.agent import AgentParams
 from entromap.bus import ChannelParams
 from entromap.config import from_dict, to_dict
 from entromap.explore import ExploreParams
-from entromap.explore.selection import STRATEGIES
+from entromap.explore.selection import DEFAULT_STRATEGY, STRATEGIES
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
 from entromap.validate import integer, non_negative, number, one_of, positive
@@ -57,8 +57,6 @@ class Fault:
                 non_negative(f"faults (robot {self.robot}).{name}", getattr(self, name))
 
 
-DEFAULT_STRATEGY = "information-rate"
-"""The strategy of a mission that names none (the paper's own is ``"coordinated"``)."""
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from entromap.io.atomic import atomic_path
-from entromap.io.mesh import occupied_voxels
+from entromap.io.mesh import occupied_rule, occupied_voxels
 from entromap.map import VoxelMap
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -27,7 +27,7 @@ MAX_VOXELS = 2_000_000
 """Most occupied voxels the page embeds (32 bytes of base64 each)."""
 
 
-def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", out=None) -> Path:
+def write_report(run_dir, threshold: float | None = None, color_by: str = "coverage", out=None) -> Path:
     """Write ``run_dir/report.html`` (or ``out``) from a mission's output folder; returns its path."""
     d = Path(run_dir)
     if not d.is_dir():
@@ -39,7 +39,7 @@ def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", ou
     if len(centres) > MAX_VOXELS:
         raise ValueError(f"{d / 'map.npz'}: {len(centres)} occupied voxels are more than the report embeds "
                          f"({MAX_VOXELS}); raise the threshold")
-    page = _page(d.name, summary, pictures, m.voxel_size, centres, colors, threshold, color_by)
+    page = _page(d.name, summary, pictures, m.voxel_size, centres, colors, occupied_rule(m, threshold), color_by)
     target = Path(out) if out is not None else d / "report.html"
     with atomic_path(target, suffix=".html") as tmp:
         tmp.write_text(page, encoding="utf-8")
@@ -87,7 +87,7 @@ def _table(rows) -> str:
     return f"<table>{body}</table>"
 
 
-def _page(name, summary, pictures, voxel_size, centres, colors, threshold, color_by) -> str:
+def _page(name, summary, pictures, voxel_size, centres, colors, rule, color_by) -> str:
     head = [(k, _fmt(summary[k])) for k in HEADLINE if k in summary]
     rest = [r for k, v in summary.items() if k not in HEADLINE for r in _rows(v, k)]
     data = json.dumps({
@@ -115,7 +115,7 @@ details summary {{ cursor: pointer; }}
 <h1>entromap mission {html.escape(name)}</h1>
 {_table(head)}
 <h2>The final team map</h2>
-<p>Voxels with E[C] &gt; {threshold:g}, coloured by {html.escape(color_by)}
+<p>Occupied voxels ({html.escape(rule)}), coloured by {html.escape(color_by)}
 ({'viridis: E[C] from 0 to 1' if color_by == 'coverage' else 'magma: entropy from 0 to log2 b bits'}).</p>
 <canvas id="map-canvas"></canvas>
 <p id="map-status"></p>

@@ -51,7 +51,7 @@ class MapScorer:
     def _dense(self, m):
         lo, hi = self.truth.grid.lo_index, self.truth.grid.hi_index
         observed = m.dense_observed(lo, hi)
-        return observed, observed & (m.dense_expected_coverage(lo, hi) > 0.5)
+        return observed, m.dense_covered(lo, hi)
 
     def observed_free_share(self, m) -> float:
         """Share of the ground truth's free voxels the map has observed."""

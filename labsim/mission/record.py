@@ -4,7 +4,7 @@ The runner calls ``observer.on_cycle(view)`` after every robot cycle with a :cla
 and ``observer.on_end(result)`` once at the end (``/work/notes/observer_api.md`` has the contract).
 :class:`RerunRecorder` is such an observer. On the ``sim_time`` timeline (simulated seconds) it logs
 
-* ``world/map/occupied`` — the team map's voxels with E[C] > 0.5 as boxes coloured by voxel entropy
+* ``world/map/occupied`` — the team map's occupied voxels as boxes coloured by voxel entropy
   (magma) or E[C] (viridis), at most once per ``map_interval_s`` of simulated time and at the end
   (the map is most of the recording's bytes; the interval keeps the default mission near 10 MB);
 * per robot ``i``: ``world/robots/i/base`` (platform position and heading), ``world/robots/i/path``,
@@ -33,7 +33,7 @@ from entromap.io.mesh import COLOR_BY, voxel_colors
 from entromap.map import VoxelMap
 from entromap.pose import Pose
 from entromap.validate import non_negative, number, one_of
-from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
+from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 
 VIZ_HINT = "recording a mission needs the viz extra: pip install 'entromap[viz]'"
 TIMELINE = "sim_time"
@@ -100,15 +100,16 @@ class RerunRecorder:
         Least simulated time between two logs of the team map, s.
     color_by : one of :data:`entromap.io.mesh.COLOR_BY`
         What colours the occupied voxels.
-    threshold : float
-        Voxels with E[C] above this are logged as occupied.
+    threshold : float, optional
+        Voxels with E[C] above this are logged as occupied (default: the map's own occupied voxels,
+        :meth:`entromap.VoxelMap.occupied`).
     hfov_deg, width, height
         The camera's horizontal field of view and image size, for the frustum.
     recording_id : str, optional
         The recording's id in rerun (default: random).
     """
 
-    def __init__(self, path, map_interval_s: float = 20.0, color_by: str = "entropy", threshold: float = 0.5,
+    def __init__(self, path, map_interval_s: float = 20.0, color_by: str = "entropy", threshold: float | None = None,
                  hfov_deg: float = CAMERA_HFOV_DEG, width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT,
                  recording_id: str | None = None):
         rr = _rerun()
@@ -119,7 +120,8 @@ class RerunRecorder:
             raise ValueError(f"cannot write {self.path}: folder {self.path.parent} does not exist")
         one_of("color_by", color_by, COLOR_BY)
         self.map_interval_s = non_negative("map_interval_s", map_interval_s)
-        number("threshold", threshold, 0.0, 1.0)
+        if threshold is not None:
+            number("threshold", threshold, 0.0, 1.0)
         self.color_by = color_by
         self.threshold = threshold
         self._rr = rr
@@ -177,7 +179,7 @@ class RerunRecorder:
     # -- what is logged -----------------------------------------------------------------------
     def _log_map(self, m: VoxelMap) -> None:
         rr = self._rr
-        keep = m.observed_coverage() > self.threshold
+        keep = m.occupied(self.threshold)
         centres = m.grid.centre(m.observed_indices()[keep]).astype(np.float32)
         colors = (voxel_colors(m, self.color_by)[keep] * 255).round().astype(np.uint8)
         self._rec.log("world/map/occupied", rr.Boxes3D(centers=centres, half_sizes=[[m.voxel_size / 2] * 3],

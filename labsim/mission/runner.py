@@ -38,7 +38,8 @@ from entromap.map import VoxelMap
 from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.rangecam import RangeCamera, RangeNoise
-from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
+from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
+from labsim.robot import MIN_MOTION_M
 from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController

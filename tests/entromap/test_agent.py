@@ -36,7 +36,7 @@ def make_done(agent: SurveyController) -> None:
 
 def test_a_done_robot_keeps_integrating_its_teammates_batches_and_wakes_for_new_frontier():
     m = corridor_map(explored_to=30)
-    agent = SurveyController(0, m, RobotBody())
+    agent = SurveyController(0, m, RobotBody(), strategy="coordinated")
     make_done(agent)
     assert agent.select_next(HERE) == (None, None)               # still nothing to do, and nothing to say
     given_up = set(agent.unseeable)
@@ -55,7 +55,7 @@ def test_a_done_robot_keeps_integrating_its_teammates_batches_and_wakes_for_new_
 
 def test_a_done_robot_stays_done_when_its_teammates_batches_add_no_frontier():
     m = corridor_map(explored_to=30)
-    agent = SurveyController(0, m, RobotBody())
+    agent = SurveyController(0, m, RobotBody(), strategy="coordinated")
     make_done(agent)
     before = m.entropy()
     for i in range(30):                                          # the whole explored part once more,
@@ -78,7 +78,7 @@ def cut_mask(agent, pts):
 
 
 def test_rays_to_a_teammates_body_are_cut_up_to_its_sensor_with_the_margin():
-    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), params=AgentParams(teammate_margin_m=0.05))
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), params=AgentParams(teammate_margin_m=0.05), strategy="coordinated")
     announce(agent, 1, (2.0, 0.6))                              # radius 0.2, sensor at 0.35 m
     pts = np.array([[2.24, 0.6, 0.2],       # 0.24 m from its axis: inside radius + margin
                     [2.26, 0.6, 0.2],       # 0.26 m: outside
@@ -89,7 +89,7 @@ def test_rays_to_a_teammates_body_are_cut_up_to_its_sensor_with_the_margin():
 
 
 def test_a_teammates_new_announcement_moves_the_body_that_cuts_rays():
-    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), strategy="coordinated")
     announce(agent, 1, (2.0, 0.6))
     announce(agent, 1, (3.0, 0.6))                              # it has moved on
     pts = np.array([[2.0, 0.6, 0.2], [3.0, 0.6, 0.2]])
@@ -97,7 +97,7 @@ def test_a_teammates_new_announcement_moves_the_body_that_cuts_rays():
 
 
 def test_rays_to_a_teammates_way_to_its_announced_viewpoint_are_cut():
-    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody())
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), strategy="coordinated")
     mate = Pose([3.1, 0.6, SENSOR_Z])                           # its base will stand at (3.0, 0.6)
     agent.receive(Message(1, 0.0, ViewpointAnnouncement(mate, 1.5, 0.5, 0.2, (2.0, 0.6))))
     pts = np.array([[2.5, 0.6, 0.2],        # on its way there
@@ -108,7 +108,7 @@ def test_rays_to_a_teammates_way_to_its_announced_viewpoint_are_cut():
 
 
 def test_a_teammates_scan_of_the_robot_leaves_no_obstacle_where_it_stands():
-    agent = SurveyController(0, corridor_map(), RobotBody())
+    agent = SurveyController(0, corridor_map(), RobotBody(), strategy="coordinated")
     vp, _ = agent.select_next(HERE)
     base = vp.path.waypoints[0]
     pts = np.array([[*base, 0.3], [base[0], base[1] + 0.4, 0.3], [*base, 0.6]])   # on it, beside it, above it
@@ -124,7 +124,7 @@ def test_a_teammate_seen_in_a_batch_does_not_become_an_obstacle_in_the_map(via):
     body = np.array([2.05, 0.65, 0.25])
     maps = {}
     for mate_announced in (False, True):
-        agent = SurveyController(0, VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 1.2, 0.7))), RobotBody())
+        agent = SurveyController(0, VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 1.2, 0.7))), RobotBody(), strategy="coordinated")
         if mate_announced:
             announce(agent, 2, tuple(body[:2]))
         origin = Pose([0.55, 0.65, 0.25])
@@ -220,7 +220,7 @@ def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():
     # The platform stopped at its start with an echo ahead, towards the frontier: the planner must
     # keep the base at least as far from the echo from then on, or it would choose, again and again,
     # a way the platform refuses to drive.
-    agent = SurveyController(0, corridor_map(explored_to=30), RobotBody())
+    agent = SurveyController(0, corridor_map(explored_to=30), RobotBody(), strategy="coordinated")
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
     echo = start + np.array([0.4, 0.0])
     agent.note_obstacle(echo, start)
@@ -237,7 +237,7 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
     # than give up, the robot forgets it and drives on.
     import dataclasses
     from entromap.navigation import Obstacle, Path
-    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody(), strategy="coordinated")
     agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
     vp, _ = agent.select_next(HERE)
     assert vp is not None and not agent.done and agent.obstacles == []
@@ -261,7 +261,7 @@ def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refu
 
 def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
     from entromap.explore.trace import REFUSED, SelectionTrace
-    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody(), strategy="coordinated")
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
     for _ in range(2):                          # stopped twice at an echo that walls the corridor off
         agent.note_obstacle((start[0] + 0.6, start[1]), start)
@@ -275,7 +275,7 @@ def test_a_refused_choice_is_traced_as_refused_with_where_it_was():
 def test_with_no_margin_a_robot_goes_round_a_remembered_echo_before_it_forgets_the_echo():
     from entromap.geometry import distance_to_segment
     from entromap.navigation import Obstacle
-    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody())
+    agent = SurveyController(0, corridor_map(explored_to=50), RobotBody(), strategy="coordinated")
     start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
     echo = Obstacle((start[0] + 0.4, start[1]), 0.4 - agent.body.radius_m)    # leaves a gap only with no margin
     agent.obstacles = [echo]

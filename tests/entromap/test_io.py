@@ -226,7 +226,7 @@ def test_map_without_occupied_voxels_exports_a_valid_empty_file(tmp_path, name, 
         geom = o3d.io.read_triangle_mesh(str(path)) if mesh else o3d.io.read_point_cloud(str(path))
         assert len(geom.vertices if mesh else geom.points) == 0
     else:
-        assert "0 voxels" in path.read_text()
+        assert "# entromap: 0 occupied voxels (E[C] > 0.9)" in path.read_text()
 
 
 def test_export_command_writes_an_empty_map(tmp_path):

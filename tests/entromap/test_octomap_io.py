@@ -51,8 +51,8 @@ def test_bt_threshold_moves_voxels_between_occupied_and_free(room_map, tmp_path)
 
 
 def test_bt_and_ot_import_keep_every_class_and_ot_keeps_coverage(room_map, tmp_path):
-    occupied = room_map.observed_coverage() > 0.5
-    for name in ("map.bt", "map.ot"):
+    # a .bt holds the map's own occupied voxels (the sensor model's rule), an .ot every E[C]
+    for name, occupied in (("map.bt", room_map.occupied()), ("map.ot", room_map.observed_coverage() > 0.5)):
         entromap.io.export(room_map, tmp_path / name)
         back = VoxelMap.from_octomap(tmp_path / name, bounds=room_map.bounds)
         np.testing.assert_array_equal(back.observed_indices(), room_map.observed_indices())

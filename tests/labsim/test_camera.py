@@ -277,7 +277,7 @@ def test_bad_camera_input(client):
 
 
 def test_a_teammate_occludes_the_view_in_the_lab():
-    from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
+    from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
     from labsim.sim import Simulation
     from labsim.world import load_world
 

@@ -41,7 +41,7 @@ def test_the_paper_method_goes_there_when_its_neighbourhood_is_exhausted_or_wort
     m = corridor_map()
     pose = Pose([0.55, 0.65, 0.35])
     for mode in ("fallback", "compete"):
-        vp = select_viewpoint(m, pose, 1.0, ALPHA, params=ExploreParams(frontier_views=mode))
+        vp = select_viewpoint(m, pose, 1.0, ALPHA, params=ExploreParams(frontier_views=mode), strategy="coordinated")
         assert vp is not None and vp.position[0] > 1.5          # N_Γ(x, 1 m) is all explored: it goes on
 
 
@@ -63,7 +63,7 @@ def test_frontier_voxels_given_up_on_are_left_out():
 
 def test_the_robot_gives_up_on_voxels_it_went_to_see_and_did_not_then_is_done():
     m = corridor_map()
-    agent = SurveyController(0, m, RobotBody(), explore=ExploreParams(frontier_views="fallback"))
+    agent = SurveyController(0, m, RobotBody(), explore=ExploreParams(frontier_views="fallback"), strategy="coordinated")
     pose = Pose([0.55, 0.65, 0.35])
     for _ in range(FALLBACK_TRIES):                             # it goes, but nothing new is ever observed
         vp, announcement = agent.select_next(pose)

@@ -32,7 +32,7 @@ def mirrored_half_map():
 
 
 def test_frontier_on_the_other_side_is_found_too(mirrored_half_map):
-    vp = select_viewpoint(mirrored_half_map, Pose([2.95, 1.25, 0.35]), R, ALPHA, params=EQ33)
+    vp = select_viewpoint(mirrored_half_map, Pose([2.95, 1.25, 0.35]), R, ALPHA, params=EQ33, strategy="coordinated")
     assert vp.position[0] == pytest.approx(2.05)                # the first explored column
     assert vp.gaze @ [-1.0, 0.0, 0.0] > 0.99
 
@@ -41,7 +41,7 @@ def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadra
     """The paper's terms on its straight paths (a planned path also avoids the teammate's body)."""
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
     straight = ExploreParams(frontier_views="fallback", path="straight", kappa=0.0)         # no cost: the two frontiers tie
-    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=straight)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=straight, strategy="coordinated")
     on_x = alone.gaze @ [1.0, 0, 0] > 0.99
     assert on_x or alone.gaze @ [0, 1.0, 0] > 0.99              # one of the two symmetric frontiers
     mate = Teammate(alone.pose, R, ALPHA, 0.205)                 # already looking there
@@ -59,7 +59,7 @@ def test_coordinated_robot_takes_the_frontier_its_teammate_does_not_watch(quadra
 
 def test_overlap_with_a_teammate_lowers_lambda_for_that_view(quadrant_map):
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
-    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33, strategy="coordinated")
     mate = Teammate(alone.pose, R, ALPHA, 0.205)
     ctx = SelectionContext(quadrant_map, pose, R, ALPHA, [mate])
     i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
@@ -72,7 +72,7 @@ def test_overlap_with_a_teammate_lowers_lambda_for_that_view(quadrant_map):
 def test_coordinated_drop_charges_the_overlap_what_a_teammates_scan_takes_from_it(quadrant_map):
     """Beyond the paper: λ's overlap counted in expected entropy drop, not in whole entropy."""
     pose = Pose([1.05, 1.05, 0.35], yaw=np.pi / 4)
-    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33)
+    alone = select_viewpoint(quadrant_map, pose, R, ALPHA, params=EQ33, strategy="coordinated")
     mate = Teammate(alone.pose, R, ALPHA)
     ctx = SelectionContext(quadrant_map, pose, R, ALPHA, [mate])
     i = int(np.flatnonzero(np.all(ctx.candidates.index == alone.index, axis=1))[0])
@@ -98,15 +98,15 @@ def test_one_more_scan_removes_less_from_a_voxel_the_more_it_was_observed():
 
 def test_nothing_to_gain_gives_none():
     blank = VoxelMap(0.1, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))     # a flat prior: no gradient anywhere
-    assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA) is None
+    assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy="coordinated") is None
     far = Pose([50.0, 50.0, 0.35])                               # nowhere near the mapped volume
-    assert select_viewpoint(blank, far, R, ALPHA) is None
+    assert select_viewpoint(blank, far, R, ALPHA, strategy="coordinated") is None
 
 
 def test_unbounded_map_searches_around_the_robot():
     m = VoxelMap(0.1, 128)
     explore_columns(m, [(i, j) for i in range(-10, 0) for j in range(-10, 10)])   # a 1 x 2 m patch
-    vp = select_viewpoint(m, Pose([-0.55, 0.05, 0.35]), 1.5, ALPHA, params=EQ33)
+    vp = select_viewpoint(m, Pose([-0.55, 0.05, 0.35]), 1.5, ALPHA, params=EQ33, strategy="coordinated")
     ahead, behind = vp.position + 0.1 * vp.gaze, vp.position - 0.1 * vp.gaze
     # on the patch's edge (a corner, where eq. 25 is largest), facing out of it
     assert m.voxel_entropy([ahead])[0] == 7.0 and m.voxel_entropy([behind])[0] < 7.0
@@ -148,7 +148,7 @@ def test_occlusion_aware_selection_does_not_count_a_teammates_view_through_a_wal
     got = {}
     for aware in (False, True):
         params = ExploreParams(frontier_views="fallback", occlusion_aware=aware, path="straight")
-        got[aware] = select_viewpoint(wall_map, pose, R, ALPHA, [mate], params=params)
+        got[aware] = select_viewpoint(wall_map, pose, R, ALPHA, [mate], params=params, strategy="coordinated")
     blind, aware = got[False], got[True]
     # the same view past the wall, gazing into the unexplored side
     assert np.allclose(blind.position, aware.position) and aware.position[0] > 2.1 and aware.gaze[0] > 0.99
@@ -206,8 +206,8 @@ def test_bad_teammates_and_poses():
 
 def test_sensor_plane_equals_the_level_one_for_a_level_sensor(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=0.3)
-    level = select_viewpoint(half_map, pose, R, ALPHA, None, params=EQ33)
-    sensor = select_viewpoint(half_map, pose, R, ALPHA, None, ExploreParams(frontier_views="fallback", plane="sensor"))
+    level = select_viewpoint(half_map, pose, R, ALPHA, None, params=EQ33, strategy="coordinated")
+    sensor = select_viewpoint(half_map, pose, R, ALPHA, None, ExploreParams(frontier_views="fallback", plane="sensor"), strategy="coordinated")
     assert np.array_equal(level.index, sensor.index) and np.allclose(level.gaze, sensor.gaze)
     assert level.utility == pytest.approx(sensor.utility)
 
@@ -218,7 +218,7 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
              Teammate(Pose([1.05, 2.05, 0.35], yaw=np.pi / 2), R, 0.4),
              Teammate(Pose([0.55, 1.55, 0.35], yaw=2.0), 1.5, ALPHA)]
     params = ExploreParams(frontier_views="fallback", kappa=0.001)
-    vp = select_viewpoint(quadrant_map, pose, R, ALPHA, mates, params)
+    vp = select_viewpoint(quadrant_map, pose, R, ALPHA, mates, params, strategy="coordinated")
     ctx = SelectionContext(quadrant_map, pose, R, ALPHA, mates, params)
     sums, flags, _ = ctx.cone_sums(ctx.team_weights)
     u = (ctx.gradient.magnitude * np.exp(-sums[:, 0] / params.xi_bits) * ctx.reachability()
@@ -232,11 +232,11 @@ def test_pruned_search_finds_the_exhaustive_argmax_of_eq_33(quadrant_map):
 def test_interference_switch_keeps_eta_at_one(half_map):
     pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)
     big_xi = ExploreParams(frontier_views="fallback", xi_bits=1e9, kappa=0.0)                # λ ≈ 1: only η and ρ see the teammate
-    alone = select_viewpoint(half_map, pose, R, ALPHA, params=big_xi)
+    alone = select_viewpoint(half_map, pose, R, ALPHA, params=big_xi, strategy="coordinated")
     mate = Teammate(Pose(alone.position + 1.0 * alone.gaze), R, ALPHA, 0.205)   # in that view, off the path
-    with_eta = select_viewpoint(half_map, pose, R, ALPHA, [mate], params=big_xi)
+    with_eta = select_viewpoint(half_map, pose, R, ALPHA, [mate], params=big_xi, strategy="coordinated")
     without = select_viewpoint(half_map, pose, R, ALPHA, [mate],
-                               params=ExploreParams(frontier_views="fallback", xi_bits=1e9, kappa=0.0, non_interference=False))
+                               params=ExploreParams(frontier_views="fallback", xi_bits=1e9, kappa=0.0, non_interference=False), strategy="coordinated")
     assert without.terms["eta"] == 1.0
     assert without.utility == pytest.approx(alone.utility, rel=1e-4)   # λ is 1 to within MI / ξ
     # with η the view holding the teammate loses: another is taken, or it is taken at a lower utility

@@ -54,7 +54,7 @@ def test_eq33_trace_holds_the_chosen_terms_and_the_exact_runner_up(quadrant_map,
 
 def test_the_row_has_every_column_and_reproduces_the_utility(quadrant_map):
     trace = SelectionTrace()
-    vp = select_viewpoint(quadrant_map, POSE, R, ALPHA, [_mate(quadrant_map)], params=EQ33_ONLY, trace=trace)
+    vp = select_viewpoint(quadrant_map, POSE, R, ALPHA, [_mate(quadrant_map)], params=EQ33_ONLY, trace=trace, strategy="coordinated")
     row = dict(zip(SELECTION_COLUMNS, trace.row(12.5, 1)))
     assert len(trace.row(12.5, 1)) == len(SELECTION_COLUMNS)
     assert row["time_s"] == 12.5 and row["robot"] == 1 and row["source"] == EQ33
@@ -69,8 +69,8 @@ def test_a_view_of_the_frontier_that_wins_names_the_eq33_choice_it_beat(half_map
     """By default the paper's strategies let the view of the frontier anywhere compete with eq. (33)."""
     pose = Pose([1.05, 1.25, 0.35], yaw=np.pi, pitch=0.2)
     trace = SelectionTrace()
-    vp = select_viewpoint(half_map, pose, R, ALPHA, params=ExploreParams(), trace=trace)
-    eq33 = select_viewpoint(half_map, pose, R, ALPHA, params=EQ33_ONLY)
+    vp = select_viewpoint(half_map, pose, R, ALPHA, params=ExploreParams(), trace=trace, strategy="coordinated")
+    eq33 = select_viewpoint(half_map, pose, R, ALPHA, params=EQ33_ONLY, strategy="coordinated")
     assert trace.chosen is vp
     if trace.source == FRONTIER:
         assert trace.runner_up.source in (EQ33, FRONTIER) and trace.runner_up.utility >= eq33.utility
@@ -94,8 +94,8 @@ def test_baselines_fill_what_they_have(quadrant_map, strategy):
 def test_an_empty_selection_says_why_and_a_reused_trace_forgets(quadrant_map):
     blank = VoxelMap(0.1, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))     # a flat prior: nothing anywhere
     trace = SelectionTrace()
-    assert select_viewpoint(quadrant_map, POSE, R, ALPHA, trace=trace) is not None
-    assert select_viewpoint(blank, POSE, R, ALPHA, trace=trace) is None
+    assert select_viewpoint(quadrant_map, POSE, R, ALPHA, trace=trace, strategy="coordinated") is not None
+    assert select_viewpoint(blank, POSE, R, ALPHA, trace=trace, strategy="coordinated") is None
     row = dict(zip(SELECTION_COLUMNS, trace.row(3.0, 0)))
     assert row["reason"] == NOTHING and row["utility"] is None and row["candidate_x"] is None
     assert row["runner_up_utility"] is None and row["source"] == "" and row["strategy"] == "coordinated"
@@ -103,4 +103,4 @@ def test_an_empty_selection_says_why_and_a_reused_trace_forgets(quadrant_map):
 
 def test_trace_must_be_a_selection_trace(quadrant_map):
     with pytest.raises(ValueError, match="trace must be a SelectionTrace, got list"):
-        select_viewpoint(quadrant_map, POSE, R, ALPHA, trace=[])
+        select_viewpoint(quadrant_map, POSE, R, ALPHA, trace=[], strategy="coordinated")
