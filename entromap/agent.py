@@ -33,7 +33,7 @@ from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
 from entromap.pose import Pose
 from entromap.visibility_estimate import measured_visibility
-from entromap.validate import integer, non_negative, positive
+from entromap.validate import check_instance, integer, non_negative, positive
 
 
 FALLBACK_TRIES = 2
@@ -86,8 +86,7 @@ class SurveyController:
     def __init__(self, robot_id: int, voxel_map: VoxelMap, body: RobotBody,
                  strategy: str = DEFAULT_STRATEGY, explore: ExploreParams | None = None,
                  params: AgentParams | None = None):
-        if not isinstance(body, RobotBody):
-            raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
+        check_instance("body", body, RobotBody)
         self.id = robot_id
         self.map = voxel_map
         self.body = body

@@ -13,7 +13,7 @@ import math
 import numba
 import numpy as np
 
-from entromap.validate import positive
+from entromap.validate import check_array, positive
 
 KEY_BITS = 21
 KEY_OFFSET = 1 << (KEY_BITS - 1)        # indices in [-2**20, 2**20) fit
@@ -22,26 +22,12 @@ KEY_MASK = (1 << KEY_BITS) - 1
 
 def as_points(points, name: str = "points") -> np.ndarray:
     """Validate an ``(N, 3)`` array of finite coordinates and return it as float64."""
-    arr = np.asarray(points)
-    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
-        raise ValueError(f"{name} must be a numeric array, got dtype {arr.dtype}")
-    if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
-    arr = arr.astype(np.float64, copy=False)
-    if not np.isfinite(arr).all():
-        bad = int((~np.isfinite(arr).all(axis=1)).sum())
-        raise ValueError(f"{name} has {bad} row(s) with NaN or inf")
-    return arr
+    return check_array(name, points, (None, 3))
 
 
 def as_point(point, name: str = "point") -> np.ndarray:
     """Validate one finite 3-vector and return it as float64."""
-    arr = np.asarray(point, dtype=np.float64)
-    if arr.shape != (3,):
-        raise ValueError(f"{name} must be a 3-vector, got shape {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
+    return check_array(name, point, (3,))
 
 
 def as_xy(position, name: str = "position") -> np.ndarray:

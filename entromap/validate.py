@@ -1,4 +1,6 @@
-"""One validation layer for configuration fields: each check raises a ValueError naming the field.
+"""One validation layer, as scikit-learn's ``utils.validation``: each check names the field or
+argument it checks; a bad value raises a ValueError, a wrong type (:func:`check_instance`) a
+TypeError.
 
 ``where`` is the owner and field as the user sees it (``"AgentParams.max_range_m"``),
 so every dataclass's ``__post_init__`` reads as a list of one-line rules.
@@ -57,6 +59,32 @@ def flag(where: str, val) -> None:
     """A bool (numpy's included): not 0/1 or a string."""
     if not isinstance(val, (bool, np.bool_)):
         raise ValueError(f"{where} must be a bool, got {val!r}")
+
+
+def check_instance(where: str, val, types):
+    """``val`` if it is an instance of ``types`` (a class or a tuple of them), else a TypeError."""
+    if not isinstance(val, types):
+        names = " or ".join(t.__name__ for t in (types if isinstance(types, tuple) else (types,)))
+        raise TypeError(f"{where} must be an instance of {names}, got {type(val).__name__}")
+    return val
+
+
+def check_array(where: str, val, shape: tuple[int | None, ...]) -> np.ndarray:
+    """A numeric array of finite values and the given ``shape`` (``None``: any length on that axis),
+    returned as float64."""
+    arr = np.asarray(val)
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        raise ValueError(f"{where} must be a numeric array, got dtype {arr.dtype}")
+    if arr.ndim != len(shape) or any(n is not None and m != n for m, n in zip(arr.shape, shape)):
+        wanted = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise ValueError(f"{where} must have shape {wanted}, got {arr.shape}")
+    arr = arr.astype(np.float64, copy=False)
+    finite = np.isfinite(arr)
+    if not finite.all():
+        if arr.ndim == 2:
+            raise ValueError(f"{where} has {int((~finite.all(axis=1)).sum())} row(s) with NaN or inf")
+        raise ValueError(f"{where} must be finite, got {arr.tolist()}")
+    return arr
 
 
 def _describe(kind: str, lo, hi, lo_open: bool, hi_open: bool) -> str:

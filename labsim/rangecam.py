@@ -15,7 +15,7 @@ import pybullet as p
 
 from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from entromap.frames import as_rigid_transform
-from entromap.validate import integer, non_negative, positive
+from entromap.validate import check_instance, integer, non_negative, positive
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics
 
 # PyBullet silently returns nothing for a batch of exactly MAX_RAY_INTERSECTION_BATCH_SIZE rays.
@@ -88,8 +88,8 @@ class RangeCamera:
                  max_range: float = 4.0, noise: RangeNoise | None = None, stride: int = 1):
         positive("max_range", max_range)
         integer("stride", stride, 1)
-        if noise is not None and not isinstance(noise, RangeNoise):
-            raise ValueError(f"noise must be a RangeNoise, got {type(noise).__name__}")
+        if noise is not None:
+            check_instance("noise", noise, RangeNoise)
         self.client = int(client)
         self.hfov_deg = float(hfov_deg)
         projection = projection_matrix(width, height, hfov_deg, near=0.02, far=50.0)
@@ -117,8 +117,8 @@ class RangeCamera:
             Source of the depth noise; required unless the noise model is zero.
         """
         T = as_rigid_transform(T_world_optical, "T_world_optical")
-        if not self.noise.is_zero and not isinstance(rng, np.random.Generator):
-            raise ValueError("rng must be a numpy.random.Generator when the range noise is not zero")
+        if not self.noise.is_zero:
+            check_instance("rng (the range noise is not zero)", rng, np.random.Generator)
         units = self._units[::self.stride, ::self.stride].reshape(-1, 3)
         dist = self._cast(T, units)
         hit = np.isfinite(dist)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from entromap.validate import non_negative
+from entromap.validate import check_instance, non_negative
 
 MIN_RANGE_M = 0.15
 """The Polaroid 6500's blanking distance: nearer echoes read as this."""
@@ -85,8 +85,7 @@ class SonarRing:
 
     def ranges(self, T_world_base, rng: np.random.Generator, noise_std_m: float) -> np.ndarray:
         """Readings ``(K,)`` in metres with Gaussian noise of ``noise_std_m`` drawn from ``rng``."""
-        if not isinstance(rng, np.random.Generator):
-            raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        check_instance("rng", rng, np.random.Generator)
         non_negative("noise_std_m", noise_std_m)
         noise = rng.standard_normal(self.n) * noise_std_m      # always K draws: same seed, same stream
         return np.clip(self.true_ranges(T_world_base) + noise, self.min_range_m, self.max_range_m)

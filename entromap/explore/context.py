@@ -31,7 +31,7 @@ from entromap.explore.visibility import check_visibility, visible_voxels
 from entromap.navigation import Obstacle, Path, PathField, Traversability
 from entromap.geometry import pack_keys, unpack_keys
 from entromap.pose import Pose
-from entromap.validate import positive
+from entromap.validate import check_instance, positive
 
 MAX_TEAMMATES = 62   # one bit each in an int64 flag word
 
@@ -108,35 +108,32 @@ class SelectionContext:
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
                  avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=()):
-        if not isinstance(pose, Pose):
-            raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
+        check_instance("pose", pose, Pose)
         self.r, self.alpha = check_visibility(r, alpha)
         self.search_radius = self.r if search_radius is None else positive("search_radius", search_radius)
         params = ExploreParams() if params is None else params
-        if not isinstance(params, ExploreParams):
-            raise ValueError(f"params must be ExploreParams, got {type(params).__name__}")
+        check_instance("params", params, ExploreParams)
         if isinstance(teammates, Teammate):
-            raise ValueError("teammates must be a sequence of Teammate, got a single Teammate")
+            raise TypeError("teammates must be a sequence of Teammate, got a single Teammate")
         teammates = [] if teammates is None else list(teammates)
         for j, t in enumerate(teammates):
-            if not isinstance(t, Teammate):
-                raise ValueError(f"teammates[{j}] must be a Teammate, got {type(t).__name__}")
+            check_instance(f"teammates[{j}]", t, Teammate)
         if len(teammates) > MAX_TEAMMATES:
             raise ValueError(f"at most {MAX_TEAMMATES} teammates are supported, got {len(teammates)}")
         if not all(hasattr(m, a) for a in ("grid", "bins", "dense_entropy", "dense_expected_coverage")):
-            raise ValueError(f"m must be a VoxelMap, got {type(m).__name__}")
+            raise TypeError(f"m must be a VoxelMap, got {type(m).__name__}")
         self.map, self.pose, self.teammates, self.params = m, pose, teammates, params
-        if body is not None and not isinstance(body, RobotBody):
-            raise ValueError(f"body must be a RobotBody, got {type(body).__name__}")
+        if body is not None:
+            check_instance("body", body, RobotBody)
         self.body = RobotBody() if body is None else body
         self.obstacles = list(obstacles)
         self.avoid_teammates = bool(avoid_teammates)
-        if trace is not None and not isinstance(trace, SelectionTrace):
-            raise ValueError(f"trace must be a SelectionTrace, got {type(trace).__name__}")
+        if trace is not None:
+            check_instance("trace", trace, SelectionTrace)
         self.trace = trace
         self.ignore = np.fromiter(ignore, dtype=np.int64)
-        if not all(isinstance(o, Obstacle) for o in self.obstacles):
-            raise ValueError("obstacles must be entromap.navigation.Obstacle discs")
+        for j, o in enumerate(self.obstacles):
+            check_instance(f"obstacles[{j}]", o, Obstacle)
         self.grid = m.grid
         self.voxel_size = m.voxel_size
         bounded = self.grid.bounds is not None

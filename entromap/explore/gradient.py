@@ -7,7 +7,7 @@ from entromap.explore.params import ExploreParams
 from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
 from entromap.map import VoxelMap
 from entromap.pose import Pose
-from entromap.validate import positive
+from entromap.validate import check_instance, positive
 
 
 def entropy_gradient(entropy, index, voxel_size: float) -> np.ndarray:
@@ -85,8 +85,7 @@ def gradient_field(m: VoxelMap, pose: Pose, params: ExploreParams | None = None,
     values : (K,) float64
         ‖∇H_Γ(l)‖_N in [0, 1].
     """
-    if not isinstance(pose, Pose):
-        raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
+    check_instance("pose", pose, Pose)
     params = params or ExploreParams()
     grid = m.grid
     if radius is None:

@@ -9,7 +9,7 @@ from entromap.body import RobotBody
 from entromap.explore.visibility import check_visibility
 from entromap.geometry import as_xy
 from entromap.pose import Pose
-from entromap.validate import positive
+from entromap.validate import check_instance, positive
 
 _TOL = 1e-9
 
@@ -41,8 +41,7 @@ class Teammate:
     position: np.ndarray | None = None
 
     def __post_init__(self):
-        if not isinstance(self.pose, Pose):
-            raise ValueError(f"Teammate.pose must be an entromap Pose, got {type(self.pose).__name__}")
+        check_instance("Teammate.pose", self.pose, Pose)
         r, alpha = check_visibility(self.r, self.alpha, "Teammate")
         object.__setattr__(self, "r", r)
         object.__setattr__(self, "alpha", alpha)

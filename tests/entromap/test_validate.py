@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from entromap.validate import flag, integer, non_negative, number, one_of, positive
+from entromap.pose import Pose
+from entromap.validate import check_array, check_instance, flag, integer, non_negative, number, one_of, positive
 
 
 @pytest.mark.parametrize("check, val, message", [
@@ -42,3 +43,29 @@ def test_checks_return_the_value_as_a_python_number():
         assert got == want and type(got) is type(want)
     one_of("mode", "truth", ("truth", "ceiling"))
     flag("on", np.bool_(False))
+
+
+def test_a_wrong_type_is_a_type_error_naming_the_argument():
+    pose = Pose([0, 0, 0])
+    assert check_instance("pose", pose, Pose) is pose
+    with pytest.raises(TypeError, match="pose must be an instance of Pose, got tuple"):
+        check_instance("pose", (0, 0, 0), Pose)
+    with pytest.raises(TypeError, match="rng must be an instance of int or float, got str"):
+        check_instance("rng", "1", (int, float))
+
+
+@pytest.mark.parametrize("val, shape, message", [
+    ([[0, 0]], (None, 3), r"must have shape \(N, 3\), got \(1, 2\)"),
+    ([0, 0, 0, 0], (3,), r"must have shape \(3,\), got \(4,\)"),
+    ([["a", "b", "c"]], (None, 3), "must be a numeric array"),
+    ([[0, np.nan, 0], [1, 1, 1]], (None, 3), r"has 1 row\(s\) with NaN or inf"),
+    ([0, np.inf, 0], (3,), "must be finite"),
+])
+def test_check_array_names_the_argument_and_the_problem(val, shape, message):
+    with pytest.raises(ValueError, match="points " + message):
+        check_array("points", val, shape)
+
+
+def test_check_array_returns_float64_of_the_shape():
+    out = check_array("points", np.arange(6, dtype=np.int32).reshape(2, 3), (None, 3))
+    assert out.dtype == np.float64 and out.shape == (2, 3)

@@ -261,17 +261,18 @@ def test_bad_camera_input(client):
             cam.capture(bad)
         with pytest.raises(ValueError, match="T_world_optical"):
             rc.scan(bad, np.random.default_rng(0))
-    with pytest.raises(ValueError, match="rng"):
+    with pytest.raises(TypeError, match="rng"):
         rc.scan(np.eye(4))
     for kw, word in ((dict(width=0), "width"), (dict(hfov_deg=0.0), "hfov_deg"),
                      (dict(baseline_m=0.0), "baseline"), (dict(min_depth=5.0), "min_depth"),
                      (dict(light_direction=(0, 0, 0)), "light_direction")):
         with pytest.raises(ValueError, match=word):
             StereoCamera(client, **kw)
-    for kw, word in ((dict(max_range=0.0), "max_range"), (dict(stride=0), "stride"),
-                     (dict(noise=0.1), "noise"), (dict(hfov_deg=200.0), "hfov_deg")):
+    for kw, word in ((dict(max_range=0.0), "max_range"), (dict(stride=0), "stride"), (dict(hfov_deg=200.0), "hfov_deg")):
         with pytest.raises(ValueError, match=word):
             RangeCamera(client, **kw)
+    with pytest.raises(TypeError, match="noise must be an instance of RangeNoise"):
+        RangeCamera(client, noise=0.1)
     with pytest.raises(ValueError, match="k_per_m"):
         RangeNoise(0.01, -1.0)
 

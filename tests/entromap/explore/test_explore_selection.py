@@ -178,16 +178,19 @@ def test_strategies_plug_in_by_name(half_map):
         select_viewpoint(half_map, pose, R, ALPHA, strategy="greedy", params=EQ33)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"r": 0.0}, "r must"), ({"r": -2.0}, "r must"), ({"alpha": 0.0}, "alpha"), ({"alpha": 3.5}, "alpha"),
-    ({"pose": (1.0, 1.0, 0.35)}, "pose must"), ({"params": {"kappa": 1}}, "params must"),
-    ({"teammates": [Pose([0, 0, 0])]}, r"teammates\[0\]"), ({"m": np.zeros((3, 3, 3))}, "m must"),
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"r": 0.0}, ValueError, "r must"), ({"r": -2.0}, ValueError, "r must"), ({"alpha": 0.0}, ValueError, "alpha"),
+    ({"alpha": 3.5}, ValueError, "alpha"), ({"pose": (1.0, 1.0, 0.35)}, TypeError, "pose must be an instance of Pose"),
+    ({"params": {"kappa": 1}}, TypeError, "params must be an instance of ExploreParams"),
+    ({"teammates": [Pose([0, 0, 0])]}, TypeError, r"teammates\[0\] must be an instance of Teammate"),
+    ({"m": np.zeros((3, 3, 3))}, TypeError, "m must"),
 ])
-def test_bad_input_is_a_value_error_naming_the_argument(half_map, kwargs, match):
+def test_bad_input_is_a_value_error_naming_the_argument_and_a_wrong_type_a_type_error(half_map, kwargs, error,
+                                                                                       match):
     args = {"m": half_map, "pose": Pose([1.05, 1.25, 0.35]), "r": R, "alpha": ALPHA, "teammates": (),
             "params": ExploreParams(frontier_views="fallback")}
     args.update(kwargs)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(error, match=match):
         select_viewpoint(**args)
 
 
@@ -200,7 +203,7 @@ def test_bad_teammates_and_poses():
         Teammate(Pose([0, 0, 0]), 1.0, -0.5)
     with pytest.raises(ValueError, match="body_radius"):
         Teammate(Pose([0, 0, 0]), 1.0, 0.5, 0.0)
-    with pytest.raises(ValueError, match="Teammate.pose"):
+    with pytest.raises(TypeError, match="Teammate.pose"):
         Teammate([0, 0, 0], 1.0, 0.5)
 
 

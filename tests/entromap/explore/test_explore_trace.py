@@ -102,5 +102,5 @@ def test_an_empty_selection_says_why_and_a_reused_trace_forgets(quadrant_map):
 
 
 def test_trace_must_be_a_selection_trace(quadrant_map):
-    with pytest.raises(ValueError, match="trace must be a SelectionTrace, got list"):
+    with pytest.raises(TypeError, match="trace must be an instance of SelectionTrace, got list"):
         select_viewpoint(quadrant_map, POSE, R, ALPHA, trace=[], strategy="coordinated")
