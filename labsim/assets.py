@@ -9,7 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
+_INSTALLED = Path(__file__).resolve().parent / "_assets"
+ASSETS_DIR = _INSTALLED if _INSTALLED.is_dir() else Path(__file__).resolve().parents[1] / "assets"
+"""The shipped assets: ``labsim/_assets`` in an installed package (pyproject maps the tree's ``assets/``
+there), the checkout's ``assets/`` folder otherwise (a checkout or an editable install)."""
 WORLD_DIR = ASSETS_DIR / "worlds"
 
 

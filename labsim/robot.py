@@ -19,7 +19,6 @@ from __future__ import annotations
 import colorsys
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -28,11 +27,12 @@ from entromap.body import RobotBody
 from entromap.geometry import distance_to_segment
 from entromap.pose import Pose
 from entromap.validate import non_negative, positive
+from labsim.assets import ASSETS_DIR
 from labsim.urdf import urdf_solids
 from labsim.sonar import MAX_RANGE_M, SonarRing
 from labsim.trajectory import Trajectory
 
-SCOUT_URDF = Path(__file__).resolve().parents[1] / "assets" / "robots" / "scout.urdf"
+SCOUT_URDF = ASSETS_DIR / "robots" / "scout.urdf"
 N_SONARS = 16
 CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG = 160, 120, 60.0
 MARKER_HUES_DEG = (0, 240, 120, 300, 60, 180, 30, 270, 90, 210, 330, 150)

@@ -21,8 +21,9 @@ import cv2
 import numpy as np
 
 from entromap.validate import one_of
+from labsim.assets import ASSETS_DIR
 
-TEXTURE_DIR = Path(__file__).resolve().parents[1] / "assets" / "textures"
+TEXTURE_DIR = ASSETS_DIR / "textures"
 SIZE = 128
 """Edge of every shipped texture, in texels."""
 
