@@ -16,8 +16,8 @@ Usage: ``.venv/bin/python benchmarks/bench_coordination.py [--worlds lab,storero
 [--strategies information-rate,coordinated,uncoordinated,coordinated-drop,coordinated-occlusion-aware,partitioned]
 [--seeds 20]
 [--fraction 0.7] [--workers 2] [--out coordination.csv]`` (one line a run, then the tables; rows already
-in ``--out`` are not run again, so an interrupted sweep resumes). The README's figures are
-``benchmarks/results/coordination.csv`` and ``coordination.log``.
+in ``--out`` are not run again, so an interrupted sweep resumes). The stored sweeps are
+``benchmarks/results/coordination*.csv``, rendered into ``docs/results/`` by ``render_results.py``.
 """
 from __future__ import annotations
 

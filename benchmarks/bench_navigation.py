@@ -10,7 +10,7 @@ where they stood) as a share of the mission: of the time the team still had work
 
 Usage: ``.venv/bin/python benchmarks/bench_navigation.py [--worlds box,lab,storeroom,tworooms]
 [--robots 1,2,4] [--strategies ...] [--seeds 5] [--workers 2] [--out nav.csv]`` (one line a run, then
-a table a configuration; the log of the README's figures is ``benchmarks/results/navigation.log``)
+a table a configuration; ``benchmarks/render_results.py`` renders the stored CSVs into ``docs/results/``)
 """
 from __future__ import annotations
 
@@ -71,19 +71,28 @@ def main() -> None:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(sorted(rows, key=lambda r: (r["world"], r["robots"], r["strategy"], r["seed"])))
-    print("\n| world | robots | strategy | runs | min reachable seen | runs ≥ 99 % | mean t(99 %) s | mean idle |")
-    print("|---|---|---|---|---|---|---|---|")
+    print()
+    print(table(rows))
+
+
+def table(rows) -> str:
+    """One line per (world, team size, strategy): the reachable free volume seen, the time to 99 % of it, idle."""
+    rows = [{**r, "robots": int(r["robots"]), "reachable_free_share": float(r["reachable_free_share"]),
+             "idle_share": float(r["idle_share"]),
+             "time_to_0.99_reachable_s": None if r["time_to_0.99_reachable_s"] in ("", None)
+             else float(r["time_to_0.99_reachable_s"])} for r in rows]
+    lines = ["| world | robots | strategy | runs | min reachable seen | runs ≥ 99 % | mean t(99 %) s | mean idle |",
+             "|---|---|---|---|---|---|---|---|"]
     for (world, robots, strategy), group in itertools.groupby(
             sorted(rows, key=lambda r: (r["world"], r["robots"], r["strategy"])),
             key=lambda r: (r["world"], r["robots"], r["strategy"])):
         g = list(group)
         share = [r["reachable_free_share"] for r in g]
         t99 = [r["time_to_0.99_reachable_s"] for r in g if r["time_to_0.99_reachable_s"] is not None]
-        print(f"| {world} | {robots} | {strategy} | {len(g)} | {100 * min(share):.1f} % | "
-              f"{sum(s >= 0.99 for s in share)} | {np.mean(t99):.0f} | "
-              f"{100 * np.mean([r['idle_share'] for r in g]):.1f} % |" if t99 else
-              f"| {world} | {robots} | {strategy} | {len(g)} | {100 * min(share):.1f} % | 0 | — | "
-              f"{100 * np.mean([r['idle_share'] for r in g]):.1f} % |")
+        lines.append(f"| {world} | {robots} | {strategy} | {len(g)} | {100 * min(share):.1f} % | "
+                     f"{sum(s >= 0.99 for s in share) if t99 else 0} | {f'{np.mean(t99):.0f}' if t99 else '—'} | "
+                     f"{100 * np.mean([r['idle_share'] for r in g]):.1f} % |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
