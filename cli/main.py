@@ -539,3 +539,7 @@ class _Progress:
     def __exit__(self, *exc):
         if self.bar:
             self.bar.__exit__(*exc)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+site_name: entromap
+site_description: Entropy-gradient cooperative 3-D mapping with simulated robot teams
+docs_dir: docs
+site_dir: site
+theme:
+  name: readthedocs
+  navigation_depth: 3
+strict: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+markdown_extensions:
+  - toc:
+      permalink: true
+  - tables
+  - admonition
+  - fenced_code
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            heading_level: 2
+            show_if_no_docstring: false
+            filters: ["!^_"]
+nav:
+  - Home: index.md
+  - User guide:
+      - Missions: guide/missions.md
+      - Configuration: guide/configuration.md
+      - Worlds: guide/worlds.md
+      - Compare and sweeps: guide/compare.md
+      - Viewing the outputs: guide/viewing.md
+      - Interop: guide/interop.md
+  - The model:
+      - Equations and deviations: model.md
+      - The map: map.md
+      - Navigation: navigation.md
+      - Strategies: strategies.md
+  - Reliability: reliability.md
+  - Tracing: tracing.md
+  - Testing: testing.md
+  - Benchmarks: benchmarks.md
+  - Results:
+      - results/index.md
+      - Default strategy, three worlds: results/coordination_information_rate.md
+      - Default strategy, four robots: results/coordination_lab_4r_rate.md
+      - Default strategy without coordination: results/coordination_lab_rate_u.md
+      - Lab with coverage: results/coordination_lab.md
+      - Lab, coverage uncoordinated: results/coordination_lab_cu.md
+      - Lab, four robots: results/coordination_lab_4r.md
+      - Storeroom: results/coordination_storeroom.md
+      - Tworooms: results/coordination_tworooms.md
+      - information-gain: results/coordination_information_gain.md
+      - Three worlds, earlier code: results/coordination.md
+      - Navigation sweep: results/navigation_session5.md
+      - Navigation, information-rate: results/navigation_information_rate.md
+      - Navigation, storeroom 4 robots: results/navigation_storeroom4.md
+      - Navigation, unseen worlds: results/navigation_unseen.md
+      - Navigation, earlier code: results/navigation.md
+      - compare, one robot: results/compare_lab_1r.md
+      - compare, two robots: results/compare_lab_2r.md
+      - compare, four robots: results/compare_lab_4r.md
+  - API reference:
+      - The map: api/map.md
+      - Sensing: api/sensing.md
+      - Viewpoint selection: api/explore.md
+      - Navigation: api/navigation.md
+      - The robot and the team: api/team.md
+      - Files: api/io.md
+      - The simulated lab: api/labsim.md
+      - Missions and sweeps: api/mission.md
+  - Changelog: changelog.md
