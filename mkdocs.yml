@@ -17,6 +17,9 @@ markdown_extensions:
   - tables
   - admonition
   - fenced_code
+  - pymdownx.snippets:
+      base_path: [.]
+      check_paths: true
 plugins:
   - search
   - mkdocstrings:
