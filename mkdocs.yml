@@ -6,6 +6,10 @@ theme:
   name: readthedocs
   navigation_depth: 3
 strict: true
+hooks:
+  - docs/hooks/sphinx_roles.py
+exclude_docs: |
+  hooks/
 validation:
   omitted_files: warn
   absolute_links: warn

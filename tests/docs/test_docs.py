@@ -23,4 +23,5 @@ def test_site_builds_strictly_without_warnings(tmp_path):
     assert "WARNING" not in run.stderr, run.stderr
     api = (tmp_path / "site" / "api" / "map" / "index.html").read_text()
     assert 'id="entromap.map.VoxelMap"' in api            # the reference is read from the docstrings
+    assert ":meth:<code>" not in api and "<code>integrate_scan</code>" in api   # Sphinx roles read as code
     assert (tmp_path / "site" / "results" / "coordination_lab" / "index.html").exists()
