@@ -114,23 +114,36 @@ def test_master_controller_states():
 
 def test_pause_blocks_the_mission_until_resumed():
     import threading
-    import time
 
     runner = MissionRunner(MissionConfig(**{**QUICK, "max_time_s": 120.0}, robots=1))
-    seen = []
+    events, paused = [], threading.Event()
 
     def progress(t, frac):
-        seen.append(t)
-        if len(seen) == 3:
+        events.append(("progress", t))
+        if len(events) == 3:
             runner.master.pause()
-            threading.Timer(0.3, runner.master.resume).start()
+            events.append(("pause", t))
+            paused.set()
 
+    def resume_after_watching():
+        # while paused no cycle may report progress: watch half a second (a running mission reports
+        # every cycle), then resume
+        paused.wait()
+        n = len(events)
+        threading.Event().wait(0.5)
+        events.append(("resume", len(events) - n))
+        runner.master.resume()
+
+    watcher = threading.Thread(target=resume_after_watching)
+    watcher.start()
     runner.progress = progress
-    t0 = time.perf_counter()
     res = runner.run()
-    assert time.perf_counter() - t0 > 0.3
+    watcher.join()
+    kinds = [k for k, _ in events]
+    assert kinds.index("resume") == kinds.index("pause") + 1, "progress was made while paused"
+    assert dict(events)["resume"] == 0
+    assert kinds.count("progress") > 3                 # and the mission went on after the resume
     assert res.summary["stop_reason"] in ("time_limit", "entropy_fraction")
-    assert len(seen) > 3
 
 
 def test_interrupt_stops_cleanly_and_keeps_results():
