@@ -5,18 +5,35 @@ robot what has arrived by a given (simulated) time. :class:`SimulatedWireless`
 models one shared radio channel: each broadcast occupies the channel for its
 size over the bandwidth, arrives after a latency, and is lost per recipient
 with a given probability.
+
+Links can be down. Whether one is up (sender → recipient, at the time of
+sending) the bus asks a ``link`` function: the simulator's radio decides, the
+robots only learn whether a message got through. A robot out of contact keeps
+exploring on its own map; its messages for a teammate it cannot reach wait in
+that link's buffer and are forwarded, oldest first, the next time it sends
+with the link up (store and forward, as delay-tolerant networks do). The
+buffer is bounded: past ``ChannelParams.buffer_messages`` the oldest message
+is dropped, and a held viewpoint announcement gives way to a newer one (only
+the last pose a teammate announced matters to its planner).
 """
 from __future__ import annotations
 
 import abc
 import heapq
-from collections import defaultdict
+from collections import defaultdict, deque
+from typing import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from entromap.messages import Message, decode, kind_of
-from entromap.validate import non_negative, number, positive
+from entromap.validate import integer, non_negative, number, positive
+
+LINK_STATES = ("in_range", "out_of_range", "forwarded")
+"""What became of a message on one link: sent with the link up, held while it was down, sent on from
+the buffer once it was up again."""
+Link = Callable[[int, Sequence[int], float], Sequence[bool]]
+"""``link(sender, recipients, time)``: for each recipient, whether a message sent at ``time`` reaches it."""
 
 
 @dataclass(frozen=True)
@@ -29,11 +46,15 @@ class ChannelParams:
     """Probability that a recipient does not get a broadcast, in [0, 1)."""
     bandwidth_bps: float = 2e6
     """Shared channel rate in bits per second (an 802.11b link in practice)."""
+    buffer_messages: int = 100
+    """Store and forward: most messages held per link (sender → recipient) while it is down, the oldest
+    dropped first; at one batch per cycle, some five minutes out of contact."""
 
     def __post_init__(self):
         non_negative("ChannelParams.latency_s", self.latency_s)
         number("ChannelParams.loss_rate", self.loss_rate, 0, 1, hi_open=True)
         positive("ChannelParams.bandwidth_bps", self.bandwidth_bps)
+        integer("ChannelParams.buffer_messages", self.buffer_messages, 0)
 
 
 class Bus(abc.ABC):
@@ -63,29 +84,81 @@ class Bus(abc.ABC):
 
 
 class SimulatedWireless(Bus):
-    """An in-process shared radio channel with latency, loss and bandwidth."""
+    """An in-process shared radio channel with latency, loss, bandwidth and, given ``link``
+    (:data:`Link`; None: every link always up), links that go down, with store and forward."""
 
-    def __init__(self, members, params: ChannelParams, rng: np.random.Generator):
+    def __init__(self, members, params: ChannelParams, rng: np.random.Generator, link: Link | None = None):
         super().__init__(members)
         self.params = params
         self.rng = rng
+        self.link = link
         self._channel_free_at = 0.0
         self._queue = []             # (arrival time, sequence, recipient, bytes)
         self._seq = 0
         self.dropped = 0
+        """Messages lost on the air (``loss_rate``)."""
+        self.held: dict[tuple[int, int], deque] = defaultdict(deque)
+        """(sender, recipient) -> the bytes waiting for that link to come up, oldest first."""
+        self.links = defaultdict(lambda: {s: {"count": 0, "bytes": 0} for s in LINK_STATES})
+        """(sender, recipient) -> {link state: {count, bytes}}: what each link carried or held."""
+        self.delivered = defaultdict(int)
+        """(sender, recipient) -> messages that reached the recipient's queue (directly or forwarded)."""
+        self.overflow = 0
+        """Held messages dropped because their link's buffer was full."""
+        self.superseded = 0
+        """Held viewpoint announcements replaced by a newer one on the same link."""
 
     def _transmit(self, sender, data, now):
+        others = [r for r in self.members if r != sender]
+        up = [True] * len(others) if self.link is None or not others else list(self.link(sender, others, now))
+        for robot, ok in zip(others, up):
+            if ok:
+                self._forward(sender, robot, now)
+        arrival = self._occupy(len(data), now)
+        for robot, ok in zip(others, up):
+            if ok:
+                self._send(sender, robot, data, arrival, "in_range")
+            else:
+                self._hold(sender, robot, data)
+
+    def _occupy(self, size: int, now: float) -> float:
+        """Take the channel for ``size`` bytes from ``now`` on; the time they arrive, s."""
         start = max(now, self._channel_free_at)
-        self._channel_free_at = start + 8 * len(data) / self.params.bandwidth_bps
-        arrival = self._channel_free_at + self.params.latency_s
-        for robot in self.members:
-            if robot == sender:
-                continue
-            if self.rng.random() < self.params.loss_rate:
-                self.dropped += 1
-                continue
-            heapq.heappush(self._queue, (arrival, self._seq, robot, data))
-            self._seq += 1
+        self._channel_free_at = start + 8 * size / self.params.bandwidth_bps
+        return self._channel_free_at + self.params.latency_s
+
+    def _send(self, sender, robot, data, arrival, state):
+        stats = self.links[sender, robot][state]
+        stats["count"] += 1
+        stats["bytes"] += len(data)
+        if self.rng.random() < self.params.loss_rate:
+            self.dropped += 1
+            return
+        heapq.heappush(self._queue, (arrival, self._seq, robot, data))
+        self._seq += 1
+        self.delivered[sender, robot] += 1
+
+    def _hold(self, sender, robot, data):
+        stats = self.links[sender, robot]["out_of_range"]
+        stats["count"] += 1
+        stats["bytes"] += len(data)
+        held = self.held[sender, robot]
+        if kind_of(data) == "viewpoint":
+            older = [d for d in held if kind_of(d) == "viewpoint"]
+            for d in older:
+                held.remove(d)
+            self.superseded += len(older)
+        held.append(data)
+        while len(held) > self.params.buffer_messages:
+            held.popleft()
+            self.overflow += 1
+
+    def _forward(self, sender, robot, now):
+        """Send on, oldest first, what waited for the link sender → robot, each on its own."""
+        held = self.held.get((sender, robot))
+        while held:
+            data = held.popleft()
+            self._send(sender, robot, data, self._occupy(len(data), now), "forwarded")
 
     def receive(self, robot, now):
         ready, keep = [], []
@@ -95,6 +168,21 @@ class SimulatedWireless(Bus):
         for item in keep:
             heapq.heappush(self._queue, item)
         return [decode(item[3]) for item in ready]
+
+    def link_stats(self) -> dict:
+        """What the links carried: ``delivery_ratio`` (messages that reached a recipient over those addressed
+        to one, each teammate of a broadcast counting once; None before any), the ``overflow``,
+        ``superseded`` and still ``held`` counts, and per link ``"s->r"`` its states' counts and bytes
+        (:data:`LINK_STATES`) and delivery ratio."""
+        per_link = {}
+        for (s, r), states in sorted(self.links.items()):
+            addressed = states["in_range"]["count"] + states["out_of_range"]["count"]
+            per_link[f"{s}->{r}"] = {**{k: dict(v) for k, v in states.items()},
+                                     "delivery_ratio": self.delivered[s, r] / addressed if addressed else None}
+        addressed = sum(v["in_range"]["count"] + v["out_of_range"]["count"] for v in self.links.values())
+        return {"delivery_ratio": sum(self.delivered.values()) / addressed if addressed else None,
+                "overflow": self.overflow, "superseded": self.superseded,
+                "held": sum(len(h) for h in self.held.values()), "links": per_link}
 
 
 def message_rate(sent: dict, duration_s: float) -> dict:

@@ -3,10 +3,10 @@
 The file is a native map file of the team map (``entromap info`` and ``export`` read it as it is),
 with more members beside it: each robot's own map (``robot<i>_``) and the map collector's per-robot
 maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
-flight on the bus (``bus``), and everything else as JSON (``state``): the configuration, the event
+flight on the bus and those held for a link that is down (``bus``), and everything else as JSON (``state``): the configuration, the event
 queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
 teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
-counters and queue, the odometry fallback, the fractions reached, the state of every random
+counters, queue and held messages, the odometry fallback, the fractions reached, the state of every random
 stream and, in a traced mission, the selections so far. What the mission recomputes from the
 configuration (the PyBullet world, ground truth, scorer, range cameras) is not stored. It is written
 atomically, so a kill leaves the previous one.
@@ -38,7 +38,8 @@ MAX_STATE_BYTES = 1 << 30
 def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s: float, resumed_from: list) -> None:
     """Write the state of ``run`` (a runner's ``_Run``) between two cycles, atomically."""
     queue = sorted(run.bus._queue)
-    blob = b"".join(item[3] for item in queue)
+    held = sorted((link, list(messages)) for link, messages in run.bus.held.items() if messages)
+    blob = b"".join(item[3] for item in queue) + b"".join(d for _, messages in held for d in messages)
     state = {
         "format": FORMAT, "version": VERSION, "config": config.to_dict(),
         "time_s": float(events[0][0]) if events else None,
@@ -58,7 +59,10 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
         "reachable_part_at": run.reachable_part.reached_at,
         "selections": run.selections,
         "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
-                "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue]},
+                "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue],
+                "held": [[s, r, [len(d) for d in messages]] for (s, r), messages in held],
+                "links": [[s, r, states, run.bus.delivered[s, r]] for (s, r), states in sorted(run.bus.links.items())],
+                "overflow": run.bus.overflow, "superseded": run.bus.superseded},
         "snapshots": [{"time_s": s.time_s, "entropy_bits": s.entropy_bits, "paths": s.paths,
                        "viewpoints": [[_viewpoint(v) for v in vps] for vps in s.viewpoints],
                        "gradient_robot": s.gradient_robot} for s in run.snapshots],
@@ -218,5 +222,14 @@ def _restore_bus(bus, s: dict, blob: bytes) -> None:
     for arrival, seq, recipient, size in s["queue"]:
         bus._queue.append((float(arrival), int(seq), int(recipient), blob[offset:offset + size]))
         offset += size
+    for sender, recipient, sizes in s.get("held", []):
+        for size in sizes:
+            bus.held[int(sender), int(recipient)].append(blob[offset:offset + size])
+            offset += size
+    for sender, recipient, states, delivered in s.get("links", []):
+        bus.links[int(sender), int(recipient)] = {k: {"count": int(v["count"]), "bytes": int(v["bytes"])}
+                                                  for k, v in states.items()}
+        bus.delivered[int(sender), int(recipient)] = int(delivered)
+    bus.overflow, bus.superseded = int(s.get("overflow", 0)), int(s.get("superseded", 0))
     if offset != len(blob):
         raise ValueError(f"the bus queue declares {offset} bytes of messages, the file holds {len(blob)}")

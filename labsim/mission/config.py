@@ -6,7 +6,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from entromap.agent import AgentParams
-from entromap.bus import ChannelParams
 from entromap.config import from_dict, to_dict
 from entromap.explore import ExploreParams
 from entromap.explore.selection import STRATEGIES
@@ -14,6 +13,7 @@ from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
 from entromap.validate import integer, non_negative, number, one_of, positive
 from labsim.localization import MODES as LOCALIZATION_MODES
+from labsim.radio import ChannelConfig, channel_config
 from labsim.robot import RobotParams
 
 SENSORS = ("stereo", "raycast")
@@ -109,12 +109,15 @@ class MissionConfig:
     robot: RobotParams = field(default_factory=RobotParams)
     explore: ExploreParams = field(default_factory=ExploreParams)
     agent: AgentParams = field(default_factory=AgentParams)
-    channel: ChannelParams = field(default_factory=ChannelParams)
+    channel: ChannelConfig = field(default_factory=ChannelConfig)
+    """The bus's channel and the radio's range model (:mod:`labsim.radio`); a plain
+    :class:`entromap.bus.ChannelParams` gets the ``ideal`` radio."""
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
     sensor_model: SensorModel = field(default_factory=SensorModel)
     faults: tuple[Fault, ...] = ()
 
     def __post_init__(self):
+        object.__setattr__(self, "channel", channel_config(self.channel))
         integer("robots", self.robots, 1)
         if self.strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {self.strategy!r} (known: {', '.join(sorted(STRATEGIES))})")

@@ -46,6 +46,7 @@ from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
+from labsim.radio import Radio, radio_summary
 from labsim.sim import Simulation
 
 
@@ -232,7 +233,9 @@ class MissionRunner:
         scorer = MapScorer(self.spec, cfg.voxel_size_m)
         visible = reachable_free(scorer.truth, sim.clearance, sim.robots[0].body,
                                  [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m)
-        run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng),
+        model = cfg.channel.path_loss()
+        link = None if model is None else Radio(sim, model).link
+        run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),
                    team=MapCollector(self._new_map(), cfg.agent.max_range_m),
                    own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
                    agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
@@ -442,6 +445,7 @@ class MissionRunner:
             "messages": messages,
             "messages_dropped": run.bus.dropped,
             "message_rate": message_rate(messages, end_time),
+            "radio": radio_summary(cfg.channel.preset, run.bus.link_stats(), cfg.robots, end_time),
             "accuracy": run.scorer.score(run.team.map),
             f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": run.free_seen.reached_at,
             "reachable_free_share": run.reachable.share(run.team.map),

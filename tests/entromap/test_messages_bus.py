@@ -87,3 +87,80 @@ def test_message_rate_is_per_robot_per_simulated_minute():
     assert rate["measurements"]["bytes_per_robot_per_min"] == 6000 / 4
     assert message_rate(sent, 0.0)["viewpoint"]["bytes_per_robot_per_min"] is None       # no time: no rate
     assert message_rate({}, 60.0) == {"bytes_per_robot_per_min": None, "messages_per_robot_per_min": None}
+
+
+class Switch:
+    """A link function for the tests: links listed in ``down`` are down."""
+
+    def __init__(self):
+        self.down = set()
+        self.asked = []
+
+    def __call__(self, sender, recipients, time):
+        self.asked.append((sender, tuple(recipients), time))
+        return [(sender, r) not in self.down for r in recipients]
+
+
+def batch(k):
+    return MeasurementBatch(np.array([0.5, 0.5, 0.4]), np.full((1, 3), float(k)))
+
+
+def test_a_link_down_holds_messages_and_forwards_them_oldest_first_on_reconnection():
+    link = Switch()
+    bus = SimulatedWireless(range(3), ChannelParams(latency_s=0.0), np.random.default_rng(0), link)
+    link.down = {(0, 1)}
+    for k in range(3):
+        bus.broadcast(0, encode(0, float(k), batch(k)), float(k))
+    assert link.asked[0] == (0, (1, 2), 0.0)                    # asked at the time of sending
+    assert bus.receive(1, 10.0) == []                           # robot 1 out of contact: nothing
+    assert len(bus.receive(2, 10.0)) == 3                       # robot 2 got every batch at once
+    assert bus.link_stats()["held"] == 3
+    link.down = set()
+    bus.broadcast(0, encode(0, 10.0, batch(10)), 10.0)          # back in range: the missed first
+    got = bus.receive(1, 20.0)
+    assert [m.content.points[0, 0] for m in got] == [0.0, 1.0, 2.0, 10.0]
+    s = bus.link_stats()
+    one = s["links"]["0->1"]
+    assert (one["out_of_range"]["count"], one["forwarded"]["count"], one["in_range"]["count"]) == (3, 3, 1)
+    assert one["forwarded"]["bytes"] == one["out_of_range"]["bytes"]
+    assert one["delivery_ratio"] == 1.0 and s["delivery_ratio"] == 1.0 and s["held"] == 0
+
+
+def test_the_link_buffer_is_bounded_oldest_dropped_and_counted():
+    link = Switch()
+    bus = SimulatedWireless(range(2), ChannelParams(latency_s=0.0, buffer_messages=2), np.random.default_rng(0), link)
+    link.down = {(0, 1)}
+    for k in range(5):
+        bus.broadcast(0, encode(0, float(k), batch(k)), float(k))
+    link.down = set()
+    bus.broadcast(0, encode(0, 9.0, batch(9)), 9.0)
+    assert [m.content.points[0, 0] for m in bus.receive(1, 99.0)] == [3.0, 4.0, 9.0]
+    s = bus.link_stats()
+    assert s["overflow"] == 3
+    assert s["delivery_ratio"] == pytest.approx(3 / 6)          # 6 addressed, 3 reached robot 1
+
+
+def test_a_held_announcement_gives_way_to_a_newer_one():
+    link = Switch()
+    bus = SimulatedWireless(range(2), ChannelParams(latency_s=0.0), np.random.default_rng(0), link)
+    link.down = {(0, 1)}
+    bus.broadcast(0, encode(0, 0.0, announcement()), 0.0)
+    bus.broadcast(0, encode(0, 1.0, batch(1)), 1.0)
+    bus.broadcast(0, encode(0, 2.0, announcement()), 2.0)
+    link.down = set()
+    bus.broadcast(0, encode(0, 3.0, batch(3)), 3.0)
+    got = bus.receive(1, 99.0)
+    assert [(m.time, kind_of(encode(0, m.time, m.content))) for m in got] == \
+        [(1.0, "measurements"), (2.0, "viewpoint"), (3.0, "measurements")]
+    assert bus.link_stats()["superseded"] == 1 and bus.link_stats()["overflow"] == 0
+
+
+def test_without_a_link_function_every_link_is_up_and_the_loss_draws_are_the_same():
+    def run(link):
+        bus = SimulatedWireless(range(3), ChannelParams(loss_rate=0.3), np.random.default_rng(7), link)
+        for k in range(200):
+            bus.broadcast(k % 3, encode(k % 3, k, announcement()), float(k))
+        return [(m.sender, m.time) for r in range(3) for m in bus.receive(r, 1e9)], bus.dropped
+
+    assert run(None) == run(Switch())
+    assert run(None)[1] > 0

@@ -1,0 +1,116 @@
+"""The radio (labsim.radio): path loss against its formula, presets, walls counted in a real PyBullet
+world, per-link delivery through a wall, and the ``[channel]`` table."""
+import math
+
+import numpy as np
+import pytest
+
+from entromap.bus import ChannelParams
+from labsim.mission.config import MissionConfig, config_from_dict
+from labsim.radio import PRESETS, ChannelConfig, PathLoss, Radio, WallCounter, path_loss_db, radio_summary
+from labsim.sim import Simulation
+from labsim.world import load_world
+
+Z = 0.475                           # a Scout's top, where its antenna is
+
+
+@pytest.mark.parametrize("d, walls", [(1.0, 0), (2.0, 0), (10.0, 1), (25.0, 3), (0.3, 2)])
+def test_indoor_path_loss_is_the_multi_wall_formula(d, walls):
+    model = PRESETS["indoor"]
+    by_hand = 40.0 + 20.0 * math.log10(max(d, 1.0)) + 6.9 * walls
+    assert model.loss_db(d, walls) == pytest.approx(by_hand, abs=1e-12)
+    assert model.received_dbm(d, walls) == pytest.approx(15.0 - by_hand, abs=1e-12)
+    assert bool(model.in_range(d, walls)) == (15.0 - by_hand >= -80.0)
+
+
+def test_walls_and_distance_cut_the_indoor_link_where_the_budget_ends():
+    model = PRESETS["indoor"]
+    # 95 dB of budget: 10 m through 5 walls is 94.5 dB, through 6 it is 101.4 dB
+    assert model.in_range([10.0, 10.0], [5, 6]).tolist() == [True, False]
+    reach = 10 ** ((15.0 + 80.0 - 40.0) / 20.0)              # free-space range, m
+    assert model.in_range([0.99 * reach, 1.01 * reach], [0, 0]).tolist() == [True, False]
+
+
+def test_path_loss_exponent_and_reference():
+    assert path_loss_db(100.0, 0, 30.0, 3.5, 5.0) == pytest.approx(30.0 + 35.0 * 2)
+    assert path_loss_db([1.0, 10.0], [2, 0], 40.0, 2.0, 6.9).tolist() == pytest.approx([53.8, 60.0])
+
+
+def test_presets_and_overrides():
+    assert ChannelConfig().preset == "ideal" and ChannelConfig().path_loss() is None
+    assert ChannelConfig(preset="indoor").path_loss() == PRESETS["indoor"]
+    tuned = ChannelConfig(preset="indoor", threshold_dbm=-70.0, wall_loss_db=3.4).path_loss()
+    assert (tuned.threshold_dbm, tuned.wall_loss_db, tuned.tx_power_dbm) == (-70.0, 3.4, 15.0)
+    with pytest.raises(ValueError, match="channel.preset"):
+        ChannelConfig(preset="outdoor")
+    with pytest.raises(ValueError, match="channel.threshold_dbm needs a range model"):
+        ChannelConfig(threshold_dbm=-70.0)
+    with pytest.raises(ValueError, match="channel.exponent"):
+        ChannelConfig(preset="indoor", exponent=0.0)
+    with pytest.raises(ValueError, match="channel.wall_loss_db"):
+        ChannelConfig(preset="indoor", wall_loss_db=float("nan"))
+    with pytest.raises(ValueError, match="buffer_messages"):
+        ChannelConfig(buffer_messages=-1)
+
+
+def test_channel_table_in_the_mission_config():
+    cfg = config_from_dict({"channel": {"preset": "indoor", "threshold_dbm": -60.0, "buffer_messages": 5}})
+    assert cfg.channel.path_loss().threshold_dbm == -60.0 and cfg.channel.buffer_messages == 5
+    assert config_from_dict(cfg.to_dict()) == cfg                     # dumped back whole
+    with pytest.raises(ValueError, match="config.channel: channel.preset"):
+        config_from_dict({"channel": {"preset": "space"}})
+    # a plain ChannelParams still works: the ideal radio
+    plain = MissionConfig(channel=ChannelParams(loss_rate=0.3))
+    assert plain.channel.preset == "ideal" and plain.channel.loss_rate == 0.3
+    assert MissionConfig().channel == ChannelConfig()
+
+
+@pytest.fixture(scope="module")
+def tworooms():
+    """The tworooms world with two robots: a 0.1 m wall at x = 3.5 with a door at y in [1.6, 2.5]."""
+    with Simulation(load_world("tworooms"), n_robots=2) as sim:
+        yield sim
+
+
+def test_walls_are_counted_by_ray_tests_in_the_world(tworooms):
+    counter = WallCounter(tworooms.client, ignore=[r.body_id for r in tworooms.robots])
+    a = [[2.0, 0.8, Z], [2.0, 2.05, Z], [2.0, 0.8, Z], [0.5, 0.5, Z], [4.8, 1.75, Z]]
+    b = [[5.0, 0.8, Z], [5.0, 2.05, Z], [3.0, 0.8, Z], [6.0, 1.5, Z], [6.9, 2.45, Z]]
+    # through the dividing wall; through the door; short of it; the diagonal through the wall;
+    # the column and then the tall box (furniture in the way counts as a wall)
+    assert counter.count(a, b).tolist() == [1, 0, 0, 1, 2]
+    # the room's outer wall
+    assert counter.count([[1.0, 2.0, Z]], [[1.0, 5.0, Z]]).tolist() == [1]
+    assert counter.count([[5.0, 0.8, Z]], [[2.0, 0.8, Z]]).tolist() == [1]        # either way
+    # a robot's body standing on the line does not count
+    tworooms.robots[1].set_base_pose(2.5, 2.05, 0.0)
+    assert counter.count([[2.0, 2.05, Z]], [[3.0, 2.05, Z]]).tolist() == [0]
+    assert WallCounter(tworooms.client).count([[2.0, 2.05, Z]], [[3.0, 2.05, Z]]).tolist() == [1]
+
+
+def test_a_wall_between_two_robots_cuts_their_link(tworooms):
+    # 3 m apart, 49.5 dB in the open, 56.4 dB through the wall: a threshold between the two
+    model = PathLoss(tx_power_dbm=0.0, reference_loss_db=40.0, exponent=2.0, wall_loss_db=6.9, threshold_dbm=-53.0)
+    radio = Radio(tworooms, model)
+    a, b = tworooms.robots
+    t = a.trajectory.end_time
+    a.set_base_pose(2.0, 0.8, 0.0)
+    b.set_base_pose(5.0, 0.8, 0.0)
+    assert radio.link(0, [1], t) == [False] and radio.link(1, [0], t) == [False]
+    b.set_base_pose(5.0, 2.05, 0.0)
+    a.set_base_pose(2.0, 2.05, 0.0)
+    assert radio.link(0, [1], t) == [True]
+    # where the robots are comes from their trajectories at the time of sending
+    a.follow([(2.0, 0.8)], 0.0, t)
+    assert radio.link(0, [1], t) == [True]
+    assert radio.link(0, [1], a.trajectory.end_time) == [False]       # through the wall at the end
+
+
+def test_radio_summary_rates_per_link_state():
+    stats = {"delivery_ratio": 0.5, "overflow": 1, "superseded": 0, "held": 2,
+             "links": {"0->1": {"in_range": {"count": 2, "bytes": 600}, "out_of_range": {"count": 2, "bytes": 120},
+                                "forwarded": {"count": 1, "bytes": 60}, "delivery_ratio": 0.5}}}
+    s = radio_summary("indoor", stats, robots=2, duration_s=60.0)
+    assert s["bytes_per_robot_per_min"] == {"in_range": 300.0, "out_of_range": 60.0, "forwarded": 30.0}
+    assert s["delivery_ratio"] == 0.5 and s["preset"] == "indoor" and s["overflow"] == 1
+    assert radio_summary("ideal", stats, 2, 0.0)["bytes_per_robot_per_min"]["in_range"] is None
