@@ -23,6 +23,8 @@ import numpy as np
 
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
+from entromap.explore.context import TEAM_TERMS
+from entromap.explore.counterfactual import Counterfactual, compare_alone
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.geometry import cut_at_swept_bodies, distance_to_segment, pack_keys
@@ -90,7 +92,11 @@ class SurveyController:
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
         self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
+        self._attempt = (False, True, self.explore)     # the settings of the last selection (forget, avoid, explore)
         self.done = False
+        self.coordination: Counterfactual | None = None
+        """The last selection against the choice made without teammates (:meth:`select_next` with
+        ``compare``); None when it chose nothing or knew no teammate (the two are then one)."""
 
     # -- map updating ------------------------------------------------------------
     def integrate_batch(self, points: np.ndarray, sensor_pose: Pose) -> MeasurementBatch:
@@ -198,7 +204,19 @@ class SurveyController:
         self._aimed_at = np.empty(0, dtype=np.int64)
 
     # -- exploration ------------------------------------------------------------
-    def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None
+    def _select(self, sensor_pose: Pose, team_terms=TEAM_TERMS, trace: SelectionTrace | None = None
+                ) -> Viewpoint | None:
+        """One selection with the settings of :attr:`_attempt`; the teammates seen only by ``team_terms``
+        (None: without teammates, as :mod:`entromap.explore.counterfactual` replays it)."""
+        forget, avoid, explore = self._attempt
+        teammates = [] if team_terms is None else list(self.teammates.values())
+        vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, teammates, params=explore,
+                              strategy=self.strategy, body=self.body, obstacles=[] if forget else self.obstacles,
+                              ignore=self.unseeable, avoid_teammates=avoid, sensor_range=self.params.max_range_m,
+                              trace=trace, team_terms=() if team_terms is None else team_terms)
+        return vp if vp is not None and vp.path is not None else None
+
+    def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None, compare: bool = False
                     ) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
         """Select the next viewpoint (eq. 33, or a view of the frontier) with the path there, and the
         announcement to broadcast. When nothing is left to reach, :attr:`done`, no viewpoint, and (once,
@@ -217,18 +235,18 @@ class SurveyController:
         the memory. Without the memory it may not choose a spot its sonars just refused, nor, once
         they refused it twice, a way past it (:meth:`_refused`): it would choose it again, cycle
         after cycle. ``trace`` is filled with the last of those selections
-        (:mod:`entromap.explore.trace`).
+        (:mod:`entromap.explore.trace`). With ``compare`` (or a ``trace``), a choice made knowing
+        teammates is replayed without them (:attr:`coordination`; with a trace, the terms that
+        changed it too, :mod:`entromap.explore.counterfactual`); nothing else changes.
         """
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         tight = replace(self.explore, standoff_m=0.0)
         attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
                     (False, False, tight), (False, False, replace(tight, obstacle_returns=2)), (True, False, tight)]
-        for forget, avoid, explore in attempts:
-            vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, list(self.teammates.values()),
-                                  params=explore, strategy=self.strategy, body=self.body,
-                                  obstacles=[] if forget else self.obstacles, ignore=self.unseeable,
-                                  avoid_teammates=avoid, sensor_range=self.params.max_range_m, trace=trace)
+        for attempt in attempts:
+            forget, avoid, explore = self._attempt = attempt
+            vp = self._select(sensor_pose, trace=trace)
             if vp is not None and vp.path is not None:
                 if not (forget and self._refused(here, vp)):
                     if forget:
@@ -238,6 +256,12 @@ class SurveyController:
                     trace.refuse()
             vp = None
         was_done, self.done = self.done, vp is None or vp.path is None
+        self.coordination = None
+        if (compare or trace is not None) and not self.done and self.teammates:
+            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, terms), self.map.voxel_size,
+                                              self.explore.gaze_directions, attribute=trace is not None)
+            if trace is not None:
+                trace.compare(self.coordination)
         at = (float(here[0]), float(here[1]))
         self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]
         if self.done:

@@ -34,6 +34,9 @@ from entromap.pose import Pose
 from entromap.validate import positive
 
 MAX_TEAMMATES = 62   # one bit each in an int64 flag word
+TEAM_TERMS = ("lambda", "eta", "rho")
+"""The terms of eq. (33) through which teammates reach a selection: λ (eq. 29, their views W_i), η (eq. 31,
+their bodies in view) and ρ (eq. 30, their bodies in the way, and the planner's detours round them)."""
 
 
 def _timed(fn):
@@ -97,6 +100,9 @@ class SelectionContext:
     avoid_teammates : bool
         Whether the planner keeps out of the teammates' bodies: where each
         stood as it announced, and where it said it was going.
+    team_terms : collection of str
+        Which of :data:`TEAM_TERMS` see the teammates (all by default); the others treat them as
+        absent, to tell which term changed a choice (:mod:`entromap.explore.counterfactual`).
     trace : SelectionTrace, optional
         Where strategies note their runner-up (:func:`~entromap.explore.selection.offer_runner_up`);
         None (the default) skips that bookkeeping.
@@ -107,7 +113,8 @@ class SelectionContext:
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
-                 avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=()):
+                 avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=(),
+                 team_terms=TEAM_TERMS):
         if not isinstance(pose, Pose):
             raise ValueError(f"pose must be an entromap Pose, got {type(pose).__name__}")
         self.r, self.alpha = check_visibility(r, alpha)
@@ -131,6 +138,9 @@ class SelectionContext:
         self.body = RobotBody() if body is None else body
         self.obstacles = list(obstacles)
         self.avoid_teammates = bool(avoid_teammates)
+        self.team_terms = frozenset(team_terms)
+        if not self.team_terms <= set(TEAM_TERMS):
+            raise ValueError(f"team_terms must be among {TEAM_TERMS}, got {sorted(self.team_terms)}")
         if trace is not None and not isinstance(trace, SelectionTrace):
             raise ValueError(f"trace must be a SelectionTrace, got {type(trace).__name__}")
         self.trace = trace
@@ -253,7 +263,7 @@ class SelectionContext:
         return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
                                 self.params if params is None else params, search_radius=search_radius,
                                 body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates,
-                                trace=self.trace, ignore=self.ignore)
+                                trace=self.trace, ignore=self.ignore, team_terms=self.team_terms)
 
     # -- navigation over the robot's own map -------------------------------------------
     @property
@@ -262,7 +272,7 @@ class SelectionContext:
         return self.body.base_of(self.pose.position, self.pose.yaw)
 
     def _teammate_discs(self) -> list[Obstacle]:
-        if not self.avoid_teammates:
+        if not self.avoid_teammates or "rho" not in self.team_terms:
             return []
         discs = []
         for t in self.teammates:
@@ -356,7 +366,7 @@ class SelectionContext:
     @_timed
     def team_visible(self) -> np.ndarray:
         """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
-        masks = [self._teammate_view(t) for t in self.teammates]
+        masks = [self._teammate_view(t) for t in self.teammates] if "lambda" in self.team_terms else []
         return team_visible_voxels(masks, self.shape)
 
     @cached_property
@@ -376,7 +386,7 @@ class SelectionContext:
     def team_bodies(self) -> np.ndarray:
         """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""
         bits = np.zeros(self.shape, dtype=np.int64)
-        for j, t in enumerate(self.teammates):
+        for j, t in enumerate(self.teammates if "rho" in self.team_terms else ()):
             bits |= t.body_voxels(self.grid, self.lo, self.hi, self.floor).astype(np.int64) << j
         return bits
 
@@ -436,6 +446,8 @@ class SelectionContext:
     def interference(self, flags, which=None, gaze=None) -> np.ndarray:
         """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view); ``gaze`` as there."""
         which = self._which(which)
+        if "eta" not in self.team_terms:
+            return np.ones(len(which))
         mates = np.array([t.centre_of_mass(self.floor) for t in self.teammates]).reshape(-1, 3)
         centres = body_centre(self.candidates.centres[which], self.floor)
         return non_interference(self._gazes(which, gaze), centres, mates, flags, self.r)

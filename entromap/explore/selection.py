@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from entromap.body import RobotBody
-from entromap.explore.context import SelectionContext
+from entromap.explore.context import TEAM_TERMS, SelectionContext
 from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
@@ -64,7 +64,8 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
                      params: ExploreParams | None = None, strategy: str = "coordinated",
                      body: RobotBody | None = None, obstacles: Sequence[Obstacle] = (),
                      ignore: Collection[int] = (), avoid_teammates: bool = True, sensor_range: float | None = None,
-                     trace: SelectionTrace | None = None) -> Viewpoint | None:
+                     trace: SelectionTrace | None = None, team_terms: Collection[str] = TEAM_TERMS
+                     ) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
@@ -94,11 +95,13 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     trace : SelectionTrace, optional
         Filled with this selection's outcome: the choice, where it came from, its runner-up
         (the best option it beat) and, when nothing is chosen, why.
+    team_terms : collection of str
+        Which of λ, η, ρ see the teammates (:data:`~entromap.explore.context.TEAM_TERMS`; all by default).
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
     ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles,
-                           avoid_teammates=avoid_teammates, trace=trace, ignore=ignore)
+                           avoid_teammates=avoid_teammates, trace=trace, ignore=ignore, team_terms=team_terms)
     own = EQ33 if strategy in EQ33_STRATEGIES else BASELINE
     if trace is not None:
         trace.reset(strategy, own)

@@ -5,8 +5,11 @@ A :class:`SelectionTrace` given to :func:`~entromap.explore.selection.select_vie
 viewpoint with the very terms the strategy computed its utility from
 (eq. 33: ‖∇H_Γ‖_N, λ, ρ, η, ϑ), where the choice came from (the strategy's
 own search or the view of the frontier anywhere), the best option it beat,
-and why nothing was chosen when nothing was. :meth:`SelectionTrace.row` is
-one row of a mission's ``selections.csv`` (:data:`SELECTION_COLUMNS`).
+and why nothing was chosen when nothing was; and, filled by the robot
+(:meth:`SelectionTrace.compare`), the choice the same strategy makes without
+teammates and which of λ, η, ρ changed it (:mod:`entromap.explore.counterfactual`).
+:meth:`SelectionTrace.row` is one row of a mission's ``selections.csv``
+(:data:`SELECTION_COLUMNS`).
 Without a trace the strategies skip the runner-up bookkeeping entirely.
 """
 from __future__ import annotations
@@ -25,8 +28,12 @@ SELECTION_COLUMNS = ("time_s", "robot", "strategy", "source",
                      "candidate_x", "candidate_y", "candidate_z", "candidate_yaw",
                      *TERMS, "utility",
                      "runner_up_source", "runner_up_x", "runner_up_y", "runner_up_z", "runner_up_yaw",
-                     "runner_up_utility", "other_terms", "reason")
-"""Columns of ``selections.csv``: positions in m (the sensor's, on arrival), yaws in rad."""
+                     "runner_up_utility", "other_terms", "reason",
+                     "alone_x", "alone_y", "alone_z", "alone_yaw", "coordination_changed", "changed_by")
+"""Columns of ``selections.csv``: positions in m (the sensor's, on arrival), yaws in rad. The ``alone_``
+columns are the choice without teammates, ``coordination_changed`` whether the choice differs from it
+and ``changed_by`` the terms (``lambda``, ``eta``, ``rho``, ``;``-separated) that changed it; all empty
+where the robot knew no teammate (the two choices are then one) or chose nothing."""
 
 EQ33, BASELINE, FRONTIER = "eq33", "baseline", "frontier"
 """Sources of an option: eq. (33) over N_Γ(x, r) (the paper's strategies), another strategy's own
@@ -60,6 +67,7 @@ class SelectionTrace:
         self.runner_up: Option | None = None
         self.reason = ""
         self._offered: list[Option] = []
+        self.coordination = None
 
     def offer(self, position, gaze, utility: float) -> None:
         """The strategy's best option but the one it returns (its runner-up): sensor ``position`` (3,)
@@ -83,6 +91,11 @@ class SelectionTrace:
         """The robot would not take the choice (:data:`REFUSED`); it stays in the row, for the record."""
         self.reason = REFUSED
 
+    def compare(self, coordination) -> None:
+        """The choice against the one made without teammates (a
+        :class:`~entromap.explore.counterfactual.Counterfactual`)."""
+        self.coordination = coordination
+
     def row(self, time_s: float, robot: int) -> list:
         """The selection as a row of :data:`SELECTION_COLUMNS` (None where a column does not apply)."""
         vp, up = self.chosen, self.runner_up
@@ -92,7 +105,14 @@ class SelectionTrace:
                 *([None] * 4 if vp is None else [*map(float, vp.position), float(vp.yaw)]),
                 *[_number(terms.get(k)) for k in TERMS], None if vp is None else float(vp.utility),
                 *([None] * 6 if up is None else [up.source, *up.position, up.yaw, up.utility]),
-                other, self.reason]
+                other, self.reason, *self._compared()]
+
+    def _compared(self) -> list:
+        c = self.coordination
+        if c is None:
+            return [None] * 6
+        alone = [None] * 4 if c.alone is None else [*map(float, c.alone.position), float(c.alone.yaw)]
+        return [*alone, bool(c.changed), None if c.changed_by is None else ";".join(c.changed_by)]
 
 
 def _number(value):

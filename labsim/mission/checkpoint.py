@@ -3,13 +3,15 @@
 The file is a native map file of the team map (``entromap info`` and ``export`` read it as it is),
 with more members beside it: each robot's own map (``robot<i>_``) and the map collector's per-robot
 maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
-flight on the bus and those held for a link that is down (``bus``), and everything else as JSON (``state``): the configuration, the event
-queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
-teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows, the bus
-counters, queue and held messages, the odometry fallback, the fractions reached, the state of every random
-stream and, in a traced mission, the selections so far. What the mission recomputes from the
-configuration (the PyBullet world, ground truth, scorer, range cameras) is not stored. It is written
-atomically, so a kill leaves the previous one.
+flight on the bus and those held for a link that is down (``bus``), when each robot last scanned
+each voxel (``redundancy_last``), and everything else as JSON (``state``): the configuration, the
+event queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
+teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows,
+the bus counters, queue and held messages, the odometry fallback, the fractions reached, the
+coordination counts and redundant entropy, the state of every random stream and, in a traced
+mission, the selections so far. What the mission recomputes from the configuration (the PyBullet
+world, ground truth, scorer, range cameras) is not stored. It is written atomically, so a kill
+leaves the previous one.
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from labsim.trajectory import Trajectory
 
 CHECKPOINT = "checkpoint.npz"
 FORMAT = "entromap-mission-checkpoint"
-VERSION = 1
+VERSION = 2
 MAX_STATE_BYTES = 1 << 30
 """Largest JSON state or bus queue a checkpoint may declare (a damaged file is refused unread)."""
 
@@ -58,6 +60,7 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
         "free_seen_at": run.free_seen.reached_at, "reachable_at": run.reachable.reached_at,
         "reachable_part_at": run.reachable_part.reached_at,
         "selections": run.selections,
+        "coordination": list(run.coordination), "redundant_bits": run.team.redundancy.bits,
         "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
                 "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue],
                 "held": [[s, r, [len(d) for d in messages]] for (s, r), messages in held],
@@ -69,7 +72,7 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
     }
     arrays = {**map_arrays(run.team.map),
               "state": np.frombuffer(json.dumps(state).encode(), dtype=np.uint8),
-              "bus": np.frombuffer(blob, dtype=np.uint8)}
+              "bus": np.frombuffer(blob, dtype=np.uint8), "redundancy_last": run.team.redundancy.last}
     for i, (agent, own) in enumerate(zip(run.agents, run.own)):
         arrays.update(map_arrays(agent.map, f"robot{i}_"))
         arrays.update(map_arrays(own.map, f"own{i}_"))
@@ -144,6 +147,11 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
     run.free_seen.reached_at, run.reachable.reached_at = state["free_seen_at"], state["reachable_at"]
     run.reachable_part.reached_at = state.get("reachable_part_at")
     run.selections = state.get("selections")
+    run.coordination = [int(n) for n in state["coordination"]]
+    last = np.load(io.BytesIO(_member(path, "redundancy_last")), allow_pickle=False)
+    if last.shape != run.team.redundancy.last.shape:
+        raise ValueError(f"its redundancy record has shape {last.shape}, the mission's {run.team.redundancy.last.shape}")
+    run.team.redundancy.last, run.team.redundancy.bits = last, float(state["redundant_bits"])
     if run.selections is not None and not all(isinstance(r, list) and len(r) == len(SELECTION_COLUMNS)
                                               for r in run.selections):
         raise ValueError(f"its selections are not rows of {len(SELECTION_COLUMNS)} columns")

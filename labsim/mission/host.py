@@ -12,8 +12,9 @@ import threading
 
 import numpy as np
 
-from entromap.geometry import cut_at_swept_bodies, standing_sweeps
+from entromap.geometry import cut_at_swept_bodies, standing_sweeps, unpack_keys
 from entromap.map import VoxelMap
+from labsim.mission.redundancy import RedundancyTracker
 
 
 class MasterController:
@@ -66,22 +67,30 @@ class MasterController:
 class MapCollector:
     """The team map: every robot's batches, rays cut where they meet any robot's body (true poses)."""
 
-    def __init__(self, voxel_map: VoxelMap, max_range: float):
+    def __init__(self, voxel_map: VoxelMap, max_range: float, redundancy: RedundancyTracker | None = None):
         self.map = voxel_map
         self.max_range = max_range
         self.initial_entropy = voxel_map.entropy()
+        self.redundancy = redundancy
+        """Told of every batch integrated with a robot and a time (:meth:`integrate`), if given."""
 
     def integrate(self, points: np.ndarray, origin: np.ndarray, bodies: list[tuple[np.ndarray, float, float]],
-                  also=()) -> None:
+                  also=(), robot: int | None = None, time_s: float | None = None) -> None:
         """Integrate one batch; ``bodies`` are (xy centre, radius, top z) of every robot.
 
-        The batch is traced once and the same scan also updates the collectors in ``also``.
+        The batch is traced once and the same scan also updates the collectors in ``also``. With
+        ``robot`` and ``time_s`` (who acquired it, when) the :attr:`redundancy` tracker hears of it.
         """
         if len(points):
             ends, cut = cut_at_swept_bodies(points, origin, standing_sweeps(bodies))
             scan = self.map.scan(ends, origin, max_range=self.max_range, cut=cut)
+            track = self.redundancy is not None and robot is not None
+            centres = self.map.grid.centre(unpack_keys(scan.keys)) if track else None
+            before = self.map.voxel_entropy(centres) if track else None
             for collector in (self, *also):
                 collector.map.integrate_scan(scan)
+            if track:
+                self.redundancy.add(scan.keys, before - self.map.voxel_entropy(centres), robot, time_s)
 
     def entropy_fraction(self) -> float:
         return self.map.entropy() / self.initial_entropy

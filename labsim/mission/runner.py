@@ -46,10 +46,17 @@ from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
+from labsim.mission.redundancy import RedundancyTracker
 from labsim.radio import Radio, radio_summary
 from labsim.sim import Simulation
 
 
+COMPARE_EVERY = 4
+"""``coordination_changed_share`` replays one selection in this many without teammates (each robot's
+first, fifth, ... viewpoint): replaying every one made the short lab mission of the behaviour pin
+some 70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission
+replays every selection for its rows, but its summary counts the same sample, so tracing changes
+no summary field."""
 WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
 """Summary fields measured on the machine's clock: the only ones a rerun with the same seed changes."""
 
@@ -122,6 +129,9 @@ class _Run:
     odometry: dict = field(default_factory=dict)
     range_cameras: list = field(default_factory=list)
     selections: list | None = None
+    coordination: list = field(default_factory=lambda: [0, 0])
+    """[sampled selections that chose a viewpoint (:data:`COMPARE_EVERY`), of them those whose choice
+    differs from the one made without teammates]"""
     # the host integrates a batch into the team map while the robot selects (its kernels free the GIL)
     host: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, thread_name_prefix="entromap-host"))
     hosting: Future | None = None
@@ -236,7 +246,8 @@ class MissionRunner:
         model = cfg.channel.path_loss()
         link = None if model is None else Radio(sim, model).link
         run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),
-                   team=MapCollector(self._new_map(), cfg.agent.max_range_m),
+                   team=MapCollector(self._new_map(), cfg.agent.max_range_m,
+                                     RedundancyTracker(self._new_map().grid, cfg.robots)),
                    own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
                    agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
                            for i, r in enumerate(sim.robots)],
@@ -270,7 +281,8 @@ class MissionRunner:
             if sonar.min() >= cfg.acquire_clearance_m:
                 points = self._acquire(run, robot, believed)
                 run.hosting = run.host.submit(run.team.integrate, points, believed.position,
-                                              self._bodies(run.sim, cfg.agent.teammate_margin_m), also=[run.own[i]])
+                                              self._bodies(run.sim, cfg.agent.teammate_margin_m), also=[run.own[i]],
+                                              robot=i, time_s=t_select)
                 batch = agent.integrate_batch(points, believed)
                 log.acquisitions += 1
                 if len(batch.points):
@@ -279,9 +291,13 @@ class MissionRunner:
                 agent.receive(message)
         was_done = agent.done
         trace = None if run.selections is None else SelectionTrace()
-        vp, announcement = agent.select_next(believed, trace)
+        sampled = len(log.viewpoints) % COMPARE_EVERY == 0
+        vp, announcement = agent.select_next(believed, trace, compare=sampled)
         if trace is not None:
             run.selections.append(trace.row(t_select, i))
+        if vp is not None and sampled:
+            run.coordination[0] += 1
+            run.coordination[1] += agent.coordination is not None and agent.coordination.changed
         if announcement is not None:
             run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
         if vp is None:
@@ -452,6 +468,8 @@ class MissionRunner:
             f"time_to_{cfg.free_volume_fraction:g}_reachable_free_observed_s": run.reachable_part.reached_at,
             f"time_to_{REACHABLE_FRACTION:g}_reachable_free_observed_s": run.reachable.reached_at,
             **team_metrics([len(o.map) for o in run.own], len(run.team.map)),
+            "coordination_changed_share": run.coordination[1] / run.coordination[0] if run.coordination[0] else None,
+            "redundant_entropy_bits": run.team.redundancy.bits,
             "stop_reason": self.master.stop_reason,
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
