@@ -82,7 +82,8 @@ def main():
 @click.option("--trace", is_flag=True,
               help="Also write DIR/selections.csv: a row per viewpoint selection with the chosen candidate, "
                    "the terms of eq. (33) it was chosen by, its utility and the runner-up's (or why nothing "
-                   "was chosen).")
+                   "was chosen), and the choice the same strategy makes without teammates with which of "
+                   "lambda, eta, rho changed it (each selection is then replayed: a slower mission).")
 def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name, resume_dir,
             trace):
     """Run one exploration mission and write its maps, summary and pictures.
@@ -92,7 +93,8 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     map.wrl, robot<i>_map.npz, entropy.png and mission.png, and with --trace
     selections.csv (time_s, robot, strategy, source, candidate_x/y/z/yaw,
     gradient, lambda, rho, eta, cost, utility, runner_up_source/x/y/z/yaw,
-    runner_up_utility, other_terms, reason). While the mission
+    runner_up_utility, other_terms, reason, alone_x/y/z/yaw,
+    coordination_changed, changed_by). While the mission
     runs, DIR holds checkpoint.npz (every checkpoint_interval_s of simulated
     time), which --resume DIR continues from. Ctrl-C stops the mission between
     two cycles, still writes the outputs whole, and exits with 130.

@@ -386,7 +386,7 @@ class SelectionContext:
     def team_bodies(self) -> np.ndarray:
         """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""
         bits = np.zeros(self.shape, dtype=np.int64)
-        for j, t in enumerate(self.teammates if "rho" in self.team_terms else ()):
+        for j, t in enumerate(self.teammates):
             bits |= t.body_voxels(self.grid, self.lo, self.hi, self.floor).astype(np.int64) << j
         return bits
 
@@ -433,7 +433,8 @@ class SelectionContext:
         top = np.floor(np.maximum(centres[:, 2], x[2]) / eps + 1e-9).astype(np.int64) - lo[2]
         low = body_layers(self.grid, self.floor + self.params.ground_clearance, x[2])[0] - lo[2]
         bits = self.team_bodies if bodies is None else bodies
-        bits = bits if teammates and self.teammates else np.zeros(self.shape, dtype=np.int64)
+        if not (teammates and self.teammates and "rho" in self.team_terms):
+            bits = np.zeros(self.shape, dtype=np.int64)
         coverage = self.expected_coverage if coverage is None else coverage
         for name, arr in (("coverage", coverage), ("bodies", bits)):
             if np.shape(arr) != self.shape:

@@ -326,7 +326,7 @@ def standing_bodies(ctx: SelectionContext) -> np.ndarray:
     on: without this, the space under a robot is frontier to its teammates, and two robots waiting for
     each other's spots deadlock."""
     out = np.zeros(ctx.shape, dtype=bool)
-    for mate in ctx.teammates:
+    for mate in ctx.teammates if "rho" in ctx.team_terms else ():      # bodies in the way: ρ's part
         z = mate.pose.position[2]
         for x, y in (mate.position, ctx.body.base_of(mate.pose.position, mate.pose.yaw)):
             out |= body_mask(ctx.grid, ctx.lo, ctx.hi, (x, y, z), mate.body_radius + ctx.voxel_size, ctx.floor)
