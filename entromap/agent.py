@@ -92,7 +92,6 @@ class SurveyController:
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
         self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
-        self._attempt = (False, True, self.explore)     # the settings of the last selection (forget, avoid, explore)
         self.done = False
         self.coordination: Counterfactual | None = None
         """The last selection against the choice made without teammates (:meth:`select_next` with
@@ -206,7 +205,8 @@ class SurveyController:
     # -- exploration ------------------------------------------------------------
     def _select(self, sensor_pose: Pose, team_terms=TEAM_TERMS, trace: SelectionTrace | None = None
                 ) -> Viewpoint | None:
-        """One selection with the settings of :attr:`_attempt`; the teammates seen only by ``team_terms``
+        """One selection with the settings (forget the sonar memory, avoid teammates, explore params) of
+        the attempt :meth:`select_next` is at, ``_attempt``; the teammates seen only by ``team_terms``
         (None: without teammates, as :mod:`entromap.explore.counterfactual` replays it)."""
         forget, avoid, explore = self._attempt
         teammates = [] if team_terms is None else list(self.teammates.values())
@@ -245,9 +245,9 @@ class SurveyController:
         attempts = [(False, True, self.explore), (True, True, self.explore), (True, False, self.explore),
                     (False, False, tight), (False, False, replace(tight, obstacle_returns=2)), (True, False, tight)]
         for attempt in attempts:
-            forget, avoid, explore = self._attempt = attempt
+            self._attempt, forget = attempt, attempt[0]
             vp = self._select(sensor_pose, trace=trace)
-            if vp is not None and vp.path is not None:
+            if vp is not None:
                 if not (forget and self._refused(here, vp)):
                     if forget:
                         self.obstacles = []
@@ -255,7 +255,7 @@ class SurveyController:
                 if trace is not None:
                     trace.refuse()
             vp = None
-        was_done, self.done = self.done, vp is None or vp.path is None
+        was_done, self.done = self.done, vp is None
         self.coordination = None
         if (compare or trace is not None) and not self.done and self.teammates:
             self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, terms), self.map.voxel_size,

@@ -114,3 +114,26 @@ def test_radio_summary_rates_per_link_state():
     assert s["bytes_per_robot_per_min"] == {"in_range": 300.0, "out_of_range": 60.0, "forwarded": 30.0}
     assert s["delivery_ratio"] == 0.5 and s["preset"] == "indoor" and s["overflow"] == 1
     assert radio_summary("ideal", stats, 2, 0.0)["bytes_per_robot_per_min"]["in_range"] is None
+
+
+@pytest.mark.slow
+def test_a_mission_through_a_wall_holds_and_forwards_what_the_wall_cut():
+    """tworooms, a robot in each room: a radio whose budget one wall exhausts beyond 2.5 m (5.6 m in the
+    open), and a buffer of 3 messages a link."""
+    from labsim.mission.runner import MissionRunner
+
+    channel = ChannelConfig(preset="indoor", threshold_dbm=-40.0, buffer_messages=3)
+    cfg = MissionConfig(world="tworooms", sensor="raycast", robots=2, seed=0, max_time_s=120.0, channel=channel)
+    s = MissionRunner(cfg).run().summary
+    radio = s["radio"]
+    assert radio["preset"] == "indoor"
+    rates = radio["bytes_per_robot_per_min"]
+    assert rates["in_range"] > 0 and rates["out_of_range"] > 0 and rates["forwarded"] > 0
+    assert radio["overflow"] > 0 and radio["delivery_ratio"] < 1.0
+    # every message held was forwarded, dropped from a full buffer, replaced by a newer announcement or is still held
+    links = radio["links"].values()
+    held = sum(link["out_of_range"]["count"] for link in links)
+    assert held == sum(link["forwarded"]["count"] for link in links) + radio["overflow"] + radio["superseded"] \
+        + radio["held"]
+    # out of contact, each robot kept exploring on its own map
+    assert all(n > 3 for n in s["viewpoints"].values())
