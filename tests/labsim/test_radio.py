@@ -7,6 +7,8 @@ import pytest
 
 from entromap.bus import ChannelParams
 from labsim.mission.config import MissionConfig, config_from_dict
+from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint
+from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
 from labsim.radio import PRESETS, ChannelConfig, PathLoss, Radio, WallCounter, path_loss_db, radio_summary
 from labsim.sim import Simulation
 from labsim.world import load_world
@@ -116,14 +118,14 @@ def test_radio_summary_rates_per_link_state():
     assert radio_summary("ideal", stats, 2, 0.0)["bytes_per_robot_per_min"]["in_range"] is None
 
 
+CUT = ChannelConfig(preset="indoor", threshold_dbm=-40.0, buffer_messages=3)
+"""A radio whose budget one wall exhausts beyond 2.5 m (5.6 m in the open), with a buffer of 3 messages a link."""
+
+
 @pytest.mark.slow
 def test_a_mission_through_a_wall_holds_and_forwards_what_the_wall_cut():
-    """tworooms, a robot in each room: a radio whose budget one wall exhausts beyond 2.5 m (5.6 m in the
-    open), and a buffer of 3 messages a link."""
-    from labsim.mission.runner import MissionRunner
-
-    channel = ChannelConfig(preset="indoor", threshold_dbm=-40.0, buffer_messages=3)
-    cfg = MissionConfig(world="tworooms", sensor="raycast", robots=2, seed=0, max_time_s=120.0, channel=channel)
+    """tworooms, a robot in each room."""
+    cfg = MissionConfig(world="tworooms", sensor="raycast", robots=2, seed=0, max_time_s=120.0, channel=CUT)
     s = MissionRunner(cfg).run().summary
     radio = s["radio"]
     assert radio["preset"] == "indoor"
@@ -137,3 +139,18 @@ def test_a_mission_through_a_wall_holds_and_forwards_what_the_wall_cut():
         + radio["held"]
     # out of contact, each robot kept exploring on its own map
     assert all(n > 3 for n in s["viewpoints"].values())
+
+
+@pytest.mark.slow
+def test_a_resumed_mission_keeps_what_its_links_held(tmp_path):
+    apart = ChannelConfig(preset="indoor", threshold_dbm=-30.0, buffer_messages=3)     # in touch within 1.8 m
+    cfg = MissionConfig(world="tworooms", sensor="raycast", max_time_s=50.0, checkpoint_interval_s=30.0,
+                        channel=apart)
+    whole = MissionRunner(cfg, out_dir=tmp_path / "run").run()
+    held = load_checkpoint(tmp_path / "run" / CHECKPOINT)["bus"]["held"]
+    assert held                                                   # messages waiting at the checkpoint
+    resumed = MissionRunner.resume(tmp_path / "run").run()
+
+    def comparable(summary):
+        return {k: v for k, v in summary.items() if k not in (*WALL_CLOCK_FIELDS, "resumed_from_s")}
+    assert comparable(resumed.summary) == comparable(whole.summary)

@@ -4,6 +4,7 @@ import json
 import math
 import tomllib
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -155,3 +156,22 @@ def test_trace_is_not_an_option_of_resume_and_help_names_the_file(tmp_path):
     assert result.exit_code == 2 and "drop --trace" in result.output
     result = CliRunner().invoke(main, ["mission", "--help"])
     assert "--trace" in result.output and "selections.csv" in result.output
+
+
+@pytest.mark.slow
+def test_rows_carry_the_choice_without_teammates_and_the_terms_that_changed_it(traced):
+    _, _, rows, summary, _ = traced
+    compared = [r for r in rows if r["coordination_changed"] != ""]
+    assert compared and all(r["reason"] == "" for r in compared)     # every choice made knowing a teammate
+    for r in compared:
+        here = np.array([_f(r, f"candidate_{c}") for c in "xyz"])
+        moved = r["alone_x"] == ""                                  # alone, it chose nothing
+        if not moved:
+            alone = np.array([_f(r, f"alone_{c}") for c in "xyz"])
+            moved = not np.all(np.abs(here - alone) <= 0.05) or \
+                abs(math.remainder(_f(r, "candidate_yaw") - _f(r, "alone_yaw"), 2 * math.pi)) > math.pi / 72
+        assert (r["coordination_changed"] == "True") == moved
+        terms = set(filter(None, r["changed_by"].split(";")))
+        assert terms <= {"lambda", "eta", "rho"} and (not terms or r["coordination_changed"] == "True")
+        if summary["strategy"] == "uncoordinated":                # blind to the teammates' views
+            assert not terms & {"lambda", "eta"}
