@@ -1,6 +1,7 @@
 """The radio (labsim.radio): path loss against its formula, presets, walls counted in a real PyBullet
 world, per-link delivery through a wall, and the ``[channel]`` table."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -67,43 +68,45 @@ def test_channel_table_in_the_mission_config():
     assert MissionConfig().channel == ChannelConfig()
 
 
+WALL = Path(__file__).resolve().parents[1] / "data" / "wall.toml"
+
+
 @pytest.fixture(scope="module")
-def tworooms():
-    """The tworooms world with two robots: a 0.1 m wall at x = 3.5 with a door at y in [1.6, 2.5]."""
-    with Simulation(load_world("tworooms"), n_robots=2) as sim:
+def walled():
+    """tests/data/wall.toml with two robots: a 0.1 m wall at x = 2.5 with a door at y in [1.2, 2.1]."""
+    with Simulation(load_world(WALL), n_robots=2) as sim:
         yield sim
 
 
-def test_walls_are_counted_by_ray_tests_in_the_world(tworooms):
-    counter = WallCounter(tworooms.client, ignore=[r.body_id for r in tworooms.robots])
-    a = [[2.0, 0.8, Z], [2.0, 2.05, Z], [2.0, 0.8, Z], [0.5, 0.5, Z], [4.8, 1.75, Z]]
-    b = [[5.0, 0.8, Z], [5.0, 2.05, Z], [3.0, 0.8, Z], [6.0, 1.5, Z], [6.9, 2.45, Z]]
-    # through the dividing wall; through the door; short of it; the diagonal through the wall;
+def test_walls_are_counted_by_ray_tests_in_the_world(walled):
+    counter = WallCounter(walled.client, ignore=[r.body_id for r in walled.robots])
+    a = [[1.0, 0.6, Z], [1.0, 1.65, Z], [1.0, 0.6, Z], [0.5, 0.3, Z], [2.8, 0.9, Z]]
+    b = [[4.0, 0.6, Z], [4.0, 1.65, Z], [2.0, 0.6, Z], [4.8, 0.3, Z], [4.8, 1.5, Z]]
+    # through the wall; through the door; short of it; the long way through the wall;
     # the column and then the tall box (furniture in the way counts as a wall)
     assert counter.count(a, b).tolist() == [1, 0, 0, 1, 2]
-    # the room's outer wall
-    assert counter.count([[1.0, 2.0, Z]], [[1.0, 5.0, Z]]).tolist() == [1]
-    assert counter.count([[5.0, 0.8, Z]], [[2.0, 0.8, Z]]).tolist() == [1]        # either way
+    assert counter.count([[1.0, 1.5, Z]], [[1.0, 4.0, Z]]).tolist() == [1]        # the room's outer wall
+    assert counter.count([[4.0, 0.6, Z]], [[1.0, 0.6, Z]]).tolist() == [1]        # either way
     # a robot's body standing on the line does not count
-    tworooms.robots[1].set_base_pose(2.5, 2.05, 0.0)
-    assert counter.count([[2.0, 2.05, Z]], [[3.0, 2.05, Z]]).tolist() == [0]
-    assert WallCounter(tworooms.client).count([[2.0, 2.05, Z]], [[3.0, 2.05, Z]]).tolist() == [1]
+    walled.robots[1].set_base_pose(1.5, 1.65, 0.0)
+    assert counter.count([[1.0, 1.65, Z]], [[2.0, 1.65, Z]]).tolist() == [0]
+    assert WallCounter(walled.client).count([[1.0, 1.65, Z]], [[2.0, 1.65, Z]]).tolist() == [1]
 
 
-def test_a_wall_between_two_robots_cuts_their_link(tworooms):
+def test_a_wall_between_two_robots_cuts_their_link(walled):
     # 3 m apart, 49.5 dB in the open, 56.4 dB through the wall: a threshold between the two
     model = PathLoss(tx_power_dbm=0.0, reference_loss_db=40.0, exponent=2.0, wall_loss_db=6.9, threshold_dbm=-53.0)
-    radio = Radio(tworooms, model)
-    a, b = tworooms.robots
-    t = a.trajectory.end_time
-    a.set_base_pose(2.0, 0.8, 0.0)
-    b.set_base_pose(5.0, 0.8, 0.0)
+    radio = Radio(walled, model)
+    a, b = walled.robots
+    t = max(a.trajectory.end_time, b.trajectory.end_time)
+    a.set_base_pose(1.0, 0.6, 0.0)
+    b.set_base_pose(4.0, 0.6, 0.0)
     assert radio.link(0, [1], t) == [False] and radio.link(1, [0], t) == [False]
-    b.set_base_pose(5.0, 2.05, 0.0)
-    a.set_base_pose(2.0, 2.05, 0.0)
+    a.set_base_pose(1.0, 1.65, 0.0)
+    b.set_base_pose(4.0, 1.65, 0.0)
     assert radio.link(0, [1], t) == [True]
     # where the robots are comes from their trajectories at the time of sending
-    a.follow([(2.0, 0.8)], 0.0, t)
+    a.follow([(1.0, 0.6)], 0.0, t)
     assert radio.link(0, [1], t) == [True]
     assert radio.link(0, [1], a.trajectory.end_time) == [False]       # through the wall at the end
 
