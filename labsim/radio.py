@@ -142,7 +142,8 @@ class ChannelConfig(ChannelParams):
         model = PRESETS[self.preset]
         if model is None:
             return None
-        return replace(model, **{name: getattr(self, name) for name in _MODEL_FIELDS if getattr(self, name) is not None})
+        given = {name: getattr(self, name) for name in _MODEL_FIELDS}
+        return replace(model, **{name: value for name, value in given.items() if value is not None})
 
 
 _MODEL_FIELDS = tuple(f.name for f in fields(PathLoss))

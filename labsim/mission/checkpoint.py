@@ -149,8 +149,9 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
     run.selections = state.get("selections")
     run.coordination = [int(n) for n in state["coordination"]]
     last = np.load(io.BytesIO(_member(path, "redundancy_last")), allow_pickle=False)
-    if last.shape != run.team.redundancy.last.shape:
-        raise ValueError(f"its redundancy record has shape {last.shape}, the mission's {run.team.redundancy.last.shape}")
+    want = run.team.redundancy.last.shape
+    if last.shape != want:
+        raise ValueError(f"its redundancy record has shape {last.shape}, the mission's {want}")
     run.team.redundancy.last, run.team.redundancy.bits = last, float(state["redundant_bits"])
     if run.selections is not None and not all(isinstance(r, list) and len(r) == len(SELECTION_COLUMNS)
                                               for r in run.selections):

@@ -1,9 +1,10 @@
 """The mission runner: a team of robots exploring a world, as a discrete-event simulation.
 
 Each robot runs its own :class:`entromap.agent.SurveyController` with its own
-map; they talk only through the bus. Events are robot cycles ordered by
-simulated time (ties by robot id), so the same configuration and seed give
-the same mission, event for event. A cycle follows the paper's Fig. 5: read the
+map; they talk only through the bus, whose links the radio of ``[channel]``
+decides (:mod:`labsim.radio`: range and walls, at the time of sending).
+Events are robot cycles ordered by simulated time (ties by robot id), so the
+same configuration and seed give the same mission, event for event. A cycle follows the paper's Fig. 5: read the
 bus, acquire and share a batch (the acquisition time), select a viewpoint and
 the path there, announce it, and drive the path (the platform's motion time).
 Motion happens in simulated time: at every event each robot's body stands
@@ -15,6 +16,11 @@ keeps reading the bus every ``acquisition_time_s`` and wakes when its map
 (filled by its teammates' batches) offers work again. The mission ends at the
 entropy fraction, when every robot is done, at the time limit, or on Ctrl-C
 (checked between cycles, so the outputs are still written).
+
+Besides what it measures of the map, the summary tells whether coordination did anything:
+``coordination_changed_share``, the share of (sampled, :data:`COMPARE_EVERY`) selections whose choice
+differs from the one the same strategy makes without teammates, and ``redundant_entropy_bits``
+(:mod:`labsim.mission.redundancy`), the work a robot duplicated within a minute of a teammate.
 """
 from __future__ import annotations
 
