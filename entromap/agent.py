@@ -93,6 +93,7 @@ class SurveyController:
         self._aimed_at = np.empty(0, dtype=np.int64)
         self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
         self.done = False
+        self._attempt = None        # the settings of the selection being made (see _select)
         self.coordination: Counterfactual | None = None
         """The last selection against the choice made without teammates (:meth:`select_next` with
         ``compare``); None when it chose nothing or knew no teammate (the two are then one)."""
@@ -206,7 +207,7 @@ class SurveyController:
     def _select(self, sensor_pose: Pose, team_terms=TEAM_TERMS, trace: SelectionTrace | None = None
                 ) -> Viewpoint | None:
         """One selection with the settings (forget the sonar memory, avoid teammates, explore params) of
-        the attempt :meth:`select_next` is at, ``_attempt``; the teammates seen only by ``team_terms``
+        the attempt :meth:`select_next` is at; the teammates seen only by ``team_terms``
         (None: without teammates, as :mod:`entromap.explore.counterfactual` replays it)."""
         forget, avoid, explore = self._attempt
         teammates = [] if team_terms is None else list(self.teammates.values())
