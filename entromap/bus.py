@@ -21,8 +21,8 @@ from __future__ import annotations
 import abc
 import heapq
 from collections import defaultdict, deque
-from typing import Callable, Sequence
 from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -48,7 +48,7 @@ class ChannelParams:
     """Shared channel rate in bits per second (an 802.11b link in practice)."""
     buffer_messages: int = 100
     """Store and forward: most messages held per link (sender → recipient) while it is down, the oldest
-    dropped first; at one batch per cycle, some five minutes out of contact."""
+    dropped first; at one batch a cycle of some 5 s, about eight minutes out of contact."""
 
     def __post_init__(self):
         non_negative("ChannelParams.latency_s", self.latency_s)

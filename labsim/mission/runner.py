@@ -4,9 +4,10 @@ Each robot runs its own :class:`entromap.agent.SurveyController` with its own
 map; they talk only through the bus, whose links the radio of ``[channel]``
 decides (:mod:`labsim.radio`: range and walls, at the time of sending).
 Events are robot cycles ordered by simulated time (ties by robot id), so the
-same configuration and seed give the same mission, event for event. A cycle follows the paper's Fig. 5: read the
-bus, acquire and share a batch (the acquisition time), select a viewpoint and
-the path there, announce it, and drive the path (the platform's motion time).
+same configuration and seed give the same mission, event for event. A cycle
+follows the paper's Fig. 5: read the bus, acquire and share a batch (the
+acquisition time), select a viewpoint and the path there, announce it, and
+drive the path (the platform's motion time).
 Motion happens in simulated time: at every event each robot's body stands
 where its trajectory has it then, for the sensors, the ceiling camera, the
 teammates' drives and the pictures.
@@ -249,11 +250,10 @@ class MissionRunner:
         scorer = MapScorer(self.spec, cfg.voxel_size_m)
         visible = reachable_free(scorer.truth, sim.clearance, sim.robots[0].body,
                                  [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m)
-        model = cfg.channel.path_loss()
+        model, team_map = cfg.channel.path_loss(), self._new_map()
         link = None if model is None else Radio(sim, model).link
         run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),
-                   team=MapCollector(self._new_map(), cfg.agent.max_range_m,
-                                     RedundancyTracker(self._new_map().grid, cfg.robots)),
+                   team=MapCollector(team_map, cfg.agent.max_range_m, RedundancyTracker(team_map.grid, cfg.robots)),
                    own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
                    agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
                            for i, r in enumerate(sim.robots)],
