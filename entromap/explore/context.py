@@ -34,6 +34,9 @@ from entromap.pose import Pose
 from entromap.validate import check_instance, positive
 
 MAX_TEAMMATES = 62   # one bit each in an int64 flag word
+TEAM_TERMS = ("lambda", "eta", "rho")
+"""The terms of eq. (33) through which teammates reach a selection: λ (eq. 29, their views W_i), η (eq. 31,
+their bodies in view) and ρ (eq. 30, their bodies in the way, and the planner's detours round them)."""
 
 
 def _timed(fn):
@@ -97,6 +100,9 @@ class SelectionContext:
     avoid_teammates : bool
         Whether the planner keeps out of the teammates' bodies: where each
         stood as it announced, and where it said it was going.
+    team_terms : collection of str
+        Which of :data:`TEAM_TERMS` see the teammates (all by default); the others treat them as
+        absent, to tell which term changed a choice (:mod:`entromap.explore.counterfactual`).
     trace : SelectionTrace, optional
         Where strategies note their runner-up (:func:`~entromap.explore.selection.offer_runner_up`);
         None (the default) skips that bookkeeping.
@@ -107,7 +113,8 @@ class SelectionContext:
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, obstacles=(),
-                 avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=()):
+                 avoid_teammates: bool = True, trace: SelectionTrace | None = None, ignore=(),
+                 team_terms=TEAM_TERMS):
         check_instance("pose", pose, Pose)
         self.r, self.alpha = check_visibility(r, alpha)
         self.search_radius = self.r if search_radius is None else positive("search_radius", search_radius)
@@ -128,6 +135,9 @@ class SelectionContext:
         self.body = RobotBody() if body is None else body
         self.obstacles = list(obstacles)
         self.avoid_teammates = bool(avoid_teammates)
+        self.team_terms = frozenset(team_terms)
+        if not self.team_terms <= set(TEAM_TERMS):
+            raise ValueError(f"team_terms must be among {TEAM_TERMS}, got {sorted(self.team_terms)}")
         if trace is not None:
             check_instance("trace", trace, SelectionTrace)
         self.trace = trace
@@ -250,7 +260,7 @@ class SelectionContext:
         return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
                                 self.params if params is None else params, search_radius=search_radius,
                                 body=self.body, obstacles=self.obstacles, avoid_teammates=self.avoid_teammates,
-                                trace=self.trace, ignore=self.ignore)
+                                trace=self.trace, ignore=self.ignore, team_terms=self.team_terms)
 
     # -- navigation over the robot's own map -------------------------------------------
     @property
@@ -259,7 +269,7 @@ class SelectionContext:
         return self.body.base_of(self.pose.position, self.pose.yaw)
 
     def _teammate_discs(self) -> list[Obstacle]:
-        if not self.avoid_teammates:
+        if not self.avoid_teammates or "rho" not in self.team_terms:
             return []
         discs = []
         for t in self.teammates:
@@ -348,7 +358,7 @@ class SelectionContext:
     @_timed
     def team_visible(self) -> np.ndarray:
         """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
-        masks = [self._teammate_view(t) for t in self.teammates]
+        masks = [self._teammate_view(t) for t in self.teammates] if "lambda" in self.team_terms else []
         return team_visible_voxels(masks, self.shape)
 
     @cached_property
@@ -415,7 +425,8 @@ class SelectionContext:
         top = np.floor(np.maximum(centres[:, 2], x[2]) / eps + 1e-9).astype(np.int64) - lo[2]
         low = body_layers(self.grid, self.floor + self.params.ground_clearance, x[2])[0] - lo[2]
         bits = self.team_bodies if bodies is None else bodies
-        bits = bits if teammates and self.teammates else np.zeros(self.shape, dtype=np.int64)
+        if not (teammates and self.teammates and "rho" in self.team_terms):
+            bits = np.zeros(self.shape, dtype=np.int64)
         coverage = self.expected_coverage if coverage is None else coverage
         for name, arr in (("coverage", coverage), ("bodies", bits)):
             if np.shape(arr) != self.shape:
@@ -428,6 +439,8 @@ class SelectionContext:
     def interference(self, flags, which=None, gaze=None) -> np.ndarray:
         """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view); ``gaze`` as there."""
         which = self._which(which)
+        if "eta" not in self.team_terms:
+            return np.ones(len(which))
         mates = np.array([t.centre_of_mass(self.floor) for t in self.teammates]).reshape(-1, 3)
         centres = body_centre(self.candidates.centres[which], self.floor)
         return non_interference(self._gazes(which, gaze), centres, mates, flags, self.r)

@@ -1,11 +1,13 @@
 """The mission runner: a team of robots exploring a world, as a discrete-event simulation.
 
 Each robot runs its own :class:`entromap.agent.SurveyController` with its own
-map; they talk only through the bus. Events are robot cycles ordered by
-simulated time (ties by robot id), so the same configuration and seed give
-the same mission, event for event. A cycle follows the paper's Fig. 5: read the
-bus, acquire and share a batch (the acquisition time), select a viewpoint and
-the path there, announce it, and drive the path (the platform's motion time).
+map; they talk only through the bus, whose links the radio of ``[channel]``
+decides (:mod:`labsim.radio`: range and walls, at the time of sending).
+Events are robot cycles ordered by simulated time (ties by robot id), so the
+same configuration and seed give the same mission, event for event. A cycle
+follows the paper's Fig. 5: read the bus, acquire and share a batch (the
+acquisition time), select a viewpoint and the path there, announce it, and
+drive the path (the platform's motion time).
 Motion happens in simulated time: at every event each robot's body stands
 where its trajectory has it then, for the sensors, the ceiling camera, the
 teammates' drives and the pictures.
@@ -15,6 +17,11 @@ keeps reading the bus every ``acquisition_time_s`` and wakes when its map
 (filled by its teammates' batches) offers work again. The mission ends at the
 entropy fraction, when every robot is done, at the time limit, or on Ctrl-C
 (checked between cycles, so the outputs are still written).
+
+Besides what it measures of the map, the summary tells whether coordination did anything:
+``coordination_changed_share``, the share of (sampled, :data:`COMPARE_EVERY`) selections whose choice
+differs from the one the same strategy makes without teammates, and ``redundant_entropy_bits``
+(:mod:`labsim.mission.redundancy`), the work a robot duplicated within a minute of a teammate.
 """
 from __future__ import annotations
 
@@ -47,10 +54,18 @@ from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
+from labsim.mission.redundancy import RedundancyTracker
+from labsim.radio import Radio, radio_summary
 from labsim.provenance import package_versions
 from labsim.sim import Simulation
 
 
+COMPARE_EVERY = 4
+"""``coordination_changed_share`` replays one selection in this many without teammates (each robot's
+first, fifth, ... viewpoint): replaying every one made the short lab mission of the behaviour pin
+some 70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission
+replays every selection for its rows, but its summary counts the same sample, so tracing changes
+no summary field."""
 WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
 PROVENANCE_FIELDS = ("versions",)
 """Summary fields that say what produced the run, not what it did."""
@@ -125,6 +140,9 @@ class _Run:
     odometry: dict = field(default_factory=dict)
     range_cameras: list = field(default_factory=list)
     selections: list | None = None
+    coordination: list = field(default_factory=lambda: [0, 0])
+    """[sampled selections that chose a viewpoint (:data:`COMPARE_EVERY`), of them those whose choice
+    differs from the one made without teammates]"""
     # the host integrates a batch into the team map while the robot selects (its kernels free the GIL)
     host: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, thread_name_prefix="entromap-host"))
     hosting: Future | None = None
@@ -236,8 +254,10 @@ class MissionRunner:
         scorer = MapScorer(self.spec, cfg.voxel_size_m)
         visible = reachable_free(scorer.truth, sim.clearance, sim.robots[0].body,
                                  [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m)
-        run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng),
-                   team=MapCollector(self._new_map(), cfg.agent.max_range_m),
+        model, team_map = cfg.channel.path_loss(), self._new_map()
+        link = None if model is None else Radio(sim, model).link
+        run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),
+                   team=MapCollector(team_map, cfg.agent.max_range_m, RedundancyTracker(team_map.grid, cfg.robots)),
                    own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
                    agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
                            for i, r in enumerate(sim.robots)],
@@ -271,7 +291,8 @@ class MissionRunner:
             if sonar.min() >= cfg.acquire_clearance_m:
                 points = self._acquire(run, robot, believed)
                 run.hosting = run.host.submit(run.team.integrate, points, believed.position,
-                                              self._bodies(run.sim, cfg.agent.teammate_margin_m), also=[run.own[i]])
+                                              self._bodies(run.sim, cfg.agent.teammate_margin_m), also=[run.own[i]],
+                                              robot=i, time_s=t_select)
                 batch = agent.integrate_batch(points, believed)
                 log.acquisitions += 1
                 if len(batch.points):
@@ -280,9 +301,13 @@ class MissionRunner:
                 agent.receive(message)
         was_done = agent.done
         trace = None if run.selections is None else SelectionTrace()
-        vp, announcement = agent.select_next(believed, trace)
+        sampled = len(log.viewpoints) % COMPARE_EVERY == 0
+        vp, announcement = agent.select_next(believed, trace, compare=sampled)
         if trace is not None:
             run.selections.append(trace.row(t_select, i))
+        if vp is not None and sampled:
+            run.coordination[0] += 1
+            run.coordination[1] += agent.coordination is not None and agent.coordination.changed
         if announcement is not None:
             run.bus.broadcast(i, encode(i, t_select, announcement), t_select)
         if vp is None:
@@ -446,12 +471,15 @@ class MissionRunner:
             "messages": messages,
             "messages_dropped": run.bus.dropped,
             "message_rate": message_rate(messages, end_time),
+            "radio": radio_summary(cfg.channel.preset, run.bus.link_stats(), cfg.robots, end_time),
             "accuracy": run.scorer.score(run.team.map),
             f"time_to_{cfg.free_volume_fraction:g}_free_observed_s": run.free_seen.reached_at,
             "reachable_free_share": run.reachable.share(run.team.map),
             f"time_to_{cfg.free_volume_fraction:g}_reachable_free_observed_s": run.reachable_part.reached_at,
             f"time_to_{REACHABLE_FRACTION:g}_reachable_free_observed_s": run.reachable.reached_at,
             **team_metrics([len(o.map) for o in run.own], len(run.team.map)),
+            "coordination_changed_share": run.coordination[1] / run.coordination[0] if run.coordination[0] else None,
+            "redundant_entropy_bits": run.team.redundancy.bits,
             "stop_reason": self.master.stop_reason,
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
