@@ -67,3 +67,13 @@ def _describe(kind: str, lo, hi, lo_open: bool, hi_open: bool) -> str:
     if hi is not None:
         return f"{kind} {'<' if hi_open else '<='} {hi:g}"
     return kind
+
+
+def shorten(value, limit: int = 120) -> str:
+    """``str(value)``, its middle cut out past ``limit`` characters, for messages that echo user input
+    (a 10 000-character name must not fill the screen)."""
+    text = str(value)
+    if len(text) <= limit:
+        return text
+    keep = limit - 20
+    return f"{text[:keep]}...({len(text) - keep - 15} more)...{text[-15:]}"

@@ -61,7 +61,8 @@ from pathlib import Path
 
 import numpy as np
 
-from entromap.validate import is_real
+from entromap.io.files import read_text
+from entromap.validate import is_real, shorten
 from labsim.assets import WORLD_DIR, list_worlds, resolve_reference
 from labsim.clearance import ClearanceMap
 from labsim.groundtruth import GroundTruth, compute_ground_truth
@@ -199,20 +200,19 @@ def load_world(name_or_path: str | os.PathLike, robot_radius: float | None = Non
     are checked; they default to the Scout's footprint from its URDF.
     """
     path = Path(name_or_path)
-    if path.suffix != ".toml" and not path.is_file():
+    if path.suffix != ".toml" and not os.path.isfile(path):     # a name (isfile is False for one too long)
+        if str(name_or_path) not in list_worlds():
+            raise ValueError(f"unknown world {shorten(name_or_path)!r}; shipped worlds: {list_worlds()}")
         path = WORLD_DIR / f"{name_or_path}.toml"
-        if not path.is_file():
-            raise ValueError(f"unknown world {name_or_path!r}; shipped worlds: {list_worlds()}")
-    if not path.is_file():
-        raise ValueError(f"{path}: world file does not exist")
+    text = read_text(path, "world file")
     if robot_radius is None or robot_height is None:
         from labsim.robot import scout_footprint
         radius, height = scout_footprint()
         robot_radius = radius if robot_radius is None else robot_radius
         robot_height = height if robot_height is None else robot_height
     try:
-        raw = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: malformed TOML: {exc}") from exc
     return _Parser(path).world(raw, float(robot_radius), float(robot_height))
 

@@ -1,5 +1,10 @@
 """Write files under a temporary name and rename, so a crash never leaves half a file.
 
+Every file is checked before the rename: an empty file is refused, and so is one the
+writer's own check (``verify``) finds short; a writer in C that ignores a full disk
+(Open3D's) reports success all the same. The failure is a :class:`WriteError` and the
+previous file stays.
+
 Temporary names carry the writer's process id (``.<name>.partial-<pid>-<random>``):
 a process killed mid-write leaves its staging file or folder behind, and the
 next write into the same folder removes those whose process is gone.
@@ -7,6 +12,7 @@ next write into the same folder removes those whose process is gone.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import re
 import shutil
@@ -16,9 +22,19 @@ from pathlib import Path
 _STAGING = re.compile(r"^\..+\.partial-(\d+)-[^/]+$")
 
 
+class WriteError(OSError):
+    """A file that was not written whole although its writer reported no error."""
+
+    def __init__(self, path, problem: str):
+        super().__init__(errno.EIO, f"{problem} (is the disk full?)", str(path))
+
+
 @contextlib.contextmanager
-def atomic_path(path, suffix: str | None = None):
-    """Yield a temporary path beside ``path``; on success it replaces ``path``."""
+def atomic_path(path, suffix: str | None = None, verify=None):
+    """Yield a temporary path beside ``path``; on success it replaces ``path``.
+
+    ``verify(tmp, path)`` checks the written file and raises :class:`WriteError` when it
+    is not whole; an empty file is refused anyway."""
     path = Path(path)
     if not path.parent.exists():
         raise ValueError(f"cannot write {path}: folder {path.parent} does not exist")
@@ -27,6 +43,10 @@ def atomic_path(path, suffix: str | None = None):
     os.close(fd)
     try:
         yield Path(tmp)
+        if os.stat(tmp).st_size == 0:
+            raise WriteError(path, "the file was written empty")
+        if verify is not None:
+            verify(Path(tmp), path)
         os.chmod(tmp, 0o666 & ~current_umask())     # mkstemp makes files private; give them the usual mode
         os.replace(tmp, path)
     except BaseException:

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
+from entromap.io.files import read_text, regular_file
 from entromap.validate import one_of
 
 if TYPE_CHECKING:
@@ -58,11 +59,7 @@ class ScanSource:
 
 def scan_sources(path: str | os.PathLike) -> list[ScanSource]:
     """The scans a manifest or a scan-graph file holds (a scan graph is parsed here, cloud files on load)."""
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path} is a folder, not a manifest or scan-graph file")
-    if not path.is_file():
-        raise ValueError(f"{path} does not exist")
+    path = regular_file(path, "scan file")     # a scan graph may be large: only manifests are bounded
     ext = path.suffix.lower()
     if ext in CLOUD_EXTENSIONS:
         raise ValueError(f"{path}: a {ext} cloud needs a pose: list it in a manifest (.toml or .csv) with "
@@ -149,9 +146,9 @@ def _manifest(path: Path) -> list[ScanSource]:
 
 def _toml_entries(path: Path):
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, "manifest")
         data = tomllib.loads(text)
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+    except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not a TOML manifest ({exc})") from None
     scans = data.get("scan")
     if not isinstance(scans, list) or set(data) != {"scan"}:
@@ -161,10 +158,7 @@ def _toml_entries(path: Path):
 
 
 def _csv_entries(path: Path):
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not a CSV manifest (byte {exc.start} is not UTF-8)") from None
+    text = read_text(path, "CSV manifest")
     rows = list(csv.reader(io.StringIO(text)))
     if not rows or [c.strip() for c in rows[0][:7]] != ["file", *POSE_FIELDS]:
         raise ValueError(f"{path}:1: a CSV manifest starts with the header file,{','.join(POSE_FIELDS)}[,frame]")
@@ -205,8 +199,7 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
     cloud = (path.parent / name)
     if cloud.suffix.lower() not in CLOUD_EXTENSIONS:
         raise ValueError(f"{where}: {name} is not a .ply or .pcd file")
-    if not cloud.is_file():
-        raise ValueError(f"{where}: cloud file {cloud} does not exist")
+    regular_file(cloud, f"{where}: cloud file")
 
     def load():
         pts = read_cloud(cloud)

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from entromap.io.atomic import atomic_path
+from entromap.io.atomic import WriteError, atomic_path
+from entromap.io.files import regular_file
 
 if TYPE_CHECKING:
     from entromap.map import VoxelMap
@@ -24,9 +25,19 @@ VERSION = 1
 
 def save_map(m: VoxelMap, path: str | os.PathLike) -> None:
     """Write ``m`` to ``path`` (``.npz``) atomically."""
-    with atomic_path(path, suffix=".npz") as tmp:
+    with atomic_path(path, suffix=".npz", verify=check_archive) as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **map_arrays(m))
+
+
+def check_archive(tmp, path) -> None:
+    """Raise :class:`WriteError` unless ``tmp`` (to become ``path``) is a whole zip archive: its
+    directory, written last, is read back."""
+    try:
+        with zipfile.ZipFile(tmp) as archive:
+            archive.infolist()
+    except _ZIP_ERRORS as exc:
+        raise WriteError(path, f"the archive was not written whole ({exc})") from None
 
 
 def map_arrays(m: VoxelMap, prefix: str = "") -> dict[str, np.ndarray]:
@@ -64,9 +75,7 @@ def load_map(path: str | os.PathLike, prefix: str = "") -> VoxelMap:
     from entromap.map import VoxelMap
     from entromap.sensor_model import SensorModel
 
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"map file {path} does not exist")
+    path = regular_file(path, "map file")
     try:
         with zipfile.ZipFile(path) as archive:
             header = _read_header(path, archive, prefix)
@@ -90,7 +99,7 @@ def load_map(path: str | os.PathLike, prefix: str = "") -> VoxelMap:
 def read_bytes(path, name: str, max_bytes: int) -> bytes:
     """The bytes of the 1-D uint8 member ``name`` of an ``.npz`` archive (beside a map's members, say),
     checked like a map's members before it is read; ValueError naming the file otherwise."""
-    path = Path(path)
+    path = regular_file(path, "archive")
     try:
         with zipfile.ZipFile(path) as archive:
             return _read_member(path, archive, "", max_bytes, name).tobytes()

@@ -10,9 +10,10 @@ from entromap.bus import ChannelParams
 from entromap.config import from_dict, to_dict
 from entromap.explore import ExploreParams
 from entromap.explore.selection import STRATEGIES
+from entromap.io.files import read_text
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
-from entromap.validate import integer, non_negative, number, one_of, positive
+from entromap.validate import integer, non_negative, number, one_of, positive, shorten
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.robot import RobotParams
 
@@ -153,11 +154,9 @@ def load_config(path) -> MissionConfig:
     """Read a mission TOML file; every problem raises ValueError naming the file and the key."""
     path = Path(path)
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"config file {path} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+        raw = tomllib.loads(read_text(path, "config file"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config file {shorten(path)} is not valid TOML: {exc}") from None
     return from_dict(MissionConfig, raw, str(path))
 
 
