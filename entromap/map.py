@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from entromap.cores import deal
 from entromap.entropy import map_entropy
-from entromap.geometry import VoxelGrid, as_point, as_points, pack_keys, unpack_keys
+from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_keys
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
 from entromap.sensor_model import SensorModel, believed_covered
 from entromap.validate import integer, number, positive
@@ -31,6 +31,9 @@ MAX_BINS = 1024
 
 DENSE_LOOKUP_LIMIT = 1 << 22
 """Bounded maps up to this many voxels look counts up in a dense copy (2 bytes a voxel) when tracing."""
+
+KEY_LIMIT = (1 << (3 * KEY_BITS)) - 1
+"""Largest packed voxel key (:func:`entromap.geometry.pack_keys`)."""
 
 
 class VoxelMap:
@@ -277,8 +280,10 @@ class VoxelMap:
         if counts.shape != (len(keys), 2) or not np.issubdtype(counts.dtype, np.integer):
             raise ValueError(f"{len(keys)} voxel keys but {counts.dtype} counts of shape {counts.shape}, "
                              f"expected ({len(keys)}, 2)")
-        if len(keys) and (keys[0] < 0 or np.any(np.diff(keys) <= 0)):
+        if len(keys) and (keys[0] < 0 or np.any(keys[1:] <= keys[:-1])):
             raise ValueError("voxel keys are not unique, sorted and non-negative")
+        if len(keys) and keys[-1] > KEY_LIMIT:      # e.g. uint64 keys, which int64 would wrap
+            raise ValueError(f"voxel keys exceed the packing range (largest {keys[-1]}, at most {KEY_LIMIT})")
         keys = keys.astype(np.int64)
         if not m.grid.inside(unpack_keys(keys)).all():
             raise ValueError("voxel keys lie outside the map's bounds")

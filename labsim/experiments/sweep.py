@@ -23,6 +23,7 @@ from pathlib import Path
 
 from entromap.cores import shared_among
 from entromap.io.atomic import atomic_path
+from entromap.io.files import read_text
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.preflight import check_mission
 
@@ -131,9 +132,9 @@ def _stored_records(store: Path) -> dict[str, dict]:
     records = {}
     for path in sorted(store.glob("*.json")):
         try:
-            record = json.loads(path.read_text())
-            problem = _record_problem(record)
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            record = json.loads(read_text(path, "run file"))
+            problem = _record_problem(record) or _identity_problem(record, path.name)
+        except (ValueError, OSError) as exc:     # json's errors are ValueErrors
             problem = f"{type(exc).__name__}: {exc}"
         if problem:
             raise ValueError(f"run file {path} is damaged ({problem}); delete it to run that mission again")
@@ -177,6 +178,38 @@ def _record_problem(rec) -> str | None:
     if not isinstance(entropy, list) or not all(isinstance(r, list) and len(r) == 2 and all(map(_is_number, r))
                                                 for r in entropy):
         return "'entropy' is not a list of [time, bits] pairs"
+    return None
+
+
+def _identity_problem(rec: dict, file_name: str) -> str | None:
+    """What makes a well-formed record not the run its file name and its configuration say, or None."""
+    key = RunKey(rec["strategy"], rec["robots"], rec["seed"])
+    if f"{key.name}.json" != file_name:
+        return f"it records run {key.name}"
+    if rec["config_hash"] != config_hash(rec["config"]):
+        return "its configuration does not match its config_hash"
+    stored = {k: rec["config"].get(k) for k in PER_RUN}
+    if stored != {k: getattr(key, k) for k in PER_RUN}:
+        return f"its configuration is that of {stored}"
+    if rec["status"] != "ok":
+        return None
+    s, limit = rec["summary"], rec["config"].get("max_time_s")
+    figures = [("mission_time_s", s["mission_time_s"], 0, limit if _is_number(limit) else None),
+               ("final_entropy_fraction", s["final_entropy_fraction"], 0, 1),
+               ("wall_time_s", s["wall_time_s"], 0, None), ("overlap_rate", s.get("overlap_rate"), 0, None),
+               ("workload_cv", s.get("workload_cv"), 0, None),
+               *((f"accuracy.{k}", v, 0, 1) for k, v in s["accuracy"].items() if k.endswith(("share", "precision",
+                                                                                             "recall"))),
+               *((f"distance_m.{k}", v, 0, None) for k, v in s["distance_m"].items()),
+               *((f"time_to_entropy_fraction_s.{k}", v, 0, None) for k, v in s["time_to_entropy_fraction_s"].items()),
+               *((k, v, 0, None) for k, v in s.items() if k.startswith("time_to_") and k.endswith("_free_observed_s")),
+               *(("entropy", v, 0, None) for row in rec["entropy"] for v in row)]
+    for name, v, lo, hi in figures:
+        if v is not None and (not _is_number(v) or v < lo or (hi is not None and v > hi)):
+            return f"{name} is {v!r}, outside [{lo}, {'inf' if hi is None else hi}]"
+    counts = [c[k] for robot in s["messages"].values() for c in robot.values() for k in ("count", "bytes")]
+    if min(counts, default=0) < 0:
+        return "a message count is negative"
     return None
 
 

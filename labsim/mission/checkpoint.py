@@ -26,6 +26,8 @@ from entromap.io.atomic import atomic_path
 from entromap.io.native import load_map, map_arrays, read_bytes
 from entromap.navigation import Obstacle
 from entromap.pose import Pose
+from entromap.validate import integer, is_real, non_negative, number
+from labsim.mission.config import config_from_dict
 from labsim.trajectory import Trajectory
 
 CHECKPOINT = "checkpoint.npz"
@@ -33,6 +35,13 @@ FORMAT = "entromap-mission-checkpoint"
 VERSION = 1
 MAX_STATE_BYTES = 1 << 30
 """Largest JSON state or bus queue a checkpoint may declare (a damaged file is refused unread)."""
+STREAMS = ("simulation", "sensor", "localization", "bus")
+"""The random streams a mission draws from, spawned in this order from its seed."""
+
+
+def seed_streams(seed: int) -> list[np.random.Generator]:
+    """The mission's random streams (:data:`STREAMS`) for ``seed``."""
+    return np.random.default_rng(seed).spawn(len(STREAMS))
 
 
 def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s: float, resumed_from: list) -> None:
@@ -92,8 +101,42 @@ def load_checkpoint(path) -> dict:
         raise ValueError(f"{path} is not a mission checkpoint")
     if state.get("version") != VERSION:
         raise ValueError(f"{path} has checkpoint version {state.get('version')!r}, this entromap reads {VERSION}")
+    try:
+        _check_state(state, config_from_dict(state.get("config"), f"{path}: config"))
+    except (KeyError, IndexError, TypeError) as exc:
+        raise ValueError(f"{path} is corrupt: a field is missing or of the wrong type ({type(exc).__name__}: "
+                         f"{exc})") from None
+    except ValueError as exc:
+        raise ValueError(f"{path} is corrupt: {exc}") from None
     state["path"] = str(path)
     return state
+
+
+def _check_state(state: dict, cfg) -> None:
+    """The scalar fields of a checkpoint, checked like a configuration's (ValueError naming the field): times
+    finite and in order, a schedule of the configuration's robots, the random streams of its seed."""
+    events = state["events"]
+    if not isinstance(events, list) or not events:
+        raise ValueError("events is empty: a checkpoint is written while some robot still has a cycle to run")
+    robots = [integer(f"events[{k}] robot", e[1], 0, cfg.robots - 1) for k, e in enumerate(events)]
+    times = [non_negative(f"events[{k}] time", e[0]) for k, e in enumerate(events)]
+    if len(set(robots)) != len(robots):
+        raise ValueError(f"events schedules a robot twice ({robots})")
+    if state["time_s"] != min(times):
+        raise ValueError(f"time_s must be the first event's time {min(times)}, got {state['time_s']!r}")
+    number("next_checkpoint_s", state["next_checkpoint_s"], lo=min(times), lo_open=True)
+    non_negative("wall_s", state["wall_s"])
+    for k, t in enumerate(state["resumed_from_s"]):
+        number(f"resumed_from_s[{k}]", t, 0, min(times))
+    for k, row in enumerate(state["rows"]):
+        if not (isinstance(row, list) and len(row) == cfg.robots + 2 and all(map(is_real, row))):
+            raise ValueError(f"rows[{k}] must be {cfg.robots + 2} finite numbers (time, team and robot entropies)")
+    streams = dict(zip(STREAMS, seed_streams(cfg.seed)))
+    for name in ("sensor", "bus", "localization"):
+        stored, want = state["rng"][name], streams[name].bit_generator.state
+        if stored is not None and (stored["bit_generator"] != want["bit_generator"]
+                                   or stored["state"]["inc"] != want["state"]["inc"]):
+            raise ValueError(f"its {name} random stream is not one of seed {cfg.seed} (was the seed edited?)")
 
 
 def restore(run, state: dict, new_map, snapshot_type) -> list:

@@ -39,7 +39,7 @@ from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.rangecam import RangeCamera, RangeNoise
 from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
-from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint
+from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint, seed_streams
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
@@ -165,8 +165,7 @@ class MissionRunner:
     def run(self) -> MissionResult:
         cfg = self.config
         wall0 = time.perf_counter()
-        rng = np.random.default_rng(cfg.seed)
-        sim_rng, sensor_rng, loc_rng, bus_rng = rng.spawn(4)
+        sim_rng, sensor_rng, loc_rng, bus_rng = seed_streams(cfg.seed)
         interval = cfg.checkpoint_interval_s if self.out_dir is not None else 0.0
         with self._sigint_at_the_loop(), Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng,
                                                     start_jitter_m=cfg.start_jitter_m, params=cfg.robot) as sim:
