@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from cli.errors import describe, user_errors
 from labsim.assets import list_worlds
 
 WORLD_HELP = f"World name ({', '.join(list_worlds())}) or path to a world TOML.  [default: lab]"
@@ -38,7 +39,12 @@ COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 class _Commands(click.Group):
     """The command group. Ctrl-C while ``mission``'s options are still being read (its choices import
-    the libraries) is the same request as during the mission (:class:`_CtrlC`), not click's abort."""
+    the libraries) is the same request as during the mission (:class:`_CtrlC`), not click's abort.
+    File-system errors and Ctrl-C elsewhere are one-line exits (:func:`cli.errors.user_errors`)."""
+
+    def invoke(self, ctx):
+        with user_errors():
+            return super().invoke(ctx)
 
     def resolve_command(self, ctx, args):
         name, command, rest = super().resolve_command(ctx, args)
@@ -120,11 +126,11 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
              resume_dir, trace):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.config import MissionConfig, load_config
-    from labsim.mission.outputs import check_output_dir, write_outputs
+    from labsim.mission.outputs import claimed_output_dir, write_outputs
     from labsim.mission.preflight import check_mission
     from labsim.mission.runner import MissionRunner
 
-    recorder = None
+    recorder, claim = None, contextlib.ExitStack()     # the output folder's lock, held to the end
     try:
         if resume_dir is not None:
             given = [opt for opt, val in (("--config", config_path), ("--world", world), ("--robots", robots),
@@ -137,7 +143,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
                                        f"folder; drop {', '.join(given)}")
             out_dir = resume_dir
             _check_resumable(resume_dir)
-            check_output_dir(out_dir, checkpoint_ok=True)
+            claim.enter_context(claimed_output_dir(out_dir, checkpoint_ok=True))
             runner = MissionRunner.resume(resume_dir)
             cfg = runner.config
         else:
@@ -147,7 +153,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
             spec = check_mission(cfg)
             if out_dir is None:
                 out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
-            check_output_dir(out_dir)
+            claim.enter_context(claimed_output_dir(out_dir))
             recorder = _recorder(out_dir, record_name) if record_name else None
             runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir, trace=trace)
         ctrl_c.watch(runner)
@@ -164,8 +170,8 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
             os.replace(recorder.path, out_dir / record_name)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    except OSError as exc:            # the disk filled or went read-only during the mission
-        raise click.ClickException(f"cannot write the outputs into {out_dir}: {exc.strerror or exc}") from None
+    finally:
+        claim.close()
     return result, out_dir
 
 
@@ -251,6 +257,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     from entromap.explore.selection import STRATEGIES
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
     from labsim.experiments.sweep import plan, run_sweep
+    from entromap.io.lock import folder_lock
     from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
 
     try:
@@ -275,6 +282,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
             raise ValueError(f"{out_dir} exists and is not a folder")
         if not out_dir.parent.exists():
             raise ValueError(f"cannot create {out_dir}: folder {out_dir.parent} does not exist")
+        click.get_current_context().with_resource(folder_lock(out_dir))    # one sweep at a time in DIR
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
@@ -288,6 +296,9 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
             records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick, force=force)
         except ValueError as exc:
             raise click.ClickException(str(exc)) from None
+        except OSError as exc:
+            raise click.ClickException(f"{describe(exc)}; the runs stored before are in {out_dir / 'runs'}, "
+                                       f"and the same command resumes from them") from None
         except KeyboardInterrupt:
             click.echo(f"\ninterrupted: the finished runs are in {out_dir / 'runs'}; the same command resumes",
                        err=True)
@@ -316,8 +327,10 @@ def export(map_path, out, threshold, color_by):
     files need the octomap extra: pip install 'entromap[octomap]'."""
     import entromap.io
     from entromap import VoxelMap
+    from entromap.io.files import distinct_output
 
     try:
+        distinct_output(out, [map_path], "OUT")
         m = VoxelMap.load(map_path)
         entromap.io.export(m, out, threshold=threshold, color_by=color_by)
     except ValueError as exc:
@@ -343,8 +356,10 @@ def import_(tree_path, out, bins, bounds):
     occupancy probability, on the same side of 0.5. Needs the octomap extra.
     """
     from entromap import VoxelMap
+    from entromap.io.files import distinct_output
 
     try:
+        distinct_output(out, [tree_path], "OUT")
         m = VoxelMap.from_octomap(tree_path, bins=bins, bounds=_parse_bounds(bounds))
         m.save(out)
     except ValueError as exc:
@@ -377,11 +392,13 @@ def integrate(clouds, out, voxel_size, max_range, bounds, bins, quiet):
 
     from entromap import VoxelMap
     from entromap.io.clouds import integrate_scans, scan_sources
+    from entromap.io.files import distinct_output
 
     t0 = time.perf_counter()
     try:
         m = VoxelMap(voxel_size, bins, _parse_bounds(bounds))
         sources = [s for path in clouds for s in scan_sources(path)]
+        distinct_output(out, [*clouds, *(s.label for s in sources)], "--out")
         with click.progressbar(length=len(sources), label=f"{len(sources)} scans", file=sys.stderr,
                                hidden=quiet) as bar:
             n = integrate_scans(m, sources, max_range, on_scan=lambda src, k: bar.update(1))

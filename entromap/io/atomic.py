@@ -39,7 +39,10 @@ def atomic_path(path, suffix: str | None = None, verify=None):
     if not path.parent.exists():
         raise ValueError(f"cannot write {path}: folder {path.parent} does not exist")
     clean_stale(path.parent)
-    fd, tmp = tempfile.mkstemp(prefix=staging_prefix(path), suffix=suffix or path.suffix, dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=staging_prefix(path), suffix=suffix or path.suffix, dir=path.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
     os.close(fd)
     try:
         yield Path(tmp)
@@ -49,9 +52,11 @@ def atomic_path(path, suffix: str | None = None, verify=None):
             verify(Path(tmp), path)
         os.chmod(tmp, 0o666 & ~current_umask())     # mkstemp makes files private; give them the usual mode
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, WriteError):   # name the file, not its temporary
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
         raise
 
 

@@ -50,3 +50,12 @@ def read_text(path, what: str, max_bytes: int = MAX_TEXT_BYTES) -> str:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{what} {shorten(path)} is not UTF-8 text (byte {exc.start})") from None
+
+
+def distinct_output(out, inputs, what: str = "the output") -> None:
+    """Refuse (ValueError) an output path that is also one of ``inputs``: writing it would destroy the input
+    before, or while, it is read."""
+    for given in inputs:
+        same = os.path.exists(out) and os.path.exists(given) and os.path.samefile(out, given)
+        if same or os.path.abspath(out) == os.path.abspath(given):
+            raise ValueError(f"{what} {shorten(out)} is also an input ({shorten(given)}); give another file")

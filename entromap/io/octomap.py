@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from entromap.geometry import pack_keys
-from entromap.io.atomic import atomic_path
+from entromap.io.atomic import WriteError, atomic_path
 from entromap.io.mesh import voxel_colors
 from entromap.validate import number
 
@@ -102,10 +102,19 @@ def write_octomap(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, 
         for p, c in zip(centres, np.round(colors * 255).astype(int)):
             tree.setNodeColor(p, int(c[0]), int(c[1]), int(c[2]))
     tree.updateInnerOccupancy()
-    with atomic_path(path, suffix=ext) as tmp:
+    with atomic_path(path, suffix=ext, verify=_check_written) as tmp:
         ok = tree.writeBinary(str(tmp).encode()) if ext == ".bt" else tree.write(str(tmp).encode())
         if not ok:
             raise ValueError(f"the OctoMap binding could not write {path}")
+
+
+def _check_written(tmp: Path, path) -> None:
+    """Raise WriteError unless ``tmp`` (to become ``path``) holds the whole tree its header declares
+    (the binding reports success although its writes failed)."""
+    try:
+        _check_file(tmp)
+    except ValueError as exc:
+        raise WriteError(path, f"the OctoMap file was not written whole ({str(exc).replace(f'{tmp}: ', '')})") from None
 
 
 # -- import ---------------------------------------------------------------------------

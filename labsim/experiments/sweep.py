@@ -84,8 +84,8 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
     """Run what ``out_dir/runs`` does not already hold; returns every record in plan order.
 
     Raises ValueError when a stored run file is damaged, or (unless ``force``) when the folder
-    holds results made with other settings; KeyboardInterrupt when interrupted, after stopping
-    every worker (the runs finished until then are stored).
+    holds results made with other settings; KeyboardInterrupt when interrupted, and OSError when a
+    record cannot be stored, after stopping every worker (the runs finished until then are stored).
     """
     store = out_dir / "runs"
     stored = _stored_records(store)
@@ -116,7 +116,7 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
             futures = {pool.submit(run_one, key, cfg): key for key, cfg in todo}
             for fut in as_completed(futures):
                 keep(futures[fut], fut.result())
-        except KeyboardInterrupt:
+        except BaseException:         # Ctrl-C, or a record that could not be stored (a full disk)
             pool.shutdown(wait=False, cancel_futures=True)
             for child in multiprocessing.active_children():   # the pool's workers: their runs are lost anyway
                 child.terminate()
@@ -261,7 +261,7 @@ def _run_ray(todo, address: str, keep) -> None:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
                 keep(pending.pop(ref), ray.get(ref))
-    except KeyboardInterrupt:
+    except BaseException:
         for ref in pending:
             ray.cancel(ref, force=True)
         raise

@@ -1,6 +1,7 @@
 """Everything a mission leaves in its output folder, written all-or-nothing."""
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -13,6 +14,8 @@ import tomli_w
 import entromap.io
 from entromap.explore.trace import SELECTION_COLUMNS
 from entromap.io.atomic import clean_stale, current_umask, staging_prefix
+from entromap.io.lock import LOCK, folder_lock
+from entromap.validate import shorten
 from labsim.mission.checkpoint import CHECKPOINT
 from labsim.mission.plots import entropy_plot, mission_plot
 
@@ -32,12 +35,12 @@ def check_output_dir(out_dir, checkpoint_ok: bool = False) -> Path:
         raise ValueError(f"output folder {out} exists and is not a folder")
     if out.exists():
         clean_stale(out)          # a checkpoint's staging file left by a killed mission
-        names = {p.name for p in out.iterdir()}
+        names = {p.name for p in out.iterdir()} - {LOCK}
         if names == {CHECKPOINT} and not checkpoint_ok:
             raise ValueError(f"output folder {out} holds the checkpoint of an unfinished mission: continue it "
                              f"with `entromap mission --resume {out}`, or give another --out")
         if names - {CHECKPOINT}:
-            raise ValueError(f"output folder {out} exists and is not empty")
+            raise ValueError(f"output folder {out} exists and is not empty (it holds {_listed(names)})")
     if not out.parent.is_dir():
         raise ValueError(f"cannot create {out}: folder {out.parent} does not exist")
     try:   # the staging folder write_outputs makes, with a file in it: read-only, full or /proc fail here
@@ -51,9 +54,27 @@ def check_output_dir(out_dir, checkpoint_ok: bool = False) -> Path:
     return out
 
 
+@contextlib.contextmanager
+def claimed_output_dir(out_dir, checkpoint_ok: bool = False):
+    """The output folder, checked (:func:`check_output_dir`) and locked for the ``with`` block
+    (:func:`entromap.io.lock.folder_lock`: a second run on it fails at once), checked again under the lock."""
+    check_output_dir(out_dir, checkpoint_ok)
+    with folder_lock(out_dir) as out:
+        yield check_output_dir(out, checkpoint_ok)
+
+
 def write_outputs(result, out_dir, world_bounds) -> Path:
     """Write every output into a staging folder beside ``out_dir``, then rename it into place (replacing
-    the mission's checkpoint, which is kept until the outputs are there)."""
+    the mission's checkpoint, which is kept until the outputs are there). A folder that meanwhile received
+    files of someone else's is left as it is (ValueError naming them and the checkpoint that survives)."""
+    out = Path(out_dir)
+    stray = {p.name for p in out.iterdir()} - {CHECKPOINT, LOCK} if out.is_dir() else set()
+    if stray:
+        survives = (f"its checkpoint {out / CHECKPOINT} survives: move those out of the folder and continue "
+                    f"with `entromap mission --resume {out}`") if (out / CHECKPOINT).is_file() else \
+            "it holds no checkpoint to resume from: move those out and run the mission again"
+        raise ValueError(f"the mission's outputs are not written: output folder {shorten(out)} received "
+                         f"{_listed(stray)} while it ran; {survives}")
     out = check_output_dir(out_dir, checkpoint_ok=True)
     clean_stale(out.parent)
     stage = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
@@ -75,6 +96,12 @@ def write_outputs(result, out_dir, world_bounds) -> Path:
     if aside is not None:
         shutil.rmtree(aside, ignore_errors=True)
     return out
+
+
+def _listed(names) -> str:
+    """A few of the file names ``names``, shortened, for a message."""
+    shown = sorted(names)[:3]
+    return ", ".join(shorten(n, 60) for n in shown) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
 
 
 def _write_all(result, d: Path, world_bounds) -> None:

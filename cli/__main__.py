@@ -1,0 +1,16 @@
+"""``python -m cli`` and the ``entromap`` executable: the command group, with a Ctrl-C that arrives
+while the command line is still starting (before click handles it) a quiet exit 130."""
+import sys
+
+
+def run() -> None:
+    try:
+        from cli.main import main
+        main()
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted\n")
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    run()
