@@ -12,8 +12,6 @@ import re
 
 import click
 
-from entromap.validate import shorten
-
 _LONG_WORD = re.compile(r"\S{200,}")
 
 
@@ -23,7 +21,7 @@ def user_errors():
     try:
         yield
     except click.ClickException as exc:
-        exc.message = _LONG_WORD.sub(lambda m: shorten(m.group()), exc.message)
+        exc.message = _LONG_WORD.sub(lambda m: _shorten(m.group()), exc.message)
         raise
     except OSError as exc:
         raise click.ClickException(describe(exc)) from None
@@ -34,6 +32,12 @@ def user_errors():
 
 def describe(exc: OSError) -> str:
     """``cannot write PATH: cause``, naming every path the error carries."""
-    paths = [shorten(os.fsdecode(p)) for p in (exc.filename, exc.filename2) if p is not None]
+    paths = [_shorten(os.fsdecode(p)) for p in (exc.filename, exc.filename2) if p is not None]
     cause = exc.strerror or str(exc) or type(exc).__name__
     return f"cannot write {' -> '.join(paths)}: {cause}" if paths else f"file system error: {cause}"
+
+
+def _shorten(text: str) -> str:
+    from entromap.validate import shorten     # the libraries load only for a command that needs them
+
+    return shorten(text)

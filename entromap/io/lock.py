@@ -76,4 +76,8 @@ def _acquire(path: Path) -> int:
 
 def _command() -> list[str]:
     """The command line of this process as its user typed it (the executable's name, not its path)."""
-    return [Path(sys.argv[0]).name or "python", *sys.argv[1:]] if sys.argv else ["python"]
+    if not sys.argv:
+        return ["python"]
+    program = Path(sys.argv[0])
+    name = f"python -m {program.parent.name}" if program.name == "__main__.py" else program.name or "python"
+    return [name, *sys.argv[1:]]

@@ -269,4 +269,4 @@ def _run_ray(todo, address: str, keep) -> None:
 
 def _write_json(path: Path, record: dict) -> None:
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(record))
+        tmp.write_text(json.dumps(record, allow_nan=False))

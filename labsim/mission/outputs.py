@@ -106,7 +106,12 @@ def _listed(names) -> str:
 
 def _write_all(result, d: Path, world_bounds) -> None:
     cfg = result.config
-    (d / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+    try:
+        summary = json.dumps(result.summary, indent=2, allow_nan=False)
+    except ValueError:
+        raise ValueError("the mission's summary holds a figure that is not finite; summary.json is not written") \
+            from None
+    (d / "summary.json").write_text(summary + "\n")
     with open(d / "entropy.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["time_s", "team_entropy_bits", *[f"robot{i}_entropy_bits" for i in range(cfg.robots)]])
