@@ -159,3 +159,41 @@ def test_mutated_members_in_a_sound_archive_load_or_are_a_value_error(tmp_path, 
                 data = data[:None if cut is None else cut % (len(data) + 1)]
             zout.writestr(info.filename, bytes(data))
     _load_fails_cleanly(tmp_path / "map.npz", out.getvalue())
+
+
+SMALL_BOUNDS = ((-0.25, -0.25, -0.25), (0.25, 0.25, 0.25))
+_INSIDE_KEYS = [int(k) for k in pack_keys(np.array(list(itertools.product(range(-2, 2), repeat=3))))]
+_KEY_DTYPES = [np.int64, np.uint64, np.int32, np.uint16]
+
+
+@st.composite
+def voxel_stores(draw):
+    """Keys and counts of any integer dtype: some a store of the map's, most not (beyond the packing
+    range, out of order, outside the bounds, counts above the cap)."""
+    dtype = draw(st.sampled_from(_KEY_DTYPES))
+    info = np.iinfo(dtype)
+    key = st.one_of(st.sampled_from([k for k in _INSIDE_KEYS if info.min <= k <= info.max] or [0]),
+                    st.integers(int(info.min), int(info.max)), st.integers(2 ** 63 - 3, 2 ** 64 - 1).filter(
+                        lambda k: k <= info.max))
+    keys = draw(st.lists(key, max_size=6))
+    if draw(st.booleans()):
+        keys = sorted(set(keys))
+    count = st.one_of(st.integers(0, 20), st.integers(0, 300))
+    counts = draw(st.lists(st.tuples(count, count), min_size=len(keys),
+                           max_size=len(keys)))
+    return np.array(keys, dtype=dtype), np.array(counts, dtype=np.int64).reshape(-1, 2)
+
+
+@SETTINGS
+@given(store=voxel_stores(), bounded=st.booleans())
+def test_from_arrays_round_trips_through_save_and_load_or_refuses(tmp_path, store, bounded):
+    keys, counts = store
+    try:
+        m = VoxelMap.from_arrays(keys, counts, EPS, 16, SMALL_BOUNDS if bounded else None)
+    except ValueError as exc:
+        assert str(exc).strip()
+        return
+    m.save(tmp_path / "m.npz")
+    back = VoxelMap.load(tmp_path / "m.npz")
+    assert np.array_equal(back.arrays()["keys"], keys.astype(np.int64))
+    assert np.array_equal(back.arrays()["counts"], counts)

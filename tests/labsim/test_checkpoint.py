@@ -1,6 +1,7 @@
 """Periodic checkpoints of a running mission, and missions resumed from them."""
 import io
 import json
+import math
 import zipfile
 
 import numpy as np
@@ -78,15 +79,47 @@ def test_damaged_checkpoints_are_value_errors(checkpointed, tmp_path):
     # a checkpoint whose configuration has another team size than its stored robots
     state = load_checkpoint(out / CHECKPOINT)
     state["config"]["robots"] = 1
-    with zipfile.ZipFile(out / CHECKPOINT) as src, zipfile.ZipFile(bad / CHECKPOINT, "w") as dst:
+    _with_state(out / CHECKPOINT, bad / CHECKPOINT, state)
+    with pytest.raises(ValueError, match="checkpoint.npz is corrupt: .*robot"):
+        MissionRunner.resume(bad).run()
+
+
+def _with_state(src_path, dst_path, state) -> None:
+    """Copy the checkpoint ``src_path`` to ``dst_path`` with another JSON state."""
+    state = {k: v for k, v in state.items() if k != "path"}
+    with zipfile.ZipFile(src_path) as src, zipfile.ZipFile(dst_path, "w") as dst:
         for name in src.namelist():
             if name != "state.npy":
                 dst.writestr(name, src.read(name))
         buf = io.BytesIO()
         np.save(buf, np.frombuffer(json.dumps(state).encode(), dtype=np.uint8))
         dst.writestr("state.npy", buf.getvalue())
-    with pytest.raises(ValueError, match="holds 2 robots, the configuration 1"):
-        MissionRunner.resume(bad).run()
+
+
+TAMPERED = {   # an edit of the state, and what the refusal says
+    "time_s NaN": (lambda s: s.update(time_s=math.nan), "time_s must be the first event's time"),
+    "seed edited": (lambda s: s["config"].update(seed=s["config"]["seed"] + 1), "random stream is not one of seed"),
+    "events emptied": (lambda s: s.update(events=[]), "events is empty"),
+    "event time infinite": (lambda s: s["events"][0].__setitem__(0, math.inf), "events[0] time must be a finite"),
+    "robot scheduled twice": (lambda s: s["events"].append(list(s["events"][0])), "schedules a robot twice"),
+    "wall time negative": (lambda s: s.update(wall_s=-1.0), "wall_s must be"),
+    "entropy row cut": (lambda s: s["rows"][0].pop(), "rows[0] must be"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(TAMPERED))
+def test_a_tampered_checkpoint_is_refused_before_the_resume(checkpointed, tmp_path, case):
+    """Validated like a configuration: else NaN reached summary.json, an edited seed resumed under the
+    wrong label, and emptied events ended the mission as all_done."""
+    out, _ = checkpointed
+    edit, problem = TAMPERED[case]
+    state = load_checkpoint(out / CHECKPOINT)
+    edit(state)
+    _with_state(out / CHECKPOINT, tmp_path / CHECKPOINT, state)
+    with pytest.raises(ValueError, match=f"{CHECKPOINT} is corrupt: ") as caught:
+        MissionRunner.resume(tmp_path)
+    assert problem in str(caught.value)
 
 
 def test_trajectory_keyframes_round_trip():
