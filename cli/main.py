@@ -170,6 +170,10 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
             os.replace(recorder.path, out_dir / record_name)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
+    except OSError as exc:            # the disk filled or went read-only during the mission
+        kept = out_dir is not None and (out_dir / "checkpoint.npz").is_file()
+        raise click.ClickException(describe(exc) + (f"; the last checkpoint is kept: `entromap mission --resume "
+                                                    f"{out_dir}` continues from it" if kept else "")) from None
     finally:
         claim.close()
     return result, out_dir

@@ -88,10 +88,13 @@ def write_outputs(result, out_dir, world_bounds) -> Path:
         elif out.exists():
             out.rmdir()
         os.replace(stage, out)
-    except BaseException:
+    except BaseException as exc:
         if aside is not None and not out.exists():
             os.rename(aside, out)
         shutil.rmtree(stage, ignore_errors=True)
+        if isinstance(exc, OSError) and not (exc.filename and Path(exc.filename).parent != stage):
+            named = out / Path(exc.filename).name if exc.filename else out     # the output, not its staging name
+            raise OSError(exc.errno, exc.strerror, str(named)) from exc
         raise
     if aside is not None:
         shutil.rmtree(aside, ignore_errors=True)
