@@ -237,7 +237,7 @@ class _Parser:
             if not isinstance(value, str):
                 self.fail(key, f"must be a string, got {value!r}")
         if not _IDENTIFIER.fullmatch(name):   # it names output folders: no path separators or dots
-            self.fail("name", f"must be letters, digits, '-' and '_' (at most 64), got {name!r}")
+            self.fail("name", f"must be letters, digits, '-' and '_' (at most 64), got {shorten(name)!r}")
         scale = self.positive(raw.get("texture_scale_m", 1.0), "texture_scale_m")
         objects = []
         if "room" in raw:
