@@ -125,6 +125,7 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
              resume_dir, trace):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
+    from labsim.mission.checkpoint import CHECKPOINT
     from labsim.mission.config import MissionConfig, load_config
     from labsim.mission.outputs import claimed_output_dir, write_outputs
     from labsim.mission.preflight import check_mission
@@ -171,7 +172,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     except OSError as exc:            # the disk filled or went read-only during the mission
-        kept = out_dir is not None and (out_dir / "checkpoint.npz").is_file()
+        kept = out_dir is not None and (out_dir / CHECKPOINT).is_file()
         raise click.ClickException(describe(exc) + (f"; the last checkpoint is kept: `entromap mission --resume "
                                                     f"{out_dir}` continues from it" if kept else "")) from None
     finally:
@@ -259,9 +260,9 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     import os
 
     from entromap.explore.selection import STRATEGIES
+    from entromap.io.lock import folder_lock
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
     from labsim.experiments.sweep import plan, run_sweep
-    from entromap.io.lock import folder_lock
     from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
 
     try:

@@ -23,6 +23,7 @@ import numpy as np
 from entromap.explore import Teammate
 from entromap.explore.trace import SELECTION_COLUMNS
 from entromap.io.atomic import atomic_path
+from entromap.io.files import regular_file
 from entromap.io.native import load_map, map_arrays, read_bytes
 from entromap.navigation import Obstacle
 from entromap.pose import Pose
@@ -89,9 +90,7 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
 
 def load_checkpoint(path) -> dict:
     """The JSON state of a checkpoint file, checked for its format; ValueError naming the file otherwise."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path} does not exist")
+    path = regular_file(path, "checkpoint")
     raw = read_bytes(path, "state", MAX_STATE_BYTES)
     try:
         state = json.loads(raw.decode())

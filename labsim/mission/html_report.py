@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from entromap.io.atomic import atomic_path
+from entromap.io.files import read_text, regular_file
 from entromap.io.mesh import occupied_voxels
 from entromap.map import VoxelMap
 
@@ -47,11 +48,11 @@ def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", ou
 
 
 def _summary(path: Path) -> dict:
-    if not path.is_file():
+    if not path.exists():
         raise ValueError(f"{path} does not exist (is {path.parent} a mission output folder?)")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        data = json.loads(read_text(path, "summary"))
+    except json.JSONDecodeError as exc:
         raise ValueError(f"{path} is not valid JSON ({exc})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{path} does not hold a JSON object")
@@ -59,9 +60,7 @@ def _summary(path: Path) -> dict:
 
 
 def _png(path: Path) -> bytes:
-    if not path.is_file():
-        raise ValueError(f"{path} does not exist")
-    data = path.read_bytes()
+    data = regular_file(path, "picture").read_bytes()
     if not data.startswith(PNG_MAGIC) or len(data) < 33:
         raise ValueError(f"{path} is not a PNG image")
     return data
