@@ -16,6 +16,7 @@ import errno
 import os
 import re
 import shutil
+import stat
 import tempfile
 from pathlib import Path
 
@@ -38,6 +39,9 @@ def atomic_path(path, suffix: str | None = None, verify=None):
     path = Path(path)
     if not path.parent.exists():
         raise ValueError(f"cannot write {path}: folder {path.parent} does not exist")
+    with contextlib.suppress(OSError):      # the rename would replace a device, FIFO or folder with a file
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise ValueError(f"cannot write {path}: it exists and is not a regular file")
     clean_stale(path.parent)
     try:
         fd, tmp = tempfile.mkstemp(prefix=staging_prefix(path), suffix=suffix or path.suffix, dir=path.parent)

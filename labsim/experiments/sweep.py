@@ -196,7 +196,7 @@ def _identity_problem(rec: dict, file_name: str) -> str | None:
     s, limit = rec["summary"], rec["config"].get("max_time_s")
     figures = [("mission_time_s", s["mission_time_s"], 0, limit if _is_number(limit) else None),
                ("final_entropy_fraction", s["final_entropy_fraction"], 0, 1),
-               ("wall_time_s", s["wall_time_s"], 0, None), ("overlap_rate", s.get("overlap_rate"), 0, None),
+               ("wall_time_s", s.get("wall_time_s"), 0, None), ("overlap_rate", s.get("overlap_rate"), 0, None),
                ("workload_cv", s.get("workload_cv"), 0, None),
                *((f"accuracy.{k}", v, 0, 1) for k, v in s["accuracy"].items() if k.endswith(("share", "precision",
                                                                                              "recall"))),

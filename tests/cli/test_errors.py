@@ -1,16 +1,19 @@
 """File-system errors and Ctrl-C at the command line: one line naming the path and the cause, a
 non-zero exit, nothing half-written; messages name the real culprit, with long values shortened."""
+import os
 import signal
+import stat
 import subprocess
 import sys
 import time
 
 import pytest
 from click.testing import CliRunner
-from hostile import CHECKOUT, disk_limit
+from hostile import CHECKOUT, disk_limit, entromap
 from room_maps import wall_and_floor_map
 
 from cli.main import main
+from entromap import VoxelMap
 
 LONG = "n" * 300            # longer than a file name may be
 
@@ -35,7 +38,7 @@ def test_export_to_a_name_the_file_system_refuses_is_one_line(saved_map, tmp_pat
     assert len(result.output) < 300 and list(tmp_path.iterdir()) == []
 
 
-def test_report_over_a_folder_is_one_line_and_leaves_no_staging_file(saved_map, tmp_path):
+def test_report_on_a_full_disk_is_one_line_and_keeps_the_previous_report(saved_map, tmp_path):
     from labsim.mission.html_report import PICTURES, PNG_MAGIC
 
     run = tmp_path / "run"
@@ -44,10 +47,23 @@ def test_report_over_a_folder_is_one_line_and_leaves_no_staging_file(saved_map, 
     for name, _ in PICTURES:
         (run / name).write_bytes(PNG_MAGIC + bytes(64))
     (run / "map.npz").write_bytes(saved_map.read_bytes())
-    (run / "report.html").mkdir()             # what the report would replace is a folder
-    result = CliRunner().invoke(main, ["report", str(run)])
-    _one_line_error(result, f"cannot write {run / 'report.html'}: Is a directory")
+    (run / "report.html").write_text("the previous report")
+    with disk_limit(1000):
+        result = CliRunner().invoke(main, ["report", str(run)])
+    _one_line_error(result, f"cannot write {run / 'report.html'}: File too large")
+    assert (run / "report.html").read_text() == "the previous report"
     assert not [p for p in run.iterdir() if ".partial-" in p.name]
+
+
+def test_an_output_that_is_a_device_fifo_or_folder_is_not_replaced(saved_map, tmp_path):
+    """As root, the rename would replace /dev/full itself."""
+    os.mkfifo(tmp_path / "pipe.ply")
+    result = CliRunner().invoke(main, ["export", str(saved_map), str(tmp_path / "pipe.ply")])
+    _one_line_error(result, f"cannot write {tmp_path / 'pipe.ply'}: it exists and is not a regular file")
+    (tmp_path / "dir.npz").mkdir()
+    with pytest.raises(ValueError, match="exists and is not a regular file"):
+        VoxelMap.load(saved_map).save(tmp_path / "dir.npz")
+    assert stat.S_ISFIFO(os.stat(tmp_path / "pipe.ply").st_mode) and (tmp_path / "dir.npz").is_dir()
 
 
 def test_integrate_on_a_full_disk_is_one_line_and_keeps_the_previous_map(tmp_path):
@@ -89,3 +105,15 @@ def test_ctrl_c_while_the_command_line_starts_prints_no_traceback(saved_map):
         out, err = p.communicate(timeout=60)
         assert "Traceback" not in err and "KeyboardInterrupt" not in err, (delay_ms, err)
         assert p.returncode in (0, 130), (delay_ms, p.returncode, err)      # 0: it had finished
+
+
+@pytest.mark.slow      # the command in its own process (5 s)
+def test_compare_into_a_folder_it_cannot_write_fails_before_any_run(tmp_path):
+    """Else the first run ran in full and was lost when its record could not be written."""
+    out = tmp_path / "c"
+    out.mkdir(mode=0o555)
+    result = entromap(["compare", "--world", "box", "--robots", "1", "--strategies", "coordinated", "--seeds", "1",
+                       "--max-time", "600", "--out", out], read_only_modes=True, timeout=60)
+    assert result.returncode == 1 and "Traceback" not in result.stderr, result.stderr
+    assert f"cannot write into output folder {out}: Permission denied" in result.stderr
+    assert "1 runs" not in result.stderr and list(out.iterdir()) == []
