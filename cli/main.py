@@ -32,6 +32,9 @@ class _LibraryChoice(click.Choice):
 
 
 SENSOR_CHOICE = _LibraryChoice("labsim.mission.config", "SENSORS")
+DEPLOY_CHOICE = _LibraryChoice("labsim.mission.config", "DEPLOY_MODES")
+DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
+               "entrance, leaving one robot after another.  [default: the config's, starts]")
 STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
@@ -68,6 +71,7 @@ def main():
                                                               "[default: information-rate]")
 @click.option("--sensor", type=SENSOR_CHOICE, help="Range sensor.  [default: stereo]")
 @click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
+@click.option("--deploy", type=DEPLOY_CHOICE, help=DEPLOY_HELP)
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit in seconds.  [default: 3600]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
@@ -84,7 +88,7 @@ def main():
                    "the terms of eq. (33) it was chosen by, its utility and the runner-up's (or why nothing "
                    "was chosen).")
 def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name, resume_dir,
-            trace):
+            trace, deploy):
     """Run one exploration mission and write its maps, summary and pictures.
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
@@ -100,7 +104,7 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     installed = click.get_current_context().find_object(_CtrlC)
     with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c:
         result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
-                                   quiet, record_name, resume_dir, trace)
+                                   quiet, record_name, resume_dir, trace, deploy)
     s = result.summary
     resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
         if s["resumed_from_s"] else ""
@@ -117,7 +121,7 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 
 
 def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
-             resume_dir, trace):
+             resume_dir, trace, deploy):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.config import MissionConfig, load_config
     from labsim.mission.outputs import check_output_dir, write_outputs
@@ -129,6 +133,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
         if resume_dir is not None:
             given = [opt for opt, val in (("--config", config_path), ("--world", world), ("--robots", robots),
                                           ("--strategy", strategy), ("--sensor", sensor), ("--seed", seed),
+                                          ("--deploy", deploy),
                                           ("--max-time", max_time), ("--out", out_dir), ("--record", record_name),
                                           ("--trace", trace or None))
                      if val is not None]
@@ -143,7 +148,7 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
         else:
             cfg = load_config(config_path) if config_path else MissionConfig()
             cfg = cfg.with_options(world=world, robots=robots, strategy=strategy, sensor=sensor, seed=seed,
-                                   max_time_s=max_time)
+                                   max_time_s=max_time).with_deploy(deploy)
             spec = check_mission(cfg)
             if out_dir is None:
                 out_dir = _fresh_dir(Path("runs") / f"{spec.name}-{cfg.robots}r-{cfg.strategy}-{cfg.sensor}-s{cfg.seed}")
@@ -221,6 +226,7 @@ class _CtrlC:
 @click.option("--strategies", help="Comma-separated strategies.  [default: every registered one, as `mission "
                                    "--help` lists them, the mission's default first]")
 @click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
+@click.option("--deploy", type=DEPLOY_CHOICE, help=DEPLOY_HELP)
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
@@ -237,7 +243,7 @@ class _CtrlC:
 @click.option("--force", is_flag=True,
               help="Rerun the runs DIR/runs holds from other settings instead of refusing the folder.")
 def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir,
-            force):
+            force, deploy):
     """Compare strategies and team sizes over seeds: compare.csv, compare.json, a table and plots.
 
     Every (strategy, team size, seed) mission runs once; each finished run is
@@ -269,7 +275,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
                                  f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")
     try:
         base = load_config(config_path) if config_path else MissionConfig()
-        base = base.with_options(world=world, sensor=sensor, max_time_s=max_time)
+        base = base.with_options(world=world, sensor=sensor, max_time_s=max_time).with_deploy(deploy)
         runs = plan(base, names, sizes, seeds)
         if out_dir.exists() and not out_dir.is_dir():
             raise ValueError(f"{out_dir} exists and is not a folder")

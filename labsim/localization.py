@@ -3,12 +3,17 @@
 The paper's host PC localized the robots with a camera looking down from the
 ceiling, segmenting the coloured markers on top of each platform. The
 ``ceiling`` mode does the same: it renders a top-down TinyRenderer image of
-the whole mapped volume, segments each robot's two marker colours in HSV,
-takes the largest blob of each as a marker, back-projects the two centroids
-onto the plane of the marker tops (a flat disc parallel to the image plane
-projects its centre onto its image centroid), and gets the heading from the
-pair and the position from the pair's known offset on the robot. The
-``truth`` mode returns the simulator's pose. Both add optional Gaussian noise.
+the whole mapped volume, segments the marker hues in HSV, back-projects the
+centroid of every blob onto the plane of the marker tops (a flat disc parallel
+to the image plane projects its centre onto its image centroid), and finds
+each robot as the one front-hue blob and back-hue blob of its two-colour code
+(:func:`labsim.robot.marker_hues`) standing as far apart as its two markers.
+A hue is carried by several robots, but always on the same marker, and the
+markers' layout keeps a front and a back marker of two different robots
+farther apart than the two of one robot (:func:`pairing_tolerance`), so the
+pair is unambiguous. The heading comes from the pair, the position from the
+pair's known offset on the robot. The ``truth`` mode returns the simulator's
+pose. Both add optional Gaussian noise.
 """
 from __future__ import annotations
 
@@ -21,7 +26,7 @@ import pybullet as p
 
 from entromap.validate import integer, non_negative, number, one_of
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix
-from labsim.robot import MARKER_HUES_DEG, wrap_angle
+from labsim.robot import marker_hues, wrap_angle
 
 MODES = ("truth", "ceiling")
 HUE_TOLERANCE_DEG = 12.0
@@ -89,22 +94,34 @@ class CeilingCamera:
         return (local @ self.T_world_optical.T)[:, :2]
 
 
-def find_marker(hsv: np.ndarray, hue_deg: float, min_pixels: float) -> tuple[float, float] | None:
-    """Centroid (column, row) of the largest blob of ``hue_deg`` in an OpenCV HSV image.
-
-    None when there is no blob of at least ``min_pixels`` pixels.
-    """
+def find_markers(hsv: np.ndarray, hue_deg: float, min_pixels: float) -> np.ndarray:
+    """Centroids ``(K, 2)`` (column, row) of every blob of ``hue_deg`` in an OpenCV HSV image with at
+    least ``min_pixels`` pixels."""
     target = hue_deg / 2.0                                       # OpenCV hue runs 0..180
     diff = np.abs(hsv[:, :, 0].astype(np.float64) - target)
     near = np.minimum(diff, 180.0 - diff) <= HUE_TOLERANCE_DEG / 2
     mask = near & (hsv[:, :, 1] >= MIN_SATURATION * 255) & (hsv[:, :, 2] >= MIN_VALUE * 255)
-    n, _, stats, centroids = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    if n <= 1:
-        return None
-    best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    if stats[best, cv2.CC_STAT_AREA] < min_pixels:
-        return None
-    return float(centroids[best, 0]), float(centroids[best, 1])
+    _, _, stats, centroids = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    return centroids[1:][stats[1:, cv2.CC_STAT_AREA] >= min_pixels].reshape(-1, 2)
+
+
+def pairing_tolerance(marker_offsets, body_radius_m: float) -> float:
+    """How far (m) a front and a back blob may be from the robot's own marker spacing and still be
+    taken as one robot's pair.
+
+    On one robot the markers are ``d`` apart; a front marker and a back marker of two robots, whose
+    bodies cannot overlap, are at least ``c = 2 r - |front| - |back|`` apart (offsets from the body's
+    axis). The tolerance is half the gap between the two, so no pair of two robots ever passes.
+    ValueError when the layout leaves no gap (the markers would sit too far out on the body).
+    """
+    offsets = np.asarray(marker_offsets, dtype=np.float64)[:, :2]
+    same = float(np.linalg.norm(offsets[0] - offsets[1]))
+    cross = 2 * body_radius_m - float(np.linalg.norm(offsets, axis=1).sum())
+    if not cross > same:
+        raise ValueError(f"the markers ({same:.3f} m apart, {np.linalg.norm(offsets, axis=1).round(3).tolist()} m "
+                         f"off the axis of a body of radius {body_radius_m:g} m) cannot be paired: two robots' "
+                         f"markers may stand as close as one robot's")
+    return (cross - same) / 2
 
 
 class LocalizationServer:
@@ -133,8 +150,11 @@ class LocalizationServer:
         self.rng = rng
         self._default = _check_noise(noise_xy_m, noise_yaw_rad, rng)
         self._noise: dict[int, tuple[float, float]] = {}
-        self.camera = CeilingCamera(sim.client, sim.spec.bounds, camera_height_m, pixel_size_m) \
-            if mode == "ceiling" else None
+        self.camera = None
+        if mode == "ceiling":
+            for robot in sim.robots:
+                pairing_tolerance(robot.marker_offsets, robot.body_radius)
+            self.camera = CeilingCamera(sim.client, sim.spec.bounds, camera_height_m, pixel_size_m)
         self._cache_key = None
         self._cache: dict[int, tuple[float, float, float] | None] = {}
 
@@ -173,26 +193,36 @@ class LocalizationServer:
         key = tuple(r.base_pose() for r in self.sim.robots)
         if key != self._cache_key:
             hsv = cv2.cvtColor(self.camera.render(), cv2.COLOR_RGB2HSV)
-            self._cache = {r.id: self._pose_from_markers(hsv, r) for r in self.sim.robots}
+            blobs: dict[tuple, np.ndarray] = {}
+            self._cache = {r.id: self._pose_from_markers(hsv, r, blobs) for r in self.sim.robots}
             self._cache_key = key
         return dict(self._cache)
 
-    def _pose_from_markers(self, hsv: np.ndarray, robot) -> tuple[float, float, float] | None:
+    def _pose_from_markers(self, hsv: np.ndarray, robot, blobs: dict) -> tuple[float, float, float] | None:
+        """The robot's pose from the one front and back blob of its code that stand as far apart as
+        its markers; ``blobs`` caches each hue's blob centres (world x, y) for the image."""
         k = self.camera.intrinsics
         metres_per_px = (self.camera.height_m - robot.marker_top_z) / k.fx
         min_pixels = MIN_MARKER_SHARE * math.pi * (robot.marker_radius_m / metres_per_px) ** 2
-        front = find_marker(hsv, MARKER_HUES_DEG[2 * robot.id], min_pixels)
-        back = find_marker(hsv, MARKER_HUES_DEG[2 * robot.id + 1], min_pixels)
-        if front is None or back is None:
-            return None
-        f, b = self.camera.pixels_to_world([front, back], robot.marker_top_z)
+        front, back = (self._blobs(hsv, hue, robot.marker_top_z, min_pixels, blobs) for hue in marker_hues(robot.id))
         offsets = robot.marker_offsets[:, :2]
         axis = offsets[0] - offsets[1]
+        gap = np.linalg.norm(front[:, None] - back[None], axis=2)
+        pairs = np.argwhere(np.abs(gap - np.linalg.norm(axis)) <= pairing_tolerance(offsets, robot.body_radius))
+        if len(pairs) != 1:
+            return None
+        f, b = front[pairs[0, 0]], back[pairs[0, 1]]
         yaw = math.atan2(*(f - b)[::-1]) - math.atan2(axis[1], axis[0])
         c, s = math.cos(yaw), math.sin(yaw)
         mid = offsets.mean(axis=0)
         centre = (f + b) / 2 - np.array([c * mid[0] - s * mid[1], s * mid[0] + c * mid[1]])
         return float(centre[0]), float(centre[1]), float(wrap_angle(yaw))
+
+    def _blobs(self, hsv, hue: float, z: float, min_pixels: float, cache: dict) -> np.ndarray:
+        key = (hue, z, min_pixels)
+        if key not in cache:
+            cache[key] = self.camera.pixels_to_world(find_markers(hsv, hue, min_pixels), z)
+        return cache[key]
 
     def _robot(self, robot_id):
         robots = self.sim.robots

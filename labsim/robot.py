@@ -35,18 +35,37 @@ from labsim.trajectory import Trajectory
 SCOUT_URDF = Path(__file__).resolve().parents[1] / "assets" / "robots" / "scout.urdf"
 N_SONARS = 16
 CAMERA_WIDTH, CAMERA_HEIGHT, CAMERA_HFOV_DEG = 160, 120, 60.0
-MARKER_HUES_DEG = (0, 240, 120, 300, 60, 180, 30, 270, 90, 210, 330, 150)
-"""Marker hues: robot i carries hues 2i (front) and 2i+1 (back); all 12 differ by >= 30°."""
-MAX_ROBOTS = len(MARKER_HUES_DEG) // 2
+FRONT_HUES_DEG = (0, 120, 60, 30, 90, 330)
+BACK_HUES_DEG = (240, 300, 180, 270, 210, 150)
+"""Marker hues, 30° or more apart: a robot's front marker takes one of the first six, its back marker one
+of the other six. The pair is the robot's two-colour code (:func:`marker_hues`)."""
+MAX_ROBOTS = len(FRONT_HUES_DEG) * len(BACK_HUES_DEG)
+"""Robots whose markers stay unique: one per (front, back) code."""
+MIN_MOTION_M = 0.005
 MIN_MOTION_M = 0.005
 """Shortest drive the platform makes; a shorter allowed motion is no motion."""
 
 
+def marker_hues(robot_id: int) -> tuple[float, float]:
+    """Hues (front, back) in degrees of robot ``robot_id``'s two-colour code, unique per robot.
+
+    Robots 0..5 carry front hue i and back hue i; the next six shift the back hue by one, and so on,
+    so every robot of a team up to :data:`MAX_ROBOTS` carries a (front, back) pair no other robot
+    carries. Hues repeat between robots, but only as the same marker (front or back), which is what
+    lets the ceiling camera pair them (:mod:`labsim.localization`).
+    """
+    if isinstance(robot_id, bool) or not isinstance(robot_id, (int, np.integer)) or not 0 <= robot_id < MAX_ROBOTS:
+        raise ValueError(f"robot_id must be an integer in [0, {MAX_ROBOTS}): the markers' two-colour codes "
+                         f"({len(FRONT_HUES_DEG)} front x {len(BACK_HUES_DEG)} back hues) are unique for at most "
+                         f"{MAX_ROBOTS} robots, got {robot_id!r}")
+    n = len(FRONT_HUES_DEG)
+    front, shift = int(robot_id) % n, int(robot_id) // n
+    return float(FRONT_HUES_DEG[front]), float(BACK_HUES_DEG[(front + shift) % len(BACK_HUES_DEG)])
+
+
 def marker_colors(robot_id: int) -> tuple[tuple, tuple]:
-    """RGBA colours (front, back) of robot ``robot_id``'s marker pair, unique per robot."""
-    if not 0 <= robot_id < MAX_ROBOTS:
-        raise ValueError(f"robot_id must be in [0, {MAX_ROBOTS}) to get unique marker colours, got {robot_id!r}")
-    front, back = (colorsys.hsv_to_rgb(MARKER_HUES_DEG[2 * robot_id + k] / 360.0, 1.0, 1.0) for k in (0, 1))
+    """RGBA colours (front, back) of robot ``robot_id``'s marker pair (:func:`marker_hues`)."""
+    front, back = (colorsys.hsv_to_rgb(h / 360.0, 1.0, 1.0) for h in marker_hues(robot_id))
     return (*front, 1.0), (*back, 1.0)
 
 

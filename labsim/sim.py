@@ -21,7 +21,9 @@ class Simulation:
     spec : WorldSpec
         The world, from :func:`labsim.world.load_world`.
     n_robots : int
-        Team size; robot i starts at ``spec.starts[i]``.
+        Team size; robot i starts at ``starts[i]``.
+    starts : list of (x, y, yaw), optional
+        The robots' start poses (m, m, rad); default the world's ``[[starts]]``.
     rng : numpy.random.Generator, optional
         Draws the start jitter; required when ``start_jitter_m > 0``.
     start_jitter_m : float
@@ -38,13 +40,15 @@ class Simulation:
     """
 
     def __init__(self, spec: WorldSpec, n_robots: int = 2, rng: np.random.Generator | None = None,
-                 start_jitter_m: float = 0.0, params: RobotParams | None = None):
+                 start_jitter_m: float = 0.0, params: RobotParams | None = None, starts=None):
         if not isinstance(spec, WorldSpec):
             raise ValueError(f"spec must be a WorldSpec from labsim.world.load_world, got {type(spec).__name__}")
-        limit = min(len(spec.starts), MAX_ROBOTS)
+        given = spec.starts if starts is None else [tuple(float(v) for v in s) for s in starts]
+        limit = min(len(given), MAX_ROBOTS)
         if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)) or not 1 <= n_robots <= limit:
-            raise ValueError(f"n_robots must be an integer in [1, {limit}] ({spec.path} lists {len(spec.starts)} "
-                             f"start poses; markers are unique for up to {MAX_ROBOTS} robots), got {n_robots!r}")
+            source = f"{spec.path} lists {len(spec.starts)}" if starts is None else f"{len(given)} were given"
+            raise ValueError(f"n_robots must be an integer in [1, {limit}] ({source} start poses; the markers' "
+                             f"two-colour codes are unique for at most {MAX_ROBOTS} robots), got {n_robots!r}")
         non_negative("start_jitter_m", start_jitter_m)
         if start_jitter_m > 0 and not isinstance(rng, np.random.Generator):
             raise ValueError("rng must be a numpy.random.Generator when start_jitter_m > 0")
@@ -54,7 +58,7 @@ class Simulation:
         self.spec = spec
         self.params = params
         radius, height = scout_footprint()
-        starts = _start_poses(spec, int(n_robots), radius, height, float(start_jitter_m), rng)
+        starts = _start_poses(spec, given, int(n_robots), radius, height, float(start_jitter_m), rng)
         self.clearance = spec.clearance_map(height)
         self.robots: list[Robot] = []
         self.client = p.connect(p.DIRECT)
@@ -92,13 +96,13 @@ class Simulation:
         self.close()
 
 
-def _start_poses(spec: WorldSpec, n: int, radius: float, height: float, jitter: float,
+def _start_poses(spec: WorldSpec, given, n: int, radius: float, height: float, jitter: float,
                  rng: np.random.Generator | None) -> list[tuple[float, float, float]]:
-    """Start pose of each robot: its listed start, moved by a collision-free jitter draw."""
+    """Start pose of each robot: its given start, moved by a collision-free jitter draw."""
     starts: list[tuple[float, float, float]] = []
     draws = MAX_JITTER_DRAWS if jitter > 0 else 1
     for i in range(n):
-        x0, y0, yaw = spec.starts[i]
+        x0, y0, yaw = given[i]
         for _ in range(draws):
             x, y = x0, y0
             if jitter > 0:

@@ -34,6 +34,11 @@ come before the first table::
     y = 0.5
     yaw = 0.785
 
+    [entrance]                          # optional: where a team enters (deploy mode "entrance"):
+    x = 0.4                             # a pose just inside a door or an edge, facing in;
+    y = 2.2                             # default: the first start pose
+    yaw = 0.0
+
 Colours must be unsaturated (HSV saturation at most 0.5) so that the coloured
 markers on the robots stay the only saturated things the ceiling camera sees.
 Default textures: ``crate`` for boxes, ``plastic`` for cylinders and ``wood``
@@ -43,7 +48,8 @@ its links' material colours).
 Everything is checked when the file is loaded, before any simulation starts: a
 ValueError names the file, the field and the problem (malformed TOML, unknown
 keys, wrong types, bounds without volume, missing URDF, mesh or texture files,
-start poses outside the bounds, inside an obstacle or overlapping each other).
+start poses or the entrance outside the bounds, inside an obstacle, or start poses
+overlapping each other).
 
 A loaded world becomes PyBullet bodies through :meth:`WorldSpec.spawn`
 (:mod:`labsim.spawn`, with the textured meshes of :mod:`labsim.meshes`).
@@ -73,7 +79,7 @@ from labsim.urdf import urdf_solids
 FLOOR_THICKNESS_M = 0.05
 MAX_COLOR_SATURATION = 0.5
 
-_TOP_KEYS = {"name", "description", "bounds", "texture_scale_m", "room", "objects", "starts"}
+_TOP_KEYS = {"name", "description", "bounds", "texture_scale_m", "room", "objects", "starts", "entrance"}
 _ROOM_KEYS = {"wall_height", "wall_thickness", "floor_texture", "wall_texture", "floor_color", "wall_color"}
 _COMMON_KEYS = {"type", "name", "position", "rpy", "texture", "color", "texture_scale_m"}
 _OBJECT_KEYS = {"box": _COMMON_KEYS | {"size"},
@@ -124,6 +130,8 @@ class WorldSpec:
         Every static object, the room's floor (named ``floor``) and walls first.
     starts : list of (x, y, yaw)
         Start base poses of the robots (m, m, rad).
+    entrance : (x, y, yaw)
+        Where a team enters the world, facing in (m, m, rad): the file's ``[entrance]``, else ``starts[0]``.
     """
 
     name: str
@@ -134,6 +142,7 @@ class WorldSpec:
     description: str = ""
     raw: dict = field(default_factory=dict, repr=False)
     _solids: list[Solid] = field(default_factory=list, repr=False)
+    entrance: tuple[float, float, float] | None = None
 
     def to_dict(self) -> dict:
         """The file's parsed content, ready for ``tomli_w.dump``.
@@ -178,9 +187,10 @@ class WorldSpec:
             return (f"a robot of radius {radius:g} m at ({x:g}, {y:g}) is not inside the bounds' "
                     f"xy rectangle {lo[:2].tolist()}..{hi[:2].tolist()}")
         pts = _cylinder_samples(x, y, radius, height)
+        pmin, pmax = pts.min(axis=0), pts.max(axis=0)
         for solid in self._solids:
             box = solid.aabb()
-            if np.any(box[1] < pts.min(axis=0)) or np.any(box[0] > pts.max(axis=0)):
+            if np.any(box[1] < pmin) or np.any(box[0] > pmax):
                 continue
             if solid.contains(pts).any():
                 return f"a robot at ({x:g}, {y:g}) would be inside obstacle {solid.name!r}"
@@ -258,6 +268,8 @@ class _Parser:
         solids = [s for obj in objects for s in self.solids(obj)]
         spec = WorldSpec(name, self.path, bounds, objects, [], description, raw, solids)
         spec.starts = self.starts(raw.get("starts"), spec, robot_radius, robot_height)
+        spec.entrance = self.pose(raw["entrance"], "entrance", spec, robot_radius, robot_height) \
+            if "entrance" in raw else spec.starts[0]
         return spec
 
     def keys(self, table, allowed: set, where: str):
@@ -400,15 +412,7 @@ class _Parser:
         starts = []
         for i, entry in enumerate(entries):
             where = f"starts[{i}]"
-            self.keys(entry, {"x", "y", "yaw"}, where)
-            for key in ("x", "y"):
-                if key not in entry:
-                    self.fail(where, f"missing key {key!r}")
-            start = (self.number(entry["x"], f"{where}.x"), self.number(entry["y"], f"{where}.y"),
-                     self.number(entry.get("yaw", 0.0), f"{where}.yaw"))
-            problem = spec.start_problem(start[0], start[1], radius, height)
-            if problem:
-                self.fail(where, problem)
+            start = self.pose(entry, where, spec, radius, height)
             for j, other in enumerate(starts):
                 gap = math.hypot(start[0] - other[0], start[1] - other[1])
                 if gap < 2 * radius:
@@ -416,6 +420,20 @@ class _Parser:
                                      f"{2 * radius:.3f} m (radius {radius:g} m)")
             starts.append(start)
         return starts
+
+
+    def pose(self, entry, where: str, spec: WorldSpec, radius: float, height: float) -> tuple[float, float, float]:
+        """A robot's base pose (x, y, yaw) from its table, where a robot of that size stands free."""
+        self.keys(entry, {"x", "y", "yaw"}, where)
+        for key in ("x", "y"):
+            if key not in entry:
+                self.fail(where, f"missing key {key!r}")
+        pose = (self.number(entry["x"], f"{where}.x"), self.number(entry["y"], f"{where}.y"),
+                self.number(entry.get("yaw", 0.0), f"{where}.yaw"))
+        problem = spec.start_problem(pose[0], pose[1], radius, height)
+        if problem:
+            self.fail(where, problem)
+        return pose
 
 
 def _cylinder_samples(x: float, y: float, radius: float, height: float, spacing: float = 0.015) -> np.ndarray:

@@ -17,6 +17,7 @@ from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.robot import RobotParams
 
 SENSORS = ("stereo", "raycast")
+DEPLOY_MODES = ("starts", "entrance")
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
 
@@ -36,6 +37,40 @@ class LocalizationConfig:
         one_of("localization.mode", self.mode, LOCALIZATION_MODES)
         non_negative("localization.noise_xy_m", self.noise_xy_m)
         non_negative("localization.noise_yaw_rad", self.noise_yaw_rad)
+
+
+@dataclass(frozen=True)
+class DeployConfig:
+    """Where the team starts and how it sets off.
+
+    With ``entrance`` the robots leave one after another on a fixed schedule rather than each waiting
+    for the one ahead to move away: the schedule does not depend on what a strategy chose, so a
+    coordinated strategy and its uncoordinated twin leave the door at the same instants (a comparison
+    paired by seed stays paired), and no robot waits forever behind one that never moves. The platform
+    still stops any drive short of a teammate still standing in the way.
+    """
+
+    mode: str = "starts"
+    """``starts``: robot i at the world's start pose i, every robot setting off at once; ``entrance``: the
+    team in a cluster at the world's entrance (:mod:`labsim.entrance`), leaving one after another."""
+    gap_m: float = 0.15
+    """Entrance: free space between the bodies of neighbouring robots, m. The platform's stopping distance
+    (``robot.sonar_stop_m``): as close as a drive leaves two robots, and clear of the sonar reading below
+    which a robot would not acquire (``acquire_clearance_m``)."""
+    interval_s: float = 6.0
+    """Entrance: robot k (in the order of departure, the one farthest from the door first) begins its first
+    cycle k times this after the mission starts, s. Each robot acquires before it drives, so the one ahead
+    has had this long to turn (at most pi at 0.8 rad/s: 3.9 s) and drive one spacing (0.56 m at 0.3 m/s:
+    1.9 s) out of its way."""
+
+    def __post_init__(self):
+        one_of("deploy.mode", self.mode, DEPLOY_MODES)
+        non_negative("deploy.gap_m", self.gap_m)
+        non_negative("deploy.interval_s", self.interval_s)
+
+    def start_time_s(self, robot: int) -> float:
+        """When robot ``robot`` begins its first cycle, s."""
+        return robot * self.interval_s if self.mode == "entrance" else 0.0
 
 
 @dataclass(frozen=True)
@@ -95,7 +130,8 @@ class MissionConfig:
     acquisition_time_s: float = 3.0
     """Simulated time to acquire, process and share one batch, s."""
     start_jitter_m: float = 0.1
-    """Start positions are drawn within this distance of the world's start poses (per seed)."""
+    """Start positions are drawn within this distance of the world's start poses (per seed); deployed from
+    the entrance, the cluster forms around a point drawn within this distance of it."""
     acquire_clearance_m: float = 0.1
     """No acquisition when a sonar reads closer than this (the paper's distance threshold), m.
     Below the platform's 0.15 m stopping distance, so it refuses only when something came closer."""
@@ -111,6 +147,7 @@ class MissionConfig:
     agent: AgentParams = field(default_factory=AgentParams)
     channel: ChannelParams = field(default_factory=ChannelParams)
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
+    deploy: DeployConfig = field(default_factory=DeployConfig)
     sensor_model: SensorModel = field(default_factory=SensorModel)
     faults: tuple[Fault, ...] = ()
 
@@ -144,6 +181,10 @@ class MissionConfig:
     def with_options(self, **options) -> "MissionConfig":
         """A copy with the given top-level fields replaced (None values are ignored)."""
         return replace(self, **{k: v for k, v in options.items() if v is not None})
+
+    def with_deploy(self, mode: str | None) -> "MissionConfig":
+        """A copy deployed in ``mode`` (``DEPLOY_MODES``; None keeps the config's)."""
+        return self if mode is None else replace(self, deploy=replace(self.deploy, mode=mode))
 
     def to_dict(self) -> dict:
         return to_dict(self)

@@ -1,7 +1,7 @@
 """A mission's configuration checked against its world and this machine before anything runs.
 
 ``MissionConfig`` checks each setting alone; what needs the world (start
-poses, the voxel grid over its bounds) or the machine (memory) is checked here,
+poses or room at its entrance, the voxel grid over its bounds) or the machine (memory) is checked here,
 so a mission that cannot finish fails in its first second with one line.
 """
 from __future__ import annotations
@@ -9,8 +9,9 @@ from __future__ import annotations
 import os
 
 from entromap.geometry import VoxelGrid
+from labsim.entrance import EntranceCluster
 from labsim.mission.config import MissionConfig
-from labsim.sim import MAX_ROBOTS
+from labsim.robot import MAX_ROBOTS, scout_footprint
 from labsim.world import WorldSpec, load_world
 
 BYTES_PER_VOXEL = 3000
@@ -24,10 +25,18 @@ BASE_BYTES = 500_000_000
 def check_mission(cfg: MissionConfig) -> WorldSpec:
     """The mission's world, after checking that the team fits it and the grid fits memory (ValueError)."""
     spec = load_world(cfg.world)
-    limit = min(len(spec.starts), MAX_ROBOTS)
-    if cfg.robots > limit:
+    if cfg.robots > MAX_ROBOTS:
+        raise ValueError(f"robots = {cfg.robots}, but the robots' markers (two-colour codes the ceiling camera "
+                         f"tells apart) are unique for at most {MAX_ROBOTS} robots")
+    if cfg.deploy.mode == "starts" and cfg.robots > len(spec.starts):
         raise ValueError(f"robots = {cfg.robots}, but world {spec.name!r} ({spec.path}) has start poses for "
-                         f"{limit} robot(s)")
+                         f"{len(spec.starts)} robot(s) ([[starts]]); add start poses, or deploy the team from "
+                         f"its entrance (deploy.mode = \"entrance\", --deploy entrance)")
+    if cfg.deploy.mode == "entrance":
+        try:
+            EntranceCluster(spec, *scout_footprint(), cfg.deploy.gap_m).poses(cfg.robots)
+        except ValueError as exc:
+            raise ValueError(f"robots = {cfg.robots} do not fit at world {spec.name!r}'s entrance: {exc}") from None
     try:
         grid = VoxelGrid(cfg.voxel_size_m, spec.bounds)
     except ValueError as exc:

@@ -6,6 +6,8 @@ simulated time (ties by robot id), so the same configuration and seed give
 the same mission, event for event. A cycle follows the paper's Fig. 5: read the
 bus, acquire and share a batch (the acquisition time), select a viewpoint and
 the path there, announce it, and drive the path (the platform's motion time).
+Deployed from the world's entrance, robot k's first cycle comes k ``deploy.interval_s``
+after the start, so the team leaves the door one robot after another.
 Motion happens in simulated time: at every event each robot's body stands
 where its trajectory has it then, for the sensors, the ceiling camera, the
 teammates' drives and the pictures.
@@ -38,7 +40,8 @@ from entromap.map import VoxelMap
 from entromap.messages import encode
 from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.rangecam import RangeCamera, RangeNoise
-from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M
+from labsim.entrance import EntranceCluster
+from labsim.robot import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, MIN_MOTION_M, scout_footprint
 from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
@@ -168,10 +171,12 @@ class MissionRunner:
         rng = np.random.default_rng(cfg.seed)
         sim_rng, sensor_rng, loc_rng, bus_rng = rng.spawn(4)
         interval = cfg.checkpoint_interval_s if self.out_dir is not None else 0.0
+        starts = self._entrance_starts(sim_rng) if cfg.deploy.mode == "entrance" else None
         with self._sigint_at_the_loop(), Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng,
-                                                    start_jitter_m=cfg.start_jitter_m, params=cfg.robot) as sim:
+                                                    start_jitter_m=0.0 if starts else cfg.start_jitter_m,
+                                                    params=cfg.robot, starts=starts) as sim:
             run = self._start(sim, sensor_rng, loc_rng, bus_rng)
-            events, next_checkpoint = [(0.0, i) for i in range(cfg.robots)], interval
+            events, next_checkpoint = [(cfg.deploy.start_time_s(i), i) for i in range(cfg.robots)], interval
             if self._resume is not None:
                 events = restore(run, self._resume, self._new_map, Snapshot)
                 next_checkpoint = self._resume["next_checkpoint_s"]
@@ -219,6 +224,12 @@ class MissionRunner:
             if self.observer is not None:
                 self.observer.on_end(result)
             return result
+
+    def _entrance_starts(self, rng) -> list:
+        """The team's start poses at the world's entrance, in the order it leaves (jittered per seed)."""
+        cfg = self.config
+        cluster = EntranceCluster(self.spec, *scout_footprint(), cfg.deploy.gap_m)
+        return cluster.jittered(cfg.robots, cfg.start_jitter_m, rng)
 
     def _start(self, sim, sensor_rng, loc_rng, bus_rng) -> _Run:
         cfg = self.config

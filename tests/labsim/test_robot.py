@@ -5,7 +5,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from labsim.robot import MAX_ROBOTS, RobotParams, marker_colors, scout_footprint
+from labsim.robot import MAX_ROBOTS, RobotParams, marker_colors, marker_hues, scout_footprint
 from labsim.sim import Simulation
 from labsim.world import load_world
 
@@ -243,12 +243,16 @@ def test_simulation_is_a_context_manager_that_disconnects(empty_world):
     s.close()                                                        # idempotent
 
 
-def test_marker_colours_are_saturated_and_unique():
+def test_marker_codes_are_unique_saturated_and_keep_the_first_six_robots_colours():
+    codes = [marker_hues(i) for i in range(MAX_ROBOTS)]
+    assert MAX_ROBOTS >= 16 and len(set(codes)) == MAX_ROBOTS
+    assert not {f for f, _ in codes} & {b for _, b in codes}          # a hue is only ever a front or a back
+    assert codes[:6] == [(0, 240), (120, 300), (60, 180), (30, 270), (90, 210), (330, 150)]
     colours = [c for i in range(MAX_ROBOTS) for c in marker_colors(i)]
-    assert len({tuple(np.round(c, 6)) for c in colours}) == 2 * MAX_ROBOTS
     assert all(max(c[:3]) == 1.0 and min(c[:3]) == 0.0 for c in colours)
-    with pytest.raises(ValueError, match="robot_id"):
-        marker_colors(MAX_ROBOTS)
+    for bad in (MAX_ROBOTS, -1, 1.5, True):
+        with pytest.raises(ValueError, match=f"unique for at most {MAX_ROBOTS} robots"):
+            marker_colors(bad)
 
 
 def test_the_wall_that_stopped_a_drive_is_placed_where_the_sonars_range_it(sim):
