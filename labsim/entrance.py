@@ -75,30 +75,34 @@ class EntranceCluster:
         u = np.array([math.cos(yaw), math.sin(yaw)])
         basis = self.spacing_m * np.stack([u, 0.5 * u + math.sqrt(3) / 2 * np.array([-u[1], u[0]])])
         at = {(0, 0): anchor}
-        if not self._free(anchor):
+        if not self._free(anchor[None])[0]:
             return []
         level, seen, found, hops = [(0, 0)], {(0, 0)}, [], 0
         while level and len(found) < n:
             found += [(hops, float(np.hypot(*(at[k] - anchor))), k) for k in level]
             nxt = []
             for key in level:
-                for da, db in _NEIGHBOURS:
-                    k = (key[0] + da, key[1] + db)
-                    p = anchor + np.array(k) @ basis
-                    if k not in seen and self._free(p) and self._drivable(at[key], p):
+                new = [k for k in ((key[0] + da, key[1] + db) for da, db in _NEIGHBOURS) if k not in seen]
+                if not new:
+                    continue
+                points = anchor + np.array(new) @ basis
+                for k, p, ok in zip(new, points, self._free(points) & self._drivable(at[key], points)):
+                    if ok:
                         seen.add(k)
                         at[k] = p
                         nxt.append(k)
             level, hops = nxt, hops + 1
         return [at[k] for _, _, k in sorted(found)[:n]]
 
-    def _free(self, p: np.ndarray) -> bool:
-        if self._clearance.clearance(p)[0] < self.radius_m + RASTER_M:
-            return False
+    def _free(self, points: np.ndarray) -> np.ndarray:
+        """Which floor points ``(m, 2)`` a body stands on clear of every solid, with nothing overhead."""
         r = self.radius_m
-        return not np.any(np.all((self._overhead[:, 0] <= p + r) & (self._overhead[:, 1] >= p - r), axis=1))
+        over = np.all((self._overhead[None, :, 0] <= points[:, None] + r)
+                      & (self._overhead[None, :, 1] >= points[:, None] - r), axis=2).any(axis=1)
+        return (self._clearance.clearance(points) >= r + RASTER_M) & ~over
 
-    def _drivable(self, a: np.ndarray, b: np.ndarray) -> bool:
-        k = max(2, math.ceil(np.hypot(*(b - a)) / RASTER_M) + 1)
-        samples = a + np.linspace(0.0, 1.0, k)[:, None] * (b - a)
-        return bool((self._clearance.clearance(samples) >= self.radius_m).all())
+    def _drivable(self, a: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Which of the straight drives from ``a`` to ``points`` ``(m, 2)`` (one lattice step) a body clears."""
+        k = math.ceil(self.spacing_m / RASTER_M) + 1
+        samples = a + np.linspace(0.0, 1.0, k)[None, :, None] * (points - a)[:, None]
+        return (self._clearance.clearance(samples.reshape(-1, 2)).reshape(len(points), k) >= self.radius_m).all(axis=1)

@@ -1,10 +1,11 @@
 """The localization server: true poses with noise, and the ceiling camera's marker segmentation."""
 import math
 
+import cv2
 import numpy as np
 import pytest
 
-from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
+from labsim.localization import LocalizationError, LocalizationServer, dead_reckon, find_markers, pairing_tolerance
 from labsim.robot import RobotParams, wrap_angle
 from labsim.sim import Simulation
 from labsim.world import load_world
@@ -146,3 +147,48 @@ def test_bad_arguments_are_rejected(sim):
         loc.set_noise(0, 0.1, 0.0)
     with pytest.raises(ValueError, match="ceiling"):
         loc.detect()
+
+
+# -- two-colour codes: a hue on several robots, always paired by the markers' spacing ---------------------
+
+def test_front_and_back_blobs_of_two_robots_never_pair_up():
+    from labsim.robot import scout_footprint
+
+    offsets = np.array([[0.04, 0.0, 0.477], [-0.15, 0.0, 0.477]])      # the Scout's marker_front / marker_back
+    radius = scout_footprint()[0]
+    assert pairing_tolerance(offsets, radius) == pytest.approx((2 * radius - 0.19 - 0.19) / 2)
+    with pytest.raises(ValueError, match="cannot be paired"):          # markers near the rim of the body
+        pairing_tolerance(np.array([[0.15, 0.0, 0.5], [-0.15, 0.0, 0.5]]), radius)
+
+
+def test_every_blob_of_a_hue_is_found_and_small_ones_are_not():
+    image = np.zeros((60, 120, 3), dtype=np.uint8)
+    for centre, r in (((20, 30), 8), ((90, 30), 8), ((55, 50), 2)):
+        cv2.circle(image, centre, r, (0, 255, 0), -1)                  # pure green: hue 120
+    hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
+    found = find_markers(hsv, 120.0, min_pixels=100)
+    assert sorted(map(tuple, np.round(found).astype(int).tolist())) == [(20, 30), (90, 30)]
+    assert find_markers(hsv, 240.0, min_pixels=1).shape == (0, 2)
+
+
+@pytest.mark.slow   # 16 robots' bodies and a ceiling image (several seconds)
+def test_the_ceiling_camera_tells_sixteen_robots_apart_side_by_side(tmp_path):
+    from labsim.entrance import EntranceCluster
+    from labsim.robot import scout_footprint
+
+    world = tmp_path / "hall.toml"
+    world.write_text("bounds = [[0, 0, 0], [4, 4, 0.7]]\n[room]\n[[starts]]\nx = 0.4\ny = 2.0\n"
+                     "[entrance]\nx = 0.4\ny = 2.0\nyaw = 0.0\n")
+    spec = load_world(world)
+    starts = EntranceCluster(spec, *scout_footprint(), gap_m=0.15).poses(16)
+    rng = np.random.default_rng(5)
+    with Simulation(spec, n_robots=16, starts=starts) as sim:
+        loc = LocalizationServer(sim, mode="ceiling")
+        for _ in range(3):                                             # headings at random: fronts next to backs
+            for robot, (x, y, _) in zip(sim.robots, starts):
+                robot.set_base_pose(x, y, rng.uniform(-math.pi, math.pi))
+            found = loc.detect()
+            for robot in sim.robots:
+                x, y, yaw = found[robot.id]
+                tx, ty, tyaw = robot.base_pose()
+                assert math.hypot(x - tx, y - ty) < 0.01 and abs(wrap_angle(yaw - tyaw)) < math.radians(2)

@@ -1,6 +1,6 @@
 import pytest
 
-from labsim.mission.config import MissionConfig, config_from_dict, load_config
+from labsim.mission.config import DeployConfig, MissionConfig, config_from_dict, load_config
 
 
 def test_defaults_round_trip_through_toml(tmp_path):
@@ -74,6 +74,10 @@ SILENT = {
     "latency nan": ("[channel]\nlatency_s = nan\n", "ChannelParams.latency_s must be a finite number >= 0"),
     "bandwidth inf": ("[channel]\nbandwidth_bps = inf\n", "ChannelParams.bandwidth_bps must be a finite number > 0"),
     "gaze 4": ("[explore]\ngaze_directions = 4\n", r"ExploreParams.gaze_directions must be an integer in \[8, 1440\]"),
+    "deploy door": ("[deploy]\nmode = 'door'\n", "deploy.mode must be one of starts, entrance, got 'door'"),
+    "deploy key": ("[deploy]\nspacing_m = 0.5\n", r"deploy: unknown key\(s\) spacing_m \(known: gap_m, interval_s, mode\)"),
+    "deploy gap -1": ("[deploy]\ngap_m = -1.0\n", "deploy.gap_m must be a finite number >= 0"),
+    "deploy interval nan": ("[deploy]\ninterval_s = nan\n", "deploy.interval_s must be a finite number >= 0"),
 }
 
 
@@ -92,9 +96,37 @@ def test_bad_settings_are_refused_naming_file_and_field(tmp_path, case):
 def test_team_larger_than_the_worlds_start_poses_is_refused():
     from labsim.mission.preflight import check_mission
 
-    with pytest.raises(ValueError, match=r"robots = 5, but world 'box' .* has start poses for 4 robot"):
+    with pytest.raises(ValueError, match=r"robots = 5, but world 'box' .* has start poses for 4 robot\(s\) "
+                                         r"\(\[\[starts\]\]\); add start poses, or deploy the team from its entrance"):
         check_mission(MissionConfig(world="box", robots=5))
     assert check_mission(MissionConfig(world="box", robots=4)).name == "box"
+
+
+def test_deploy_defaults_to_the_start_poses_all_at_once_and_round_trips(tmp_path):
+    import tomli_w
+
+    cfg = MissionConfig()
+    assert cfg.deploy == DeployConfig(mode="starts") and cfg.deploy.start_time_s(5) == 0.0
+    entrance = cfg.with_deploy("entrance")
+    assert entrance.deploy.mode == "entrance" and cfg.with_deploy(None) is cfg
+    assert [entrance.deploy.start_time_s(k) for k in range(3)] == [0.0, 6.0, 12.0]
+    path = tmp_path / "m.toml"
+    path.write_text(tomli_w.dumps(entrance.to_dict()))
+    assert 'mode = "entrance"' in path.read_text() and load_config(path) == entrance
+
+
+def test_a_team_deployed_from_the_entrance_needs_no_start_poses_up_to_the_marker_limit():
+    from labsim.mission.preflight import check_mission
+    from labsim.robot import MAX_ROBOTS
+
+    hall = MissionConfig(world="hall", robots=16).with_deploy("entrance")
+    assert check_mission(hall).name == "hall"                    # four start poses, sixteen robots
+    with pytest.raises(ValueError, match=rf"robots = {MAX_ROBOTS + 1}, but the robots' markers .* are unique for at "
+                                         rf"most {MAX_ROBOTS} robots"):
+        check_mission(MissionConfig(world="hall", robots=MAX_ROBOTS + 1).with_deploy("entrance"))
+    with pytest.raises(ValueError, match=r"robots = 15 do not fit at world 'box''s entrance: .*box.toml: the entrance "
+                                         r"at \(1.25, 0.35\) holds 14 robot\(s\) 0.56 m apart, not 15"):
+        check_mission(MissionConfig(world="box", robots=15).with_deploy("entrance"))
 
 
 def test_voxels_larger_than_the_world_are_refused():

@@ -216,6 +216,10 @@ BAD_CASES = {
     "starts overlap": (lambda t: t.replace("x = 3.5\ny = 3.5", "x = 0.8\ny = 0.6"),
                        r"starts\[1\]: overlaps starts\[0\]"),
     "no starts": (lambda t: t[:t.index("[[starts]]")], "starts: at least one start pose"),
+    "entrance in obstacle": (lambda t: t + "[entrance]\nx = 2.0\ny = 1.9\n", r"entrance: .* inside obstacle 'crate'"),
+    "entrance outside": (lambda t: t + "[entrance]\nx = 5.0\ny = 1.0\n", r"entrance: .* not inside the bounds"),
+    "entrance key": (lambda t: t + "[entrance]\nx = 0.5\ny = 2.0\nz = 0.0\n", r"entrance: unknown key\(s\) \['z'\]"),
+    "entrance no y": (lambda t: t + "[entrance]\nx = 0.5\n", "entrance: missing key 'y'"),
     "duplicate names": (lambda t: t.replace('name = "crate"', 'name = "floor"'), "two objects are named 'floor'"),
     "bool number": (lambda t: t.replace("wall_height = 1.0", "wall_height = true"),
                     "room.wall_height: must be a finite number"),
@@ -335,3 +339,46 @@ def test_object_outside_the_room_is_refused(tmp_path, position):
     path = write(tmp_path, BASE.replace("position = [2.0, 2.0, 0.2]", f"position = {position}"))
     with pytest.raises(ValueError, match=r"objects\[0\] \(crate\).position: .* outside the bounds"):
         load_world(path)
+
+
+def test_the_entrance_is_declared_or_the_first_start(tmp_path):
+    plain = load_world(write(tmp_path, BASE))
+    assert plain.entrance == plain.starts[0]
+    spec = load_world(write(tmp_path, BASE + "[entrance]\nx = 0.4\ny = 2.0\nyaw = 0.5\n", name="door.toml"))
+    assert spec.entrance == (0.4, 2.0, 0.5) and spec.to_dict()["entrance"] == {"x": 0.4, "y": 2.0, "yaw": 0.5}
+
+
+FLOOR_ROOMS = {"s1": (3, 6.25, 0, 4.4), "s2": (6.25, 9.5, 0, 4.4), "s3": (9.5, 12.75, 0, 4.4), "s4": (12.75, 16, 0, 4.4),
+               "n1": (3, 6.25, 5.6, 10), "n2": (6.25, 9.5, 5.6, 10), "n3": (9.5, 12.75, 5.6, 10),
+               "n4": (12.75, 16, 5.6, 10)}
+"""The floor's rooms (x0, x1, y0, y1), m, off the corridor along y = 4.45..5.55; the lobby is x < 3."""
+
+
+def test_the_floor_is_a_large_world_of_furnished_rooms_behind_doors_reachable_from_its_entrance():
+    from scipy import ndimage
+
+    from labsim.robot import scout_footprint
+
+    spec = load_world("floor")
+    size = spec.bounds[1] - spec.bounds[0]
+    assert size[0] * size[1] >= 150 and len(spec.starts) >= 8
+    for row in ("corridor_south", "corridor_north"):               # one 0.9 m door into each room
+        walls = sorted((o.position[0] - o.size[0] / 2, o.position[0] + o.size[0] / 2)
+                       for o in spec.objects if o.name.startswith(row))
+        assert np.allclose([b[0] - a[1] for a, b in zip(walls, walls[1:])], 0.9)
+    radius, height = scout_footprint()
+    clearance = spec.clearance_map(height, resolution_m=0.02)
+    labels, _ = ndimage.label(clearance.distance > radius, structure=np.ones((3, 3), dtype=bool))
+
+    def cells(x0, x1, y0, y1):
+        i = slice(*np.floor((np.array([x0, x1]) - clearance.origin[0]) / 0.02).astype(int))
+        j = slice(*np.floor((np.array([y0, y1]) - clearance.origin[1]) / 0.02).astype(int))
+        return labels[i, j]
+
+    door = labels[tuple(np.floor((np.array(spec.entrance[:2]) - clearance.origin) / 0.02).astype(int))]
+    assert door > 0
+    for name, (x0, x1, y0, y1) in FLOOR_ROOMS.items():
+        assert (cells(x0, x1, y0, y1) == door).mean() > 0.3, f"room {name} is not reachable from the entrance"
+        furniture = [o for o in spec.objects if not o.name.startswith(("floor", "wall", "corridor", "divider", "lobby"))
+                     and x0 < o.position[0] < x1 and y0 < o.position[1] < y1]
+        assert len(furniture) >= 3, f"room {name} holds {len(furniture)} pieces of furniture"
