@@ -4,8 +4,9 @@ The robots stand on a hexagonal lattice, ``2 r + gap`` apart, anchored at the en
 with its heading. The cluster takes the lattice points nearest the entrance along the floor: breadth
 first over neighbouring points a body can drive between, ties by straight distance, so a corridor
 holds a queue, a room a half-disc, and no robot stands behind a wall from its teammates. A point is
-kept only where a body stands clear of every solid, overhead ones too (the ceiling camera must see
-its markers). Every robot faces the entrance's heading.
+kept only where a body stands the gap away from every solid, and with nothing overhead (the
+ceiling camera must see its markers): each robot's sonars then read at least the gap all round, so
+it can acquire where it starts. Every robot faces the entrance's heading.
 
 The poses come in the order the robots leave: the one farthest from the door first (nobody stands
 between it and the world), the one at the door last.
@@ -20,7 +21,7 @@ from labsim.world import WorldSpec
 
 RASTER_M = 0.02
 """Cell of the clearance raster the lattice is searched on. Its distances are good to half a cell, so a
-point keeps a body's radius and one cell clear; a solid thinner than a cell can slip between cell
+point keeps at least one cell clear beyond the body; a solid thinner than a cell can slip between cell
 centres, and the simulation's contact check at the start poses refuses it (naming the pose)."""
 MAX_ANCHOR_DRAWS = 100
 """Jittered entrances tried before the cluster stays at the declared one."""
@@ -43,6 +44,7 @@ class EntranceCluster:
         self.spec = spec
         self.radius_m, self.height_m = float(radius_m), float(height_m)
         self.spacing_m = 2 * self.radius_m + float(gap_m)
+        self._margin_m = max(float(gap_m), RASTER_M)
         self._clearance = spec.clearance_map(self.height_m, RASTER_M)
         boxes = np.array([s.aabb() for s in spec.solids()]).reshape(-1, 2, 3)
         self._overhead = boxes[boxes[:, 0, 2] >= self.height_m][:, :, :2]   # (K, 2, 2) xy boxes above the body
@@ -99,7 +101,7 @@ class EntranceCluster:
         r = self.radius_m
         over = np.all((self._overhead[None, :, 0] <= points[:, None] + r)
                       & (self._overhead[None, :, 1] >= points[:, None] - r), axis=2).any(axis=1)
-        return (self._clearance.clearance(points) >= r + RASTER_M) & ~over
+        return (self._clearance.clearance(points) >= r + self._margin_m) & ~over
 
     def _drivable(self, a: np.ndarray, points: np.ndarray) -> np.ndarray:
         """Which of the straight drives from ``a`` to ``points`` ``(m, 2)`` (one lattice step) a body clears."""

@@ -95,6 +95,7 @@ def test_info_and_export(mission_dir, tmp_path):
     (["--world", "atlantis"], "atlantis"),
     (["--max-time", "-5"], "Invalid value for '--max-time'"),
     (["--seed", "-1"], "Invalid value for '--seed'"),
+    (["--deploy", "door"], "Invalid value for '--deploy'"),
 ])
 def test_bad_mission_options_fail_without_output(tmp_path, args, message):
     out = tmp_path / "run"
@@ -140,10 +141,13 @@ def test_help_explains_commands():
 def test_choices_are_the_libraries_names_loaded_only_when_needed():
     from entromap.explore.selection import STRATEGIES
     from entromap.io.mesh import COLOR_BY
-    from labsim.mission.config import SENSORS
+    from labsim.mission.config import DEPLOY_MODES, SENSORS
 
     words = " ".join(CliRunner().invoke(main, ["mission", "--help"]).output.split())
     assert f"--strategy [{'|'.join(STRATEGIES)}]" in words and f"--sensor [{'|'.join(SENSORS)}]" in words
+    for command in ("mission", "compare"):
+        words = " ".join(CliRunner().invoke(main, [command, "--help"]).output.split())
+        assert f"--deploy [{'|'.join(DEPLOY_MODES)}]" in words
     words = " ".join(CliRunner().invoke(main, ["export", "--help"]).output.split())
     assert f"--color-by [{'|'.join(COLOR_BY)}]" in words
     light = subprocess.run([sys.executable, "-c", "import sys, cli.main; print(sorted(m for m in sys.modules "
@@ -158,6 +162,9 @@ QUICK = ["mission", "--world", "box", "--sensor", "raycast", "--max-time", "20",
 
 ONE_LINE = {
     "robots 5 in box": ([], "--robots 5", "robots = 5, but world 'box'"),
+    "robots 15 at box's entrance": ([], "--robots 15 --deploy entrance",
+                                    "robots = 15 do not fit at world 'box''s entrance"),
+    "robots 37": ("[deploy]\nmode = 'entrance'\n", "--robots 37", "unique for at most 36 robots"),
     "bins 0": ("bins = 0\n", "", "bins must be an integer in [2, 1024]"),
     "bins 1": ("bins = 1\n", "", "bins must be an integer in [2, 1024]"),
     "voxel inf": ("voxel_size_m = inf\n", "", "voxel_size_m must be a finite number > 0"),

@@ -133,6 +133,7 @@ def _plain_map(d: Path):
     (_garbage, [], "is not a readable archive"),
     (_plain_map, [], "'state'"),
     (_garbage, ["--robots", "3"], "--resume takes every setting from the checkpoint"),
+    (_garbage, ["--deploy", "entrance"], "drop --deploy"),
 ])
 def test_bad_resume_folders_are_one_line_errors(tmp_path, make, args, message):
     d = tmp_path / "run"

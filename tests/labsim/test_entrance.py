@@ -11,7 +11,7 @@ from labsim.world import load_world
 
 RADIUS, HEIGHT = scout_footprint()
 GAP = 0.15
-CAPACITY = {"box": 14}
+CAPACITY = {"box": 6}
 """Shipped worlds whose entrance holds fewer than 16 robots at the default gap (a 2.5 m room)."""
 
 
@@ -34,7 +34,8 @@ def test_every_shipped_world_declares_an_entrance_that_holds_a_team(name):
     assert "entrance" in spec.raw and spec.entrance == tuple(float(spec.raw["entrance"][k]) for k in ("x", "y", "yaw"))
     cluster = EntranceCluster(spec, RADIUS, HEIGHT, GAP)
     team = cluster.poses(CAPACITY.get(name, 16))
-    assert all(spec.start_problem(x, y, RADIUS, HEIGHT) is None for x, y, _ in team)
+    # the gap from every solid as well as between teammates, so the sonars let each robot acquire where it stands
+    assert all(spec.start_problem(x, y, RADIUS + GAP - 0.01, HEIGHT) is None for x, y, _ in team)
     for n in range(1, len(team) + 1):
         poses = cluster.poses(n)
         assert len(poses) == n and poses[-1] == spec.entrance        # the robot at the door leaves last
@@ -48,9 +49,9 @@ def test_every_shipped_world_declares_an_entrance_that_holds_a_team(name):
 
 def test_a_team_too_large_for_the_entrance_is_refused_with_the_capacity():
     cluster = EntranceCluster(load_world("box"), RADIUS, HEIGHT, GAP)
-    with pytest.raises(ValueError, match=r"box.toml: the entrance at \(1.25, 0.35\) holds 14 robot\(s\) 0.56 m "
-                                         r"apart, not 15"):
-        cluster.poses(15)
+    with pytest.raises(ValueError, match=r"box.toml: the entrance at \(0.45, 0.4\) holds 6 robot\(s\) 0.56 m "
+                                         r"apart, not 7"):
+        cluster.poses(7)
 
 
 def test_the_cluster_grows_along_the_floor_not_through_walls(tmp_path):
@@ -64,7 +65,7 @@ def test_the_cluster_grows_along_the_floor_not_through_walls(tmp_path):
 
 def test_the_cluster_keeps_out_from_under_furniture():
     lab = load_world("lab")                           # the table (1.3..2.5 x 3.5..4.2) would hide markers
-    for x, y, _ in EntranceCluster(lab, RADIUS, HEIGHT, GAP).poses(33):
+    for x, y, _ in EntranceCluster(lab, RADIUS, HEIGHT, GAP).poses(25):
         assert not (1.3 - RADIUS < x < 2.5 + RADIUS and 3.5 - RADIUS < y < 4.2 + RADIUS)
 
 

@@ -125,7 +125,7 @@ def test_a_team_deployed_from_the_entrance_needs_no_start_poses_up_to_the_marker
                                          rf"most {MAX_ROBOTS} robots"):
         check_mission(MissionConfig(world="hall", robots=MAX_ROBOTS + 1).with_deploy("entrance"))
     with pytest.raises(ValueError, match=r"robots = 15 do not fit at world 'box''s entrance: .*box.toml: the entrance "
-                                         r"at \(1.25, 0.35\) holds 14 robot\(s\) 0.56 m apart, not 15"):
+                                         r"at \(0.45, 0.4\) holds 6 robot\(s\) 0.56 m apart, not 15"):
         check_mission(MissionConfig(world="box", robots=15).with_deploy("entrance"))
 
 

@@ -1,0 +1,33 @@
+"""Missions deployed from a world's entrance: the team starts in one cluster and leaves it robot by robot."""
+import math
+
+import numpy as np
+import pytest
+
+from labsim.mission.config import DeployConfig, MissionConfig
+from labsim.mission.runner import MissionRunner
+
+
+@pytest.mark.slow   # a short ray-cast mission (about 10 s)
+def test_an_entrance_mission_starts_the_team_together_and_sends_it_off_one_by_one():
+    cfg = MissionConfig(world="lab", robots=3, sensor="raycast", max_time_s=40.0, deploy=DeployConfig(mode="entrance"))
+    result = MissionRunner(cfg).run()
+    starts = np.array([log.path[0][1:3] for log in result.logs])
+    first = [log.viewpoints[0][0] for log in result.logs]
+    entrance = (0.9, 0.45)
+    assert all(math.hypot(x - entrance[0], y - entrance[1]) < 1.2 for x, y in starts)
+    gaps = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))[np.triu_indices(3, 1)]
+    assert gaps.min() >= 0.56 - 1e-9
+    # robot k acquires its first batch from k * interval_s on and chooses its first view after it
+    assert [round(t - k * cfg.deploy.interval_s, 6) for k, t in enumerate(first)] == [cfg.acquisition_time_s] * 3
+    assert result.logs[2].path[1][0] >= 2 * cfg.deploy.interval_s    # the robot at the door stood until its turn
+
+
+@pytest.mark.slow   # 8 robots on the 160 m2 floor: the ground truth and a minute of mission (a minute or two)
+def test_eight_robots_enter_the_floor_and_explore_it():
+    cfg = MissionConfig(world="floor", robots=8, sensor="raycast", max_time_s=50.0,
+                        deploy=DeployConfig(mode="entrance"))
+    summary = MissionRunner(cfg).run().summary
+    assert summary["stop_reason"] == "time_limit" and summary["world"] == "floor"
+    assert all(n >= 1 for n in summary["acquisitions"].values())    # the last leaves at 42 s and acquires
+    assert summary["final_entropy_fraction"] < 1.0
