@@ -29,7 +29,7 @@ _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, -1), (-1, 1))
 
 
 class EntranceCluster:
-    """Start poses for any team size at ``spec.entrance``.
+    """Start poses at ``spec.entrance`` for any team size the floor there holds.
 
     Parameters
     ----------
@@ -37,7 +37,7 @@ class EntranceCluster:
     radius_m, height_m : float
         The robot's footprint radius and height (m).
     gap_m : float
-        Free space between the bodies of neighbouring robots (m).
+        Free space between the bodies of neighbouring robots, and between a body and any solid (m).
     """
 
     def __init__(self, spec: WorldSpec, radius_m: float, height_m: float, gap_m: float):
@@ -97,7 +97,7 @@ class EntranceCluster:
         return [at[k] for _, _, k in sorted(found)[:n]]
 
     def _free(self, points: np.ndarray) -> np.ndarray:
-        """Which floor points ``(m, 2)`` a body stands on clear of every solid, with nothing overhead."""
+        """Which floor points ``(m, 2)`` a body stands on the gap clear of every solid, with nothing overhead."""
         r = self.radius_m
         over = np.all((self._overhead[None, :, 0] <= points[:, None] + r)
                       & (self._overhead[None, :, 1] >= points[:, None] - r), axis=2).any(axis=1)

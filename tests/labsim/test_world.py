@@ -53,7 +53,7 @@ def test_shipped_worlds_are_listed():
     assert {"lab", "storeroom", "tworooms"} <= set(list_worlds())
 
 
-@pytest.mark.parametrize("name", ["lab", "storeroom", "tworooms"])
+@pytest.mark.parametrize("name", ["lab", "storeroom", "tworooms", "floor"])
 def test_world_loads_with_starts_and_textured_surfaces(name):
     spec = load_world(name)
     assert spec.name == name and spec.path.is_file()
