@@ -153,7 +153,14 @@ def utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     return _utility_reduction(rebuilt(ctx, whole_map=True))
 
 
-def _utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
+@register_strategy("utility-reduction-uncoordinated", team_aware=False)
+def utility_reduction_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``utility-reduction``'s twin: the same targets and utility with no reduction by the
+    teammates' announced targets."""
+    return _utility_reduction(rebuilt(ctx, whole_map=True), coordinate=False)
+
+
+def _utility_reduction(ctx: SelectionContext, coordinate: bool = True) -> Viewpoint | None:
     targets = frontier_targets(ctx)
     if len(targets.which) == 0:
         return None
@@ -163,7 +170,7 @@ def _utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     worth = info > 0
     if not worth.any():
         return None
-    reduced = info - coverage_reduction(ctx.candidates.centres[targets.which], ctx.teammates)
+    reduced = info - coverage_reduction(ctx.candidates.centres[targets.which], ctx.teammates if coordinate else ())
     cost = cost_factor(targets.distance, ctx.r)
     value = np.where(worth, reduced - ctx.params.utility_cost_beta * cost, -np.inf)
     k = int(np.argmax(value))
@@ -231,6 +238,13 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     reachability, the least share, N_Γ(x, r) then all Γ).
     """
     return _near_then_anywhere(ctx, _scan_gain)
+
+
+@register_strategy("information-gain-uncoordinated", team_aware=False)
+def information_gain_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``information-gain`` without its coordination (λ_g = η = 1, the teammates' announced views
+    ignored, their bodies still obstacles)."""
+    return _near_then_anywhere(ctx, _scan_gain, coordinate=False)
 
 
 @register_strategy("information-rate")

@@ -53,3 +53,10 @@ def partitioned(ctx: SelectionContext) -> Viewpoint | None:
         return eq33_choice(ctx, coordinate=False)
     vp = eq33_choice(ctx, coordinate=False, within=own_part(ctx))
     return vp if vp is not None else eq33_choice(ctx, coordinate=False)
+
+
+@register_strategy("partitioned-uncoordinated", team_aware=False, eq33=True)
+def partitioned_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``partitioned``'s twin: without the teammates' viewpoints the robot's part is the whole floor,
+    which is ``uncoordinated``."""
+    return eq33_choice(ctx, coordinate=False)

@@ -172,6 +172,21 @@ def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     return eq33_choice(ctx, coordinate=False)
 
 
+@register_strategy("coordinated-drop-uncoordinated", team_aware=False, eq33=True)
+def coordinated_drop_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``coordinated-drop``'s twin: its λ is all that differs from ``coordinated``, so without the
+    teammates' views it is ``uncoordinated``."""
+    return eq33_choice(ctx, coordinate=False)
+
+
+@register_strategy("coordinated-occlusion-aware-uncoordinated", team_aware=False, eq33=True)
+def coordinated_occlusion_aware_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``coordinated-occlusion-aware``'s twin: the occlusion-aware views Z_i without λ and η."""
+    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))
+    seen.path_field = ctx.path_field       # the same floor: planned once
+    return eq33_choice(seen, coordinate=False)
+
+
 def eq33_choice(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | None = None,
                 within: np.ndarray | None = None) -> Viewpoint | None:
     """Eq. (33) over N_Γ(x, r), or over the candidates ``within`` (bool) of it, or None when no candidate
