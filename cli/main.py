@@ -97,10 +97,12 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     time), which --resume DIR continues from. Ctrl-C stops the mission between
     two cycles, still writes the outputs whole, and exits with 130.
     """
+    from cli.progress import MissionProgress, closing_lines
+
     installed = click.get_current_context().find_object(_CtrlC)
-    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c:
-        result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
-                                   quiet, record_name, resume_dir, trace)
+    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c, MissionProgress(quiet) as progress:
+        result, out_dir = _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time,
+                                   out_dir, record_name, resume_dir, trace)
     s = result.summary
     resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
         if s["resumed_from_s"] else ""
@@ -110,13 +112,14 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     acc = s["accuracy"]
     click.echo(f"observed {100 * acc['observed_share']:.1f}% of the volume; occupied precision "
                f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
-    click.echo(f"outputs in {out_dir}")
+    for line in closing_lines(out_dir, record_name):
+        click.echo(line)
     if ctrl_c.seen or s["stop_reason"] == "interrupted":
         click.echo("interrupted (Ctrl-C)", err=True)
         raise click.exceptions.Exit(130)
 
 
-def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
+def _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, record_name,
              resume_dir, trace):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.config import MissionConfig, load_config
@@ -151,10 +154,11 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
             recorder = _recorder(out_dir, record_name) if record_name else None
             runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir, trace=trace)
         ctrl_c.watch(runner)
+        progress.aim(cfg.stop_entropy_fraction, cfg.max_time_s)
+        runner.progress, runner.on_loaded = progress, progress.on_loaded
         try:
-            with _Progress(cfg.max_time_s, quiet) as progress:
-                runner.progress = progress
-                result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+            result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+            progress.writing()
             write_outputs(result, out_dir, runner.spec.bounds)
         except BaseException:
             if recorder:
@@ -499,43 +503,3 @@ def _fresh_dir(base: Path) -> Path:
 
 def _pct(x):
     return "n/a" if x is None else f"{100 * x:.1f}%"
-
-
-class _Progress:
-    """Progress over simulated time with the team map's entropy fraction: a bar on a terminal,
-    a line per tenth of the time limit otherwise (logs stay short)."""
-
-    def __init__(self, max_time_s: float, quiet: bool):
-        self.max_time_s = max_time_s
-        stream = sys.stderr
-        self.tty = stream.isatty()
-        self.bar = None
-        if not quiet and self.tty:
-            self.bar = click.progressbar(length=int(max_time_s), label="mission", width=30, show_percent=False,
-                                         show_eta=False, file=stream)
-        self.quiet = quiet
-        self.done = 0
-        self.next_line = 0.0
-
-    def __enter__(self):
-        if self.bar:
-            self.bar.__enter__()
-        return self
-
-    def __call__(self, time_s: float, fraction: float):
-        label = f"t = {time_s:6.0f} s  H/H0 = {fraction:.3f}"
-        if self.bar:
-            self.bar.label = label
-            step = int(min(time_s, self.bar.length)) - self.done
-            if step > 0:
-                self.bar.update(step)
-                self.done += step
-            else:
-                self.bar.render_progress()
-        elif not self.quiet and time_s >= self.next_line:
-            click.echo(label, err=True)
-            self.next_line += self.max_time_s / 10
-
-    def __exit__(self, *exc):
-        if self.bar:
-            self.bar.__exit__(*exc)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.frames import as_rigid_transform
 from entromap.stereo import StereoRig

@@ -17,7 +17,7 @@ from typing import Sequence
 
 import cv2
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.validate import integer, non_negative, number, one_of
 from labsim.camera import projection_matrix, tiny_renderer_intrinsics, view_matrix

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.frames import as_rigid_transform
 from entromap.validate import integer, non_negative, positive

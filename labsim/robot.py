@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.body import RobotBody
 from entromap.geometry import distance_to_segment

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.validate import non_negative
 from labsim.robot import MAX_ROBOTS, SCOUT_URDF, Robot, RobotParams, scout_footprint

@@ -11,7 +11,7 @@ PyBullet in one ``rayTestBatch`` call.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.validate import non_negative
 

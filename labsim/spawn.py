@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pybullet as p
+from labsim.bullet import p
 
 from labsim.meshes import box_mesh, cylinder_mesh
 from labsim.world import ObjectSpec, WorldSpec

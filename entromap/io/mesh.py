@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-from matplotlib import colormaps
 
 from entromap.validate import number, one_of
 
@@ -25,6 +24,8 @@ def occupied_voxels(m, threshold: float, color_by: str):
 
 def voxel_colors(m, color_by: str) -> np.ndarray:
     """RGB colours (K, 3) in [0, 1] of every stored voxel, in key order: E[C] (viridis) or H / log2 b (magma)."""
+    from matplotlib import colormaps        # matplotlib is slow to import: only colouring needs it
+
     one_of("color_by", color_by, COLOR_BY)
     if color_by == "coverage":
         values, cmap = m.observed_coverage(), "viridis"

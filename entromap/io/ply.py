@@ -4,8 +4,6 @@ from __future__ import annotations
 import os
 from typing import TYPE_CHECKING
 
-import open3d as o3d
-
 from entromap.io.atomic import atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
 
@@ -22,6 +20,8 @@ def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float = 0.5, colo
     A map with no such voxel is a valid map: it gets a valid PLY with no vertices
     (Open3D refuses to write one, so its header is written here, in Open3D's layout).
     """
+    import open3d as o3d       # most of a second to import: loaded by the writers alone
+
     centres, colors = occupied_voxels(m, threshold, color_by)
     with atomic_path(path, suffix=".ply") as tmp:
         if len(centres) == 0:

@@ -27,8 +27,9 @@ MAX_VOXELS = 2_000_000
 """Most occupied voxels the page embeds (32 bytes of base64 each)."""
 
 
-def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", out=None) -> Path:
-    """Write ``run_dir/report.html`` (or ``out``) from a mission's output folder; returns its path."""
+def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", out=None, name=None) -> Path:
+    """Write ``run_dir/report.html`` (or ``out``) from a mission's output folder, titled ``name``
+    (the folder's name by default); returns its path."""
     d = Path(run_dir)
     if not d.is_dir():
         raise ValueError(f"{d} is not a mission output folder (not a folder)")
@@ -39,7 +40,7 @@ def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", ou
     if len(centres) > MAX_VOXELS:
         raise ValueError(f"{d / 'map.npz'}: {len(centres)} occupied voxels are more than the report embeds "
                          f"({MAX_VOXELS}); raise the threshold")
-    page = _page(d.name, summary, pictures, m.voxel_size, centres, colors, threshold, color_by)
+    page = _page(name or d.name, summary, pictures, m.voxel_size, centres, colors, threshold, color_by)
     target = Path(out) if out is not None else d / "report.html"
     with atomic_path(target, suffix=".html") as tmp:
         tmp.write_text(page, encoding="utf-8")

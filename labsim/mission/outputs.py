@@ -14,10 +14,11 @@ import entromap.io
 from entromap.explore.trace import SELECTION_COLUMNS
 from entromap.io.atomic import clean_stale, current_umask, staging_prefix
 from labsim.mission.checkpoint import CHECKPOINT
+from labsim.mission.html_report import write_report
 from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
-                "entropy.png", "mission.png")
+                "entropy.png", "mission.png", "report.html")
 """The files every mission leaves (besides ``robot<i>_map.npz``): what tools reading a run may rely on."""
 SELECTIONS = "selections.csv"
 """Written too when the mission was traced (``MissionRunner(trace=True)``, ``entromap mission --trace``)."""
@@ -59,7 +60,7 @@ def write_outputs(result, out_dir, world_bounds) -> Path:
     stage = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
     aside = None
     try:
-        _write_all(result, stage, world_bounds)
+        _write_all(result, stage, world_bounds, out.name)
         os.chmod(stage, 0o777 & ~current_umask())
         if out.exists() and any(out.iterdir()):
             aside = out.parent / f"{staging_prefix(out)}checkpoint"
@@ -77,7 +78,7 @@ def write_outputs(result, out_dir, world_bounds) -> Path:
     return out
 
 
-def _write_all(result, d: Path, world_bounds) -> None:
+def _write_all(result, d: Path, world_bounds, name: str) -> None:
     cfg = result.config
     (d / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
     with open(d / "entropy.csv", "w", newline="") as fh:
@@ -96,5 +97,8 @@ def _write_all(result, d: Path, world_bounds) -> None:
     for i, m in enumerate(result.robot_maps):
         m.save(d / f"robot{i}_map.npz")
     entropy_plot(result.entropy_rows, cfg.robots, d / "entropy.png",
-                 title=f"{cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor}, seed {cfg.seed}")
-    mission_plot(result.snapshots, world_bounds, d / "mission.png", result.footprint)
+                 title=f"{cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor}, seed {cfg.seed}",
+                 stop_fraction=cfg.stop_entropy_fraction)
+    mission_plot(result.snapshots, world_bounds, d / "mission.png", result.footprint,
+                 title=f"{name}: {cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor} sensor, seed {cfg.seed}")
+    write_report(d, name=name)

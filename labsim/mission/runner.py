@@ -127,17 +127,20 @@ class _Run:
 
 
 class MissionRunner:
-    """Runs one mission; ``progress(time_s, entropy_fraction)`` is called after every cycle, and
-    ``observer.on_cycle(view)`` (a :class:`labsim.mission.record.MissionView`) too, then
+    """Runs one mission; ``on_loaded(time_s)`` is called once the world is loaded and the robots stand
+    at their starts (or where the checkpoint left them), ``progress(time_s, entropy_fraction)`` after
+    every cycle, and ``observer.on_cycle(view)`` (a :class:`labsim.mission.record.MissionView`) too, then
     ``observer.on_end(result)`` once the mission has stopped (see :mod:`labsim.mission.record`).
     With ``out_dir``, the mission writes ``out_dir/checkpoint.npz`` every ``checkpoint_interval_s``
     of simulated time (:mod:`labsim.mission.checkpoint`); :meth:`resume` continues from it.
     With ``trace``, the result lists every viewpoint selection (``selections``; a resumed mission
     traces as its checkpoint did)."""
 
-    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None, trace: bool = False):
+    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None, trace: bool = False,
+                 on_loaded=None):
         self.config = config
         self.progress = progress
+        self.on_loaded = on_loaded
         self.observer = observer
         self.out_dir = None if out_dir is None else Path(out_dir)
         self.spec = check_mission(config)
@@ -177,6 +180,8 @@ class MissionRunner:
                 next_checkpoint = self._resume["next_checkpoint_s"]
                 wall0 -= self._resume["wall_s"]       # wall_time_s counts the time before the checkpoint too
             heapq.heapify(events)
+            if self.on_loaded:
+                self.on_loaded(events[0][0] if events else 0.0)
             if interval:
                 self.out_dir.mkdir(exist_ok=True)
             self.master.start()

@@ -1,7 +1,7 @@
 """Rendered stereo camera and ray-cast range camera in small PyBullet scenes built here."""
 import cv2
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 import pytest
 
 from entromap.pose import Pose

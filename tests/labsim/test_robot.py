@@ -2,7 +2,7 @@
 import math
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 import pytest
 
 from labsim.robot import MAX_ROBOTS, RobotParams, marker_colors, scout_footprint

@@ -4,7 +4,7 @@ import textwrap
 
 import cv2
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 import pytest
 import tomli_w
 
