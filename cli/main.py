@@ -30,6 +30,11 @@ class _LibraryChoice(click.Choice):
         module, name = self._source
         return tuple(getattr(importlib.import_module(module), name))
 
+    def get_invalid_choice_message(self, value, ctx) -> str:
+        from entromap.validate import did_you_mean
+
+        return f"{value!r}{did_you_mean(value, self.choices)} is not one of {', '.join(self.choices)}."
+
 
 SENSOR_CHOICE = _LibraryChoice("labsim.mission.config", "SENSORS")
 STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
@@ -253,6 +258,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     import os
 
     from entromap.explore.selection import STRATEGIES
+    from entromap.validate import did_you_mean
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
     from labsim.experiments.sweep import plan, run_sweep
     from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
@@ -267,7 +273,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
         names = [DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)]
     else:
         names = [s.strip() for s in strategies.split(",") if s.strip()]
-    unknown = [s for s in names if s not in STRATEGIES]
+    unknown = [s + did_you_mean(s, STRATEGIES) for s in names if s not in STRATEGIES]
     if unknown or not names:
         raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
                                  f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")

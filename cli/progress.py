@@ -86,7 +86,7 @@ class MissionProgress:
         """The mission has stopped; its outputs are being written."""
         self._enter_phase(WRITING)
         if self.live:
-            self.live.update(self.task, status="")
+            self.live.reset(self.task, total=None, description=WRITING, status="")
 
     def __exit__(self, *exc):
         if self.live:

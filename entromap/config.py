@@ -1,8 +1,9 @@
 """Dataclass configuration read from TOML-like dicts and dumped back whole.
 
-``from_dict(cls, data, where)`` builds a (nested) dataclass from a mapping,
-naming the offending key in a ValueError for unknown keys or values of the
-wrong type; ``to_dict(obj)`` is its inverse, ready for ``tomli_w``.
+``from_dict(cls, data, where)`` builds a (nested) dataclass from a mapping: a
+ValueError lists every unknown key of the whole tree at once (each with the
+closest known one, if any), or names the key whose value has the wrong type;
+``to_dict(obj)`` is its inverse, ready for ``tomli_w``.
 """
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ import types
 import typing
 
 import numpy as np
+
+from entromap.validate import did_you_mean
 
 
 def to_dict(obj) -> dict:
@@ -33,13 +36,52 @@ def to_dict(obj) -> dict:
 
 def from_dict(cls, data, where: str):
     """Build dataclass ``cls`` from ``data``; ``where`` names the source in errors (file and table)."""
+    unknown = unknown_keys(cls, data)
+    if unknown:
+        raise ValueError(f"{where}: unknown key{'s' if len(unknown) > 1 else ''} {'; '.join(unknown)}")
+    return _build(cls, data, where)
+
+
+def unknown_keys(cls, data, prefix: str = "") -> list[str]:
+    """Every key of ``data`` and its nested tables that dataclass ``cls`` has no field for, as
+    ``"table.key"`` with the closest field's name, or the table's fields where none is close."""
+    if not isinstance(data, dict):
+        return []
+    hints = typing.get_type_hints(cls)
+    fields = _fields(cls)
+    out = []
+    for key, value in data.items():
+        if key not in fields:
+            table = prefix.rstrip(".") or "the top table"
+            hint = did_you_mean(key, fields) or f" ({table} has {', '.join(sorted(fields))})"
+            out.append(f"{prefix}{key}{hint}")
+            continue
+        tp = _unwrap(hints[key])
+        if dataclasses.is_dataclass(tp):
+            out += unknown_keys(tp, value, f"{prefix}{key}.")
+        elif typing.get_origin(tp) in (list, tuple) and isinstance(value, list):
+            item = _unwrap((typing.get_args(tp) or (typing.Any,))[0])
+            if dataclasses.is_dataclass(item):
+                for i, v in enumerate(value):
+                    out += unknown_keys(item, v, f"{prefix}{key}[{i}].")
+    return out
+
+
+def _fields(cls) -> dict:
+    return {f.name: f for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")}
+
+
+def _unwrap(tp):
+    """``X`` of ``X | None``."""
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):
+        return next(a for a in typing.get_args(tp) if a is not type(None))
+    return tp
+
+
+def _build(cls, data, where: str):
     if not isinstance(data, dict):
         raise ValueError(f"{where}: expected a table, got {type(data).__name__}")
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")}
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(fields))})")
     kwargs = {name: _convert(hints[name], value, f"{where}.{name}") for name, value in data.items()}
     try:
         return cls(**kwargs)
@@ -55,7 +97,7 @@ def _convert(tp, value, where):
             return None
         return _convert(args[0], value, where)
     if dataclasses.is_dataclass(tp):
-        return from_dict(tp, value, where)
+        return _build(tp, value, where)
     if origin in (list, tuple):
         (item,) = typing.get_args(tp)[:1] or (typing.Any,)
         if not isinstance(value, list):

@@ -5,6 +5,7 @@ so every dataclass's ``__post_init__`` reads as a list of one-line rules.
 """
 from __future__ import annotations
 
+import difflib
 import math
 
 import numpy as np
@@ -47,10 +48,21 @@ def integer(where: str, val, lo: int | None = None, hi: int | None = None) -> in
     return int(val)
 
 
-def one_of(where: str, val, choices: tuple) -> None:
-    """One of the names in ``choices`` (a module's tuple of the allowed values)."""
+def one_of(where: str, val, choices) -> None:
+    """One of the names in ``choices`` (a module's tuple of the allowed values, or a registry)."""
     if not isinstance(val, str) or val not in choices:
-        raise ValueError(f"{where} must be one of {', '.join(choices)}, got {val!r}")
+        raise ValueError(f"{where} must be one of {', '.join(choices)}, got {val!r}{did_you_mean(val, choices)}")
+
+
+def did_you_mean(word, names) -> str:
+    """``" (did you mean 'x'?)"`` naming the closest of ``names`` to a mistyped ``word``, or ``""``
+    when none is close (difflib's ratio of at least 0.6)."""
+    if not isinstance(word, str):
+        return ""
+    close = difflib.get_close_matches(word, list(names), n=2)
+    if not close:
+        return ""
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)"
 
 
 def flag(where: str, val) -> None:

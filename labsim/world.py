@@ -61,7 +61,7 @@ from pathlib import Path
 
 import numpy as np
 
-from entromap.validate import is_real
+from entromap.validate import did_you_mean, is_real
 from labsim.assets import WORLD_DIR, list_worlds, resolve_reference
 from labsim.clearance import ClearanceMap
 from labsim.groundtruth import GroundTruth, compute_ground_truth
@@ -202,7 +202,8 @@ def load_world(name_or_path: str | os.PathLike, robot_radius: float | None = Non
     if path.suffix != ".toml" and not path.is_file():
         path = WORLD_DIR / f"{name_or_path}.toml"
         if not path.is_file():
-            raise ValueError(f"unknown world {name_or_path!r}; shipped worlds: {list_worlds()}")
+            raise ValueError(f"unknown world {name_or_path!r}{did_you_mean(str(name_or_path), list_worlds())}; "
+                             f"shipped worlds: {list_worlds()}")
     if not path.is_file():
         raise ValueError(f"{path}: world file does not exist")
     if robot_radius is None or robot_height is None:
@@ -265,7 +266,8 @@ class _Parser:
             self.fail(where, f"must be a table, got {table!r}")
         unknown = sorted(set(table) - allowed)
         if unknown:
-            self.fail(where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+            self.fail(where, f"unknown key(s) {', '.join(k + did_you_mean(k, allowed) for k in unknown)}; "
+                             f"allowed: {sorted(allowed)}")
 
     def number(self, value, where: str) -> float:
         if not is_real(value):

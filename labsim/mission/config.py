@@ -12,7 +12,7 @@ from entromap.explore import ExploreParams
 from entromap.explore.selection import STRATEGIES
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
-from entromap.validate import integer, non_negative, number, one_of, positive
+from entromap.validate import did_you_mean, integer, non_negative, number, one_of, positive
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.robot import RobotParams
 
@@ -117,7 +117,8 @@ class MissionConfig:
     def __post_init__(self):
         integer("robots", self.robots, 1)
         if self.strategy not in STRATEGIES:
-            raise ValueError(f"unknown strategy {self.strategy!r} (known: {', '.join(sorted(STRATEGIES))})")
+            raise ValueError(f"unknown strategy {self.strategy!r}{did_you_mean(self.strategy, STRATEGIES)} "
+                             f"(known: {', '.join(sorted(STRATEGIES))})")
         one_of("sensor", self.sensor, SENSORS)
         integer("seed", self.seed, 0)
         for name in ("max_time_s", "voxel_size_m", "acquisition_time_s"):

@@ -105,6 +105,18 @@ def test_bad_mission_options_fail_without_output(tmp_path, args, message):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("args, message", [
+    (["mission", "--strategy", "coordinatd"], "'coordinatd' (did you mean 'coordinated'"),
+    (["mission", "--sensor", "raycats"], "'raycats' (did you mean 'raycast'?)"),
+    (["mission", "--robts", "2"], "Did you mean"),          # click's own, for options
+    (["export", "--color-by", "entrpy", "m.npz", "o.ply"], "(did you mean 'entropy'?)"),
+    (["compare", "--strategies", "coordinated,uncordinated"], "uncordinated (did you mean 'uncoordinated'"),
+])
+def test_mistyped_names_get_the_closest_one(tmp_path, args, message):
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 2 and message in result.output, result.output
+
+
 def test_bad_config_file_and_busy_out_dir(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("robots = 'two'\n")

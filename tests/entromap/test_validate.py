@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from entromap.validate import flag, integer, non_negative, number, one_of, positive
+from entromap.validate import did_you_mean, flag, integer, non_negative, number, one_of, positive
 
 
 @pytest.mark.parametrize("check, val, message", [
@@ -19,12 +19,20 @@ from entromap.validate import flag, integer, non_negative, number, one_of, posit
     (lambda v: integer("A.n", v, 1), 2.0, "A.n must be an integer >= 1, got 2.0"),
     (lambda v: one_of("A.mode", v, ("truth", "ceiling")), "sky", "A.mode must be one of truth, ceiling, got 'sky'"),
     (lambda v: one_of("A.mode", v, ("truth", "ceiling")), None, "A.mode must be one of truth, ceiling, got None"),
+    (lambda v: one_of("A.mode", v, ("truth", "ceiling")), "ceilng",
+     "A.mode must be one of truth, ceiling, got 'ceilng' (did you mean 'ceiling'?)"),
     (lambda v: flag("A.on", v), 1, "A.on must be a bool, got 1"),
 ])
 def test_bad_values_are_named_with_the_rule(check, val, message):
     with pytest.raises(ValueError) as err:
         check(val)
     assert str(err.value) == message
+
+
+def test_did_you_mean_names_only_close_names():
+    assert did_you_mean("robts", ["robots", "seed", "bins"]) == " (did you mean 'robots'?)"
+    assert did_you_mean("xyz", ["robots", "seed"]) == ""
+    assert did_you_mean(3, ["robots"]) == ""
 
 
 @pytest.mark.parametrize("check, val", [

@@ -23,7 +23,7 @@ def test_nested_sections_and_faults_load(tmp_path):
 @pytest.mark.parametrize("text, message", [
     ("robts = 2\n", "unknown key"),
     ("robots = 'two'\n", "expected an integer"),
-    ("[channel]\nloss = 0.3\n", "channel: unknown key"),
+    ("[channel]\nloss = 0.3\n", "unknown key channel.loss"),
     ("[channel]\nloss_rate = 1.5\n", "loss_rate"),
     ("strategy = 'random'\n", "unknown strategy"),
     ("sensor = 'lidar'\n", "sensor must be one of"),
@@ -37,6 +37,27 @@ def test_bad_config_names_file_and_problem(tmp_path, text, message):
         load_config(path)
     assert "bad.toml" in str(info.value) or "fault" in str(info.value) or "strategy" in str(info.value) \
         or "sensor" in str(info.value)
+
+
+def test_every_bad_key_of_a_file_in_one_message_with_the_closest_names(tmp_path):
+    path = tmp_path / "typos.toml"
+    path.write_text("robtos = 3\nzzzz = 1\n[explore]\nkapa = 2.0\n[agent]\nmax_rang_m = 3.0\n"
+                    "[[faults]]\nrobot = 0\nfail_at = 10.0\n")
+    with pytest.raises(ValueError) as info:
+        load_config(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: unknown keys ")
+    for part in ("robtos (did you mean 'robots'", "explore.kapa (did you mean 'kappa'?)",
+                 "agent.max_rang_m (did you mean 'max_range_m'?)", "faults[0].fail_at (did you mean 'fail_at_s'?)",
+                 "zzzz (the top table has acquire_clearance_m, "):
+        assert part in message, message
+
+
+def test_a_mistyped_strategy_or_sensor_names_the_closest():
+    with pytest.raises(ValueError, match=r"unknown strategy 'coordinatd' \(did you mean 'coordinated'"):
+        MissionConfig(strategy="coordinatd")
+    with pytest.raises(ValueError, match=r"got 'raycats' \(did you mean 'raycast'\?\)"):
+        MissionConfig(sensor="raycats")
 
 
 def test_missing_config_file(tmp_path):

@@ -187,9 +187,11 @@ def test_textures_are_deterministic_high_contrast_and_shipped():
 
 BAD_CASES = {
     "malformed": (lambda t: t + "\nbounds = [", "malformed TOML"),
-    "unknown top key": (lambda t: "gravity = 9.8\n" + t, r"top level: unknown key\(s\) \['gravity'\]"),
+    "unknown top key": (lambda t: "gravity = 9.8\n" + t, r"top level: unknown key\(s\) gravity;"),
     "unknown object key": (lambda t: t.replace('name = "crate"', 'name = "crate"\nmass = 3.0'),
-                           r"objects\[0\] \(crate\): unknown key\(s\) \['mass'\]"),
+                           r"objects\[0\] \(crate\): unknown key\(s\) mass;"),
+    "mistyped object key": (lambda t: t.replace('name = "crate"', 'name = "crate"\ncolour = [1, 0, 0]'),
+                            r"unknown key\(s\) colour \(did you mean 'color'\?\)"),
     "unknown type": (lambda t: t.replace('type = "box"', 'type = "cone"'), r"objects\[0\].type: must be one of"),
     "size not numbers": (lambda t: t.replace("size = [0.4, 0.4, 0.4]", 'size = "big"'),
                          r"objects\[0\] \(crate\).size: must be a list of 3 numbers"),
@@ -252,6 +254,8 @@ def test_malformed_urdf_is_rejected(tmp_path):
 def test_unknown_world_name_lists_the_shipped_ones():
     with pytest.raises(ValueError, match=r"unknown world 'atlantis'.*'lab'"):
         load_world("atlantis")
+    with pytest.raises(ValueError, match=r"unknown world 'offcies' \(did you mean 'offices'\?\)"):
+        load_world("offcies")
 
 
 # -- world files cannot steer outputs or reads outside their folder ------------------------------------------

@@ -1,0 +1,66 @@
+"""The mission command's progress: phases, a bar towards the nearer stop, closing lines, no banner."""
+import io
+import subprocess
+import sys
+
+import pytest
+
+from cli.progress import COMPILING, LOADING, WRITING, MissionProgress, closing_lines, completion
+
+
+@pytest.mark.parametrize("time_s, fraction, expected", [
+    (0.0, 1.0, (0.0, "entropy")),
+    (100.0, 0.75, (0.5, "entropy")),          # half-way from 1 to 0.5, far from the 3 600 s limit
+    (2700.0, 0.9, (0.75, "time")),            # the limit is nearer than the entropy stop
+    (4000.0, 0.4, (1.0, "entropy")),          # past both: a full bar
+])
+def test_the_bar_shows_the_nearer_stop(time_s, fraction, expected):
+    done, nearer = completion(time_s, fraction, stop_fraction=0.5, max_time_s=3600.0)
+    assert (pytest.approx(done), nearer) == expected
+
+
+class _Log(io.StringIO):
+    def isatty(self):
+        return False
+
+
+def test_off_a_terminal_a_line_per_phase_and_per_tenth():
+    log = _Log()
+    with MissionProgress(stream=log) as progress:
+        progress.aim(0.5, 3600.0)
+        progress.on_loaded(0.0)
+        for k in range(1, 101):                  # H/H0 from 1 down to 0.5 in 100 cycles
+            progress(float(k), 1.0 - 0.005 * k)
+        progress.writing()
+    lines = log.getvalue().splitlines()
+    assert [LOADING in lines[0], COMPILING in lines[1], WRITING in lines[-1]] == [True, True, True]
+    shares = [int(line.split("]")[1].split("%")[0]) for line in lines[2:-1]]
+    assert len(shares) == 10 and all(10 * k <= s <= 10 * k + 1 for k, s in enumerate(shares, 1)), lines
+    assert "H/H0 0.500 → 0.5" in lines[-2]
+
+
+def test_quiet_prints_nothing():
+    log = _Log()
+    with MissionProgress(quiet=True, stream=log) as progress:
+        progress.on_loaded(0.0)
+        progress(10.0, 0.9)
+        progress.writing()
+    assert log.getvalue() == ""
+
+
+def test_closing_lines_name_the_outputs_and_the_next_commands():
+    text = "\n".join(closing_lines("runs/box", record_name="m.rrd"))
+    for part in ("runs/box/:", "report.html", "map.ply", "MeshLab", "entromap info runs/box/map.npz",
+                 "entromap export runs/box/map.npz runs/box/map.bt", "entromap view runs/box",
+                 "entromap mission --config runs/box/config.toml"):
+        assert part in text, part
+    assert "entromap view" not in "\n".join(closing_lines("runs/box"))
+
+
+def test_no_pybullet_banner_and_light_imports():
+    banner = subprocess.run([sys.executable, "-c", "import labsim.sim"], capture_output=True, text=True, check=True)
+    assert "pybullet build time" not in banner.stdout + banner.stderr
+    code = ("import sys, entromap.io, entromap; from entromap import VoxelMap; "
+            "print(sorted(m for m in ('open3d', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"        # `info` and reading a map start without them
