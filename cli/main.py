@@ -226,12 +226,17 @@ class _CtrlC:
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Base mission TOML for every run (strategy, robots and seed are set per run).")
 @click.option("--world", help=WORLD_HELP)
-@click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
-@click.option("--strategies", help="Comma-separated strategies.  [default: every registered one, as `mission "
-                                   "--help` lists them, the mission's default first]")
+@click.option("--robots", "robots", help="Comma-separated team sizes.  [default: 1,2; with --full 1,2,4]")
+@click.option("--strategies", help="Comma-separated strategies.  [default: the mission's default, its uncoordinated "
+                                   "twin, coordinated and uncoordinated; with --full every registered one, as "
+                                   "`mission --help` lists them, the mission's default first]")
 @click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
-@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
-              help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
+@click.option("--seeds", type=click.IntRange(min=1),
+              help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.  "
+                   "[default: 3; with --full 10]")
+@click.option("--full", is_flag=True, help="The full grid (every strategy, teams of 1, 2 and 4, 10 seeds: hours) "
+                                           "instead of the default one (minutes); --robots, --strategies and "
+                                           "--seeds still override it.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit per run, s.  [default: the config's]")
 @click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.5, show_default=True,
@@ -245,34 +250,36 @@ class _CtrlC:
                                       "again (failed ones are).")
 @click.option("--force", is_flag=True,
               help="Rerun the runs DIR/runs holds from other settings instead of refusing the folder.")
-def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir,
-            force):
-    """Compare strategies and team sizes over seeds: compare.csv, compare.json, a table and plots.
+def compare(config_path, world, robots, strategies, sensor, seeds, full, max_time, fraction, workers, ray_address,
+            out_dir, force):
+    """Compare strategies and team sizes over seeds: compare.csv, compare_table.csv, compare.json,
+    a table and plots.
 
     Every (strategy, team size, seed) mission runs once; each finished run is
     kept in DIR/runs, so an interrupted sweep resumes where it stopped. The
-    table gives means with 95% confidence intervals, and team mission time as
-    a percentage of one robot's beside the paper's 62.4% (coordinated) and
-    72.1% (uncoordinated).
+    number of runs and a rough duration are printed before the first starts.
+    The table gives means with 95% confidence intervals, and team mission time
+    as a percentage of one robot's, beside the paper's 62.4% (coordinated) and
+    72.1% (uncoordinated) for two robots in the lab, the paper's own setting;
+    compare_table.csv holds every metric per configuration.
     """
     import os
 
     from entromap.explore.selection import STRATEGIES
     from entromap.validate import did_you_mean
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
-    from labsim.experiments.sweep import plan, run_sweep
-    from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
+    from labsim.experiments.sweep import default_grid, estimate, plan, run_sweep
+    from labsim.mission.config import MissionConfig, load_config
 
+    grid = default_grid(full)
     try:
-        sizes = [int(x) for x in robots.split(",") if x.strip()]
+        sizes = list(grid.robots) if robots is None else [int(x) for x in robots.split(",") if x.strip()]
     except ValueError:
         raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
     if not sizes or min(sizes) < 1:
         raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
-    if strategies is None:      # the default first
-        names = [DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)]
-    else:
-        names = [s.strip() for s in strategies.split(",") if s.strip()]
+    seeds = grid.seeds if seeds is None else seeds
+    names = list(grid.strategies) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
     unknown = [s + did_you_mean(s, STRATEGIES) for s in names if s not in STRATEGIES]
     if unknown or not names:
         raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
@@ -289,7 +296,18 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
         raise click.ClickException(str(exc)) from None
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
     workers = workers or os.cpu_count() or 1
-    with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=sys.stderr) as bar:
+    try:
+        todo, wall_s, pace = estimate(runs, out_dir, 1 if ray_address else workers)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    click.echo(f"{len(runs)} runs: {len(names)} strategies x teams of {', '.join(map(str, sizes))} x {seeds} seeds "
+               f"in {base.world}, {base.sensor}; "
+               + (f"{todo} to run ({len(runs) - todo} already in {out_dir / 'runs'}), " if todo < len(runs) else "")
+               + (f"about {_duration(wall_s)} on {workers} workers, at {pace}" if todo and not ray_address else
+                  "on the Ray cluster" if todo else "nothing to run"), err=True)
+    if not full and robots is None and strategies is None:
+        click.echo(f"(the default grid; --full runs {default_grid(True).runs} runs, for hours)", err=True)
+    with click.progressbar(length=len(runs), label="runs", file=sys.stderr) as bar:
         def tick(key, record):
             bar.update(1)
             if record["status"] != "ok":
@@ -305,7 +323,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     rows = [flatten(r, fractions) for r in records]
     write_tables(rows, records, out_dir, fraction, fractions)
     write_plots(records, rows, out_dir, fractions, fraction)
-    click.echo(summary_table(rows, fraction, fractions))
+    click.echo(summary_table(rows, fraction))
     failed = sum(r["status"] != "ok" for r in records)
     click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
     if failed:
@@ -505,6 +523,15 @@ def _fresh_dir(base: Path) -> Path:
         k += 1
         out = base.with_name(f"{base.name}-{k}")
     return out
+
+
+def _duration(seconds: float) -> str:
+    """``40 s``, ``12 min``, ``3.5 h``: a rough duration as a reader says it."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def _pct(x):

@@ -22,12 +22,40 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from entromap.cores import shared_among
+from entromap.explore.selection import STRATEGIES
 from entromap.io.atomic import atomic_path
-from labsim.mission.config import MissionConfig, config_from_dict
+from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, config_from_dict
 from labsim.mission.preflight import check_mission
 
 PER_RUN = ("strategy", "robots", "seed")
 """The settings a sweep varies; every other one is the folder's."""
+RUN_WALL_S = {"raycast": 20.0, "stereo": 90.0}
+"""A run's typical wall time by sensor, s, for the estimate before a sweep whose folder holds no
+finished runs yet: lab ray-cast runs took 15-23 s each, two at a time on two cores
+(benchmarks/results/compare_lab_*.csv); a stereo run renders and matches images, several times that."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The (strategy, team size, seed) combinations a sweep runs."""
+
+    strategies: tuple[str, ...]
+    robots: tuple[int, ...]
+    seeds: int
+
+    @property
+    def runs(self) -> int:
+        return len(self.strategies) * len(self.robots) * self.seeds
+
+
+def default_grid(full: bool = False) -> Grid:
+    """The sweep of ``entromap compare`` given no grid: the mission's default strategy, its
+    uncoordinated twin and the paper's pair, teams of 1 and 2, 3 seeds (minutes); or with ``full``
+    every registered strategy (the default first), teams of 1, 2 and 4, 10 seeds."""
+    if full:
+        return Grid((DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)), (1, 2, 4), 10)
+    quick = (DEFAULT_STRATEGY, f"{DEFAULT_STRATEGY}-uncoordinated", "coordinated", "uncoordinated")
+    return Grid(tuple(s for s in dict.fromkeys(quick) if s in STRATEGIES), (1, 2), 3)
 
 
 @dataclass(frozen=True)
@@ -90,11 +118,7 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
     stored = _stored_records(store)
     if not force:
         _check_settings(out_dir, runs, stored)
-    done = {}
-    for key, cfg in runs:
-        rec = stored.get(f"{key.name}.json")
-        if rec is not None and rec["status"] == "ok" and rec["config_hash"] == config_hash(cfg):
-            done[key] = rec
+    done = _reusable(runs, stored)
     todo = [(k, c) for k, c in runs if k not in done]
     store.mkdir(parents=True, exist_ok=True)
 
@@ -122,6 +146,39 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
             raise
         pool.shutdown()
     return [done[key] for key, _ in runs]
+
+
+def estimate(runs, out_dir: Path, workers: int) -> tuple[int, float, str]:
+    """Before a sweep: how many of ``runs`` are still to run, roughly how long they take (wall s, on
+    ``workers`` side by side), and where that pace comes from: the finished runs of ``out_dir`` (same
+    team size first), or :data:`RUN_WALL_S`. Raises ValueError as :func:`run_sweep` does for a
+    damaged run file."""
+    stored = _stored_records(out_dir / "runs")
+    done = _reusable(runs, stored)
+    todo = [(k, c) for k, c in runs if k not in done]
+    walls = {}
+    for rec in stored.values():
+        wall = rec.get("summary", {}).get("wall_time_s") if rec["status"] == "ok" else None
+        if _is_number(wall):
+            walls.setdefault(rec["robots"], []).append(wall)
+    every = [w for ws in walls.values() for w in ws]
+    total = 0.0
+    for key, cfg in todo:
+        seen = walls.get(key.robots) or every
+        total += sum(seen) / len(seen) if seen else RUN_WALL_S.get(cfg["sensor"], max(RUN_WALL_S.values()))
+    source = f"the pace of the {len(every)} finished runs in {out_dir}" if every else \
+        "a typical run's pace (the bar's ETA then follows the actual one)"
+    return len(todo), total / max(1, min(workers, len(todo))), source
+
+
+def _reusable(runs, stored: dict) -> dict:
+    """The runs ``stored`` already holds a result of, made with the same configuration."""
+    done = {}
+    for key, cfg in runs:
+        rec = stored.get(f"{key.name}.json")
+        if rec is not None and rec["status"] == "ok" and rec["config_hash"] == config_hash(cfg):
+            done[key] = rec
+    return done
 
 
 def _stored_records(store: Path) -> dict[str, dict]:
