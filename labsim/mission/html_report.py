@@ -21,8 +21,21 @@ from entromap.map import VoxelMap
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PICTURES = (("entropy.png", "Map entropy against simulated time"),
             ("mission.png", "The map, the robots' paths, viewpoints and gazes at several instants"))
-HEADLINE = ("world", "robots", "strategy", "sensor", "seed", "stop_reason", "mission_time_s",
-            "initial_entropy_bits", "final_entropy_bits", "final_entropy_fraction", "wall_time_s")
+HEADLINE = (("world", "World", "{}"), ("robots", "Robots", "{}"), ("strategy", "Exploration strategy", "{}"),
+            ("sensor", "Range sensor", "{}"), ("seed", "Seed (start poses and noise)", "{}"),
+            ("stop_reason", "Why the mission stopped", "{}"), ("mission_time_s", "Mission time (simulated)", "{:,.0f} s"),
+            ("initial_entropy_bits", "Map entropy at the start", "{:,.0f} bits"),
+            ("final_entropy_bits", "Map entropy at the end", "{:,.0f} bits"),
+            ("final_entropy_fraction", "Entropy left, H / H0", "{:.1%}"),
+            ("accuracy.observed_share", "Volume observed", "{:.1%}"),
+            ("accuracy.occupied_precision", "Occupied voxels that are obstacles (precision)", "{:.1%}"),
+            ("accuracy.occupied_recall", "Obstacle voxels found (recall)", "{:.1%}"),
+            ("wall_time_s", "Computer time", "{:,.1f} s"))
+"""The summary figures a newcomer reads first: (summary.json key, dotted into tables; label; format)."""
+STOP_REASONS = {"entropy_fraction": "the map's entropy fell to the stop fraction of its start",
+                "time_limit": "the time limit", "all_done": "no robot had anything left to explore",
+                "reachable_free_observed": "the robots had seen the free space they can reach",
+                "interrupted": "interrupted (Ctrl-C)"}
 MAX_VOXELS = 2_000_000
 """Most occupied voxels the page embeds (32 bytes of base64 each)."""
 
@@ -40,7 +53,7 @@ def write_report(run_dir, threshold: float = 0.5, color_by: str = "coverage", ou
     if len(centres) > MAX_VOXELS:
         raise ValueError(f"{d / 'map.npz'}: {len(centres)} occupied voxels are more than the report embeds "
                          f"({MAX_VOXELS}); raise the threshold")
-    page = _page(name or d.name, summary, pictures, m.voxel_size, centres, colors, threshold, color_by)
+    page = _page(name or d.name, summary, pictures, m.voxel_size, centres, colors, threshold, color_by, m.bounds)
     target = Path(out) if out is not None else d / "report.html"
     with atomic_path(target, suffix=".html") as tmp:
         tmp.write_text(page, encoding="utf-8")
@@ -88,11 +101,49 @@ def _table(rows) -> str:
     return f"<table>{body}</table>"
 
 
-def _page(name, summary, pictures, voxel_size, centres, colors, threshold, color_by) -> str:
-    head = [(k, _fmt(summary[k])) for k in HEADLINE if k in summary]
-    rest = [r for k, v in summary.items() if k not in HEADLINE for r in _rows(v, k)]
+def _headline(summary: dict) -> list[tuple[str, str]]:
+    """(label, text) of the :data:`HEADLINE` figures the summary has, in plain words and units."""
+    out = []
+    for key, label, form in HEADLINE:
+        value = summary
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        if value is None:
+            continue
+        if key == "stop_reason":
+            value = STOP_REASONS.get(value, value)
+        try:
+            out.append((label, form.format(value)))
+        except (TypeError, ValueError):        # a hand-edited summary: show what is there
+            out.append((label, _fmt(value)))
+    return out
+
+
+def _legend(color_by: str, threshold: float) -> str:
+    """The colour scale of the 3-D view as a bar with its two ends named."""
+    from matplotlib import colormaps
+
+    if color_by == "coverage":
+        cmap, lo, ends = colormaps["viridis"], threshold, (f"E[C] = {threshold:g}: just over the threshold",
+                                                            "E[C] = 1: surely occupied")
+        title = "colour: expected coverage E[C] of the voxel (how sure the map is that it is occupied)"
+    else:
+        cmap, lo, ends = colormaps["magma"], 0.0, ("0 bits: certain", "log2 b bits: nothing known")
+        title = "colour: the voxel's entropy H (how uncertain the map still is about it)"
+    stops = ", ".join("rgb({},{},{})".format(*(round(255 * c) for c in cmap(v)[:3])) for v in np.linspace(lo, 1, 9))
+    return (f'<div class="legend"><div>{html.escape(title)}</div>'
+            f'<div class="legend-bar" style="background: linear-gradient(to right, {stops})"></div>'
+            f'<div class="legend-ends"><span>{html.escape(ends[0])}</span><span>{html.escape(ends[1])}</span></div>'
+            f'</div>')
+
+
+def _page(name, summary, pictures, voxel_size, centres, colors, threshold, color_by, bounds) -> str:
+    head = _headline(summary)
+    shown = {k.split(".")[0] for k, _, _ in HEADLINE if "." not in k}
+    rest = [r for k, v in summary.items() if k not in shown for r in _rows(v, k)]
     data = json.dumps({
         "voxel_size": voxel_size,
+        "bounds": None if bounds is None else [list(map(float, b)) for b in bounds],
         "centres": base64.b64encode(np.ascontiguousarray(centres, dtype="<f4").tobytes()).decode(),
         "colors": base64.b64encode(np.round(np.asarray(colors) * 255).astype(np.uint8).tobytes()).decode(),
     })
@@ -109,16 +160,22 @@ body {{ font: 14px/1.4 system-ui, sans-serif; margin: 1.5em auto; max-width: 110
 h1 {{ font-size: 1.4em; }} h2 {{ font-size: 1.1em; margin-top: 1.6em; }}
 table {{ border-collapse: collapse; margin: .5em 0; }} th, td {{ padding: 2px 10px; border-bottom: 1px solid #ddd; text-align: left; }}
 th {{ font-weight: 600; }} td {{ font-variant-numeric: tabular-nums; }}
+#map-view {{ position: relative; }}
 #map-canvas {{ width: 100%; height: 520px; border: 1px solid #ccc; display: block; touch-action: none; }}
+.axis-label {{ position: absolute; font-weight: 600; font-size: 12px; pointer-events: none; transform: translate(4px, -50%); }}
+.legend {{ max-width: 520px; margin: .6em 0; color: #444; }} .legend-bar {{ height: 14px; border: 1px solid #bbb; }}
+.legend-ends {{ display: flex; justify-content: space-between; font-size: 12px; }}
 figure {{ margin: 1em 0; }} figure img {{ max-width: 100%; }} figcaption {{ color: #555; }}
 details summary {{ cursor: pointer; }}
 </style></head><body>
 <h1>entromap mission {html.escape(name)}</h1>
 {_table(head)}
 <h2>The final team map</h2>
-<p>Voxels with E[C] &gt; {threshold:g}, coloured by {html.escape(color_by)}
-({'viridis: E[C] from 0 to 1' if color_by == 'coverage' else 'magma: entropy from 0 to log2 b bits'}).</p>
-<canvas id="map-canvas"></canvas>
+<p>Each cube is a {voxel_size:g} m voxel the robots' map believes occupied (expected coverage
+E[C] &gt; {threshold:g}): the obstacles as the robots saw them. Grey lines: the floor, in 1 m squares;
+red, green, blue: the x, y and z axes, 1 m long.</p>
+{_legend(color_by, threshold)}
+<div id="map-view"><canvas id="map-canvas"></canvas></div>
 <p id="map-status"></p>
 <h2>Pictures</h2>
 {figures}

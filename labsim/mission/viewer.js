@@ -1,7 +1,9 @@
 // The report's 3-D map: every occupied voxel one instance of a cube, drawn by WebGL2 in one call.
 // Data come from the <script id="map-data" type="application/json"> element: voxel edge (m), centres
-// (base64 little-endian float32, x y z per voxel) and colours (base64 uint8, r g b per voxel).
-// Drag to orbit, wheel to zoom, double-click to reset. window.entromapViewer reports what was drawn.
+// (base64 little-endian float32, x y z per voxel), colours (base64 uint8, r g b per voxel) and the
+// map's bounds (m, or null). A floor grid of 1 m squares and the x, y, z axes (red, green, blue, 1 m
+// long, labelled) give the scale. Drag to orbit, wheel to zoom, double-click to reset.
+// window.entromapViewer reports what was drawn.
 (function () {
   "use strict";
   const data = JSON.parse(document.getElementById("map-data").textContent);
@@ -78,13 +80,58 @@
   buffer(centres, [2], 3, gl.FLOAT, false, 12, [0], 1);
   buffer(colors, [3], 3, gl.UNSIGNED_BYTE, true, 3, [0], 1);
 
-  // orbit camera around the centre of the voxels' bounding box, z up
+  // the extent shown: the map's bounds, else the voxels' bounding box
   const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  for (let i = 0; i < n; i++) for (let k = 0; k < 3; k++) {
-    lo[k] = Math.min(lo[k], centres[3 * i + k]); hi[k] = Math.max(hi[k], centres[3 * i + k]);
+  if (data.bounds) {
+    for (let k = 0; k < 3; k++) { lo[k] = data.bounds[0][k]; hi[k] = data.bounds[1][k]; }
+  } else {
+    for (let i = 0; i < n; i++) for (let k = 0; k < 3; k++) {
+      lo[k] = Math.min(lo[k], centres[3 * i + k]); hi[k] = Math.max(hi[k], centres[3 * i + k]);
+    }
+    if (!n) { lo.fill(0); hi.fill(1); }
   }
-  const target = n ? lo.map((l, k) => 0.5 * (l + hi[k])) : [0, 0, 0];
-  const radius = n ? Math.max(Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]), 1.0) : 1.0;
+  const target = lo.map((l, k) => 0.5 * (l + hi[k]));
+  const radius = Math.max(Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]), 1.0);
+
+  // the floor grid (1 m squares over the extent, at its floor) and the axes from the floor's corner
+  const lineProg = gl.createProgram();
+  gl.attachShader(lineProg, shader(gl.VERTEX_SHADER, `#version 300 es
+    layout(location = 0) in vec3 a_pos;
+    layout(location = 1) in vec3 a_color;
+    uniform mat4 u_view_proj;
+    out vec3 v_color;
+    void main() { gl_Position = u_view_proj * vec4(a_pos, 1.0); v_color = a_color; }`));
+  gl.attachShader(lineProg, shader(gl.FRAGMENT_SHADER, `#version 300 es
+    precision mediump float;
+    in vec3 v_color;
+    out vec4 colour;
+    void main() { colour = vec4(v_color, 1.0); }`));
+  gl.linkProgram(lineProg);
+  if (!gl.getProgramParameter(lineProg, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(lineProg));
+  const lines = [];
+  const segment = (a, b, c) => lines.push(...a, ...c, ...b, ...c);
+  const grey = [0.72, 0.72, 0.70], floor = lo[2];
+  const x0 = Math.floor(lo[0]), x1 = Math.ceil(hi[0]), y0 = Math.floor(lo[1]), y1 = Math.ceil(hi[1]);
+  for (let x = x0; x <= x1; x++) segment([x, y0, floor], [x, y1, floor], grey);
+  for (let y = y0; y <= y1; y++) segment([x0, y, floor], [x1, y, floor], grey);
+  const lift = 0.01 * radius;                // the axes just over the grid lines they run along
+  const origin = [x0, y0, floor + lift];
+  const axisEnds = [[x0 + 1, y0, floor + lift], [x0, y0 + 1, floor + lift], [x0, y0, floor + lift + 1]];
+  const axisColours = [[0.85, 0.1, 0.1], [0.1, 0.6, 0.1], [0.1, 0.25, 0.9]];
+  for (let k = 0; k < 3; k++) segment(origin, axisEnds[k], axisColours[k]);
+  const lineVao = gl.createVertexArray();
+  gl.bindVertexArray(lineVao);
+  buffer(new Float32Array(lines), [0, 1], 3, gl.FLOAT, false, 24, [0, 12], 0);
+  const lineCount = lines.length / 6;
+  const labels = ["x", "y", "z"].map((name, k) => {
+    const el = document.createElement("span");
+    el.className = "axis-label";
+    el.textContent = name + " (1 m)";
+    el.style.color = "rgb(" + axisColours[k].map((c) => Math.round(255 * c)).join(",") + ")";
+    canvas.parentElement.appendChild(el);     // the canvas's wrapper, positioned: labels sit over it
+    return el;
+  });
+  window.entromapViewer.gridLines = lineCount / 2 - 3;
   const home = { yaw: -2.2, pitch: 0.7, dist: 1.4 * radius };
   const cam = Object.assign({}, home);
 
@@ -108,6 +155,7 @@
 
   const uViewProj = gl.getUniformLocation(prog, "u_view_proj");
   const uSize = gl.getUniformLocation(prog, "u_size");
+  const uLineViewProj = gl.getUniformLocation(lineProg, "u_view_proj");
   let pending = false;
   function draw() {
     pending = false;
@@ -122,12 +170,25 @@
     const eye = [target[0] + cam.dist * Math.cos(cam.pitch) * Math.cos(cam.yaw),
                  target[1] + cam.dist * Math.cos(cam.pitch) * Math.sin(cam.yaw),
                  target[2] + cam.dist * Math.sin(cam.pitch)];
+    const viewProj = new Float32Array(multiply(perspective(0.8, w / h, radius / 500, radius * 20), lookAt(eye, target)));
+    gl.useProgram(lineProg);
+    gl.uniformMatrix4fv(uLineViewProj, false, viewProj);
+    gl.bindVertexArray(lineVao);
+    gl.drawArrays(gl.LINES, 0, lineCount);
     gl.useProgram(prog);
-    gl.uniformMatrix4fv(uViewProj, false, new Float32Array(
-      multiply(perspective(0.8, w / h, radius / 500, radius * 20), lookAt(eye, target))));
+    gl.uniformMatrix4fv(uViewProj, false, viewProj);
     gl.uniform1f(uSize, data.voxel_size * 0.95);
     gl.bindVertexArray(vao);
     gl.drawArraysInstanced(gl.TRIANGLES, 0, 36, n);
+    for (let k = 0; k < 3; k++) {          // each axis label at its axis's end, on the page
+      const p = axisEnds[k], m = viewProj;
+      const cx = m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12], cy = m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13];
+      const cw = m[3] * p[0] + m[7] * p[1] + m[11] * p[2] + m[15];
+      const visible = cw > 0;
+      labels[k].style.display = visible ? "" : "none";
+      labels[k].style.left = ((0.5 + 0.5 * cx / cw) * canvas.clientWidth) + "px";
+      labels[k].style.top = ((0.5 - 0.5 * cy / cw) * canvas.clientHeight) + "px";
+    }
     window.entromapViewer.frames += 1;
   }
   function redraw() { if (!pending) { pending = true; requestAnimationFrame(draw); } }
@@ -146,6 +207,7 @@
                           { passive: false });
   canvas.addEventListener("dblclick", () => { Object.assign(cam, home); redraw(); });
   window.addEventListener("resize", redraw);
-  status.textContent = n + " occupied voxels of " + data.voxel_size + " m; drag to orbit, wheel to zoom, double-click to reset";
+  status.textContent = n + " occupied voxels, " + data.voxel_size + " m cubes, on a floor grid of 1 m squares; " +
+    "drag to orbit, wheel to zoom, double-click to reset";
   draw();
 })();

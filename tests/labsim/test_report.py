@@ -60,6 +60,21 @@ def test_report_is_self_contained(run_dir):
     assert "coordinated" in page and "distance_m.1" in page and "9.75" in page
 
 
+def test_report_speaks_plain_language_with_units_and_a_colour_legend(run_dir):
+    d, _ = run_dir
+    assert CliRunner().invoke(main, ["report", str(d)]).exit_code == 0
+    page = (d / "report.html").read_text()
+    head = page[:page.index("<details>")]
+    for shown in ("<th>Why the mission stopped</th><td>the map&#x27;s entropy fell to the stop fraction",
+                  "<th>Mission time (simulated)</th><td>190 s</td>", "<th>Entropy left, H / H0</th><td>62.0%</td>",
+                  "<th>Map entropy at the end</th><td>620 bits</td>",
+                  "<th>Occupied voxels that are obstacles (precision)</th><td>99.0%</td>"):
+        assert shown in head, shown
+    assert "stop_reason" not in head and "entropy_fraction" not in head    # no raw keys before the details
+    assert 'class="legend-bar" style="background: linear-gradient(to right, rgb(' in head
+    assert "E[C] = 1: surely occupied" in head and "1 m squares" in head
+
+
 @pytest.mark.parametrize("broken, message", [
     ("summary.json", "not valid JSON"), ("entropy.png", "not a PNG"), ("map.npz", "not an entromap map"),
     ("mission.png", "does not exist"), ("folder", "not a folder"),
@@ -98,6 +113,7 @@ def test_report_renders_the_map_in_headless_chromium(run_dir, tmp_path):
             page.goto((d / "report.html").as_uri())
             page.wait_for_function("window.entromapViewer && window.entromapViewer.frames > 0", timeout=20000)
             drawn = page.evaluate("window.entromapViewer")
+            labels = page.locator(".axis-label").all_inner_texts()
             canvas = page.locator("#map-canvas")
             shot = canvas.screenshot(path=str(tmp_path / "map.png"))
             page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
@@ -111,11 +127,15 @@ def test_report_renders_the_map_in_headless_chromium(run_dir, tmp_path):
             browser.close()
     assert errors == []
     assert all(u.startswith(("file://", "data:")) for u in requests), requests
-    assert drawn["instances"] == n
+    assert drawn["instances"] == n and drawn["gridLines"] >= 4
+    assert labels == ["x (1 m)", "y (1 m)", "z (1 m)"]
     pixels = plt.imread(io.BytesIO(shot))[..., :3]
     background = np.array([0.97, 0.97, 0.96])
     painted = np.abs(pixels - background).max(axis=2) > 0.1
     assert painted.mean() > 0.02, painted.mean()              # the cubes cover part of the canvas
     assert len(np.unique((pixels[painted] * 20).round(), axis=0)) > 5   # shaded and coloured, not one flat colour
     assert not np.array_equal(plt.imread(io.BytesIO(turned)), plt.imread(io.BytesIO(shot)))   # dragging orbits
+    grey = (np.abs(pixels - 0.72).max(axis=2) < 0.06) & (np.ptp(pixels, axis=2) < 0.04)
+    red = (pixels[..., 0] > 0.6) & (pixels[..., 1] < 0.35) & (pixels[..., 2] < 0.35)
+    assert grey.sum() > 200 and red.sum() > 5, (grey.sum(), red.sum())      # the floor grid and the x axis
     assert (tmp_path / "report.png").stat().st_size > 10_000
