@@ -58,9 +58,8 @@ def test_closing_lines_name_the_outputs_and_the_next_commands():
 
 
 def test_no_pybullet_banner_and_light_imports():
-    banner = subprocess.run([sys.executable, "-c", "import labsim.sim"], capture_output=True, text=True, check=True)
-    assert "pybullet build time" not in banner.stdout + banner.stderr
-    code = ("import sys, entromap.io, entromap; from entromap import VoxelMap; "
+    code = ("import sys, labsim.bullet, entromap.io; from entromap import VoxelMap; "
             "print(sorted(m for m in ('open3d', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "pybullet build time" not in out.stdout + out.stderr
     assert out.stdout.strip() == "[]"        # `info` and reading a map start without them

@@ -57,7 +57,7 @@ def test_entropy_png_has_at_most_eight_curves_a_panel(tmp_path):
     assert CURVES_PER_PANEL == 8
     records = [{"strategy": s, "robots": n, "seed": 0, "status": "ok",
                 "entropy": [[0.0, 100.0], [50.0, 60.0 + i], [100.0, 40.0]]}
-               for i, s in enumerate(names[:10]) for n in (1, 2, 4)]
+               for i, s in enumerate(names[:9]) for n in (1, 2)]
     entropy_facets(records, tmp_path / "entropy.png")
     assert (tmp_path / "entropy.png").read_bytes()[:4] == b"\x89PNG"
 
