@@ -36,7 +36,7 @@ class _LibraryChoice(click.Choice):
         return f"{value!r}{did_you_mean(value, self.choices)} is not one of {', '.join(self.choices)}."
 
 
-SENSOR_CHOICE = _LibraryChoice("labsim.mission.config", "SENSORS")
+SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS")
 STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
@@ -325,7 +325,9 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
     write_plots(records, rows, out_dir, fractions, fraction)
     click.echo(summary_table(rows, fraction))
     failed = sum(r["status"] != "ok" for r in records)
-    click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
+    click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}/: compare_table.csv (every "
+               f"metric per configuration), compare.csv (a row per run), compare.json, entropy.png, "
+               f"time_to_fraction.png, speedup.png; runs/ holds each run (the same command resumes)")
     if failed:
         raise click.ClickException(f"{failed} run(s) failed (the same command retries them)")
 

@@ -42,7 +42,7 @@ class MissionProgress:
         self.task = None
         self.phase = None
         self.next_line = 0.1
-        self.t0 = time.perf_counter()
+        self.t0 = self.mission_t0 = time.perf_counter()
 
     def __enter__(self):
         if not self.quiet and self.stream.isatty():
@@ -70,6 +70,7 @@ class MissionProgress:
     def __call__(self, time_s: float, fraction: float) -> None:
         if self.phase != MISSION:
             self._enter_phase(MISSION)
+            self.mission_t0 = time.perf_counter()
             if self.live:         # the ETA counts from here: the phases before say nothing of the pace
                 self.live.reset(self.task, total=STEPS, description=MISSION)
         done, nearer = completion(time_s, fraction, self.stop_fraction, self.max_time_s)
@@ -78,7 +79,9 @@ class MissionProgress:
         if self.live:
             self.live.update(self.task, completed=round(STEPS * done), status=status)
         elif not self.quiet and done >= self.next_line:
-            self._line(f"{100 * done:3.0f}%  {status}")
+            elapsed = time.perf_counter() - self.mission_t0
+            eta = f"  ETA {elapsed * (1 - done) / done:.0f} s" if 0 < done < 1 else ""
+            self._line(f"{100 * done:3.0f}%  {status}{eta}")
             while self.next_line <= done:
                 self.next_line += 0.1
 

@@ -15,8 +15,7 @@ from entromap.sensor_model import SensorModel
 from entromap.validate import did_you_mean, integer, non_negative, number, one_of, positive
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.robot import RobotParams
-
-SENSORS = ("stereo", "raycast")
+from labsim.sensors import SENSORS
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
 
