@@ -27,8 +27,21 @@
     if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
     return s;
   }
-  const prog = gl.createProgram();
-  gl.attachShader(prog, shader(gl.VERTEX_SHADER, `#version 300 es
+  // both programs colour a fragment by the colour their vertex shader passes on
+  const FLAT = `#version 300 es
+    precision mediump float;
+    in vec3 v_color;
+    out vec4 colour;
+    void main() { colour = vec4(v_color, 1.0); }`;
+  function program(vertexSource) {
+    const p = gl.createProgram();
+    gl.attachShader(p, shader(gl.VERTEX_SHADER, vertexSource));
+    gl.attachShader(p, shader(gl.FRAGMENT_SHADER, FLAT));
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+    return p;
+  }
+  const prog = program(`#version 300 es
     layout(location = 0) in vec3 a_pos;
     layout(location = 1) in vec3 a_normal;
     layout(location = 2) in vec3 a_offset;
@@ -40,14 +53,7 @@
       gl_Position = u_view_proj * vec4(a_offset + a_pos * u_size, 1.0);
       float light = 0.55 + 0.45 * max(dot(a_normal, normalize(vec3(0.4, 0.3, 0.85))), 0.0);
       v_color = a_color * light;
-    }`));
-  gl.attachShader(prog, shader(gl.FRAGMENT_SHADER, `#version 300 es
-    precision mediump float;
-    in vec3 v_color;
-    out vec4 colour;
-    void main() { colour = vec4(v_color, 1.0); }`));
-  gl.linkProgram(prog);
-  if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(prog));
+    }`);
 
   // a unit cube centred on the origin: 6 faces x 2 triangles, position and normal per vertex
   const cube = [];
@@ -94,20 +100,12 @@
   const radius = Math.max(Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]), 1.0);
 
   // the floor grid (1 m squares over the extent, at its floor) and the axes from the floor's corner
-  const lineProg = gl.createProgram();
-  gl.attachShader(lineProg, shader(gl.VERTEX_SHADER, `#version 300 es
+  const lineProg = program(`#version 300 es
     layout(location = 0) in vec3 a_pos;
     layout(location = 1) in vec3 a_color;
     uniform mat4 u_view_proj;
     out vec3 v_color;
-    void main() { gl_Position = u_view_proj * vec4(a_pos, 1.0); v_color = a_color; }`));
-  gl.attachShader(lineProg, shader(gl.FRAGMENT_SHADER, `#version 300 es
-    precision mediump float;
-    in vec3 v_color;
-    out vec4 colour;
-    void main() { colour = vec4(v_color, 1.0); }`));
-  gl.linkProgram(lineProg);
-  if (!gl.getProgramParameter(lineProg, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(lineProg));
+    void main() { gl_Position = u_view_proj * vec4(a_pos, 1.0); v_color = a_color; }`);
   const lines = [];
   const segment = (a, b, c) => lines.push(...a, ...c, ...b, ...c);
   const grey = [0.72, 0.72, 0.70], floor = lo[2];
