@@ -91,8 +91,8 @@ def test_compare_command_writes_tables_and_plots(tmp_path):
                                        "--out", str(out)])
     assert result.exit_code == 0, result.output
     assert "paper §VI-A (%)" in result.output          # the lab, two robots: the paper's own setting
-    assert [line.split()[-1] for line in result.output.splitlines() if line.startswith(("coordinated ", "uncoord"))
-            and line.split()[1] == "2" and len(line.split()) == 6] == ["62.4", "72.1"]
+    team = [line.split() for line in result.output.split("paper §VI-A (%)")[1].splitlines()[1:] if line.strip()]
+    assert {w[0]: w[-1] for w in team if w[1] == "2"} == {"coordinated": "62.4", "uncoordinated": "72.1"}
     for name in ("compare.json", "compare.csv", "entropy.png", "time_to_fraction.png", "speedup.png"):
         assert (out / name).exists(), name
     header = (out / "compare.csv").read_text().splitlines()[0].split(",")
