@@ -59,7 +59,8 @@ def main() -> None:
             m = tmp / "default" / "map.npz"
             print(f"the default mission: {wall:.0f} s wall; its map {m.stat().st_size / 1e3:.0f} kB")
         cases = [("entromap --help", ["--help"], 0.5), ("entromap mission --help", ["mission", "--help"], None),
-                 ("entromap info MAP", ["info", m], 1.5), ("entromap export MAP OUT.ply", ["export", m, tmp / "o.ply"], 1.5)]
+                 ("entromap info MAP", ["info", m], 1.5),
+                 ("entromap export MAP OUT.ply", ["export", m, tmp / "o.ply"], 1.5)]
         print(f"{'command':<30} {'wall s (median)':>16} {'CPU s (median)':>15} {'target':>8}  (n = {args.repeat})")
         for name, argv, target in cases:
             entromap(*argv)                      # warm-up

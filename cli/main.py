@@ -94,7 +94,8 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
     configuration: rerun with --config DIR/config.toml), map.npz, map.ply,
-    map.wrl, robot<i>_map.npz, entropy.png and mission.png, and with --trace
+    map.wrl, robot<i>_map.npz, entropy.png, mission.png and report.html (the
+    summary, the pictures and the 3-D map in one page), and with --trace
     selections.csv (time_s, robot, strategy, source, candidate_x/y/z/yaw,
     gradient, lambda, rho, eta, cost, utility, runner_up_source/x/y/z/yaw,
     runner_up_utility, other_terms, reason). While the mission

@@ -23,7 +23,8 @@ PICTURES = (("entropy.png", "Map entropy against simulated time"),
             ("mission.png", "The map, the robots' paths, viewpoints and gazes at several instants"))
 HEADLINE = (("world", "World", "{}"), ("robots", "Robots", "{}"), ("strategy", "Exploration strategy", "{}"),
             ("sensor", "Range sensor", "{}"), ("seed", "Seed (start poses and noise)", "{}"),
-            ("stop_reason", "Why the mission stopped", "{}"), ("mission_time_s", "Mission time (simulated)", "{:,.0f} s"),
+            ("stop_reason", "Why the mission stopped", "{}"),
+            ("mission_time_s", "Mission time (simulated)", "{:,.0f} s"),
             ("initial_entropy_bits", "Map entropy at the start", "{:,.0f} bits"),
             ("final_entropy_bits", "Map entropy at the end", "{:,.0f} bits"),
             ("final_entropy_fraction", "Entropy left, H / H0", "{:.1%}"),
@@ -162,7 +163,8 @@ table {{ border-collapse: collapse; margin: .5em 0; }} th, td {{ padding: 2px 10
 th {{ font-weight: 600; }} td {{ font-variant-numeric: tabular-nums; }}
 #map-view {{ position: relative; }}
 #map-canvas {{ width: 100%; height: 520px; border: 1px solid #ccc; display: block; touch-action: none; }}
-.axis-label {{ position: absolute; font-weight: 600; font-size: 12px; pointer-events: none; transform: translate(4px, -50%); }}
+.axis-label {{ position: absolute; font-weight: 600; font-size: 12px; pointer-events: none;
+               transform: translate(4px, -50%); }}
 .legend {{ max-width: 520px; margin: .6em 0; color: #444; }} .legend-bar {{ height: 14px; border: 1px solid #bbb; }}
 .legend-ends {{ display: flex; justify-content: space-between; font-size: 12px; }}
 figure {{ margin: 1em 0; }} figure img {{ max-width: 100%; }} figcaption {{ color: #555; }}

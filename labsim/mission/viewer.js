@@ -168,7 +168,8 @@
     const eye = [target[0] + cam.dist * Math.cos(cam.pitch) * Math.cos(cam.yaw),
                  target[1] + cam.dist * Math.cos(cam.pitch) * Math.sin(cam.yaw),
                  target[2] + cam.dist * Math.sin(cam.pitch)];
-    const viewProj = new Float32Array(multiply(perspective(0.8, w / h, radius / 500, radius * 20), lookAt(eye, target)));
+    const viewProj = new Float32Array(
+      multiply(perspective(0.8, w / h, radius / 500, radius * 20), lookAt(eye, target)));
     gl.useProgram(lineProg);
     gl.uniformMatrix4fv(uLineViewProj, false, viewProj);
     gl.bindVertexArray(lineVao);

@@ -155,3 +155,21 @@ def test_stereo_mission_runs():
     assert s["final_entropy_bits"] < s["initial_entropy_bits"]
     # the matched points land on surfaces: what the map calls occupied lies at an obstacle
     assert s["accuracy"]["occupied_precision"] > 0.5
+
+
+def test_on_loaded_comes_once_before_the_first_cycle_and_callbacks_change_nothing():
+    from cli.progress import MissionProgress
+
+    cfg = MissionConfig(world="box", sensor="raycast", max_time_s=60.0, robots=1)
+    calls = []
+    runner = MissionRunner(cfg, progress=lambda t, f: calls.append("cycle"),
+                           on_loaded=lambda t: calls.append(("loaded", t)))
+    watched = runner.run().summary
+    assert calls[0] == ("loaded", 0.0) and calls[1:] == ["cycle"] * (len(calls) - 1) and len(calls) > 2
+    with MissionProgress(quiet=True) as progress:
+        shown = MissionRunner(cfg, progress=progress, on_loaded=progress.on_loaded).run().summary
+    plain = MissionRunner(cfg).run().summary
+    for s in (watched, shown, plain):
+        for key in WALL_CLOCK_FIELDS:
+            s.pop(key)
+    assert watched == plain and shown == plain
