@@ -18,6 +18,10 @@ MISSION = "mission"
 WRITING = "writing the outputs"
 STEPS = 1000
 """The bar's resolution."""
+PACE_SHARE = 1 / 3
+"""The ETA follows the pace of the last third of the mission so far: the entropy falls ever more
+slowly (the last voxels are the hardest to see), so the pace since the start would promise too soon."""
+MIN_PACE_WINDOW_S = 5.0
 
 
 def completion(time_s: float, fraction: float, stop_fraction: float, max_time_s: float) -> tuple[float, str]:
@@ -27,6 +31,26 @@ def completion(time_s: float, fraction: float, stop_fraction: float, max_time_s:
     by_time = time_s / max_time_s
     nearer = max(by_entropy, by_time)
     return min(max(nearer, 0.0), 1.0), "entropy" if by_entropy >= by_time else "time"
+
+
+def eta_s(samples) -> float | None:
+    """Wall seconds left, from ``(wall s, completion)`` samples in time order, at the pace of the
+    last :data:`PACE_SHARE` of the elapsed time (at least :data:`MIN_PACE_WINDOW_S`); None while
+    there is no pace yet."""
+    if len(samples) < 2:
+        return None
+    now, done = samples[-1]
+    start = now - max(MIN_PACE_WINDOW_S, PACE_SHARE * (now - samples[0][0]))
+    then, before = next((w, d) for w, d in samples if w >= start)
+    if now <= then or done <= before:
+        return None
+    return (1.0 - done) * (now - then) / (done - before)
+
+
+def _clock(seconds: float | None) -> str:
+    if seconds is None:
+        return "ETA  -:--"
+    return f"ETA {int(seconds // 60):2d}:{int(seconds % 60):02d}"
 
 
 class MissionProgress:
@@ -42,17 +66,16 @@ class MissionProgress:
         self.task = None
         self.phase = None
         self.next_line = 0.1
-        self.t0 = self.mission_t0 = time.perf_counter()
+        self.samples = []
+        self.t0 = time.perf_counter()
 
     def __enter__(self):
         if not self.quiet and self.stream.isatty():
             from rich.console import Console
-            from rich.progress import (BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn,
-                                       TimeElapsedColumn, TimeRemainingColumn)
+            from rich.progress import BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn
 
             self.live = Progress(SpinnerColumn(), TextColumn("{task.description:<34}"), BarColumn(bar_width=28),
                                  TaskProgressColumn(), TextColumn("{task.fields[status]}"),
-                                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
                                  console=Console(file=self.stream), transient=True)
             self.live.__enter__()
             self.task = self.live.add_task(LOADING, total=None, status="")
@@ -70,18 +93,17 @@ class MissionProgress:
     def __call__(self, time_s: float, fraction: float) -> None:
         if self.phase != MISSION:
             self._enter_phase(MISSION)
-            self.mission_t0 = time.perf_counter()
-            if self.live:         # the ETA counts from here: the phases before say nothing of the pace
+            if self.live:
                 self.live.reset(self.task, total=STEPS, description=MISSION)
         done, nearer = completion(time_s, fraction, self.stop_fraction, self.max_time_s)
+        self.samples.append((time.perf_counter(), done))      # the pace counts from the first cycle's end
         status = (f"H/H0 {fraction:.3f} → {self.stop_fraction:g}  t {time_s:5.0f} s" if nearer == "entropy" else
                   f"t {time_s:5.0f} → {self.max_time_s:g} s  H/H0 {fraction:.3f}")
+        eta = _clock(eta_s(self.samples)) if done < 1 else ""
         if self.live:
-            self.live.update(self.task, completed=round(STEPS * done), status=status)
+            self.live.update(self.task, completed=round(STEPS * done), status=f"{status}  {eta}")
         elif not self.quiet and done >= self.next_line:
-            elapsed = time.perf_counter() - self.mission_t0
-            eta = f"  ETA {elapsed * (1 - done) / done:.0f} s" if 0 < done < 1 else ""
-            self._line(f"{100 * done:3.0f}%  {status}{eta}")
+            self._line(f"{100 * done:3.0f}%  {status}  {eta}".rstrip())
             while self.next_line <= done:
                 self.next_line += 0.1
 

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from cli.progress import COMPILING, LOADING, WRITING, MissionProgress, closing_lines, completion
+from cli.progress import COMPILING, LOADING, WRITING, MissionProgress, closing_lines, completion, eta_s
 
 
 @pytest.mark.parametrize("time_s, fraction, expected", [
@@ -17,6 +17,15 @@ from cli.progress import COMPILING, LOADING, WRITING, MissionProgress, closing_l
 def test_the_bar_shows_the_nearer_stop(time_s, fraction, expected):
     done, nearer = completion(time_s, fraction, stop_fraction=0.5, max_time_s=3600.0)
     assert (pytest.approx(done), nearer) == expected
+
+
+def test_the_eta_follows_the_recent_pace():
+    steady = [(float(w), w / 100) for w in range(0, 51)]          # 1 % a second: 50 s left at 50 %
+    assert eta_s(steady) == pytest.approx(50.0)
+    slowing = [(float(w), 0.5 * (1 - (1 - w / 60) ** 2)) for w in range(0, 41)]
+    overall = (1 - slowing[-1][1]) * 40 / slowing[-1][1]
+    assert eta_s(slowing) > 1.3 * overall                        # the pace since the start would promise too soon
+    assert eta_s(steady[:1]) is None and eta_s([(0.0, 0.2), (1.0, 0.2)]) is None
 
 
 class _Log(io.StringIO):
