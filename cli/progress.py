@@ -74,11 +74,12 @@ class MissionProgress:
             from rich.console import Console
             from rich.progress import BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn
 
-            self.live = Progress(SpinnerColumn(), TextColumn("{task.description:<34}"), BarColumn(bar_width=28),
-                                 TaskProgressColumn(), TextColumn("{task.fields[status]}"),
-                                 console=Console(file=self.stream), transient=True)
+            self.live = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(bar_width=24),
+                                 TaskProgressColumn(), TextColumn("{task.fields[eta]}"),
+                                 TextColumn("{task.fields[status]}"), console=Console(file=self.stream),
+                                 transient=True)
             self.live.__enter__()
-            self.task = self.live.add_task(LOADING, total=None, status="")
+            self.task = self.live.add_task(LOADING, total=None, status="", eta="")
         self._enter_phase(LOADING)
         return self
 
@@ -101,7 +102,7 @@ class MissionProgress:
                   f"t {time_s:5.0f} → {self.max_time_s:g} s  H/H0 {fraction:.3f}")
         eta = _clock(eta_s(self.samples)) if done < 1 else ""
         if self.live:
-            self.live.update(self.task, completed=round(STEPS * done), status=f"{status}  {eta}")
+            self.live.update(self.task, completed=round(STEPS * done), status=status, eta=eta)
         elif not self.quiet and done >= self.next_line:
             self._line(f"{100 * done:3.0f}%  {status}  {eta}".rstrip())
             while self.next_line <= done:
@@ -111,7 +112,7 @@ class MissionProgress:
         """The mission has stopped; its outputs are being written."""
         self._enter_phase(WRITING)
         if self.live:
-            self.live.reset(self.task, total=None, description=WRITING, status="")
+            self.live.update(self.task, status="", eta="")      # the bar stays as the mission left it
 
     def __exit__(self, *exc):
         if self.live:
