@@ -269,7 +269,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
     from entromap.explore.selection import STRATEGIES
     from entromap.validate import did_you_mean
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
-    from labsim.experiments.sweep import default_grid, estimate, plan, run_sweep
+    from labsim.experiments.sweep import default_grid, plan, run_sweep
     from labsim.mission.config import MissionConfig, load_config
 
     grid = default_grid(full)
@@ -298,17 +298,13 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
     workers = workers or os.cpu_count() or 1
     try:
-        todo, wall_s, pace = estimate(runs, out_dir, 1 if ray_address else workers)
+        todo = _announce(runs, f"{len(names)} strategies x teams of {', '.join(map(str, sizes))} x {seeds} seeds "
+                               f"in {base.world}, {base.sensor}", out_dir, workers, ray_address)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
-    click.echo(f"{len(runs)} runs: {len(names)} strategies x teams of {', '.join(map(str, sizes))} x {seeds} seeds "
-               f"in {base.world}, {base.sensor}; "
-               + (f"{todo} to run ({len(runs) - todo} already in {out_dir / 'runs'}), " if todo < len(runs) else "")
-               + (f"about {_duration(wall_s)} on {workers} workers, at {pace}" if todo and not ray_address else
-                  "on the Ray cluster" if todo else "nothing to run"), err=True)
-    if not full and robots is None and strategies is None:
-        click.echo(f"(the default grid; --full runs {default_grid(True).runs} runs, for hours)", err=True)
-    with click.progressbar(length=len(runs), label="runs", file=sys.stderr) as bar:
+    if not full and robots is None and strategies is None and seeds == grid.seeds:
+        click.echo(f"(the default grid; --full: {default_grid(True).runs} runs, for hours)", err=True)
+    with click.progressbar(length=todo, label="runs", file=sys.stderr) as bar:
         def tick(key, record):
             bar.update(1)
             if record["status"] != "ok":
@@ -526,6 +522,22 @@ def _fresh_dir(base: Path) -> Path:
         k += 1
         out = base.with_name(f"{base.name}-{k}")
     return out
+
+
+def _announce(runs, grid: str, out_dir: Path, workers: int, ray_address) -> int:
+    """Say, before a sweep starts, how many runs it has and roughly how long they take; the number to run."""
+    from labsim.experiments.sweep import estimate
+
+    todo, wall_s, pace = estimate(runs, out_dir, 1 if ray_address else workers)
+    held = f"{todo} to run ({len(runs) - todo} already in {out_dir / 'runs'}), " if todo < len(runs) else ""
+    if not todo:
+        when = "nothing to run"
+    elif ray_address:
+        when = "on the Ray cluster"
+    else:
+        when = f"about {_duration(wall_s)} on {workers} workers, at {pace}"
+    click.echo(f"{len(runs)} runs: {grid}; {held}{when}", err=True)
+    return todo
 
 
 def _duration(seconds: float) -> str:
