@@ -31,8 +31,13 @@ class _LibraryChoice(click.Choice):
         module, name = self._source
         return tuple(getattr(importlib.import_module(module), name))
 
+    def get_invalid_choice_message(self, value, ctx) -> str:
+        from entromap.validate import did_you_mean
 
-SENSOR_CHOICE = _LibraryChoice("labsim.mission.config", "SENSORS")
+        return f"{value!r}{did_you_mean(value, self.choices)} is not one of {', '.join(self.choices)}."
+
+
+SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS")
 DEPLOY_CHOICE = _LibraryChoice("labsim.mission.config", "DEPLOY_MODES")
 DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
                "entrance, leaving one robot after another.  [default: the config's, starts]")
@@ -100,7 +105,8 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
 
     DIR receives summary.json, entropy.csv, config.toml (the whole resolved
     configuration: rerun with --config DIR/config.toml), map.npz, map.ply,
-    map.wrl, robot<i>_map.npz, entropy.png and mission.png, and with --trace
+    map.wrl, robot<i>_map.npz, entropy.png, mission.png and report.html (the
+    summary, the pictures and the 3-D map in one page), and with --trace
     selections.csv (time_s, robot, strategy, source, candidate_x/y/z/yaw,
     gradient, lambda, rho, eta, cost, utility, runner_up_source/x/y/z/yaw,
     runner_up_utility, other_terms, reason, alone_x/y/z/yaw,
@@ -109,10 +115,12 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     time), which --resume DIR continues from. Ctrl-C stops the mission between
     two cycles, still writes the outputs whole, and exits with 130.
     """
+    from .progress import MissionProgress, closing_lines
+
     installed = click.get_current_context().find_object(_CtrlC)
-    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c:
-        result, out_dir = _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir,
-                                   quiet, record_name, resume_dir, trace, deploy)
+    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c, MissionProgress(quiet) as progress:
+        result, out_dir = _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time,
+                                   out_dir, record_name, resume_dir, trace, deploy)
     s = result.summary
     resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
         if s["resumed_from_s"] else ""
@@ -122,13 +130,14 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     acc = s["accuracy"]
     click.echo(f"observed {100 * acc['observed_share']:.1f}% of the volume; occupied precision "
                f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
-    click.echo(f"outputs in {out_dir}")
+    for line in closing_lines(out_dir, record_name):
+        click.echo(line)
     if ctrl_c.seen or s["stop_reason"] == "interrupted":
         click.echo("interrupted (Ctrl-C)", err=True)
         raise click.exceptions.Exit(130)
 
 
-def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, quiet, record_name,
+def _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, record_name,
              resume_dir, trace, deploy):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.checkpoint import CHECKPOINT
@@ -165,10 +174,11 @@ def _mission(ctrl_c, config_path, world, robots, strategy, sensor, seed, max_tim
             recorder = _recorder(out_dir, record_name) if record_name else None
             runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir, trace=trace)
         ctrl_c.watch(runner)
+        progress.aim(cfg.stop_entropy_fraction, cfg.max_time_s)
+        runner.progress, runner.on_loaded = progress, progress.on_loaded
         try:
-            with _Progress(cfg.max_time_s, quiet) as progress:
-                runner.progress = progress
-                result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+            result = runner.run()     # what only the simulator finds (a start pose it cannot place) is a ValueError
+            progress.writing()
             write_outputs(result, out_dir, runner.spec.bounds)
         except BaseException:
             if recorder:
@@ -235,13 +245,18 @@ class _CtrlC:
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Base mission TOML for every run (strategy, robots and seed are set per run).")
 @click.option("--world", help=WORLD_HELP)
-@click.option("--robots", "robots", default="1,2,4", show_default=True, help="Comma-separated team sizes.")
-@click.option("--strategies", help="Comma-separated strategies.  [default: every registered one, as `mission "
-                                   "--help` lists them, the mission's default first]")
+@click.option("--robots", "robots", help="Comma-separated team sizes.  [default: 1,2; with --full 1,2,4]")
+@click.option("--strategies", help="Comma-separated strategies.  [default: the mission's default, its uncoordinated "
+                                   "twin, coordinated and uncoordinated; with --full every registered one, as "
+                                   "`mission --help` lists them, the mission's default first]")
 @click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
 @click.option("--deploy", type=DEPLOY_CHOICE, help=DEPLOY_HELP)
-@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True,
-              help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.")
+@click.option("--seeds", type=click.IntRange(min=1),
+              help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.  "
+                   "[default: 3; with --full 10]")
+@click.option("--full", is_flag=True, help="The full grid (every strategy, teams of 1, 2 and 4, 10 seeds: hours) "
+                                           "instead of the default one (minutes); --robots, --strategies and "
+                                           "--seeds still override it.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit per run, s.  [default: the config's]")
 @click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.5, show_default=True,
@@ -255,35 +270,38 @@ class _CtrlC:
                                       "again (failed ones are).")
 @click.option("--force", is_flag=True,
               help="Rerun the runs DIR/runs holds from other settings instead of refusing the folder.")
-def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fraction, workers, ray_address, out_dir,
-            force, deploy):
-    """Compare strategies and team sizes over seeds: compare.csv, compare.json, a table and plots.
+def compare(config_path, world, robots, strategies, sensor, seeds, full, max_time, fraction, workers, ray_address,
+            out_dir, force, deploy):
+    """Compare strategies and team sizes over seeds: compare.csv, compare_table.csv, compare.json,
+    a table and plots.
 
     Every (strategy, team size, seed) mission runs once; each finished run is
     kept in DIR/runs, so an interrupted sweep resumes where it stopped. The
-    table gives means with 95% confidence intervals, and team mission time as
-    a percentage of one robot's beside the paper's 62.4% (coordinated) and
-    72.1% (uncoordinated).
+    number of runs and a rough duration are printed before the first starts.
+    The table gives means with 95% confidence intervals, and team mission time
+    as a percentage of one robot's, beside the paper's 62.4% (coordinated) and
+    72.1% (uncoordinated) for two robots in the lab, the paper's own setting;
+    compare_table.csv holds every metric per configuration.
     """
     import os
 
     from entromap.explore.selection import STRATEGIES
     from entromap.io.lock import folder_lock
+    from entromap.validate import did_you_mean
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
-    from labsim.experiments.sweep import plan, run_sweep
-    from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, load_config
+    from labsim.experiments.sweep import default_grid, plan, run_sweep
+    from labsim.mission.config import MissionConfig, load_config
 
+    grid = default_grid(full)
     try:
-        sizes = [int(x) for x in robots.split(",") if x.strip()]
+        sizes = list(grid.robots) if robots is None else [int(x) for x in robots.split(",") if x.strip()]
     except ValueError:
         raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
     if not sizes or min(sizes) < 1:
         raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
-    if strategies is None:      # the default first
-        names = [DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)]
-    else:
-        names = [s.strip() for s in strategies.split(",") if s.strip()]
-    unknown = [s for s in names if s not in STRATEGIES]
+    seeds = grid.seeds if seeds is None else seeds
+    names = list(grid.strategies) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
+    unknown = [s + did_you_mean(s, STRATEGIES) for s in names if s not in STRATEGIES]
     if unknown or not names:
         raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
                                  f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")
@@ -300,7 +318,14 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
         raise click.ClickException(str(exc)) from None
     fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
     workers = workers or os.cpu_count() or 1
-    with click.progressbar(length=len(runs), label=f"{len(runs)} runs", file=sys.stderr) as bar:
+    try:
+        todo = _announce(runs, f"{len(names)} strategies x teams of {', '.join(map(str, sizes))} x {seeds} seeds "
+                               f"in {base.world}, {base.sensor}", out_dir, workers, ray_address)
+    except ValueError as exc:
+        raise click.ClickException(str(exc)) from None
+    if not full and robots is None and strategies is None and seeds == grid.seeds:
+        click.echo(f"(the default grid; --full: {default_grid(True).runs} runs, for hours)", err=True)
+    with click.progressbar(length=todo, label="runs", file=sys.stderr) as bar:
         def tick(key, record):
             bar.update(1)
             if record["status"] != "ok":
@@ -319,9 +344,11 @@ def compare(config_path, world, robots, strategies, sensor, seeds, max_time, fra
     rows = [flatten(r, fractions) for r in records]
     write_tables(rows, records, out_dir, fraction, fractions)
     write_plots(records, rows, out_dir, fractions, fraction)
-    click.echo(summary_table(rows, fraction, fractions))
+    click.echo(summary_table(rows, fraction))
     failed = sum(r["status"] != "ok" for r in records)
-    click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}")
+    click.echo(f"\n{len(records) - failed} runs ok, {failed} failed; outputs in {out_dir}/: compare_table.csv (every "
+               f"metric per configuration), compare.csv (a row per run), compare.json, entropy.png, "
+               f"time_to_fraction.png, speedup.png; runs/ holds each run (the same command resumes)")
     if failed:
         raise click.ClickException(f"{failed} run(s) failed (the same command retries them)")
 
@@ -529,48 +556,33 @@ def _fresh_dir(base: Path) -> Path:
     return out
 
 
+def _announce(runs, grid: str, out_dir: Path, workers: int, ray_address) -> int:
+    """Say, before a sweep starts, how many runs it has and roughly how long they take; the number to run."""
+    from labsim.experiments.sweep import estimate
+
+    todo, wall_s, pace = estimate(runs, out_dir, 1 if ray_address else workers)
+    held = f"{todo} to run ({len(runs) - todo} already in {out_dir / 'runs'}), " if todo < len(runs) else ""
+    if not todo:
+        when = "nothing to run"
+    elif ray_address:
+        when = "on the Ray cluster"
+    else:
+        when = f"about {_duration(wall_s)} on {workers} workers, at {pace}"
+    click.echo(f"{len(runs)} runs: {grid}; {held}{when}", err=True)
+    return todo
+
+
+def _duration(seconds: float) -> str:
+    """``40 s``, ``12 min``, ``3.5 h``: a rough duration as a reader says it."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 def _pct(x):
     return "n/a" if x is None else f"{100 * x:.1f}%"
-
-
-class _Progress:
-    """Progress over simulated time with the team map's entropy fraction: a bar on a terminal,
-    a line per tenth of the time limit otherwise (logs stay short)."""
-
-    def __init__(self, max_time_s: float, quiet: bool):
-        self.max_time_s = max_time_s
-        stream = sys.stderr
-        self.tty = stream.isatty()
-        self.bar = None
-        if not quiet and self.tty:
-            self.bar = click.progressbar(length=int(max_time_s), label="mission", width=30, show_percent=False,
-                                         show_eta=False, file=stream)
-        self.quiet = quiet
-        self.done = 0
-        self.next_line = 0.0
-
-    def __enter__(self):
-        if self.bar:
-            self.bar.__enter__()
-        return self
-
-    def __call__(self, time_s: float, fraction: float):
-        label = f"t = {time_s:6.0f} s  H/H0 = {fraction:.3f}"
-        if self.bar:
-            self.bar.label = label
-            step = int(min(time_s, self.bar.length)) - self.done
-            if step > 0:
-                self.bar.update(step)
-                self.done += step
-            else:
-                self.bar.render_progress()
-        elif not self.quiet and time_s >= self.next_line:
-            click.echo(label, err=True)
-            self.next_line += self.max_time_s / 10
-
-    def __exit__(self, *exc):
-        if self.bar:
-            self.bar.__exit__(*exc)
 
 
 if __name__ == "__main__":

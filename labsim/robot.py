@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 
 from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH, RobotBody, half_fovs
 from entromap.geometry import distance_to_segment

@@ -5,8 +5,6 @@ import os
 from functools import partial
 from typing import TYPE_CHECKING
 
-import open3d as o3d
-
 from entromap.io.atomic import WriteError, atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
 
@@ -25,6 +23,8 @@ def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float | None = No
     A map with no such voxel is a valid map: it gets a valid PLY with no vertices
     (Open3D refuses to write one, so its header is written here, in Open3D's layout).
     """
+    import open3d as o3d       # most of a second to import: loaded by the writers alone
+
     centres, colors = occupied_voxels(m, threshold, color_by)
     counts = {"vertex": 8 * len(centres), "face": 12 * len(centres)} if mesh else {"vertex": len(centres)}
     with atomic_path(path, suffix=".ply", verify=partial(check_whole, counts=counts)) as tmp:

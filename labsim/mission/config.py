@@ -12,12 +12,12 @@ from entromap.explore.selection import DEFAULT_STRATEGY, STRATEGIES
 from entromap.io.files import read_text
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
-from entromap.validate import integer, non_negative, number, one_of, positive, shorten
+from entromap.validate import did_you_mean, integer, non_negative, number, one_of, positive, shorten
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.radio import ChannelConfig, channel_config
 from labsim.robot import RobotParams
+from labsim.sensors import SENSORS
 
-SENSORS = ("stereo", "raycast")
 DEPLOY_MODES = ("starts", "entrance")
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
@@ -154,7 +154,8 @@ class MissionConfig:
         object.__setattr__(self, "channel", channel_config(self.channel))
         integer("robots", self.robots, 1)
         if self.strategy not in STRATEGIES:
-            raise ValueError(f"unknown strategy {self.strategy!r} (known: {', '.join(sorted(STRATEGIES))})")
+            raise ValueError(f"unknown strategy {self.strategy!r}{did_you_mean(self.strategy, STRATEGIES)} "
+                             f"(known: {', '.join(sorted(STRATEGIES))})")
         one_of("sensor", self.sensor, SENSORS)
         integer("seed", self.seed, 0)
         for name in ("max_time_s", "voxel_size_m", "acquisition_time_s"):

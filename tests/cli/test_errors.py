@@ -79,7 +79,7 @@ def test_integrate_on_a_full_disk_is_one_line_and_keeps_the_previous_map(tmp_pat
 
 @pytest.mark.parametrize("length", [300, 10_000])
 def test_a_long_world_name_fails_as_a_world_name_shortened(tmp_path, length):
-    result = CliRunner().invoke(main, ["mission", "--world", "w" * length, "--out", str(tmp_path / "run")])
+    result = CliRunner().invoke(main, ["mission", "--world", "w" * length, "--out", str(tmp_path / "run"), "--quiet"])
     _one_line_error(result, "unknown world 'wwww")
     assert "cannot write" not in result.output and len(result.output) < 400
 

@@ -4,7 +4,7 @@ import textwrap
 
 import cv2
 import numpy as np
-import pybullet as p
+from labsim.bullet import p
 import pytest
 import tomli_w
 
@@ -186,9 +186,11 @@ def test_textures_are_deterministic_high_contrast_and_shipped():
 
 BAD_CASES = {
     "malformed": (lambda t: t + "\nbounds = [", "malformed TOML"),
-    "unknown top key": (lambda t: "gravity = 9.8\n" + t, r"top level: unknown key\(s\) \['gravity'\]"),
+    "unknown top key": (lambda t: "gravity = 9.8\n" + t, r"top level: unknown key\(s\) gravity;"),
     "unknown object key": (lambda t: t.replace('name = "crate"', 'name = "crate"\nmass = 3.0'),
-                           r"objects\[0\] \(crate\): unknown key\(s\) \['mass'\]"),
+                           r"objects\[0\] \(crate\): unknown key\(s\) mass;"),
+    "mistyped object key": (lambda t: t.replace('name = "crate"', 'name = "crate"\ncolour = [1, 0, 0]'),
+                            r"unknown key\(s\) colour \(did you mean 'color'\?\)"),
     "unknown type": (lambda t: t.replace('type = "box"', 'type = "cone"'), r"objects\[0\].type: must be one of"),
     "size not numbers": (lambda t: t.replace("size = [0.4, 0.4, 0.4]", 'size = "big"'),
                          r"objects\[0\] \(crate\).size: must be a list of 3 numbers"),
@@ -217,7 +219,7 @@ BAD_CASES = {
     "no starts": (lambda t: t[:t.index("[[starts]]")], "starts: at least one start pose"),
     "entrance in obstacle": (lambda t: t + "[entrance]\nx = 2.0\ny = 1.9\n", r"entrance: .* inside obstacle 'crate'"),
     "entrance outside": (lambda t: t + "[entrance]\nx = 5.0\ny = 1.0\n", r"entrance: .* not inside the bounds"),
-    "entrance key": (lambda t: t + "[entrance]\nx = 0.5\ny = 2.0\nz = 0.0\n", r"entrance: unknown key\(s\) \['z'\]"),
+    "entrance key": (lambda t: t + "[entrance]\nx = 0.5\ny = 2.0\nz = 0.0\n", r"entrance: unknown key\(s\) z; allowed: \['x', 'y', 'yaw'\]"),
     "entrance no y": (lambda t: t + "[entrance]\nx = 0.5\n", "entrance: missing key 'y'"),
     "duplicate names": (lambda t: t.replace('name = "crate"', 'name = "floor"'), "two objects are named 'floor'"),
     "bool number": (lambda t: t.replace("wall_height = 1.0", "wall_height = true"),
@@ -255,6 +257,8 @@ def test_malformed_urdf_is_rejected(tmp_path):
 def test_unknown_world_name_lists_the_shipped_ones():
     with pytest.raises(ValueError, match=r"unknown world 'atlantis'.*'lab'"):
         load_world("atlantis")
+    with pytest.raises(ValueError, match=r"unknown world 'offcies' \(did you mean 'offices'\?\)"):
+        load_world("offcies")
 
 
 # -- world files cannot steer outputs or reads outside their folder ------------------------------------------

@@ -260,10 +260,7 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
     for name in BASELINES + ("coordinated", "uncoordinated"):
         assert repr(name) in str(err.value)
     from labsim.mission.config import MissionConfig
-    with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
-                                         "coverage-uncoordinated, information-gain, information-rate, "
-                                         "information-rate-uncoordinated, nearest-frontier, partitioned, "
-                                         "uncoordinated, utility-reduction"):
+    with pytest.raises(ValueError, match=r"did you mean 'nearest-frontier'\?\) \(known: coordinated, coordinated-drop, "):
         MissionConfig(strategy="frontier")
 
 
