@@ -31,14 +31,6 @@ def rss_mib() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-class _HeldMission(MissionRunner):
-    """A mission that does not end when every robot is done (only at the time limit)."""
-
-    @staticmethod
-    def _all_done(run, i, now):
-        return False
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--world", default="lab")
@@ -47,7 +39,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     cfg = MissionConfig(world=args.world, robots=args.robots, sensor="raycast", seed=args.seed,
-                        stop_entropy_fraction=0.01, max_time_s=3600.0 * args.hours)
+                        stop_entropy_fraction=0.01, max_time_s=3600.0 * args.hours, stop_when_done=False)
     samples = []          # (simulated s, wall s of the cycle, RSS MiB, H/H0, CPU s of the cycle)
     last = [time.perf_counter(), time.process_time()]
 
@@ -58,7 +50,7 @@ def main():
 
     rss0 = rss_mib()
     t0 = time.perf_counter()
-    s = _HeldMission(cfg, progress=progress).run().summary
+    s = MissionRunner(cfg, progress=progress).run().summary
     wall = time.perf_counter() - t0
     a = np.array(samples)
     print(f"{args.robots} robots, {args.world}, ray cast, seed {args.seed}: {s['stop_reason']} at "

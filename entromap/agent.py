@@ -110,6 +110,28 @@ class SurveyController:
         """The last selection against the choice made without teammates (:meth:`select_next` with
         ``compare``); None when it chose nothing or knew no teammate (the two are then one)."""
 
+    # -- state -------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """What the controller knows beyond its map, as JSON-able values (:meth:`load_state_dict`)."""
+        return {"r": self.r, "alpha": self.alpha, "done": self.done,
+                "teammates": [[j, [*m.pose.position.tolist(), m.pose.yaw, m.pose.pitch, m.pose.roll], m.r, m.alpha,
+                               m.body_radius, m.position.tolist()] for j, m in self.teammates.items()],
+                "obstacles": [[*o.xy, o.radius_m] for o in self.obstacles], "stops": self._stops,
+                "unseeable": sorted(self.unseeable), "tries": [[k, v] for k, v in self._tries.items()],
+                "aimed_at": self._aimed_at.tolist(), "route": [list(p) for p in self._route]}
+
+    def load_state_dict(self, s: dict) -> None:
+        """Take back a :meth:`state_dict`."""
+        self.r, self.alpha, self.done = float(s["r"]), float(s["alpha"]), bool(s["done"])
+        self.teammates = {int(j): Teammate(Pose(np.array(p[:3]), *p[3:]), r, alpha, radius, np.array(xy))
+                          for j, p, r, alpha, radius, xy in s["teammates"]}
+        self.obstacles = [Obstacle((float(x), float(y)), float(r)) for x, y, r in s["obstacles"]]
+        self._stops = [[float(x), float(y), int(n)] for x, y, n in s["stops"]]
+        self.unseeable = {int(k) for k in s["unseeable"]}
+        self._tries = {int(k): int(v) for k, v in s["tries"]}
+        self._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
+        self._route = [(float(x), float(y)) for x, y in s["route"]]
+
     # -- map updating ------------------------------------------------------------
     def integrate_batch(self, points: np.ndarray, sensor_pose: Pose) -> MeasurementBatch:
         """Integrate the robot's own batch V_{k+1}; return S_k, the share-worthy part of it (rays that

@@ -108,6 +108,31 @@ class SimulatedWireless(Bus):
         self.superseded = 0
         """Held viewpoint announcements replaced by a newer one on the same link."""
 
+    def state_dict(self) -> dict:
+        """The channel's state between two sends (:meth:`load_state_dict`): counters and the messages
+        under way (``queue``: [arrival, sequence, recipient, bytes]) or held (``held``: [sender,
+        recipient, [bytes, ...]]), the messages as ``bytes``."""
+        return {"sent": self.stats(), "dropped": self.dropped, "channel_free_at": self._channel_free_at,
+                "seq": self._seq, "queue": [list(item) for item in sorted(self._queue)],
+                "held": [[s, r, list(m)] for (s, r), m in sorted(self.held.items()) if m],
+                "links": [[s, r, states, self.delivered[s, r]] for (s, r), states in sorted(self.links.items())],
+                "overflow": self.overflow, "superseded": self.superseded}
+
+    def load_state_dict(self, s: dict) -> None:
+        """Take back a :meth:`state_dict`."""
+        for sender, kinds in s["sent"].items():
+            for kind, stats in kinds.items():
+                self.sent[int(sender)][kind] = {"count": int(stats["count"]), "bytes": int(stats["bytes"])}
+        self.dropped, self._channel_free_at, self._seq = int(s["dropped"]), float(s["channel_free_at"]), int(s["seq"])
+        self._queue = [(float(a), int(q), int(r), bytes(d)) for a, q, r, d in s["queue"]]
+        for sender, recipient, messages in s["held"]:
+            self.held[int(sender), int(recipient)].extend(bytes(d) for d in messages)
+        for sender, recipient, states, delivered in s["links"]:
+            self.links[int(sender), int(recipient)] = {k: {"count": int(v["count"]), "bytes": int(v["bytes"])}
+                                                       for k, v in states.items()}
+            self.delivered[int(sender), int(recipient)] = int(delivered)
+        self.overflow, self.superseded = int(s["overflow"]), int(s["superseded"])
+
     def _transmit(self, sender, data, now):
         others = [r for r in self.members if r != sender]
         up = [True] * len(others) if self.link is None or not others else list(self.link(sender, others, now))

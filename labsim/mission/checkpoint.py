@@ -49,9 +49,10 @@ def seed_streams(seed: int) -> list[np.random.Generator]:
 
 def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s: float, resumed_from: list) -> None:
     """Write the state of ``run`` (a runner's ``_Run``) between two cycles, atomically."""
-    queue = sorted(run.bus._queue)
-    held = sorted((link, list(messages)) for link, messages in run.bus.held.items() if messages)
-    blob = b"".join(item[3] for item in queue) + b"".join(d for _, messages in held for d in messages)
+    bus = run.bus.state_dict()      # its messages go into one blob, the state keeps their sizes
+    blob = b"".join(d for *_, d in bus["queue"]) + b"".join(d for _, _, messages in bus["held"] for d in messages)
+    bus["queue"] = [[a, q, r, len(d)] for a, q, r, d in bus["queue"]]
+    bus["held"] = [[sender, r, [len(d) for d in messages]] for sender, r, messages in bus["held"]]
     state = {
         "format": FORMAT, "version": VERSION, "config": config.to_dict(),
         "time_s": float(events[0][0]) if events else None,
@@ -61,8 +62,8 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
                 "localization": None if run.loc.rng is None else run.loc.rng.bit_generator.state},
         "robots": [{"keyframes": r.trajectory.keyframes().tolist(), "pose": list(r.base_pose())}
                    for r in run.sim.robots],
-        "agents": [_agent_state(a) for a in run.agents],
-        "logs": [_log_state(log) for log in run.logs],
+        "agents": [a.state_dict() for a in run.agents],
+        "logs": [log.state_dict() for log in run.logs],
         "rows": [list(map(float, row)) for row in run.rows],
         "reached": [[f, t] for f, t in run.reached.items()],
         "levels": [float(v) for v in run.levels],
@@ -71,13 +72,9 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
         "reachable_part_at": run.reachable_part.reached_at,
         "selections": run.selections,
         "coordination": list(run.coordination), "redundant_bits": run.team.redundancy.bits,
-        "bus": {"sent": run.bus.stats(), "dropped": run.bus.dropped, "channel_free_at": run.bus._channel_free_at,
-                "seq": run.bus._seq, "queue": [[a, s, r, len(d)] for a, s, r, d in queue],
-                "held": [[s, r, [len(d) for d in messages]] for (s, r), messages in held],
-                "links": [[s, r, states, run.bus.delivered[s, r]] for (s, r), states in sorted(run.bus.links.items())],
-                "overflow": run.bus.overflow, "superseded": run.bus.superseded},
+        "bus": bus,
         "snapshots": [{"time_s": s.time_s, "entropy_bits": s.entropy_bits, "paths": s.paths,
-                       "viewpoints": [[_viewpoint(v) for v in vps] for vps in s.viewpoints],
+                       "viewpoints": [[viewpoint_state(v) for v in vps] for vps in s.viewpoints],
                        "gradient_robot": s.gradient_robot} for s in run.snapshots],
     }
     arrays = {**map_arrays(run.team.map),
@@ -176,8 +173,8 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
         robot.trajectory = Trajectory.from_keyframes(saved["keyframes"])
         agent.map = stored_map(f"robot{i}_")
         own.map = stored_map(f"own{i}_")
-        _restore_agent(agent, state["agents"][i])
-        _restore_log(run.logs[i], state["logs"][i])
+        agent.load_state_dict(state["agents"][i])
+        run.logs[i].load_state_dict(state["logs"][i])
     run.rng.bit_generator.state = state["rng"]["sensor"]
     run.bus.rng.bit_generator.state = state["rng"]["bus"]
     if run.loc.rng is not None:
@@ -205,7 +202,7 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
                       for c in ("xy", "values"))
         run.snapshots.append(snapshot_type(float(s["time_s"]), float(s["entropy_bits"]), stored_map(f"snapshot{k}_"),
                                            [[tuple(w) for w in p] for p in s["paths"]],
-                                           [[_from_viewpoint(v) for v in vps] for vps in s["viewpoints"]],
+                                           [[viewpoint_from_state(v) for v in vps] for vps in s["viewpoints"]],
                                            int(s["gradient_robot"]), field))
     return [(float(t), int(i)) for t, i in state["events"]]
 
@@ -220,67 +217,28 @@ def _member(path: Path, name: str) -> bytes:
         return archive.read(info)
 
 
-def _agent_state(agent) -> dict:
-    return {"r": agent.r, "alpha": agent.alpha, "done": agent.done,
-            "teammates": [[j, [*m.pose.position.tolist(), m.pose.yaw, m.pose.pitch, m.pose.roll], m.r, m.alpha,
-                           m.body_radius, m.position.tolist()] for j, m in agent.teammates.items()],
-            "obstacles": [[*o.xy, o.radius_m] for o in agent.obstacles], "stops": agent._stops,
-            "unseeable": sorted(agent.unseeable), "tries": [[k, v] for k, v in agent._tries.items()],
-            "aimed_at": agent._aimed_at.tolist(),
-            "route": [list(p) for p in agent._route]}
-
-
-def _restore_agent(agent, s: dict) -> None:
-    agent.r, agent.alpha, agent.done = float(s["r"]), float(s["alpha"]), bool(s["done"])
-    agent.teammates = {int(j): Teammate(Pose(np.array(p[:3]), *p[3:]), r, alpha, radius, np.array(xy))
-                       for j, p, r, alpha, radius, xy in s["teammates"]}
-    agent.obstacles = [Obstacle((float(x), float(y)), float(r)) for x, y, r in s["obstacles"]]
-    agent._stops = [[float(x), float(y), int(n)] for x, y, n in s["stops"]]
-    agent.unseeable = {int(k) for k in s["unseeable"]}
-    agent._tries = {int(k): int(v) for k, v in s["tries"]}
-    agent._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
-    agent._route = [(float(x), float(y)) for x, y in s["route"]]
-
-
-def _viewpoint(v) -> list:
+def viewpoint_state(v) -> list:
+    """A logged viewpoint (t, position, gaze) as JSON-able values."""
     t, position, gaze = v
     return [float(t), np.asarray(position).tolist(), np.asarray(gaze).tolist()]
 
 
-def _from_viewpoint(v) -> tuple:
+def viewpoint_from_state(v) -> tuple:
+    """A logged viewpoint back from :func:`viewpoint_state`."""
     return float(v[0]), np.array(v[1], dtype=np.float64), np.array(v[2], dtype=np.float64)
 
 
-def _log_state(log) -> dict:
-    return {"viewpoints": [_viewpoint(v) for v in log.viewpoints], "distance_m": log.distance_m,
-            "acquisitions": log.acquisitions, "failed_at_s": log.failed_at_s, "done_at_s": log.done_at_s,
-            "idle_s": log.idle_s, "planning_ms": [None if math.isnan(v) else v for v in log.planning_ms]}
-
-
-def _restore_log(log, s: dict) -> None:
-    log.viewpoints = [_from_viewpoint(v) for v in s["viewpoints"]]
-    log.distance_m, log.acquisitions, log.idle_s = float(s["distance_m"]), int(s["acquisitions"]), float(s["idle_s"])
-    log.failed_at_s, log.done_at_s = s["failed_at_s"], s["done_at_s"]
-    log.planning_ms = [math.nan if v is None else float(v) for v in s["planning_ms"]]
-
-
 def _restore_bus(bus, s: dict, blob: bytes) -> None:
-    for sender, kinds in s["sent"].items():
-        for kind, stats in kinds.items():
-            bus.sent[int(sender)][kind] = {"count": int(stats["count"]), "bytes": int(stats["bytes"])}
-    bus.dropped, bus._channel_free_at, bus._seq = int(s["dropped"]), float(s["channel_free_at"]), int(s["seq"])
-    bus._queue, offset = [], 0
-    for arrival, seq, recipient, size in s["queue"]:
-        bus._queue.append((float(arrival), int(seq), int(recipient), blob[offset:offset + size]))
+    """The bus's :meth:`~entromap.bus.SimulatedWireless.load_state_dict` from the state, its messages cut
+    from ``blob`` by their sizes."""
+    offset = 0
+
+    def take(size: int) -> bytes:
+        nonlocal offset
         offset += size
-    for sender, recipient, sizes in s.get("held", []):
-        for size in sizes:
-            bus.held[int(sender), int(recipient)].append(blob[offset:offset + size])
-            offset += size
-    for sender, recipient, states, delivered in s.get("links", []):
-        bus.links[int(sender), int(recipient)] = {k: {"count": int(v["count"]), "bytes": int(v["bytes"])}
-                                                  for k, v in states.items()}
-        bus.delivered[int(sender), int(recipient)] = int(delivered)
-    bus.overflow, bus.superseded = int(s.get("overflow", 0)), int(s.get("superseded", 0))
+        return blob[offset - size:offset]
+    queue = [[a, q, r, take(size)] for a, q, r, size in s["queue"]]
+    held = [[sender, r, [take(size) for size in sizes]] for sender, r, sizes in s["held"]]
     if offset != len(blob):
         raise ValueError(f"the bus queue declares {offset} bytes of messages, the file holds {len(blob)}")
+    bus.load_state_dict({**s, "queue": queue, "held": held})

@@ -12,7 +12,7 @@ from entromap.explore.selection import DEFAULT_STRATEGY, STRATEGIES
 from entromap.io.files import read_text
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
-from entromap.validate import did_you_mean, integer, non_negative, number, one_of, positive, shorten
+from entromap.validate import did_you_mean, flag, integer, non_negative, number, one_of, positive, shorten
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.radio import ChannelConfig, channel_config
 from labsim.robot import RobotParams
@@ -117,6 +117,9 @@ class MissionConfig:
     """Also stop once the team map observed 99 % of the free volume the robots can reach or see
     (``summary.json``'s ``reachable_free_share``; from the ground truth, so an experiment's stop, as
     ``benchmarks/bench_navigation.py`` uses it: the robots know nothing of it)."""
+    stop_when_done: bool = True
+    """Stop when every robot still running is done and standing still (nothing will change any more);
+    False runs to the time limit regardless, as a soak test does."""
     report_fractions: tuple[float, ...] = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
     """Entropy fractions whose first time is reported in the summary."""
     raycast_stride: int = 4
@@ -162,6 +165,8 @@ class MissionConfig:
             positive(name, getattr(self, name))
         integer("bins", self.bins, 2, MAX_BINS)
         number("stop_entropy_fraction", self.stop_entropy_fraction, 0, 1, lo_open=True, hi_open=True)
+        for name in ("stop_at_reachable_free", "stop_when_done"):
+            flag(name, getattr(self, name))
         for f in self.report_fractions:
             number("report_fractions[]", f, 0, 1, lo_open=True, hi_open=True)
         integer("raycast_stride", self.raycast_stride, 1)

@@ -50,7 +50,8 @@ from labsim.rangecam import RangeCamera, RangeNoise
 from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
 from labsim.entrance import EntranceCluster
 from labsim.robot import MIN_MOTION_M, scout_footprint
-from labsim.mission.checkpoint import CHECKPOINT, load_checkpoint, restore, save_checkpoint, seed_streams
+from labsim.mission.checkpoint import (CHECKPOINT, load_checkpoint, restore, save_checkpoint, seed_streams,
+                                       viewpoint_from_state, viewpoint_state)
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
@@ -89,6 +90,20 @@ class RobotLog:
     idle_s: float = 0.0
     """Simulated seconds it was done or could not move."""
     planning_ms: list = field(default_factory=list)
+
+    def state_dict(self) -> dict:
+        """The log as JSON-able values (the path is the trajectory's, not saved here)."""
+        return {"viewpoints": [viewpoint_state(v) for v in self.viewpoints],
+                "distance_m": self.distance_m, "acquisitions": self.acquisitions, "failed_at_s": self.failed_at_s,
+                "done_at_s": self.done_at_s, "idle_s": self.idle_s,
+                "planning_ms": [None if math.isnan(v) else v for v in self.planning_ms]}
+
+    def load_state_dict(self, s: dict) -> None:
+        """Take back a :meth:`state_dict`."""
+        self.viewpoints = [viewpoint_from_state(v) for v in s["viewpoints"]]
+        self.distance_m, self.acquisitions, self.idle_s = float(s["distance_m"]), int(s["acquisitions"]), float(s["idle_s"])
+        self.failed_at_s, self.done_at_s = s["failed_at_s"], s["done_at_s"]
+        self.planning_ms = [math.nan if v is None else float(v) for v in s["planning_ms"]]
 
 
 @dataclass
@@ -229,7 +244,7 @@ class MissionRunner:
                     if self._fails(run, i, now):
                         continue
                     t_seen, duration = self._cycle(run, i, now)
-                    reason = self._account(run, t_seen) or ("all_done" if self._all_done(run, i, now) else None)
+                    reason = self._account(run, t_seen) or ("all_done" if self.config.stop_when_done and _all_done(run, now) else None)
                     if reason:
                         self.master.stop(reason)
                     else:
@@ -396,12 +411,6 @@ class MissionRunner:
             return True
         return False
 
-    @staticmethod
-    def _all_done(run: _Run, i: int, now: float) -> bool:
-        """Every robot still running is done and standing still: nothing will change any more."""
-        alive = [j for j in range(len(run.agents)) if run.logs[j].failed_at_s is None]
-        return all(run.agents[j].done and run.sim.robots[j].trajectory.end_time <= now for j in alive)
-
     def _acquire(self, run: _Run, robot, believed) -> np.ndarray:
         """One batch V_k in the world frame as the robot believes it (through its localized pose)."""
         T_true = robot.T_world_optical()
@@ -516,6 +525,12 @@ class MissionRunner:
             yield
         finally:
             signal.signal(signal.SIGINT, previous)
+
+
+def _all_done(run: _Run, now: float) -> bool:
+    """Every robot still running is done and standing still: nothing will change any more."""
+    alive = [j for j in range(len(run.agents)) if run.logs[j].failed_at_s is None]
+    return all(run.agents[j].done and run.sim.robots[j].trajectory.end_time <= now for j in alive)
 
 
 def _median(values) -> float | None:
