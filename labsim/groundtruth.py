@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from entromap.geometry import VoxelGrid
@@ -90,21 +91,71 @@ def compute_ground_truth(solids, bounds, voxel_size: float, occupied_share: floa
     """
     grid = VoxelGrid(voxel_size, bounds)
     positive("max_spacing_m", max_spacing_m)
+    coverage = box_coverage(solids, grid.lo_index, grid.hi_index, voxel_size, max_spacing_m)
+    return GroundTruth(grid, coverage, occupied_share)
+
+
+def box_coverage(solids, lo_index, hi_index, voxel_size: float,
+                 max_spacing_m: float = MAX_SAMPLE_SPACING_M) -> np.ndarray:
+    """The coverage (float64, ``hi_index - lo_index``) of the voxels of an index box (see
+    :func:`compute_ground_truth`).
+
+    The box is sampled a slab of voxel layers along x at a time, so the memory it needs beyond
+    its result is bounded (:data:`SLAB_SAMPLES` samples), whatever the volume.
+    """
     s = max(1, math.ceil(voxel_size / max_spacing_m - 1e-9))
     h = voxel_size / s
-    origin = grid.lo_index * voxel_size
-    n_fine = np.array(grid.shape) * s
+    lo_index = np.asarray(lo_index, dtype=np.int64)
+    shape = tuple(int(n) for n in np.asarray(hi_index) - lo_index)
+    origin = lo_index * voxel_size
+    n_fine = np.array(shape) * s
     axes = [origin[a] + (np.arange(n_fine[a]) + 0.5) * h for a in range(3)]
-    covered = np.zeros(tuple(n_fine), dtype=bool)
+    boxes = []
     for solid in solids:
         box = solid.aabb()
-        lo = [np.searchsorted(axes[a], box[0, a], side="left") for a in range(3)]
-        hi = [np.searchsorted(axes[a], box[1, a], side="right") for a in range(3)]
-        if any(h_ <= l_ for l_, h_ in zip(lo, hi)):
-            continue
-        sub = np.stack(np.meshgrid(*(axes[a][lo[a]:hi[a]] for a in range(3)), indexing="ij"), axis=-1)
-        inside = solid.contains(sub.reshape(-1, 3)).reshape(sub.shape[:3])
-        covered[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] |= inside
-    shape = grid.shape
-    coverage = covered.reshape(shape[0], s, shape[1], s, shape[2], s).mean(axis=(1, 3, 5))
-    return GroundTruth(grid, coverage, occupied_share)
+        lo = [int(np.searchsorted(axes[a], box[0, a], side="left")) for a in range(3)]
+        hi = [int(np.searchsorted(axes[a], box[1, a], side="right")) for a in range(3)]
+        if all(h_ > l_ for l_, h_ in zip(lo, hi)):
+            boxes.append((solid, lo, hi))
+    coverage = np.zeros(shape)
+    layers = max(1, SLAB_SAMPLES // max(1, shape[1] * shape[2] * s ** 3))
+    for x0 in range(0, shape[0], layers):
+        x1 = min(shape[0], x0 + layers)
+        f0, f1 = x0 * s, x1 * s
+        covered = np.zeros(((x1 - x0) * s, n_fine[1], n_fine[2]), dtype=bool)
+        touched = np.zeros((x1 - x0, shape[1], shape[2]), dtype=bool)
+        for solid, lo, hi in boxes:
+            a0, a1 = max(lo[0], f0), min(hi[0], f1)
+            if a1 <= a0:
+                continue
+            rows = max(1, SOLID_SAMPLES // ((a1 - a0) * (hi[2] - lo[2])))
+            for b0 in range(lo[1], hi[1], rows):
+                b1 = min(hi[1], b0 + rows)
+                covered[a0 - f0:a1 - f0, b0:b1, lo[2]:hi[2]] |= solid.contains_grid(
+                    axes[0][a0:a1], axes[1][b0:b1], axes[2][lo[2]:hi[2]])
+            touched[(a0 - f0) // s:(a1 - f0 - 1) // s + 1, lo[1] // s:(hi[1] - 1) // s + 1,
+                    lo[2] // s:(hi[2] - 1) // s + 1] = True
+        _count_samples(covered, touched, s, coverage[x0:x1])
+    return coverage
+
+
+@numba.njit(cache=True)
+def _count_samples(covered, touched, s, out):
+    """The share of covered samples of each touched voxel (an integer count over s³, which equals
+    the mean of the bools exactly), into ``out``."""
+    n = float(s ** 3)
+    ii, jj, kk = np.nonzero(touched)
+    for m in range(len(ii)):
+        i, j, k = ii[m], jj[m], kk[m]
+        c = 0
+        for a in range(i * s, (i + 1) * s):
+            for b in range(j * s, (j + 1) * s):
+                for d in range(k * s, (k + 1) * s):
+                    c += covered[a, b, d]
+        out[i, j, k] = c / n
+
+
+SLAB_SAMPLES = 1 << 25
+"""Sub-voxel samples of one slab of :func:`box_coverage` (bools: 32 MB)."""
+SOLID_SAMPLES = 1 << 20
+"""Sub-voxel samples of one solid tested at once (their coordinates: 24 MB)."""

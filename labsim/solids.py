@@ -63,6 +63,18 @@ class Solid:
             return np.einsum("ij,ij->i", local, local) <= self.size[0] ** 2
         return self._mesh_contains(local / self.size)
 
+    def contains_grid(self, xs, ys, zs) -> np.ndarray:
+        """:meth:`contains` of the points of a regular grid, ``(len(xs), len(ys), len(zs))`` bool.
+
+        An unrotated box is tested axis by axis (the same arithmetic as :meth:`contains`, since
+        the identity rotation leaves every coordinate exact), any other solid point by point."""
+        if self.shape == "box" and np.array_equal(self.pose[:3, :3], np.eye(3)):
+            half, t = self.size / 2, self.pose[:3, 3]
+            inside = [np.abs(np.asarray(v, dtype=np.float64) - t[a]) <= half[a] for a, v in enumerate((xs, ys, zs))]
+            return inside[0][:, None, None] & inside[1][None, :, None] & inside[2][None, None, :]
+        grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1)
+        return self.contains(grid.reshape(-1, 3)).reshape(grid.shape[:3])
+
     def aabb(self) -> np.ndarray:
         """Axis-aligned bounds ``(2, 3)`` of the solid in the world frame."""
         R, t = self.pose[:3, :3], self.pose[:3, 3]

@@ -11,6 +11,13 @@ From the ground truth and the platform:
    from there: within range, inside the camera's vertical field of view at any
    heading (the platform turns in place), with a line of sight that crosses no
    occupied voxel.
+
+The sight test is per free voxel, against the standing places within its reach only: those
+whose horizontal distance lets the voxel lie inside range and the vertical field. They are
+tried coarse to fine (every 16th column of the floor, then every 8th, ..., each stride nearest
+first) and at most :data:`SIGHT_TESTS` lines are traced per voxel, so the cost is linear in the
+volume: a voxel seen at all is mostly seen from the first places tried, and one seen from none
+costs the budget. A voxel with no standing place within reach costs one look-up.
 """
 from __future__ import annotations
 
@@ -20,10 +27,14 @@ import numba
 import numpy as np
 from scipy import ndimage
 
-from entromap.explore.sight import blocking_distance, sees
+from entromap.explore.sight import blocking_distance, in_view, line_clear
 
 REACHABLE_FRACTION = 0.99
 """The summary reports when the team map first observed this share of the reachable free volume."""
+SIGHT_TESTS = 1024
+"""Most lines of sight traced for one voxel before it counts as seen from nowhere."""
+STRIDES = (16, 8, 4, 2, 1)
+"""Strides (columns) of the standing places tried in turn, coarse to fine."""
 
 
 def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.ndarray:
@@ -60,10 +71,12 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
     z0 = float(grid.bounds[0, 2])
     cz = (np.arange(grid.lo_index[2], grid.hi_index[2]) + 0.5) * eps
     swept = ndimage.binary_dilation(stands, _disc(radius_m / eps))[:, :, None] & (cz <= z0 + body.height_m)[None, None]
-    sensors = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)[stands]
-    sensors = np.column_stack([sensors, np.full(len(sensors), z0 + body.sensor_height_m)])
-    seen = _seen(truth.free & ~swept, blocking_distance(truth.occupied), sensors, grid.lo_index.astype(np.float64) * eps, eps,
-                 float(max_range_m), *np.tan(body.elevation_range()))
+    # how far (m) each column lies from the nearest standing place: no place in reach, no test
+    to_stand = ndimage.distance_transform_edt(~stands, sampling=eps) if stands.any() else np.full(stands.shape, np.inf)
+    di, dj, rho, level_start = _offsets(int(math.ceil(max_range_m / eps)) + 1)
+    seen = _seen(truth.free & ~swept, stands, to_stand, blocking_distance(truth.occupied),
+                 grid.lo_index.astype(np.float64) * eps, eps, z0 + body.sensor_height_m, float(max_range_m),
+                 *np.tan(body.elevation_range()), di, dj, rho * eps, level_start, SIGHT_TESTS)
     return truth.free & (swept | seen)
 
 
@@ -73,22 +86,91 @@ def _disc(radius_cells: float) -> np.ndarray:
     return np.hypot(di, dj) <= radius_cells
 
 
+def _offsets(radius: int):
+    """Column offsets within ``radius`` (columns), in the order they are tried: by stride of
+    :data:`STRIDES` (an offset belongs to the coarsest stride dividing both its components), and
+    by distance within a stride. Returns di, dj, their distance (columns) and each stride's start."""
+    di, dj = (a.ravel() for a in np.mgrid[-radius:radius + 1, -radius:radius + 1])
+    rho = np.hypot(di, dj)
+    keep = rho <= radius
+    di, dj, rho = di[keep], dj[keep], rho[keep]
+    level = np.full(len(di), len(STRIDES) - 1)
+    for k, stride in reversed(list(enumerate(STRIDES))):
+        level[(di % stride == 0) & (dj % stride == 0)] = k
+    order = np.lexsort((rho, level))
+    starts = np.searchsorted(level[order], np.arange(len(STRIDES) + 1))
+    return di[order].astype(np.int64), dj[order].astype(np.int64), rho[order], starts.astype(np.int64)
+
+
 @numba.njit(cache=True)
-def _seen(targets, occupied_distance, sensors, origin, eps, max_range, tan_low, tan_high):
-    """Which target voxels some sensor sees (:func:`entromap.explore.sight.sees`)."""
+def _reach_window(dz, max_range, tan_low, tan_high):
+    """The horizontal distances (lo, hi) from which a point ``dz`` above the sensor lies within range
+    and the vertical field (:func:`entromap.explore.sight.in_view`); lo > hi when there are none."""
+    if dz * dz > max_range * max_range:
+        return 1.0, 0.0
+    lo, hi = 0.0, math.sqrt(max_range * max_range - dz * dz)
+    if dz > 0:
+        if tan_high <= 0:
+            return 1.0, 0.0
+        lo = dz / tan_high
+        if tan_low > 0:
+            hi = min(hi, dz / tan_low)
+    elif dz < 0:
+        if tan_low >= 0:
+            return 1.0, 0.0
+        lo = dz / tan_low
+        if tan_high < 0:
+            hi = min(hi, dz / tan_high)
+    elif tan_low > 0 or tan_high < 0:
+        return 1.0, 0.0
+    return lo, hi
+
+
+@numba.njit(cache=True)
+def _seen(targets, stands, to_stand, occupied_distance, origin, eps, sensor_z, max_range, tan_low, tan_high,
+          di, dj, rho_m, level_start, budget):
+    """Which target voxels a sensor over some standing column sees (:func:`entromap.explore.sight.sees`),
+    trying the columns of each stride of :func:`_offsets` within the voxel's reach window, at most
+    ``budget`` lines a voxel."""
     nx, ny, nz = targets.shape
     out = np.zeros(targets.shape, dtype=np.bool_)
     point = np.zeros(3)
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(nz):
-                if not targets[i, j, k]:
+    sensor = np.zeros(3)
+    sensor[2] = sensor_z
+    slack = 1e-9 * max_range
+    for k in range(nz):
+        point[2] = origin[2] + (k + 0.5) * eps
+        lo, hi = _reach_window(point[2] - sensor_z, max_range, tan_low, tan_high)
+        if lo > hi:
+            continue
+        for i in range(nx):
+            for j in range(ny):
+                if not targets[i, j, k] or to_stand[i, j] > hi + slack:
                     continue
                 point[0] = origin[0] + (i + 0.5) * eps
                 point[1] = origin[1] + (j + 0.5) * eps
-                point[2] = origin[2] + (k + 0.5) * eps
-                for s in range(sensors.shape[0]):
-                    if sees(sensors[s], point, occupied_distance, origin, eps, max_range, tan_low, tan_high):
-                        out[i, j, k] = True
+                tests = 0
+                for level in range(len(level_start) - 1):
+                    a = level_start[level] + np.searchsorted(rho_m[level_start[level]:level_start[level + 1]],
+                                                             lo - slack)
+                    for o in range(a, level_start[level + 1]):
+                        if rho_m[o] > hi + slack:
+                            break
+                        si, sj = i + di[o], j + dj[o]
+                        if si < 0 or sj < 0 or si >= nx or sj >= ny or not stands[si, sj]:
+                            continue
+                        sensor[0] = origin[0] + (si + 0.5) * eps
+                        sensor[1] = origin[1] + (sj + 0.5) * eps
+                        if not in_view(point[0] - sensor[0], point[1] - sensor[1], point[2] - sensor[2],
+                                       max_range, tan_low, tan_high):
+                            continue
+                        tests += 1
+                        if line_clear(sensor[0], sensor[1], sensor[2], point[0], point[1], point[2],
+                                      occupied_distance, origin, eps):
+                            out[i, j, k] = True
+                            break
+                        if tests >= budget:
+                            break
+                    if out[i, j, k] or tests >= budget:
                         break
     return out
