@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from labsim.groundtruth import compute_ground_truth
+from labsim.groundtruth import box_coverage
 
 _CUBE = np.ones((3, 3, 3), dtype=bool)
 CALIBRATION_BINS = 10
@@ -37,14 +37,12 @@ class MapScorer:
 
     def __init__(self, spec, voxel_size: float):
         self.truth = spec.ground_truth(voxel_size)
-        grid = self.truth.grid
-        eps = grid.voxel_size
-        wide = compute_ground_truth(spec.solids(), ((grid.lo_index - 1) * eps, (grid.hi_index + 1) * eps), eps)
+        covered_wide, free_wide = _grown(self.truth, spec.solids())
         inner = (slice(1, -1),) * 3
-        self.boundary = _boundary_layer(wide.coverage > 0) & self.truth.free
+        self.boundary = _boundary_layer(covered_wide) & self.truth.free
         self.scored = ~self.boundary
-        self.near_obstacle = ndimage.binary_dilation(wide.coverage > 0, _CUBE)[inner]
-        faces_free = ndimage.binary_dilation(wide.free, ndimage.generate_binary_structure(3, 1))[inner]
+        self.near_obstacle = ndimage.binary_dilation(covered_wide, _CUBE)[inner]
+        faces_free = ndimage.binary_dilation(free_wide, ndimage.generate_binary_structure(3, 1))[inner]
         self.surface = self.truth.occupied & faces_free & self.scored
         self.n_free = max(int(self.truth.free.sum()), 1)
 
@@ -162,6 +160,31 @@ def _ratio(a: int, b: int) -> float | None:
 
 def _mean(values: np.ndarray) -> float | None:
     return float(values.mean()) if len(values) else None
+
+
+def _grown(truth, solids) -> tuple[np.ndarray, np.ndarray]:
+    """Coverage > 0 and coverage == 0 over the bounds grown by one voxel on every side: the
+    ground truth's inside, and the outer shell sampled face by face (only the shell is new)."""
+    grid = truth.grid
+    lo, hi = grid.lo_index - 1, grid.hi_index + 1
+    covered = np.zeros(tuple(hi - lo), dtype=bool)
+    free = np.zeros(covered.shape, dtype=bool)
+    inner = (slice(1, -1),) * 3
+    covered[inner] = truth.coverage > 0
+    free[inner] = truth.free
+    for axis in range(3):
+        for side in (0, -1):
+            face_lo, face_hi = lo.copy(), hi.copy()
+            if side == 0:
+                face_hi[axis] = lo[axis] + 1
+            else:
+                face_lo[axis] = hi[axis] - 1
+            c = box_coverage(solids, face_lo, face_hi, grid.voxel_size)
+            where = [slice(None)] * 3
+            where[axis] = slice(0, 1) if side == 0 else slice(-1, None)
+            covered[tuple(where)] = c > 0
+            free[tuple(where)] = c == 0.0
+    return covered, free
 
 
 def _boundary_layer(covered_wide: np.ndarray) -> np.ndarray:

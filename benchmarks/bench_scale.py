@@ -1,0 +1,206 @@
+"""How a mission's cost grows with the world's area and the team's size (ray cast, short missions).
+
+    .venv/bin/python benchmarks/bench_scale.py [--worlds lab,hall,floor50x30] [--teams 1,2,4,8]
+        [--time 120] [--voxel 0.1] [--out benchmarks/results/scale.csv] [--plot-only]
+
+Each (world, team) runs in a process of its own, so its peak resident memory is its own. A row of
+``scale.csv`` per run: the world's voxels of bounds, the voxels the team observed, peak RSS and the
+RSS before the mission (the base: interpreter, PyBullet, kernels), wall time per simulated second,
+the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
+bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
+``floorWxD`` is a generated building floor of W × D × 3 m (:mod:`labsim.floorplan`, seed 0).
+Teams larger than a world's start poses are skipped. ``scale.png`` plots cost against voxels of
+bounds and against team size on log-log axes, with the exponents of straight-line fits.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+RESULTS = Path(__file__).resolve().parent / "results"
+COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels", "own_observed_voxels",
+           "base_rss_mb", "peak_rss_mb", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
+           "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
+_FLOOR = re.compile(r"floor(\d+)x(\d+)")
+
+
+def world_path(name: str, robots: int, folder: Path) -> str:
+    """A shipped world's name, or the file of a generated ``floorWxD`` with start poses for ``robots``."""
+    match = _FLOOR.fullmatch(name)
+    if match is None:
+        return name
+    from labsim.floorplan import write_floor_plan
+    path = folder / f"{name}_{robots}.toml"
+    if not path.exists():
+        write_floor_plan(path, seed=0, width_m=float(match[1]), depth_m=float(match[2]), height_m=3.0,
+                         robots=robots, name=name)
+    return str(path)
+
+
+def rss_mb() -> float:
+    """The process's resident memory now, MB."""
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
+    """One mission, measured (in this process)."""
+    from entromap.agent import SurveyController
+    from labsim.mission.config import MissionConfig
+    from labsim.mission.runner import MissionRunner
+    from labsim.world import load_world
+
+    selection_ms = []
+    select = SurveyController.select_next
+
+    def timed_select(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return select(self, *args, **kwargs)
+        finally:
+            selection_ms.append(1000 * (time.perf_counter() - t0))
+    SurveyController.select_next = timed_select
+    with tempfile.TemporaryDirectory() as tmp:
+        path = world_path(world, robots, Path(tmp))
+        spec = load_world(path)
+        cfg = MissionConfig(world=path, robots=robots, sensor="raycast", seed=0, max_time_s=sim_s,
+                            voxel_size_m=voxel)
+        base = rss_mb()
+        t0 = time.perf_counter()
+        result = MissionRunner(cfg).run()
+        wall = time.perf_counter() - t0
+    from entromap.geometry import VoxelGrid
+    s = result.summary
+    planning = [v for log in result.logs for v in log.planning_ms if np.isfinite(v)]
+    return {"world": world, "robots": robots, "sim_s": sim_s, "voxel_size_m": voxel,
+            "bounds_voxels": VoxelGrid(voxel, spec.bounds).n_voxels, "observed_voxels": len(result.team_map),
+            "own_observed_voxels": sum(len(m) for m in result.robot_maps),
+            "base_rss_mb": round(base, 1), "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
+            "wall_s": round(wall, 2), "wall_per_sim_s": round(wall / max(s["mission_time_s"], 1e-9), 4),
+            "selection_ms_median": _pct(selection_ms, 50), "selection_ms_p95": _pct(selection_ms, 95),
+            "selections": len(selection_ms), "planning_ms_median": _pct(planning, 50),
+            "planning_ms_p95": _pct(planning, 95),
+            "bus_bytes": sum(k["bytes"] for per in s["messages"].values() for k in per.values()),
+            "stop_reason": s["stop_reason"]}
+
+
+def _pct(values, q) -> float | None:
+    return round(float(np.percentile(values, q)), 2) if values else None
+
+
+def read_rows(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+
+
+def fit_exponent(x, y) -> float | None:
+    """The slope of log y against log x (None with fewer than two distinct x)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = (x > 0) & (y > 0)
+    if len(np.unique(x[ok])) < 2:
+        return None
+    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+
+
+def plot(rows: list[dict], path: Path) -> list[str]:
+    """scale.png: costs against bounds voxels (one line per team) and team size (one per world); the fits."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    costs = (("wall_per_sim_s", "wall s per simulated s"), ("extra_rss_mb", "peak RSS beyond base, MB"),
+             ("selection_ms_median", "selection ms (median)"))
+    for r in rows:
+        r["extra_rss_mb"] = float(r["peak_rss_mb"]) - float(r["base_rss_mb"])
+    fig, axes = plt.subplots(2, len(costs), figsize=(5 * len(costs), 8))
+    notes = []
+    for col, (key, label) in enumerate(costs):
+        for row_ax, (x_key, group_key, x_label) in enumerate((("bounds_voxels", "robots", "voxels of bounds"),
+                                                              ("robots", "world", "robots"))):
+            ax = axes[row_ax, col]
+            for g in sorted({r[group_key] for r in rows}, key=str):
+                sel = sorted((r for r in rows if r[group_key] == g and r[key] not in ("", None)),
+                             key=lambda r: float(r[x_key]))
+                x = [float(r[x_key]) for r in sel]
+                y = [float(r[key]) for r in sel]
+                if not x:
+                    continue
+                k = fit_exponent(x, y)
+                name = f"{group_key} {g}" + ("" if k is None else f": exponent {k:.2f}")
+                ax.loglog(x, y, "o-", label=name)
+                if k is not None:
+                    notes.append(f"{key} vs {x_key} at {name}")
+            ax.set_xlabel(x_label)
+            ax.set_ylabel(label)
+            ax.legend(fontsize=7)
+            ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=90)
+    os.replace(tmp, path)
+    return notes
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--worlds", default="lab,hall,floor50x30")
+    ap.add_argument("--teams", default="1,2,4,8")
+    ap.add_argument("--time", type=float, default=120.0, help="simulated seconds a mission runs at most")
+    ap.add_argument("--voxel", type=float, default=0.1)
+    ap.add_argument("--out", type=Path, default=RESULTS / "scale.csv")
+    ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--one", nargs=4, metavar=("WORLD", "ROBOTS", "TIME", "VOXEL"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        print(json.dumps(run_one(args.one[0], int(args.one[1]), float(args.one[2]), float(args.one[3]))))
+        return
+    rows = read_rows(args.out)
+    if not args.plot_only:
+        from labsim.sim import MAX_ROBOTS
+        from labsim.world import load_world
+        done = {(r["world"], int(r["robots"]), float(r["sim_s"]), float(r["voxel_size_m"])) for r in rows}
+        for world in args.worlds.split(","):
+            for robots in (int(t) for t in args.teams.split(",")):
+                if (world, robots, args.time, args.voxel) in done:
+                    continue
+                starts = MAX_ROBOTS if _FLOOR.fullmatch(world) else len(load_world(world).starts)
+                if robots > min(starts, MAX_ROBOTS):
+                    print(f"{world} {robots} robots: skipped (at most {min(starts, MAX_ROBOTS)})", flush=True)
+                    continue
+                out = subprocess.run([sys.executable, __file__, "--one", world, str(robots), str(args.time),
+                                      str(args.voxel)], capture_output=True, text=True)
+                if out.returncode:
+                    print(f"{world} {robots} robots: failed\n{out.stderr[-2000:]}", flush=True)
+                    continue
+                row = json.loads(out.stdout.strip().splitlines()[-1])
+                print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
+                rows.append(row)
+                write_rows(args.out, rows)
+    if rows:
+        for note in plot(rows, args.out.with_suffix(".png")):
+            print(note)
+
+
+if __name__ == "__main__":
+    main()
