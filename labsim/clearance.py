@@ -60,7 +60,9 @@ class ClearanceMap:
             blocked[ix, iy] |= inside
         # Distance between cell centres, less half a cell: the obstacle's edge lies
         # somewhere between the last free and the first blocked centre.
-        self.distance = np.maximum(ndimage.distance_transform_edt(~blocked, sampling=res) - res / 2, 0.0)
+        self.distance = _distance_to_blocked(blocked, res)
+        self.distance -= res / 2
+        np.maximum(self.distance, 0.0, out=self.distance)
         self.blocked = blocked
 
     def clearance(self, xy) -> np.ndarray:
@@ -77,3 +79,21 @@ class ClearanceMap:
         out[ok] = ((1 - fx) * (1 - fy) * d[i, j] + fx * (1 - fy) * d[i + 1, j]
                    + (1 - fx) * fy * d[i, j + 1] + fx * fy * d[i + 1, j + 1])
         return out
+
+
+ROWS_AT_ONCE = 256
+"""Raster rows whose distances are computed at once from the feature transform."""
+
+
+def _distance_to_blocked(blocked: np.ndarray, res: float) -> np.ndarray:
+    """``scipy.ndimage.distance_transform_edt(~blocked, sampling=res)``, the same arithmetic, from the
+    feature transform a band of rows at a time: scipy's own holds five raster-sized arrays at once."""
+    ft = ndimage.distance_transform_edt(~blocked, sampling=res, return_distances=False, return_indices=True)
+    out = np.empty(blocked.shape)
+    cols = np.arange(blocked.shape[1])
+    for r0 in range(0, blocked.shape[0], ROWS_AT_ONCE):
+        r1 = min(blocked.shape[0], r0 + ROWS_AT_ONCE)
+        dx = (ft[0, r0:r1] - np.arange(r0, r1, dtype=ft.dtype)[:, None]).astype(np.float64) * res
+        dy = (ft[1, r0:r1] - cols.astype(ft.dtype)[None, :]).astype(np.float64) * res
+        out[r0:r1] = np.sqrt(dx * dx + dy * dy)
+    return out

@@ -65,9 +65,25 @@ def neighbourhood(grid, position, r: float, p, q, lo=None, hi=None) -> np.ndarra
     box_hi = grid.index(x[None] + r)[0] + 1
     if lo is not None:
         box_lo, box_hi = np.maximum(box_lo, lo), np.minimum(box_hi, hi)
+    if grid.bounds is not None:     # the voxels outside are left out: never enumerate them
+        box_lo, box_hi = np.maximum(box_lo, grid.lo_index), np.minimum(box_hi, grid.hi_index)
     if np.any(box_hi <= box_lo):
         return np.empty((0, 3), dtype=np.int64)
-    axes = [np.arange(a, b) for a, b in zip(box_lo, box_hi)]
+    # slab by slab along x (C order is x-major), so a whole-map neighbourhood needs bounded memory
+    per_x = int(np.prod(box_hi[1:] - box_lo[1:]))
+    layers = max(1, NEIGHBOURHOOD_SLAB // per_x)
+    yz = [np.arange(a, b) for a, b in zip(box_lo[1:], box_hi[1:])]
+    parts = [_on_plane(grid, x, r, p, q, [np.arange(a, min(a + layers, box_hi[0])), *yz])
+             for a in range(int(box_lo[0]), int(box_hi[0]), layers)]
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
+NEIGHBOURHOOD_SLAB = 1 << 20
+"""Voxels of the box :func:`neighbourhood` tests at once."""
+
+
+def _on_plane(grid, x, r, p, q, axes) -> np.ndarray:
+    """The voxels of N_Γ(x, r) (eq. 24) among those of the index box with these axes, in C order."""
     idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     idx = idx[grid.inside(idx)]
     u = offset_to_voxels(x, grid.centre(idx))
