@@ -72,6 +72,8 @@ from labsim.urdf import urdf_solids
 
 FLOOR_THICKNESS_M = 0.05
 MAX_COLOR_SATURATION = 0.5
+CLEARANCE_RESOLUTION_M = 0.01
+"""Cell edge of the floor clearance raster the platform drives by, m."""
 
 _TOP_KEYS = {"name", "description", "bounds", "texture_scale_m", "room", "objects", "starts"}
 _ROOM_KEYS = {"wall_height", "wall_thickness", "floor_texture", "wall_texture", "floor_color", "wall_color"}
@@ -162,7 +164,7 @@ class WorldSpec:
         """Voxel coverage of the mapped volume, from the world's geometry (see labsim.groundtruth)."""
         return compute_ground_truth(self._solids, self.bounds, voxel_size, occupied_share)
 
-    def clearance_map(self, robot_height: float, resolution_m: float = 0.01) -> ClearanceMap:
+    def clearance_map(self, robot_height: float, resolution_m: float = CLEARANCE_RESOLUTION_M) -> ClearanceMap:
         """Floor clearance for a robot whose body spans heights 0 to ``robot_height`` (m)."""
         # Start just above the floor's top face, which every wheel touches.
         return ClearanceMap(self._solids, self.bounds, (0.005, robot_height), resolution_m)

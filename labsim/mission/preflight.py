@@ -8,17 +8,33 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from entromap.geometry import VoxelGrid
 from labsim.mission.config import MissionConfig
 from labsim.sim import MAX_ROBOTS
-from labsim.world import WorldSpec, load_world
+from labsim.world import CLEARANCE_RESOLUTION_M, WorldSpec, load_world
 
-BYTES_PER_VOXEL = 3000
-"""Peak resident memory per voxel of the world's bounds (ground truth, scorer, dense look-ups and
-gradient fields): measured with 2 robots in the box world as 1.31 GB at 0.025 m (280 000 voxels) and
-6.85 GB at 0.0125 m (2.24 M voxels), over 0.45 GB at 0.1 m (README, section Reliability)."""
 BASE_BYTES = 500_000_000
-"""Resident memory of a mission before its voxels: interpreter, PyBullet, numba kernels."""
+"""Resident memory of a mission before its world: interpreter, PyBullet, numba kernels (a 1-robot
+mission in the 2.5 x 2.5 m box peaks at 0.42 GB)."""
+BYTES_PER_VOXEL = 40
+"""Per voxel of the world's bounds: the ground truth's coverage, the scorer's masks, the reachable
+free volume and the transients that build them (bool and float64 arrays over the bounds)."""
+BYTES_PER_CLEARANCE_CELL = 20
+"""Per cell of the platform's floor clearance raster (1 cm cells: its distances, the obstacle mask
+and the feature transform they come from)."""
+BYTES_PER_ROBOT_VOXEL = 60
+"""Per robot and voxel it may observe (at most the bounds' voxels): its map, the host's copy of what
+it measured, and its selections' look-ups over the neighbourhood."""
+
+
+def mission_bytes(n_voxels: int, clearance_cells: int, robots: int) -> int:
+    """The peak resident memory a mission is budgeted: :data:`BASE_BYTES` and the per-voxel, per-cell
+    and per-robot terms above (measured with benchmarks/bench_scale.py: on a generated 50 x 30 x 3 m
+    floor at 0.1 m, 4.5 M voxels and 15 M clearance cells, 0.87 GB with 2 robots)."""
+    return BASE_BYTES + n_voxels * (BYTES_PER_VOXEL + robots * BYTES_PER_ROBOT_VOXEL) \
+        + clearance_cells * BYTES_PER_CLEARANCE_CELL
 
 
 def check_mission(cfg: MissionConfig) -> WorldSpec:
@@ -32,13 +48,19 @@ def check_mission(cfg: MissionConfig) -> WorldSpec:
         grid = VoxelGrid(cfg.voxel_size_m, spec.bounds)
     except ValueError as exc:
         raise ValueError(f"voxel_size_m = {cfg.voxel_size_m:g} does not suit world {spec.name!r}: {exc}") from None
-    need = BASE_BYTES + BYTES_PER_VOXEL * grid.n_voxels
+    need = mission_bytes(grid.n_voxels, clearance_cells(spec.bounds), cfg.robots)
     have = available_memory()
     if have is not None and need > have:
         raise ValueError(f"voxel_size_m = {cfg.voxel_size_m:g} gives world {spec.name!r} {grid.n_voxels} voxels: "
                          f"a mission needs an estimated {need / 1e9:.1f} GB, {have / 1e9:.1f} GB is available "
                          f"(use larger voxels)")
     return spec
+
+
+def clearance_cells(bounds, resolution_m: float = CLEARANCE_RESOLUTION_M) -> int:
+    """Cells of the floor clearance raster over the bounds (:class:`labsim.clearance.ClearanceMap`)."""
+    size = np.asarray(bounds, dtype=np.float64)[1, :2] - np.asarray(bounds, dtype=np.float64)[0, :2]
+    return int(np.prod(np.ceil((size + 4 * resolution_m) / resolution_m)))
 
 
 def available_memory() -> int | None:

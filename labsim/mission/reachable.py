@@ -56,12 +56,14 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
     eps = grid.voxel_size
     radius_m = body.radius_m
     reach = clearance.distance > radius_m
-    labels, _ = ndimage.label(reach, structure=np.ones((3, 3), dtype=bool))
+    labels, n = ndimage.label(reach, structure=np.ones((3, 3), dtype=bool))
     idx = np.floor((np.asarray(starts, dtype=np.float64).reshape(-1, 2) - clearance.origin)
                    / clearance.resolution_m).astype(np.int64)
     idx = np.clip(idx, 0, np.array(labels.shape) - 1)
-    keep = np.unique(labels[idx[:, 0], idx[:, 1]])
-    floor = np.isin(labels, keep[keep > 0])
+    started = np.zeros(n + 1, dtype=bool)      # a look-up by label: np.isin would sort the raster
+    started[labels[idx[:, 0], idx[:, 1]]] = True
+    started[0] = False
+    floor = started[labels]
     # The voxel columns the body stands on: their centres on reachable floor.
     cx = (np.arange(grid.lo_index[0], grid.hi_index[0]) + 0.5) * eps
     cy = (np.arange(grid.lo_index[1], grid.hi_index[1]) + 0.5) * eps

@@ -105,12 +105,25 @@ def test_voxels_larger_than_the_world_are_refused():
 
 
 def test_grid_too_large_for_memory_is_refused_with_the_figures():
-    from labsim.mission.preflight import BYTES_PER_VOXEL, available_memory, check_mission
+    from labsim.mission.preflight import BYTES_PER_ROBOT_VOXEL, BYTES_PER_VOXEL, available_memory, check_mission
 
     have = available_memory()
     assert have and have > 0
-    # box: 2.5 x 2.5 x 0.7 m; choose voxels so the estimate is about twice what is available
-    voxel = (2.5 * 2.5 * 0.7 * BYTES_PER_VOXEL / (2 * have)) ** (1 / 3)
+    # box: 2.5 x 2.5 x 0.7 m, 2 robots; voxels whose per-voxel terms alone ask for twice what is available
+    voxel = (2.5 * 2.5 * 0.7 * (BYTES_PER_VOXEL + 2 * BYTES_PER_ROBOT_VOXEL) / (2 * have)) ** (1 / 3)
     with pytest.raises(ValueError, match=r"a mission needs an estimated [\d.]+ GB, [\d.]+ GB is available"):
         check_mission(MissionConfig(world="box", voxel_size_m=voxel))
     check_mission(MissionConfig(world="box", voxel_size_m=0.05))
+
+
+def test_the_budget_admits_eight_robots_on_a_building_floor_in_4_gb():
+    """The issue's target mission (50 x 30 x 3 m at 0.1 m, 8 robots, peak <= 4 GB) is budgeted under 4 GB,
+    its bounds' voxels at <= 100 bytes each and <= 60 bytes per robot for each it may observe."""
+    from labsim.mission.preflight import (BYTES_PER_CLEARANCE_CELL, BYTES_PER_ROBOT_VOXEL, BYTES_PER_VOXEL,
+                                          clearance_cells, mission_bytes)
+
+    voxels, cells = 500 * 300 * 30, clearance_cells([[0, 0, 0], [50, 30, 3]])
+    assert cells == 5004 * 3004
+    assert mission_bytes(voxels, cells, 8) <= 4e9
+    assert BYTES_PER_VOXEL + BYTES_PER_CLEARANCE_CELL * cells / voxels <= 100 and BYTES_PER_ROBOT_VOXEL <= 60
+    assert mission_bytes(voxels, cells, 8) - mission_bytes(voxels, cells, 7) == voxels * BYTES_PER_ROBOT_VOXEL
