@@ -21,9 +21,10 @@ mission in the 2.5 x 2.5 m box peaks at 0.42 GB)."""
 BYTES_PER_VOXEL = 40
 """Per voxel of the world's bounds: the ground truth's coverage, the scorer's masks, the reachable
 free volume and the transients that build them (bool and float64 arrays over the bounds)."""
-BYTES_PER_CLEARANCE_CELL = 20
-"""Per cell of the platform's floor clearance raster (1 cm cells: its distances, the obstacle mask
-and the feature transform they come from)."""
+BYTES_PER_CLEARANCE_CELL = 10
+"""Per cell of the platform's floor clearance raster (1 cm cells): its float64 distances and its
+obstacle mask. (The feature transform they come from, 8 bytes more a cell, is freed before the
+mission's own arrays are made.)"""
 BYTES_PER_ROBOT_VOXEL = 60
 """Per robot and voxel it may observe (at most the bounds' voxels): its map, the host's copy of what
 it measured, and its selections' look-ups over the neighbourhood."""
