@@ -55,9 +55,7 @@ class ClearanceMap:
             zz = zs[(zs >= box[0, 2]) & (zs <= box[1, 2])]
             if zz.size == 0:    # thinner than the z sampling: test it at its mid-height
                 zz = np.array([np.clip((box[0, 2] + box[1, 2]) / 2, z0, z1)])
-            pts = np.stack(np.meshgrid(xs[ix], ys[iy], zz, indexing="ij"), axis=-1)
-            inside = solid.contains(pts.reshape(-1, 3)).reshape(pts.shape[:3]).any(axis=2)
-            blocked[ix, iy] |= inside
+            blocked[ix, iy] |= solid.contains_grid(xs[ix], ys[iy], zz).any(axis=2)
         # Distance between cell centres, less half a cell: the obstacle's edge lies
         # somewhere between the last free and the first blocked centre.
         self.distance = _distance_to_blocked(blocked, res)

@@ -180,9 +180,10 @@ class WorldSpec:
             return (f"a robot of radius {radius:g} m at ({x:g}, {y:g}) is not inside the bounds' "
                     f"xy rectangle {lo[:2].tolist()}..{hi[:2].tolist()}")
         pts = _cylinder_samples(x, y, radius, height)
+        pts_lo, pts_hi = pts.min(axis=0), pts.max(axis=0)
         for solid in self._solids:
             box = solid.aabb()
-            if np.any(box[1] < pts.min(axis=0)) or np.any(box[0] > pts.max(axis=0)):
+            if np.any(box[1] < pts_lo) or np.any(box[0] > pts_hi):
                 continue
             if solid.contains(pts).any():
                 return f"a robot at ({x:g}, {y:g}) would be inside obstacle {solid.name!r}"
