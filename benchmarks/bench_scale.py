@@ -5,7 +5,8 @@
 
 Each (world, team) runs in a process of its own, so its peak resident memory is its own. A row of
 ``scale.csv`` per run: the world's voxels of bounds, the voxels the team observed, peak RSS and the
-RSS before the mission (the base: interpreter, PyBullet, kernels), wall time per simulated second,
+RSS before the mission (the base: interpreter, PyBullet, kernels), the wall time to its first cycle
+(world, simulation, ground truth) and the wall time per simulated second after it,
 the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
 bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
 ``floorWxD`` is a generated building floor of W × D × 3 m (:mod:`labsim.floorplan`, seed 0).
@@ -30,7 +31,7 @@ import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / "results"
 COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels", "own_observed_voxels",
-           "base_rss_mb", "peak_rss_mb", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
+           "base_rss_mb", "peak_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
            "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
 
@@ -77,8 +78,9 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         cfg = MissionConfig(world=path, robots=robots, sensor="raycast", seed=0, max_time_s=sim_s,
                             voxel_size_m=voxel)
         base = rss_mb()
+        first = _FirstCycle()
         t0 = time.perf_counter()
-        result = MissionRunner(cfg).run()
+        result = MissionRunner(cfg, observer=first).run()
         wall = time.perf_counter() - t0
     from entromap.geometry import VoxelGrid
     s = result.summary
@@ -87,12 +89,26 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
             "bounds_voxels": VoxelGrid(voxel, spec.bounds).n_voxels, "observed_voxels": len(result.team_map),
             "own_observed_voxels": sum(len(m) for m in result.robot_maps),
             "base_rss_mb": round(base, 1), "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
-            "wall_s": round(wall, 2), "wall_per_sim_s": round(wall / max(s["mission_time_s"], 1e-9), 4),
+            "start_s": round(first.wall - t0, 2), "wall_s": round(wall, 2),
+            "wall_per_sim_s": round((t0 + wall - first.wall) / max(s["mission_time_s"] - first.sim, 1e-9), 4),
             "selection_ms_median": _pct(selection_ms, 50), "selection_ms_p95": _pct(selection_ms, 95),
             "selections": len(selection_ms), "planning_ms_median": _pct(planning, 50),
             "planning_ms_p95": _pct(planning, 95),
             "bus_bytes": sum(k["bytes"] for per in s["messages"].values() for k in per.values()),
             "stop_reason": s["stop_reason"]}
+
+
+class _FirstCycle:
+    """A mission observer noting the wall clock and simulated time of the first cycle's end."""
+
+    wall, sim = None, 0.0
+
+    def on_cycle(self, view):
+        if self.wall is None:
+            self.wall, self.sim = time.perf_counter(), view.time_s
+
+    def on_end(self, result):
+        pass
 
 
 def _pct(values, q) -> float | None:

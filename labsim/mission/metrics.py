@@ -136,8 +136,11 @@ class FreeVolumeTracker:
         self.reached_at: float | None = None
 
     def share(self, m) -> float:
-        """Share of the voxels the map ``m`` has observed."""
-        return float((m.dense_observed(self.lo, self.hi) & self.voxels).sum() / self.n)
+        """Share of the voxels the map ``m`` has observed (a look-up per observed voxel, not a pass
+        over the bounds: it runs after every cycle)."""
+        rel = m.observed_indices() - self.lo
+        inside = np.all((rel >= 0) & (rel < self.voxels.shape), axis=1)
+        return float(self.voxels[tuple(rel[inside].T)].sum() / self.n)
 
     def update(self, m, time_s: float) -> None:
         if self.reached_at is None and self.share(m) >= self.fraction:
