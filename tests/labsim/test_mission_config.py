@@ -119,11 +119,12 @@ def test_grid_too_large_for_memory_is_refused_with_the_figures():
 def test_the_budget_admits_eight_robots_on_a_building_floor_in_4_gb():
     """The issue's target mission (50 x 30 x 3 m at 0.1 m, 8 robots, peak <= 4 GB) is budgeted under 4 GB,
     its bounds' voxels at <= 100 bytes each and <= 60 bytes per robot for each it may observe."""
-    from labsim.mission.preflight import (BYTES_PER_CLEARANCE_CELL, BYTES_PER_ROBOT_VOXEL, BYTES_PER_VOXEL,
-                                          clearance_cells, mission_bytes)
+    from labsim.mission.preflight import (BYTES_PER_CLEARANCE_CELL, BYTES_PER_ROBOT, BYTES_PER_ROBOT_VOXEL,
+                                          BYTES_PER_VOXEL, clearance_cells, mission_bytes)
 
     voxels, cells = 500 * 300 * 30, clearance_cells([[0, 0, 0], [50, 30, 3]])
     assert cells == 5004 * 3004
     assert mission_bytes(voxels, cells, 8) <= 4e9
     assert BYTES_PER_VOXEL + BYTES_PER_CLEARANCE_CELL * cells / voxels <= 100 and BYTES_PER_ROBOT_VOXEL <= 60
-    assert mission_bytes(voxels, cells, 8) - mission_bytes(voxels, cells, 7) == voxels * BYTES_PER_ROBOT_VOXEL
+    assert mission_bytes(voxels, cells, 8) - mission_bytes(voxels, cells, 7) == voxels * BYTES_PER_ROBOT_VOXEL \
+        + BYTES_PER_ROBOT
