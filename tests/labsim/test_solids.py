@@ -50,3 +50,15 @@ def test_a_turned_box_and_a_sphere():
 def test_bad_solids_name_themselves(shape, pose, size, message):
     with pytest.raises(ValueError, match=f"solid 'x': .*{message}"):
         Solid(shape, pose, size, "x")
+
+
+@pytest.mark.parametrize("solid", [Solid("box", transform([0.25, -0.125, 0.5]), (0.5, 0.25, 0.125)),
+                                   Solid("box", transform([0.25, -0.125, 0.5], [0.0, 0.0, 0.7]), (0.5, 0.25, 0.125)),
+                                   Solid("cylinder", transform([0.25, -0.125, 0.5]), (0.2, 0.2, 0.25))])
+def test_contains_grid_is_contains_of_the_grid_points(solid):
+    # samples 1/64 m apart from the centre: some lie exactly on the unrotated box's faces
+    xs, ys, zs = (np.arange(-24, 25) / 64.0 + c for c in (0.25, -0.125, 0.5))
+    points = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
+    want = solid.contains(points).reshape(len(xs), len(ys), len(zs))
+    assert want.any() and not want.all()
+    np.testing.assert_array_equal(solid.contains_grid(xs, ys, zs), want)

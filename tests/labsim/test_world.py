@@ -335,3 +335,17 @@ def test_object_outside_the_room_is_refused(tmp_path, position):
     path = write(tmp_path, BASE.replace("position = [2.0, 2.0, 0.2]", f"position = {position}"))
     with pytest.raises(ValueError, match=r"objects\[0\] \(crate\).position: .* outside the bounds"):
         load_world(path)
+
+
+def test_ground_truth_sampled_in_slabs_is_the_same(monkeypatch):
+    from labsim import groundtruth
+    from labsim.solids import Solid
+    from labsim.transforms import transform
+    solids = [Solid("box", transform([0.5, 0.6, 0.2]), (0.7, 0.3, 0.4)),
+              Solid("box", transform([1.1, 0.9, 0.3], [0.0, 0.0, 0.5]), (0.4, 0.6, 0.5))]
+    bounds = [[0.0, 0.0, 0.0], [1.6, 1.4, 0.6]]
+    whole = compute_ground_truth(solids, bounds, 0.1).coverage
+    assert 0 < whole.max() and whole.min() == 0
+    monkeypatch.setattr(groundtruth, "SLAB_SAMPLES", 1)        # one voxel layer a slab
+    monkeypatch.setattr(groundtruth, "SOLID_SAMPLES", 20000)   # a solid a few rows at a time
+    np.testing.assert_array_equal(compute_ground_truth(solids, bounds, 0.1).coverage, whole)
