@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / "results"
-COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels", "own_observed_voxels",
+COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
+           "own_observed_voxels",
            "base_rss_mb", "peak_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
            "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
@@ -58,6 +59,7 @@ def rss_mb() -> float:
 def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
     """One mission, measured (in this process)."""
     from entromap.agent import SurveyController
+    from entromap.geometry import VoxelGrid
     from labsim.mission.config import MissionConfig
     from labsim.mission.runner import MissionRunner
     from labsim.world import load_world
@@ -82,13 +84,13 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         t0 = time.perf_counter()
         result = MissionRunner(cfg, observer=first).run()
         wall = time.perf_counter() - t0
-    from entromap.geometry import VoxelGrid
     s = result.summary
     planning = [v for log in result.logs for v in log.planning_ms if np.isfinite(v)]
     return {"world": world, "robots": robots, "sim_s": sim_s, "voxel_size_m": voxel,
             "bounds_voxels": VoxelGrid(voxel, spec.bounds).n_voxels, "observed_voxels": len(result.team_map),
             "own_observed_voxels": sum(len(m) for m in result.robot_maps),
-            "base_rss_mb": round(base, 1), "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
+            "base_rss_mb": round(base, 1),
+            "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
             "start_s": round(first.wall - t0, 2), "wall_s": round(wall, 2),
             "wall_per_sim_s": round((t0 + wall - first.wall) / max(s["mission_time_s"] - first.sim, 1e-9), 4),
             "selection_ms_median": _pct(selection_ms, 50), "selection_ms_p95": _pct(selection_ms, 95),

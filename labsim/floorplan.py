@@ -73,7 +73,8 @@ def floor_plan(width_m: float = 50.0, depth_m: float = 30.0, height_m: float = 3
         corridor = (y0 + room_d, y0 + room_d + corridor_m)
         if u > 0:
             wall(f"back_{u}", (x0, y0 - t), (x1, y0 + t))
-        for side, (lo, hi), face in (("s", (y0, corridor[0]), corridor[0]), ("n", (corridor[1], y0 + unit), corridor[1])):
+        for side, (lo, hi), face in (("s", (y0, corridor[0]), corridor[0]),
+                                     ("n", (corridor[1], y0 + unit), corridor[1])):
             slack = door_m / 2 + 2 * WALL_THICKNESS_M
             doors = x0 + np.arange(n_rooms) * room_w + rng.uniform(slack, room_w - slack, n_rooms)
             edges = [x0 - t, *[e for d in doors for e in (d - door_m / 2, d + door_m / 2)], x1 + t]

@@ -56,7 +56,8 @@ def brute_force(truth, clearance, start):
         point = np.array([centres[0][i], centres[1][j], centres[2][k]])
         d = point - sensors
         horiz = np.hypot(d[:, 0], d[:, 1])
-        near = (horiz ** 2 + d[:, 2] ** 2 <= RANGE_M ** 2) & (tan_low * horiz <= d[:, 2]) & (d[:, 2] <= tan_high * horiz)
+        near = (horiz ** 2 + d[:, 2] ** 2 <= RANGE_M ** 2) & (tan_low * horiz <= d[:, 2]) \
+            & (d[:, 2] <= tan_high * horiz)
         out[i, j, k] = any(sees(s, point, distance, origin, EPS, RANGE_M, tan_low, tan_high) for s in sensors[near])
     return out
 
