@@ -55,12 +55,12 @@ class ClearanceMap:
             zz = zs[(zs >= box[0, 2]) & (zs <= box[1, 2])]
             if zz.size == 0:    # thinner than the z sampling: test it at its mid-height
                 zz = np.array([np.clip((box[0, 2] + box[1, 2]) / 2, z0, z1)])
-            pts = np.stack(np.meshgrid(xs[ix], ys[iy], zz, indexing="ij"), axis=-1)
-            inside = solid.contains(pts.reshape(-1, 3)).reshape(pts.shape[:3]).any(axis=2)
-            blocked[ix, iy] |= inside
+            blocked[ix, iy] |= solid.contains_grid(xs[ix], ys[iy], zz).any(axis=2)
         # Distance between cell centres, less half a cell: the obstacle's edge lies
         # somewhere between the last free and the first blocked centre.
-        self.distance = np.maximum(ndimage.distance_transform_edt(~blocked, sampling=res) - res / 2, 0.0)
+        self.distance = _distance_to_blocked(blocked, res)
+        self.distance -= res / 2
+        np.maximum(self.distance, 0.0, out=self.distance)
         self.blocked = blocked
 
     def clearance(self, xy) -> np.ndarray:
@@ -77,3 +77,21 @@ class ClearanceMap:
         out[ok] = ((1 - fx) * (1 - fy) * d[i, j] + fx * (1 - fy) * d[i + 1, j]
                    + (1 - fx) * fy * d[i, j + 1] + fx * fy * d[i + 1, j + 1])
         return out
+
+
+ROWS_AT_ONCE = 256
+"""Raster rows whose distances are computed at once from the feature transform."""
+
+
+def _distance_to_blocked(blocked: np.ndarray, res: float) -> np.ndarray:
+    """``scipy.ndimage.distance_transform_edt(~blocked, sampling=res)``, the same arithmetic, from the
+    feature transform a band of rows at a time: scipy's own holds five raster-sized arrays at once."""
+    ft = ndimage.distance_transform_edt(~blocked, sampling=res, return_distances=False, return_indices=True)
+    out = np.empty(blocked.shape)
+    cols = np.arange(blocked.shape[1])
+    for r0 in range(0, blocked.shape[0], ROWS_AT_ONCE):
+        r1 = min(blocked.shape[0], r0 + ROWS_AT_ONCE)
+        dx = (ft[0, r0:r1] - np.arange(r0, r1, dtype=ft.dtype)[:, None]).astype(np.float64) * res
+        dy = (ft[1, r0:r1] - cols.astype(ft.dtype)[None, :]).astype(np.float64) * res
+        out[r0:r1] = np.sqrt(dx * dx + dy * dy)
+    return out

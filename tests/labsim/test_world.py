@@ -385,3 +385,17 @@ def test_the_floor_is_a_large_world_of_furnished_rooms_behind_doors_reachable_fr
         furniture = [o for o in spec.objects if not o.name.startswith(("floor", "wall", "corridor", "divider", "lobby"))
                      and x0 < o.position[0] < x1 and y0 < o.position[1] < y1]
         assert len(furniture) >= 3, f"room {name} holds {len(furniture)} pieces of furniture"
+
+
+def test_ground_truth_sampled_in_slabs_is_the_same(monkeypatch):
+    from labsim import groundtruth
+    from labsim.solids import Solid
+    from labsim.transforms import transform
+    solids = [Solid("box", transform([0.5, 0.6, 0.2]), (0.7, 0.3, 0.4)),
+              Solid("box", transform([1.1, 0.9, 0.3], [0.0, 0.0, 0.5]), (0.4, 0.6, 0.5))]
+    bounds = [[0.0, 0.0, 0.0], [1.6, 1.4, 0.6]]
+    whole = compute_ground_truth(solids, bounds, 0.1).coverage
+    assert 0 < whole.max() and whole.min() == 0
+    monkeypatch.setattr(groundtruth, "SLAB_SAMPLES", 1)        # one voxel layer a slab
+    monkeypatch.setattr(groundtruth, "SOLID_SAMPLES", 20000)   # a solid a few rows at a time
+    np.testing.assert_array_equal(compute_ground_truth(solids, bounds, 0.1).coverage, whole)
