@@ -78,6 +78,8 @@ nav:
       - compare, one robot: results/compare_lab_1r.md
       - compare, two robots: results/compare_lab_2r.md
       - compare, four robots: results/compare_lab_4r.md
+      - Scale, area and team size: results/scale.md
+      - Scale, six robots on a 50 x 30 m floor: results/scale_600s.md
   - API reference:
       - The map: api/map.md
       - Sensing: api/sensing.md

@@ -97,6 +97,8 @@ def kind(rows: list[dict]) -> str:
         return "navigation"
     if "status" in columns and any(c.startswith("time_to_0.") for c in columns):
         return "compare"
+    if "peak_rss_mb" in columns and "wall_per_sim_s" in columns:
+        return "scale"
     raise ValueError(f"unknown results columns {sorted(columns)}")
 
 
@@ -143,6 +145,20 @@ def compare_tables(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def scale_table(rows: list[dict]) -> str:
+    """``benchmarks/bench_scale.py`` rows: one per world and team, as measured."""
+    lines = ["| world | robots | voxels of bounds | observed | peak RSS, MB | wall s per simulated s | "
+             "selection ms (median / p95) | planning ms (median / p95) | bus, MB |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['world']} | {r['robots']} | {int(r['bounds_voxels']):,} | {int(r['observed_voxels']):,} | "
+                     f"{float(r['peak_rss_mb']):.0f} | {float(r['wall_per_sim_s']):.2f} | "
+                     f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | "
+                     f"{float(r['planning_ms_median']):.1f} / {float(r['planning_ms_p95']):.1f} | "
+                     f"{int(r['bus_bytes']) / 1e6:.1f} |")
+    return "\n".join(lines)
+
+
 def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     sys.path.insert(0, str(HERE))
     try:
@@ -155,6 +171,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return bench_coordination.tables(rows + paired, float(meta.get("fraction", 0.7)))
     if which == "navigation":
         return bench_navigation.table(rows + paired)
+    if which == "scale":
+        return scale_table(rows + paired)
     return compare_tables(rows + paired)
 
 
