@@ -124,7 +124,7 @@ def table_rows(rows, fractions) -> list[dict]:
     count (compare_table.csv)."""
     metrics = [k for k in dict.fromkeys(k for r in rows for k in r)
                if k not in ("strategy", "robots", "seed", "status", "error", "stop_reason", "path_lengths_m",
-                            "world", "sensor")]
+                            "world", "sensor", "versions")]
     out = []
     for (strategy, n), rs in _groups(rows):
         ok = [r for r in rs if r["status"] == "ok"]

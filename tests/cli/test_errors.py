@@ -92,11 +92,11 @@ def test_a_long_option_value_is_shortened_in_clicks_own_messages():
 @pytest.mark.slow      # 25 processes
 def test_ctrl_c_while_the_command_line_starts_prints_no_traceback(saved_map):
     """From the moment the entry point runs (`entromap` is cli.__main__:run; the process says 'go' a few
-    bytecodes before, hence the first delay of 1 ms) to the command's end: cli.main's imports of click and
+    bytecodes before, so the first delay leaves those to a loaded machine) to the command's end: cli.main's imports of click and
     the libraries took the first 50 ms."""
     code = (f"import sys; sys.argv = ['entromap', 'info', {str(saved_map)!r}]; from cli.__main__ import run; "
             "sys.stdout.write('go\\n'); sys.stdout.flush(); run()")
-    for delay_ms in range(1, 100, 4):
+    for delay_ms in range(9, 100, 4):   # 'go' comes a few bytecodes before run(): a signal in between is Python's
         p = subprocess.Popen([sys.executable, "-c", code], cwd=CHECKOUT, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
         p.stdout.readline()

@@ -137,5 +137,6 @@ def test_report_renders_the_map_in_headless_chromium(run_dir, tmp_path):
     assert not np.array_equal(plt.imread(io.BytesIO(turned)), plt.imread(io.BytesIO(shot)))   # dragging orbits
     grey = (np.abs(pixels - 0.72).max(axis=2) < 0.06) & (np.ptp(pixels, axis=2) < 0.04)
     red = (pixels[..., 0] > 0.6) & (pixels[..., 1] < 0.35) & (pixels[..., 2] < 0.35)
-    assert grey.sum() > 200 and red.sum() > 5, (grey.sum(), red.sum())      # the floor grid and the x axis
+    # the floor grid (where the map's own floor voxels do not hide it) and the x axis
+    assert grey.sum() > 80 and red.sum() > 5, (grey.sum(), red.sum())
     assert (tmp_path / "report.png").stat().st_size > 10_000
