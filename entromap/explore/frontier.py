@@ -256,9 +256,33 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     if ctx.grid.bounds is not None:
         whole.path_field = ctx.path_field        # the same grid: the bounds
         whole.timings["path_field"] = ctx.timings.get("path_field", 0.0)
+    local, grad = _frontier_targets(whole, coordinate)
+    if len(local) == 0:
+        return None
+    places = _standing_places(whole, ctx.pose.position[2], ctx.r)
+    targets = whole.grid.centre(local + whole.lo)
+    blocking = blocking_distance(whole.covered)
+    reach = ctx.r if sensor_range is None else float(sensor_range)
+    best = _best_place(ctx, places, targets, grad, blocking, whole.lo * whole.voxel_size, reach)
+    if best is None:
+        return None
+    k, value, chosen_gradient, share = best
+    spots, eps = places.spots, whole.voxel_size
+    tan_low, tan_high = np.tan(ctx.body.elevation_range())
+    seen = np.array([sees(spots[k], t, blocking, whole.lo * eps, eps, reach, tan_low, tan_high) for t in targets])
+    gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
+    # the terms the place was chosen by: value = gradient · share · ρ − κ · cost
+    terms = {"gradient": chosen_gradient, "share": share, "rho": float(places.rho[k]), "cost": float(places.cost[k]),
+             "distance_m": float(places.distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
+    return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+
+
+def _frontier_targets(whole: SelectionContext, coordinate: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The frontier search of :func:`view_frontier`: the frontier voxels (region indices) worth a view
+    and their gradients, the steepest first, at most :data:`MAX_TARGETS` of them."""
     local, grad = frontier_voxels(whole)
     keep = np.ones(len(local), dtype=bool)
-    if len(local) and ctx.teammates:
+    if len(local) and whole.teammates:
         keep &= ~standing_bodies(whole)[tuple(local.T)]
     if len(local):
         keep &= ~whole.ignored[tuple(local.T)]
@@ -268,11 +292,24 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
             keep &= ~announced
     order = np.argsort(-grad[keep], kind="stable")      # the steepest first
     local, grad = local[keep][order], grad[keep][order]
-    if len(local) == 0:
-        return None
     if len(local) > MAX_TARGETS:
         thin = np.sort(np.linspace(0, len(local) - 1, MAX_TARGETS).astype(np.int64))
         local, grad = local[thin], grad[thin]
+    return local, grad
+
+
+class _Places(NamedTuple):
+    """The standing places :func:`view_frontier` weighs, nearest first: their floor cells, path lengths
+    (m), sensor positions (K, 3), reachability ρ (eq. 30) and cost factors ϑ (eq. 32)."""
+    cells: np.ndarray
+    distance: np.ndarray
+    spots: np.ndarray
+    rho: np.ndarray
+    cost: np.ndarray
+
+
+def _standing_places(whole: SelectionContext, height: float, r: float) -> _Places:
+    """The floor cells the planner reaches with room for the body (every other one on a large floor)."""
     field = whole.path_field
     cells = np.argwhere(np.isfinite(field.distance) & (field.grid.cost == 1.0))
     if len(cells) > LATTICE_ABOVE:
@@ -280,20 +317,23 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     distance = field.distance[cells[:, 0], cells[:, 1]]
     order = np.argsort(distance, kind="stable")
     cells, distance = cells[order], distance[order]
-    eps = whole.voxel_size
-    spots = np.column_stack([(cells + field.grid.lo + 0.5) * field.grid.cell_m,
-                             np.full(len(cells), ctx.pose.position[2])])
+    spots = np.column_stack([(cells + field.grid.lo + 0.5) * field.grid.cell_m, np.full(len(cells), height)])
     rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
-    cost = cost_factor(distance, ctx.r)
-    targets = whole.grid.centre(local + whole.lo)
-    blocking = blocking_distance(whole.covered)
-    origin = whole.lo * eps
+    return _Places(cells, distance, spots, rho, cost_factor(distance, r))
+
+
+def _best_place(ctx: SelectionContext, places: _Places, targets, grad, blocking, origin, reach: float):
+    """The scoring of :func:`view_frontier`: (index, value, gradient, share) of the place of the best
+    gradient · share · ρ − κ·ϑ, searched nearest first and stopped where no place farther on can beat
+    it; None when no place sees a target."""
+    eps = ctx.voxel_size
+    spots, rho, cost = places.spots, places.rho, places.cost
     tan_low, tan_high = np.tan(ctx.body.elevation_range())
-    reach = ctx.r if sensor_range is None else float(sensor_range)
     face = np.pi * (ctx.r * np.tan(ctx.alpha) / eps) ** 2     # voxels across a view at range r
     kappa, g_max = ctx.params.kappa, float(grad[0])
     value, k, left = -np.inf, -1, CHUNKS_PAST_FIRST
-    for start in range(0, len(cells), SPOT_CHUNK):
+    chosen_gradient = share = 0.0
+    for start in range(0, len(spots), SPOT_CHUNK):
         if g_max - kappa * cost[start] <= value or left < 0:
             break                                  # no place farther on can do better, or past the horizon
         if k >= 0:                                 # the horizon counts from the first place that sees some
@@ -309,14 +349,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
         if v[j] > value:
             value, k = float(v[j]), start + j
             chosen_gradient, share = float(g_seen[j]), float(min(1.0, counts[j] / face))
-    if k < 0:
-        return None
-    seen = np.array([sees(spots[k], t, blocking, origin, eps, reach, tan_low, tan_high) for t in targets])
-    gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
-    # the terms the place was chosen by: value = gradient · share · ρ − κ · cost
-    terms = {"gradient": chosen_gradient, "share": share, "rho": float(rho[k]), "cost": float(cost[k]),
-             "distance_m": float(distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
-    return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+    return None if k < 0 else (k, value, chosen_gradient, share)
 
 
 def standing_bodies(ctx: SelectionContext) -> np.ndarray:
