@@ -298,12 +298,26 @@ def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = Tru
             or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
 
 
-def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
-               ) -> Viewpoint | None:
-    """The best view, of a fan of gazes at each reachable candidate, by the cone sum of the
-    :class:`ViewGain` ``view_gain(ctx)``, as a share of a whole view of unobserved voxels; not at the
-    candidates ``weighed`` (global indices (n, 3)), whose views were weighed and found wanting
-    already (in N_Γ: their regions hold their whole cones, so their utilities are the same here)."""
+class ViewScores(NamedTuple):
+    """A fan of views at reachable candidates, scored (:func:`score_views`): candidate ``which`` gazing
+    along ``gaze``; its ``share`` of a whole view's gain, λ, ρ and η (ones without coordination), the
+    length of the way there (``travel``, m), and the cone ``sums`` of the gain and of the teammates'
+    shared information."""
+    which: np.ndarray
+    gaze: np.ndarray
+    share: np.ndarray
+    lam: np.ndarray
+    rho: np.ndarray
+    eta: np.ndarray
+    travel: np.ndarray
+    sums: np.ndarray
+    gain: ViewGain
+
+
+def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weighed=None) -> ViewScores | None:
+    """Every view of a fan of gazes at each reachable candidate, by the cone sum of the :class:`ViewGain`
+    ``view_gain(ctx)`` as a share of a whole view of unobserved voxels, or None when none is reachable;
+    not at the candidates ``weighed`` (global indices (n, 3))."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
     n = len(ctx.candidates.index)
     fresh = np.arange(n)
@@ -315,7 +329,6 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: 
         return None
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
     travel = ctx.travel(which, gaze)
-    cost = cost_factor(travel, ctx.r)
     gain = view_gain(ctx)
     sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.shared, 0.0)]),
                                    which, gaze=gaze)
@@ -325,20 +338,43 @@ def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: 
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)
+    return ViewScores(which, gaze, share, lam, rho, eta, travel, sums, gain)
+
+
+def view_rate(views: ViewScores, travel, rate_distance_m: float) -> np.ndarray:
+    """The information per second of each view's cycle, g·λ·ρ·η / (1 + ‖u‖ / d), for ways ``travel``, m."""
+    return views.share * views.lam * views.rho * views.eta / (1.0 + travel / rate_distance_m)
+
+
+def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
+               ) -> Viewpoint | None:
+    """The best view of :func:`score_views`, by rate or by eq. (33)'s utility; not at the candidates
+    ``weighed``, whose views were weighed and found wanting already (in N_Γ: their regions hold their
+    whole cones, so their utilities are the same here)."""
+    views = score_views(ctx, view_gain, coordinate, weighed)
+    if views is None:
+        return None
+    cost = cost_factor(views.travel, ctx.r)
     if rate:
-        u = share * lam * rho * eta / (1.0 + travel / ctx.params.rate_distance_m)
+        u = view_rate(views, views.travel, ctx.params.rate_distance_m)
     else:
-        u = utility(share, lam, rho, eta, cost, ctx.params.kappa)
-    u[share < ctx.params.coverage_min_share] = -np.inf
+        u = utility(views.share, views.lam, views.rho, views.eta, cost, ctx.params.kappa)
+    u[views.share < ctx.params.coverage_min_share] = -np.inf
     k = int(np.argmax(u))
     if u[k] <= 0:
         return None
-    i = int(which[k])
-    offer_runner_up(ctx, u, k, which, gaze)
+    offer_runner_up(ctx, u, k, views.which, views.gaze)
+    return view_of(ctx, views, k, float(u[k]), {"cost": float(cost[k])})
+
+
+def view_of(ctx: SelectionContext, views: ViewScores, k: int, value: float, terms: dict) -> Viewpoint:
+    """The Viewpoint of view ``k`` of ``views``, of utility ``value``, with its terms and ``terms``."""
+    sums, unit = views.sums, views.gain.unit
     # the view's gain and its mutual information in unobserved voxels' worth (coverage: their number)
-    terms = {gain.name: float(share[k]), "lambda": float(lam[k]), "rho": float(rho[k]), "eta": float(eta[k]),
-             "cost": float(cost[k]), "unobserved_voxels": float(sums[k, 0] / gain.unit),
+    terms = {views.gain.name: float(views.share[k]), "lambda": float(views.lam[k]), "rho": float(views.rho[k]),
+             "eta": float(views.eta[k]), **terms, "unobserved_voxels": float(sums[k, 0] / unit),
              "shared_unobserved_voxels": float(sums[k, 1] / np.log2(ctx.map.bins)),
              "mutual_information": float(sums[k, 1])}
+    i = int(views.which[k])
     unobserved = ~ctx.observed & ~ctx.ignored
-    return ctx.viewpoint(i, float(u[k]), terms, gaze=gaze[k], targets=ctx.view_keys(i, gaze[k], unobserved))
+    return ctx.viewpoint(i, value, terms, gaze=views.gaze[k], targets=ctx.view_keys(i, views.gaze[k], unobserved))
