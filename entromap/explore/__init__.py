@@ -6,7 +6,8 @@ module (``visibility``, ``mutual_information``, ``plane``, ``gradient``,
 ``selection``) and :mod:`entromap.explore.useful` chooses the measurements
 worth sharing. :mod:`entromap.explore.baselines` registers the strategies
 from the field the paper's are compared with, and :mod:`entromap.explore.partition` a team
-coordinated by a geodesic partition of the floor.
+coordinated by a geodesic partition of the floor, :mod:`entromap.explore.assignment` one
+whose robots are assigned distinct regions of views on path cost.
 """
 from entromap.explore.context import SelectionContext
 from entromap.explore.gradient import gradient_field
@@ -14,6 +15,7 @@ from entromap.explore.params import ExploreParams
 from entromap.explore.selection import STRATEGIES, register_strategy, select_viewpoint, utility
 from entromap.explore import baselines  # noqa: F401  (registers the baseline strategies)
 from entromap.explore import partition  # noqa: F401  (registers the partitioned team)
+from entromap.explore import assignment  # noqa: F401  (registers the team assigned views on path cost)
 from entromap.explore.team import Teammate
 from entromap.explore.useful import MeasurementBatch, select_useful
 from entromap.explore.viewpoint import Viewpoint
