@@ -8,9 +8,10 @@ a utility U_t, every robot i a cost V_t^i of reaching it, and the team takes the
 robots to distinct targets that maximises the sum of what each robot gains. Here
 
 - the targets are the views of ``information-rate`` anywhere in Γ (``score_views``: a fan of gazes
-  at each reachable candidate, U_t = g·λ·ρ·η of the view's expected information gain), grouped
-  into *regions* (:func:`view_regions`) so that two robots never take views that see the same
-  space;
+  at each reachable candidate, U_t = g·λ·η of the view's expected information gain; ρ, eq. 30, is
+  the straight way's from this robot alone, and the length of each robot's way stands for it),
+  thinned to distinct targets (:func:`distinct_views`) so that no two robots take views that see
+  the same space;
 - V_t^i is the length of robot i's way to t over the robot's own traversability grid: its own path
   field for itself, and a path field from each teammate's announced viewpoint (where the teammate
   stands when it next chooses) for the teammates (:func:`teammate_travel`);
@@ -72,7 +73,9 @@ def _assigned_view(ctx: SelectionContext) -> Viewpoint | None:
     views = score_views(ctx, _scan_gain, coordinate=True)
     if views is None:
         return None
-    travel = np.vstack([views.travel[None], teammate_travel(ctx, views)])      # V_t^i, robot 0 is this one
+    # ρ (eq. 30) weighs the straight way from this robot alone; every robot's V_t^i stands for it
+    views = views._replace(rho=np.ones(len(views.which)))
+    travel = team_travel(ctx, views)
     rates = view_rate(views, travel, ctx.params.rate_distance_m)                # (robots, views)
     rates[:, views.share < ctx.params.coverage_min_share] = 0.0
     targets = distinct_views(ctx, views, rates.max(axis=0))
@@ -94,25 +97,35 @@ def distinct_views(ctx: SelectionContext, views: ViewScores, worth: np.ndarray) 
     centre = ctx.candidates.centres[views.which] + 0.5 * ctx.r * views.gaze
     left = worth > 0
     targets = []
-    for t in np.argsort(-worth, kind="stable"):
+    position = ctx.candidates.centres[views.which]
+    # ties (to 1e-9) go to the view of least x, y, then gaze: an order on the floor, not on this
+    # robot's candidate list, so teammates that weigh alike pick alike
+    for t in np.lexsort((views.gaze[:, 1], views.gaze[:, 0], position[:, 1], position[:, 0], -np.round(worth, 9))):
         if left[t]:
             targets.append(t)
             left &= np.linalg.norm(centre - centre[t], axis=1) > SEPARATION * ctx.r
     return np.array(targets, dtype=np.int64)
 
 
-def teammate_travel(ctx: SelectionContext, views: ViewScores) -> np.ndarray:
-    """V_t^j (teammates, views): the length of the way, m, from where each teammate's base stands
-    at its announced viewpoint to each view's base, over this robot's traversability grid with the
-    teammates' bodies left out (as :func:`~entromap.explore.partition.own_part`); inf where there is
-    none. On ``"straight"`` paths, the straight distance between the sensors."""
-    centres = ctx.candidates.centres[views.which]
+def team_travel(ctx: SelectionContext, views: ViewScores) -> np.ndarray:
+    """V_t^i (robots, views), robot 0 this one: the length of the way, m, from where each robot's
+    base chooses from (this robot's where it stands, each teammate's at its announced viewpoint) to
+    each view's base, inf where there is none. All over this robot's traversability grid with the
+    teammates' bodies left out (as :func:`~entromap.explore.partition.own_part`), so that no robot's
+    costs are raised by the others' bodies: the robot that stands nearer pays less, whichever
+    robot does the sums. On ``"straight"`` paths, the straight distances between the sensors."""
     if ctx.params.path == "straight":
-        return np.array([np.linalg.norm(centres - mate.pose.position, axis=1) for mate in ctx.teammates])
+        centres = ctx.candidates.centres[views.which]
+        return np.array([np.linalg.norm(centres - x, axis=1)
+                         for x in [ctx.pose.position] + [mate.pose.position for mate in ctx.teammates]])
     goals = ctx.base_goals(views.which, views.gaze)
     grid = ctx.traversability(ctx.obstacles)
-    return np.array([ctx.field_from(ctx.body.base_of(mate.pose.position, mate.pose.yaw), grid).distance_to(goals)
-                     for mate in ctx.teammates])
+    return np.array([ctx.field_from(start, grid).distance_to(goals) for start in team_starts(ctx)])
+
+
+def team_starts(ctx: SelectionContext) -> np.ndarray:
+    """(robots, 2): where each robot's base chooses from, this robot's first."""
+    return np.vstack([ctx.base] + [ctx.body.base_of(mate.pose.position, mate.pose.yaw) for mate in ctx.teammates])
 
 
 def team_order(ctx: SelectionContext) -> np.ndarray:
@@ -120,7 +133,7 @@ def team_order(ctx: SelectionContext) -> np.ndarray:
     where each chooses from (this robot's base, the teammates' announced ones), x then y. Among
     assignments of equal worth the Hungarian method's choice depends on the order of the rows, and
     two robots that each put themselves first would both take the first region of a tie."""
-    starts = np.vstack([ctx.base] + [ctx.body.base_of(mate.pose.position, mate.pose.yaw) for mate in ctx.teammates])
+    starts = team_starts(ctx)
     return np.lexsort((starts[:, 1], starts[:, 0]))
 
 
