@@ -1,5 +1,5 @@
-"""Beyond the paper: the team assigns its robots to distinct regions of views on path cost
-(strategy ``"information-rate-assigned"``, Burgard et al. 2005 [1]_).
+"""Beyond the paper: the team assigns its robots to distinct views on path cost (strategy
+``"information-rate-assigned"``, after Burgard, Moors, Stachniss & Schneider 2005 [1]_).
 
 λ (eq. 29) over a teammate's one pending view W_j hardly changes a choice: the robots share nearly
 all their measurements, and a pending view is a few per cent of the floor for a few seconds. The
@@ -7,28 +7,25 @@ field coordinates where that is too weak by *assigning* targets to robots [1]_: 
 a utility U_t, every robot i a cost V_t^i of reaching it, and the team takes the assignment of
 robots to distinct targets that maximises the sum of what each robot gains. Here
 
-- the targets are the views of ``information-rate`` anywhere in Γ (``score_views``: a fan of gazes
-  at each reachable candidate, U_t = g·λ·η of the view's expected information gain; ρ, eq. 30, is
-  the straight way's from this robot alone, and the length of each robot's way stands for it),
-  thinned to distinct targets (:func:`distinct_views`) so that no two robots take views that see
-  the same space;
-- V_t^i is the length of robot i's way to t over the robot's own traversability grid: its own path
-  field for itself, and a path field from each teammate's announced viewpoint (where the teammate
-  stands when it next chooses) for the teammates (:func:`teammate_travel`);
-- robot i's worth of region R is its best rate there, max_{t ∈ R} U_t / (1 + V_t^i / d)
-  (``information-rate``'s information per second of a cycle, d = ``rate_distance_m``, standing for
-  [1]_'s U_t − β·V_t^i);
-- the assignment maximises the team's total worth, solved exactly by the Hungarian method [1]_, [2]_
-  (``scipy.optimize.linear_sum_assignment``), and the robot takes its best view in its own region.
+- the targets T are the views of ``information-rate`` anywhere in Γ (``score_views``: a fan of
+  gazes at each reachable candidate), U_t = g·λ·η of the view's expected information gain (ρ,
+  eq. 30, weighs the straight way from this robot alone; each robot's way stands for it), thinned
+  to views that see apart (:func:`distinct_views`): two robots never take views of the same space;
+- V_t^i is the length of robot i's way to t on this robot's traversability grid, from where it
+  stands for itself and from each teammate's announced viewpoint (where it stands when it next
+  chooses) for the teammates (:func:`team_travel`);
+- robot i gains U_t / (1 + V_t^i / d) from t: ``information-rate``'s information per second of a
+  cycle (d = ``rate_distance_m``) in place of [1]_'s U_t − β·V_t^i;
+- the assignment maximising the team's total gain is solved exactly by the Hungarian method [1]_,
+  [2]_ (``scipy.optimize.linear_sum_assignment``, :func:`own_target`), and the robot takes its own.
 
 The coordination is distributed: every robot solves the assignment on its own map with its
-teammates' last announcements, and follows only its own row; there is no central planner, and the
-result depends on nothing but the map and the announcements (no random draw; ties fall to the
-first in a stable order). A robot the assignment leaves without a region (more robots than regions)
-takes its best view outside the regions assigned to its teammates. Alone, the robot chooses as
-``information-rate`` does; when no view anywhere is worth it, eq. (33) (``coordinated``).
-``"information-rate-assigned-uncoordinated"`` is its twin without teammates:
-``information-rate-uncoordinated``'s choice.
+teammates' last announcements and follows its own row; there is no central planner, no random
+draw, and ties fall to an order on the floor every robot draws alike (:func:`team_order`,
+:func:`distinct_views`). A robot left without a target (more robots than targets) takes its best
+target not given to a teammate. Alone, the robot chooses as ``information-rate`` does; when no
+view anywhere is worth it, eq. (33) (``coordinated``). ``"information-rate-assigned-uncoordinated"``
+is its twin without teammates: ``information-rate-uncoordinated``'s choice.
 
 References
 ----------
@@ -56,7 +53,7 @@ share of r: nearer, much of what they see is the same."""
 
 @register_strategy("information-rate-assigned")
 def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
-    """The robot's view in the team's assignment of regions of views [1]_ (see the module), else eq. (33)."""
+    """The robot's view in the team's assignment of distinct views [1]_ (see the module), else eq. (33)."""
     if not ctx.teammates:
         return _rate_then_gradient(ctx, coordinate=True)
     return _assigned_view(rebuilt(ctx, whole_map=True)) or eq33_choice(ctx, coordinate=True)
@@ -94,10 +91,10 @@ def distinct_views(ctx: SelectionContext, views: ViewScores, worth: np.ndarray) 
     cone's centre (half the range r along its gaze) lies farther than ``SEPARATION``·r from every
     target's: a robot assigned to it looks at what no teammate assigned elsewhere does. Only views
     worth something count."""
-    centre = ctx.candidates.centres[views.which] + 0.5 * ctx.r * views.gaze
+    position = ctx.candidates.centres[views.which]
+    centre = position + 0.5 * ctx.r * views.gaze
     left = worth > 0
     targets = []
-    position = ctx.candidates.centres[views.which]
     # ties (to 1e-9) go to the view of least x, y, then gaze: an order on the floor, not on this
     # robot's candidate list, so teammates that weigh alike pick alike
     for t in np.lexsort((views.gaze[:, 1], views.gaze[:, 0], position[:, 1], position[:, 0], -np.round(worth, 9))):

@@ -262,6 +262,7 @@ def test_unknown_strategy_error_lists_the_baselines(half_map):
     from labsim.mission.config import MissionConfig
     with pytest.raises(ValueError, match="known: coordinated, coordinated-drop, coordinated-occlusion-aware, coverage, "
                                          "coverage-uncoordinated, information-gain, information-rate, "
+                                         "information-rate-assigned, information-rate-assigned-uncoordinated, "
                                          "information-rate-uncoordinated, nearest-frontier, partitioned, "
                                          "uncoordinated, utility-reduction"):
         MissionConfig(strategy="frontier")
