@@ -69,7 +69,10 @@ def main(argv=None):
     for label, params, strategy in [("coordinated", ExploreParams(), "coordinated"),
                                     ("uncoordinated", ExploreParams(), "uncoordinated"),
                                     ("coordinated, occlusion-aware", ExploreParams(occlusion_aware=True),
-                                     "coordinated")]:
+                                     "coordinated"),
+                                    ("information-rate", ExploreParams(), "information-rate"),
+                                    ("information-rate-assigned (a path field per teammate)", ExploreParams(),
+                                     "information-rate-assigned")]:
         select_viewpoint(m, pose, r, alpha, mates, params, strategy)     # compile / load the cache
         totals, terms = [], {}
         for _ in range(args.repeats):
