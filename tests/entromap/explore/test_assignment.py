@@ -8,7 +8,7 @@ from entromap.explore.assignment import SEPARATION, own_target
 from explore_maps import SENSOR_Z, corridor_map
 
 R, ALPHA = 1.5, 0.5
-SIDE_BY_SIDE = ((1.55, 0.35), (1.55, 0.85))       # facing the corridor's frontier at x = 3 m together
+PAIR = ((0.65, 0.65), (1.35, 1.35))     # the quadrant map's explored corner: both best see y = 2 m's frontier
 
 
 def blind(xy) -> Teammate:
@@ -27,24 +27,23 @@ def corridor():
 
 
 @pytest.fixture(scope="module")
-def choices(corridor):
-    """Each robot of the pair side by side choosing at once, the other its teammate, per strategy."""
-    (a, b) = SIDE_BY_SIDE
-    return {s: [select_viewpoint(corridor, Pose([*me, SENSOR_Z]), R, ALPHA, [blind(mate)], strategy=s)
+def choices(quadrant_map):
+    """Each robot of the pair choosing at once, the other its teammate, per strategy."""
+    (a, b) = PAIR
+    return {s: [select_viewpoint(quadrant_map, Pose([*me, SENSOR_Z]), R, ALPHA, [blind(mate)], strategy=s)
                 for me, mate in ((a, b), (b, a))]
             for s in ("information-rate-uncoordinated", "information-rate", "information-rate-assigned")}
 
 
-def test_two_robots_with_the_same_best_view_are_assigned_different_ones(choices):
+def test_two_robots_whose_best_views_overlap_are_assigned_views_apart(choices):
     for strategy in ("information-rate-uncoordinated", "information-rate"):    # λ has nothing to go on
         a, b = choices[strategy]
         assert np.linalg.norm(centre(a) - centre(b)) <= SEPARATION * R
     a, b = choices["information-rate-assigned"]
     assert np.linalg.norm(centre(a) - centre(b)) > SEPARATION * R
-    assert a.gaze @ [1, 0, 0] > 0.8 and b.gaze @ [1, 0, 0] > 0.8            # both still at the frontier
-    nearer = [vp.position[0] for vp in (a, b)]
-    best = choices["information-rate-uncoordinated"][0]
-    assert min(nearer) == pytest.approx(best.position[0])                  # one keeps the best view
+    assert a.gaze @ [0, 1, 0] > 0.8 and b.gaze @ [0, 1, 0] > 0.8            # both still at the frontier
+    best = choices["information-rate-uncoordinated"]
+    assert any(np.array_equal(vp.position, own.position) for vp, own in zip((a, b), best))   # one keeps its own
 
 
 def test_a_robot_alone_chooses_as_information_rate(corridor):
@@ -55,9 +54,9 @@ def test_a_robot_alone_chooses_as_information_rate(corridor):
     assert alone.utility == rate.utility
 
 
-def test_the_twin_ignores_what_the_teammates_announced(corridor, choices):
+def test_the_twin_ignores_what_the_teammates_announced(corridor):
     pose = Pose([1.55, 0.35, SENSOR_Z])
-    best = choices["information-rate-uncoordinated"][0]
+    best = select_viewpoint(corridor, pose, R, ALPHA, strategy="information-rate-uncoordinated")
     # a teammate announced this robot's best view, or stands there looking at nothing
     looking, standing = Teammate(best.pose, R, ALPHA), Teammate(best.pose, 0.05, ALPHA)
     twin, twin_blind, uncoordinated = (
