@@ -7,11 +7,10 @@ field coordinates where that is too weak by *assigning* targets to robots [1]_: 
 a utility U_t, every robot i a cost V_t^i of reaching it, and the team takes the assignment of
 robots to distinct targets that maximises the sum of what each robot gains. Here
 
-- the targets T are the views ``information-rate`` weighs (``score_views``: a fan of gazes at
-  each reachable candidate of N_Γ(x, r) or, when none of those is worth it, of the rest of Γ),
-  U_t = g·λ·η of the view's expected information gain (ρ, eq. 30, weighs the straight way from
-  this robot alone; each robot's way stands for it), thinned to views that see apart
-  (:func:`distinct_views`): two robots never take views of the same space;
+- the targets T are the views of ``information-rate`` anywhere in Γ (``score_views``: a fan of
+  gazes at each reachable candidate), U_t = g·λ·η of the view's expected information gain (ρ,
+  eq. 30, weighs the straight way from this robot alone; each robot's way stands for it), thinned
+  to views that see apart (:func:`distinct_views`): two robots never take views of the same space;
 - V_t^i is the length of robot i's way to t on this robot's traversability grid, from where it
   stands for itself and from each teammate's announced viewpoint (where it stands when it next
   chooses) for the teammates (:func:`team_travel`);
@@ -57,9 +56,7 @@ def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
     """The robot's view in the team's assignment of distinct views [1]_ (see the module), else eq. (33)."""
     if not ctx.teammates:
         return _rate_then_gradient(ctx, coordinate=True)
-    near = rebuilt(ctx)
-    return (_assigned_view(near) or _assigned_view(rebuilt(ctx, whole_map=True), weighed=near.candidates.index)
-            or eq33_choice(ctx, coordinate=True))
+    return _assigned_view(rebuilt(ctx, whole_map=True)) or eq33_choice(ctx, coordinate=True)
 
 
 @register_strategy("information-rate-assigned-uncoordinated", team_aware=False)
@@ -69,10 +66,8 @@ def information_rate_assigned_uncoordinated(ctx: SelectionContext) -> Viewpoint 
     return _rate_then_gradient(ctx, coordinate=False)
 
 
-def _assigned_view(ctx: SelectionContext, weighed=None) -> Viewpoint | None:
-    """The robot's own target in the assignment of the views of ``ctx`` (not at the candidates
-    ``weighed``), or None when none is worth it."""
-    views = score_views(ctx, _scan_gain, coordinate=True, weighed=weighed)
+def _assigned_view(ctx: SelectionContext) -> Viewpoint | None:
+    views = score_views(ctx, _scan_gain, coordinate=True)
     if views is None:
         return None
     # ρ (eq. 30) weighs the straight way from this robot alone; every robot's V_t^i stands for it
