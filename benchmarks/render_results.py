@@ -68,6 +68,8 @@ def _versions_text(value) -> str:
     text = str(value).strip()
     if text.startswith("{"):
         return _versions_text(json.loads(text))
+    if "==" in text:                       # compare.csv's column: name==version, space-separated
+        return ", ".join(p.replace("==", " ") for p in text.split())
     return ", ".join(p.replace("=", " ") for p in text.split(";") if p)
 
 
