@@ -533,15 +533,10 @@ def info(map_path):
 
 def _recorder(out_dir: Path, name: str):
     """A rerun recorder writing beside DIR until the outputs are in place (ValueError if it cannot)."""
-    import inspect
-
     from labsim.mission.record import RerunRecorder
-    from labsim.mission.runner import MissionRunner
 
     if Path(name).name != name or not name.endswith(".rrd"):
         raise ValueError(f"--record takes a file name ending in .rrd (written into the output folder), got {name!r}")
-    if "observer" not in inspect.signature(MissionRunner).parameters:
-        raise ValueError("--record needs a MissionRunner that takes observer= (not wired into the runner yet)")
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     return RerunRecorder(out_dir.parent / f".{out_dir.name}.{name}", recording_id=out_dir.name)
 

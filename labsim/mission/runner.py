@@ -56,7 +56,7 @@ from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
-from labsim.mission.record import MissionView, RobotView
+from labsim.mission.record import MissionObserver, MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
 from labsim.mission.redundancy import RedundancyTracker
 from labsim.radio import Radio, radio_summary
@@ -176,8 +176,8 @@ class MissionRunner:
     With ``trace``, the result lists every viewpoint selection (``selections``; a resumed mission
     traces as its checkpoint did)."""
 
-    def __init__(self, config: MissionConfig, progress=None, observer=None, out_dir=None, trace: bool = False,
-                 on_loaded=None):
+    def __init__(self, config: MissionConfig, progress=None, observer: MissionObserver | None = None, out_dir=None,
+                 trace: bool = False, on_loaded=None):
         self.config = config
         self.progress = progress
         self.on_loaded = on_loaded
@@ -192,7 +192,7 @@ class MissionRunner:
         """Simulated times of the checkpoints this mission was resumed from."""
 
     @classmethod
-    def resume(cls, out_dir, progress=None, observer=None) -> "MissionRunner":
+    def resume(cls, out_dir, progress=None, observer: MissionObserver | None = None) -> "MissionRunner":
         """The mission whose last checkpoint is ``out_dir/checkpoint.npz``, ready to :meth:`run` on from it
         (with the configuration stored there); ValueError naming the file when it cannot be."""
         state = load_checkpoint(Path(out_dir) / CHECKPOINT)
