@@ -285,26 +285,14 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
     """
     import os
 
-    from entromap.explore.selection import STRATEGIES
     from entromap.io.lock import folder_lock
-    from entromap.validate import did_you_mean
     from labsim.experiments.report import flatten, summary_table, write_plots, write_tables
-    from labsim.experiments.sweep import default_grid, plan, run_sweep
+    from labsim.experiments.sweep import default_grid, plan
     from labsim.mission.config import MissionConfig, load_config
 
     grid = default_grid(full)
-    try:
-        sizes = list(grid.robots) if robots is None else [int(x) for x in robots.split(",") if x.strip()]
-    except ValueError:
-        raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
-    if not sizes or min(sizes) < 1:
-        raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
+    sizes, names = _team_sizes(robots, grid), _strategy_names(strategies, grid)
     seeds = grid.seeds if seeds is None else seeds
-    names = list(grid.strategies) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
-    unknown = [s + did_you_mean(s, STRATEGIES) for s in names if s not in STRATEGIES]
-    if unknown or not names:
-        raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
-                                 f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")
     try:
         base = load_config(config_path) if config_path else MissionConfig()
         base = base.with_options(world=world, sensor=sensor, max_time_s=max_time).with_deploy(deploy)
@@ -314,33 +302,15 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
         if not out_dir.parent.exists():
             raise ValueError(f"cannot create {out_dir}: folder {out_dir.parent} does not exist")
         click.get_current_context().with_resource(folder_lock(out_dir))    # one sweep at a time in DIR
-    except ValueError as exc:
-        raise click.ClickException(str(exc)) from None
-    fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
-    workers = workers or os.cpu_count() or 1
-    try:
+        fractions = sorted(set(base.report_fractions) | {fraction}, reverse=True)
+        workers = workers or os.cpu_count() or 1
         todo = _announce(runs, f"{len(names)} strategies x teams of {', '.join(map(str, sizes))} x {seeds} seeds "
                                f"in {base.world}, {base.sensor}", out_dir, workers, ray_address)
     except ValueError as exc:
         raise click.ClickException(str(exc)) from None
     if not full and robots is None and strategies is None and seeds == grid.seeds:
         click.echo(f"(the default grid; --full: {default_grid(True).runs} runs, for hours)", err=True)
-    with click.progressbar(length=todo, label="runs", file=sys.stderr) as bar:
-        def tick(key, record):
-            bar.update(1)
-            if record["status"] != "ok":
-                click.echo(f"\nrun {key.name} failed: {record['error']}", err=True)
-        try:
-            records = run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick, force=force)
-        except ValueError as exc:
-            raise click.ClickException(str(exc)) from None
-        except OSError as exc:
-            raise click.ClickException(f"{describe(exc)}; the runs stored before are in {out_dir / 'runs'}, "
-                                       f"and the same command resumes from them") from None
-        except KeyboardInterrupt:
-            click.echo(f"\ninterrupted: the finished runs are in {out_dir / 'runs'}; the same command resumes",
-                       err=True)
-            raise click.exceptions.Exit(130) from None
+    records = _sweep(runs, todo, out_dir, workers, ray_address, force)
     rows = [flatten(r, fractions) for r in records]
     write_tables(rows, records, out_dir, fraction, fractions)
     write_plots(records, rows, out_dir, fractions, fraction)
@@ -351,6 +321,52 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
                f"time_to_fraction.png, speedup.png; runs/ holds each run (the same command resumes)")
     if failed:
         raise click.ClickException(f"{failed} run(s) failed (the same command retries them)")
+
+
+def _team_sizes(robots: str | None, grid) -> list[int]:
+    """``--robots``: comma-separated team sizes, the grid's by default."""
+    try:
+        sizes = list(grid.robots) if robots is None else [int(x) for x in robots.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"expected comma-separated integers, got {robots!r}", param_hint="--robots") from None
+    if not sizes or min(sizes) < 1:
+        raise click.BadParameter(f"team sizes must be >= 1, got {robots!r}", param_hint="--robots")
+    return sizes
+
+
+def _strategy_names(strategies: str | None, grid) -> list[str]:
+    """``--strategies``: comma-separated registered names, the grid's by default."""
+    from entromap.explore.selection import STRATEGIES
+    from entromap.validate import did_you_mean
+
+    names = list(grid.strategies) if strategies is None else [s.strip() for s in strategies.split(",") if s.strip()]
+    unknown = [s + did_you_mean(s, STRATEGIES) for s in names if s not in STRATEGIES]
+    if unknown or not names:
+        raise click.BadParameter(f"unknown strategy {', '.join(unknown) or '(none given)'} "
+                                 f"(known: {', '.join(sorted(STRATEGIES))})", param_hint="--strategies")
+    return names
+
+
+def _sweep(runs, todo: int, out_dir: Path, workers: int, ray_address, force: bool) -> list[dict]:
+    """Run the sweep with a bar over the runs to do; its records (one-line errors, exit 130 on Ctrl-C)."""
+    from labsim.experiments.sweep import run_sweep
+
+    with click.progressbar(length=todo, label="runs", file=sys.stderr) as bar:
+        def tick(key, record):
+            bar.update(1)
+            if record["status"] != "ok":
+                click.echo(f"\nrun {key.name} failed: {record['error']}", err=True)
+        try:
+            return run_sweep(runs, out_dir, workers=workers, ray_address=ray_address, on_record=tick, force=force)
+        except ValueError as exc:
+            raise click.ClickException(str(exc)) from None
+        except OSError as exc:
+            raise click.ClickException(f"{describe(exc)}; the runs stored before are in {out_dir / 'runs'}, "
+                                       f"and the same command resumes from them") from None
+        except KeyboardInterrupt:
+            click.echo(f"\ninterrupted: the finished runs are in {out_dir / 'runs'}; the same command resumes",
+                       err=True)
+            raise click.exceptions.Exit(130) from None
 
 
 @main.command()
