@@ -38,7 +38,7 @@ class _LibraryChoice(click.Choice):
 
 
 SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS")
-DEPLOY_CHOICE = _LibraryChoice("labsim.mission.config", "DEPLOY_MODES")
+DEPLOY_CHOICE = _LibraryChoice("labsim.deployment", "DEPLOY_MODES")
 DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
                "entrance, leaving one robot after another.  [default: the config's, starts]")
 STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")

@@ -13,12 +13,11 @@ from entromap.io.files import read_text
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
 from entromap.validate import did_you_mean, flag, integer, non_negative, number, one_of, positive, shorten
+from labsim.deployment import DEPLOY_MODES
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.radio import ChannelConfig, channel_config
 from labsim.robot import RobotParams
 from labsim.sensors import SENSORS
-
-DEPLOY_MODES = ("starts", "entrance")
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
 

@@ -2,6 +2,7 @@
 import io
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -72,3 +73,12 @@ def test_no_pybullet_banner_and_light_imports():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "pybullet build time" not in out.stdout + out.stderr
     assert out.stdout.strip() == "[]"        # `info` and reading a map start without them
+
+
+def test_the_help_of_mission_and_compare_loads_neither_open3d_nor_pybullet():
+    code = ("import sys; from click.testing import CliRunner; from cli.main import main; "
+            "[CliRunner().invoke(main, [c, '--help']) for c in ('mission', 'compare')]; "
+            "print(sorted(m for m in ('open3d', 'pybullet', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[2])
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr
