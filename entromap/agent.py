@@ -105,7 +105,6 @@ class SurveyController:
         self._aimed_at = np.empty(0, dtype=np.int64)
         self._route: list = []      # where the body stands and drives to: (x, y) base positions, m
         self.done = False
-        self._attempt = None        # the settings of the selection being made (see _select)
         self.coordination: Counterfactual | None = None
         """The last selection against the choice made without teammates (:meth:`select_next` with
         ``compare``); None when it chose nothing or knew no teammate (the two are then one)."""
@@ -257,12 +256,12 @@ class SurveyController:
                 Attempt(forget_memory=False, avoid_teammates=False, explore=replace(tight, obstacle_returns=2)),
                 Attempt(forget_memory=True, avoid_teammates=False, explore=tight)]
 
-    def _select(self, sensor_pose: Pose, team_terms=TEAM_TERMS, trace: SelectionTrace | None = None
-                ) -> Viewpoint | None:
-        """One selection with the settings (forget the sonar memory, avoid teammates, explore params) of
-        the attempt :meth:`select_next` is at; the teammates seen only by ``team_terms``
-        (None: without teammates, as :mod:`entromap.explore.counterfactual` replays it)."""
-        forget, avoid, explore = self._attempt
+    def _select(self, sensor_pose: Pose, attempt: Attempt, team_terms=TEAM_TERMS,
+                trace: SelectionTrace | None = None) -> Viewpoint | None:
+        """One selection with the settings of ``attempt`` (a rung of :meth:`_retry_ladder`); the
+        teammates seen only by ``team_terms`` (None: without teammates, as
+        :mod:`entromap.explore.counterfactual` replays it)."""
+        forget, avoid, explore = attempt
         teammates = [] if team_terms is None else list(self.teammates.values())
         vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, teammates, params=explore,
                               strategy=self.strategy, body=self.body, obstacles=[] if forget else self.obstacles,
@@ -288,8 +287,8 @@ class SurveyController:
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         for attempt in self._retry_ladder():
-            self._attempt, forget = attempt, attempt.forget_memory
-            vp = self._select(sensor_pose, trace=trace)
+            forget = attempt.forget_memory
+            vp = self._select(sensor_pose, attempt, trace=trace)
             if vp is not None:
                 if not (forget and self._refused(here, vp)):
                     if forget:
@@ -301,7 +300,7 @@ class SurveyController:
         was_done, self.done = self.done, vp is None
         self.coordination = None
         if (compare or trace is not None) and not self.done and self.teammates:
-            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, terms), self.map.voxel_size,
+            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, attempt, terms), self.map.voxel_size,
                                               self.explore.gaze_directions, attribute=trace is not None)
             if trace is not None:
                 trace.compare(self.coordination)

@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from entromap.explore.baselines import (ViewScores, _rate_then_gradient, _scan_gain, rebuilt, score_views,
+from entromap.explore.baselines import (ViewScores, rate_then_gradient, rebuilt, scan_gain, score_views,
                                         view_of, view_rate)
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
@@ -55,7 +55,7 @@ share of r: nearer, much of what they see is the same."""
 def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
     """The robot's view in the team's assignment of distinct views [1]_ (see the module), else eq. (33)."""
     if not ctx.teammates:
-        return _rate_then_gradient(ctx, coordinate=True)
+        return rate_then_gradient(ctx, coordinate=True)
     return _assigned_view(rebuilt(ctx, whole_map=True)) or eq33_choice(ctx, coordinate=True)
 
 
@@ -63,11 +63,11 @@ def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
 def information_rate_assigned_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-rate-assigned`` without teammates: ``information-rate-uncoordinated``'s choice
     (λ = η = 1, no assignment; the teammates' bodies still obstacles on the way)."""
-    return _rate_then_gradient(ctx, coordinate=False)
+    return rate_then_gradient(ctx, coordinate=False)
 
 
 def _assigned_view(ctx: SelectionContext) -> Viewpoint | None:
-    views = score_views(ctx, _scan_gain, coordinate=True)
+    views = score_views(ctx, scan_gain, coordinate=True)
     if views is None:
         return None
     # ρ (eq. 30) weighs the straight way from this robot alone; every robot's V_t^i stands for it

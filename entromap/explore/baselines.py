@@ -237,14 +237,14 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     where ``coverage`` has nothing left to look at. Otherwise as ``coverage`` (views, gazes,
     reachability, the least share, N_Γ(x, r) then all Γ).
     """
-    return _near_then_anywhere(ctx, _scan_gain)
+    return _near_then_anywhere(ctx, scan_gain)
 
 
 @register_strategy("information-gain-uncoordinated", team_aware=False)
 def information_gain_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-gain`` without its coordination (λ_g = η = 1, the teammates' announced views
     ignored, their bodies still obstacles)."""
-    return _near_then_anywhere(ctx, _scan_gain, coordinate=False)
+    return _near_then_anywhere(ctx, scan_gain, coordinate=False)
 
 
 @register_strategy("information-rate")
@@ -262,7 +262,7 @@ def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     ``information-gain``; when no view anywhere shows ``coverage_min_share`` of a cone's worth,
     the map is refined by the entropy gradient of eq. (33) (``coordinated``).
     """
-    return _rate_then_gradient(ctx, coordinate=True)
+    return rate_then_gradient(ctx, coordinate=True)
 
 
 @register_strategy("information-rate-uncoordinated", team_aware=False)
@@ -270,11 +270,13 @@ def information_rate_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-rate`` without its coordination (λ = η = 1, the teammates' announced views
     ignored, their bodies still obstacles; then eq. 33 as ``uncoordinated``): what the choice of
     views gains, apart from what coordinating them does."""
-    return _rate_then_gradient(ctx, coordinate=False)
+    return rate_then_gradient(ctx, coordinate=False)
 
 
-def _rate_then_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
-    return (_near_then_anywhere(ctx, _scan_gain, coordinate, rate=True)
+def rate_then_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
+    """``information-rate``'s choice (with or without its coordination): the best view per second of
+    the cycle, else eq. (33)."""
+    return (_near_then_anywhere(ctx, scan_gain, coordinate, rate=True)
             or eq33_choice(ctx, coordinate=coordinate))
 
 
@@ -295,7 +297,7 @@ def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
     return ViewGain(unobserved, np.log2(ctx.map.bins) * unobserved, 1.0, "coverage")
 
 
-def _scan_gain(ctx: SelectionContext) -> ViewGain:
+def scan_gain(ctx: SelectionContext) -> ViewGain:
     """Information gain's: the entropy one more scan is expected to remove from each voxel, bits
     (0 where ignored), sharing its entropy H(C_l), as eq. (9) does."""
     drop = np.where(ctx.ignored, 0.0, ctx.map.dense_scan_information(ctx.lo, ctx.hi))

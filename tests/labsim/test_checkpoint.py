@@ -145,7 +145,7 @@ def test_the_checkpoint_knows_every_piece_of_mission_state():
 
     agent = SurveyController(0, VoxelMap(0.1, 8, ((0, 0, 0), (1, 1, 1))), RobotBody())
     stored = {"r", "alpha", "done", "teammates", "obstacles", "_stops", "unseeable", "_tries", "_aimed_at", "_route", "map"}
-    rebuilt = {"id", "body", "strategy", "explore", "params", "_attempt", "coordination"}   # the last two: per selection
+    rebuilt = {"id", "body", "strategy", "explore", "params", "coordination"}   # the last: per selection
     assert set(vars(agent)) == stored | rebuilt
     assert {f.name for f in dataclasses.fields(RobotLog)} == {
         "path", "viewpoints", "distance_m", "acquisitions", "failed_at_s", "done_at_s", "idle_s", "planning_ms"}

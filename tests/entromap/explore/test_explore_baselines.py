@@ -219,7 +219,7 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
     explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
     ctx = SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA)   # N_Γ sees only the band
-    gain, rate = (baselines._unobserved_gain, False) if strategy == "coverage" else (baselines._scan_gain, True)
+    gain, rate = (baselines._unobserved_gain, False) if strategy == "coverage" else (baselines.scan_gain, True)
     weighed = []           # the candidates (packed global indices) whose views each search weighs
     real = SelectionContext.cone_sums
     monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None:
