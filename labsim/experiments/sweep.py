@@ -116,7 +116,7 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
     record cannot be stored, after stopping every worker (the runs finished until then are stored).
     """
     store = out_dir / "runs"
-    stored = _stored_records(store)
+    stored = stored_records(store)
     if not force:
         _check_settings(out_dir, runs, stored)
     done = _reusable(runs, stored)
@@ -154,7 +154,7 @@ def estimate(runs, out_dir: Path, workers: int) -> tuple[int, float, str]:
     ``workers`` side by side), and where that pace comes from: the finished runs of ``out_dir`` (same
     team size first), or :data:`RUN_WALL_S`. Raises ValueError as :func:`run_sweep` does for a
     damaged run file."""
-    stored = _stored_records(out_dir / "runs")
+    stored = stored_records(out_dir / "runs")
     done = _reusable(runs, stored)
     todo = [(k, c) for k, c in runs if k not in done]
     walls = {}
@@ -182,7 +182,7 @@ def _reusable(runs, stored: dict) -> dict:
     return done
 
 
-def _stored_records(store: Path) -> dict[str, dict]:
+def stored_records(store: Path) -> dict[str, dict]:
     """Every run file in ``store`` by file name, each checked (ValueError naming a damaged one)."""
     if not store.exists():
         return {}

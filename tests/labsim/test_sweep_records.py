@@ -7,7 +7,7 @@ from click.testing import CliRunner
 from hostile import disk_limit
 
 from cli.main import main
-from labsim.experiments.sweep import _stored_records, config_hash, plan, run_sweep
+from labsim.experiments.sweep import stored_records, config_hash, plan, run_sweep
 from labsim.mission.config import MissionConfig
 
 SHORT = MissionConfig(sensor="raycast", world="box", max_time_s=10.0)
@@ -44,7 +44,7 @@ TAMPERED = {
 
 def test_an_untouched_record_is_trusted(tmp_path):
     (tmp_path / "coordinated-1r-s0.json").write_text(json.dumps(_record()))
-    assert list(_stored_records(tmp_path)) == ["coordinated-1r-s0.json"]
+    assert list(stored_records(tmp_path)) == ["coordinated-1r-s0.json"]
 
 
 @pytest.mark.parametrize("case", sorted(TAMPERED))
@@ -55,7 +55,7 @@ def test_a_tampered_record_is_refused_naming_its_file(tmp_path, case):
     path = tmp_path / "coordinated-1r-s0.json"
     path.write_text(json.dumps(record))
     with pytest.raises(ValueError, match=f"run file {path} is damaged") as caught:
-        _stored_records(tmp_path)
+        stored_records(tmp_path)
     assert problem in str(caught.value)
 
 
