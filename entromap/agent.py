@@ -26,6 +26,7 @@ from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Teammate, Viewpoint, select_viewpoint
 from entromap.explore.context import TEAM_TERMS
 from entromap.explore.counterfactual import Counterfactual, compare_alone
+from entromap.explore.planner import robot_planner
 from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
@@ -263,10 +264,12 @@ class SurveyController:
         :mod:`entromap.explore.counterfactual` replays it)."""
         forget, avoid, explore = attempt
         teammates = [] if team_terms is None else list(self.teammates.values())
+        team_terms = () if team_terms is None else team_terms
+        planner = robot_planner(self.map, sensor_pose, explore, self.body, teammates,
+                                [] if forget else self.obstacles, avoid, team_terms)
         vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, teammates, params=explore,
-                              strategy=self.strategy, body=self.body, obstacles=[] if forget else self.obstacles,
-                              ignore=self.unseeable, avoid_teammates=avoid, sensor_range=self.params.max_range_m,
-                              trace=trace, team_terms=() if team_terms is None else team_terms)
+                              strategy=self.strategy, body=self.body, ignore=self.unseeable,
+                              sensor_range=self.params.max_range_m, trace=trace, team_terms=team_terms, planner=planner)
         return vp if vp is not None and vp.path is not None else None
 
     def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None, compare: bool = False

@@ -116,8 +116,8 @@ def team_travel(ctx: SelectionContext, views: ViewScores) -> np.ndarray:
         return np.array([np.linalg.norm(centres - x, axis=1)
                          for x in [ctx.pose.position] + [mate.pose.position for mate in ctx.teammates]])
     goals = ctx.base_goals(views.which, views.gaze)
-    grid = ctx.traversability(ctx.obstacles)
-    return np.array([ctx.field_from(start, grid).distance_to(goals) for start in team_starts(ctx)])
+    grid = ctx.planner.traversability(ctx.planner.obstacles)
+    return np.array([ctx.planner.field_from(start, grid).distance_to(goals) for start in team_starts(ctx)])
 
 
 def team_starts(ctx: SelectionContext) -> np.ndarray:

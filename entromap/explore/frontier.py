@@ -252,10 +252,7 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     the teammates' bodies stand on (:func:`standing_bodies`). None when no
     place sees any.
     """
-    whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))
-    if ctx.grid.bounds is not None:
-        whole.path_field = ctx.path_field        # the same grid: the bounds
-        whole.timings["path_field"] = ctx.timings.get("path_field", 0.0)
+    whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))   # the same planner on bounds
     local, grad = _frontier_targets(whole, coordinate)
     if len(local) == 0:
         return None

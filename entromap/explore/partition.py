@@ -36,11 +36,11 @@ def own_part(ctx: SelectionContext) -> np.ndarray:
     the robot than from every teammate's announced viewpoint's base; ties are the robot's, and a spot
     no teammate's path reaches is its own."""
     goals = ctx.base_goals(np.arange(len(ctx.candidates.index)))
-    grid = ctx.traversability(ctx.obstacles)
-    mine = ctx.field_from(ctx.base, grid).distance_to(goals)
+    grid = ctx.planner.traversability(ctx.planner.obstacles)
+    mine = ctx.planner.field_from(ctx.base, grid).distance_to(goals)
     own = np.ones(len(goals), dtype=bool)
     for mate in ctx.teammates:
-        theirs = ctx.field_from(ctx.body.base_of(mate.pose.position, mate.pose.yaw), grid).distance_to(goals)
+        theirs = ctx.planner.field_from(ctx.body.base_of(mate.pose.position, mate.pose.yaw), grid).distance_to(goals)
         own &= mine <= theirs
     return own
 

@@ -27,6 +27,7 @@ from entromap.explore.context import TEAM_TERMS, SelectionContext
 from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
+from entromap.explore.planner import Planner, robot_planner
 from entromap.explore.team import Teammate
 from entromap.explore.trace import BASELINE, EQ33, FRONTIER, SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
@@ -69,8 +70,8 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
                      params: ExploreParams | None = None, strategy: str = DEFAULT_STRATEGY,
                      body: RobotBody | None = None, obstacles: Sequence[Obstacle] = (),
                      ignore: Collection[int] = (), avoid_teammates: bool = True, sensor_range: float | None = None,
-                     trace: SelectionTrace | None = None, team_terms: Collection[str] = TEAM_TERMS
-                     ) -> Viewpoint | None:
+                     trace: SelectionTrace | None = None, team_terms: Collection[str] = TEAM_TERMS,
+                     planner: Planner | None = None) -> Viewpoint | None:
     """The robot's next viewpoint (with the path there), or None when the strategy finds nothing to do.
 
     Parameters
@@ -87,14 +88,16 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     strategy : str
         A name in :data:`STRATEGIES`.
     body : RobotBody, optional
-        The robot's body, for the planner (see :class:`SelectionContext`).
+        The robot's body (see :class:`SelectionContext`).
     obstacles : sequence of entromap.navigation.Obstacle
-        More obstacles for the planner (see :class:`SelectionContext`).
+        Obstacles the planner avoids beyond the map and the teammates (those the platform's sonars
+        stopped it at, say), when no ``planner`` is given.
     ignore : collection of int
         Packed keys of voxels the robot went to see twice and did not: the views of the frontier
         and the coverage baseline no longer aim at them.
     avoid_teammates : bool
-        Whether the planner keeps out of the teammates' bodies (see :class:`SelectionContext`).
+        Whether the planner keeps out of the teammates' bodies (where each stood as it announced, and
+        where it said it was going), when no ``planner`` is given.
     sensor_range : float, optional
         How far the sensor sees at most, m, for views of the frontier (r by default).
     trace : SelectionTrace, optional
@@ -102,11 +105,17 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
         (the best option it beat) and, when nothing is chosen, why.
     team_terms : collection of str
         Which of λ, η, ρ see the teammates (:data:`~entromap.explore.context.TEAM_TERMS`; all by default).
+    planner : Planner, optional
+        The robot's planner, built by the caller (:func:`~entromap.explore.planner.robot_planner`);
+        by default one from ``body``, ``obstacles``, ``avoid_teammates`` and ``team_terms``.
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")
-    ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, obstacles=obstacles,
-                           avoid_teammates=avoid_teammates, trace=trace, ignore=ignore, team_terms=team_terms)
+    if planner is None:
+        planner = robot_planner(m, pose, ExploreParams() if params is None else params, body, teammates, obstacles,
+                                avoid_teammates, team_terms)
+    ctx = SelectionContext(m, pose, r, alpha, teammates, params, body=body, planner=planner, trace=trace,
+                           ignore=ignore, team_terms=team_terms)
     own = EQ33 if strategy in EQ33_STRATEGIES else BASELINE
     if trace is not None:
         trace.reset(strategy, own)
@@ -161,8 +170,7 @@ def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     (``ExploreParams.occlusion_aware``): the robot's views Z_i (eq. 15), the teammates' W_i (eq. 18,
     for λ) and the views η looks for teammates in (eq. 31) end at the first voxel believed covered, so
     λ and η count only space a camera can see, not the inside of a shelf or the room behind a wall."""
-    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))
-    seen.path_field = ctx.path_field       # the same floor: planned once
+    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))   # the same planner
     return eq33_choice(seen, coordinate=True)
 
 
@@ -182,8 +190,7 @@ def coordinated_drop_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
 @register_strategy("coordinated-occlusion-aware-uncoordinated", team_aware=False, eq33=True)
 def coordinated_occlusion_aware_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coordinated-occlusion-aware``'s twin: the occlusion-aware views Z_i without λ and η."""
-    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))
-    seen.path_field = ctx.path_field       # the same floor: planned once
+    seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))   # the same planner
     return eq33_choice(seen, coordinate=False)
 
 

@@ -1,0 +1,83 @@
+"""The teammates over a selection's region: their views W_i (eq. 18), their bodies O_F\\i and the
+weights through which they enter λ (eq. 29)."""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from entromap.explore.cones import GazeRing, cone_mask, cone_table
+from entromap.explore.frozen import Frozen
+from entromap.explore.mutual_information import team_visible_voxels
+from entromap.explore.profile import timed
+from entromap.explore.region import Region
+from entromap.explore.team import Teammate
+from entromap.explore.visibility import visible_voxels
+from entromap.validate import check_instance
+
+MAX_TEAMMATES = 62   # one bit each in an int64 flag word
+TEAM_TERMS = ("lambda", "eta", "rho")
+"""The terms of eq. (33) through which teammates reach a selection: λ (eq. 29, their views W_i), η (eq. 31,
+their bodies in view) and ρ (eq. 30, their bodies in the way, and the planner's detours round them)."""
+
+
+def check_team(teammates, team_terms) -> tuple[list[Teammate], frozenset]:
+    """``teammates`` as a list of at most :data:`MAX_TEAMMATES` Teammate, ``team_terms`` as a set of :data:`TEAM_TERMS`."""
+    if isinstance(teammates, Teammate):
+        raise TypeError("teammates must be a sequence of Teammate, got a single Teammate")
+    teammates = [] if teammates is None else list(teammates)
+    for j, t in enumerate(teammates):
+        check_instance(f"teammates[{j}]", t, Teammate)
+    if len(teammates) > MAX_TEAMMATES:
+        raise ValueError(f"at most {MAX_TEAMMATES} teammates are supported, got {len(teammates)}")
+    team_terms = frozenset(team_terms)
+    if not team_terms <= set(TEAM_TERMS):
+        raise ValueError(f"team_terms must be among {TEAM_TERMS}, got {sorted(team_terms)}")
+    return teammates, team_terms
+
+
+class TeamRegion(Frozen):
+    """``teammates`` over ``region``, seen only by the terms of ``team_terms`` (:data:`TEAM_TERMS`)."""
+
+    def __init__(self, region: Region, teammates, team_terms=TEAM_TERMS):
+        teammates, team_terms = check_team(teammates, team_terms)
+        self._set(region=region, teammates=teammates, team_terms=team_terms, profiler=region.profiler)
+
+    @cached_property
+    @timed
+    def team_visible(self) -> np.ndarray:
+        """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
+        masks = [self._teammate_view(t) for t in self.teammates] if "lambda" in self.team_terms else []
+        return team_visible_voxels(masks, self.region.shape)
+
+    @cached_property
+    def team_weights(self) -> np.ndarray:
+        """H(C_l)·[l ∈ W_i]: summed over Z_i(Y_l) it is I(C_i(Y_l); T_i), eq. (9)."""
+        return np.where(self.team_visible, self.region.entropy, 0.0)[None]
+
+    @cached_property
+    def team_drop_weights(self) -> np.ndarray:
+        """ΔH(C_l)·[l ∈ W_i], with ΔH the entropy one more scan is expected to remove from voxel l
+        (:attr:`Region.scan_information`): summed over Z_i(Y_l), what the teammates' scans take from
+        this view's information (for the ``coordinated-drop`` strategy)."""
+        return np.where(self.team_visible, self.region.scan_information, 0.0)[None]
+
+    @cached_property
+    @timed
+    def team_bodies(self) -> np.ndarray:
+        """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""
+        g = self.region
+        bits = np.zeros(g.shape, dtype=np.int64)
+        for j, t in enumerate(self.teammates):
+            bits |= t.body_voxels(g.grid, g.lo, g.hi, g.floor).astype(np.int64) << j
+        return bits
+
+    def _teammate_view(self, mate: Teammate) -> np.ndarray:
+        g = self.region
+        heading = mate.pose.heading()
+        if g.blocked is None:
+            return visible_voxels(g.grid, g.lo, g.hi, mate.pose.position, heading, mate.r, mate.alpha)
+        table = cone_table(GazeRing(heading, np.zeros(3), np.zeros(3), 1), mate.r / g.voxel_size,
+                           mate.alpha, with_ancestors=True)
+        origin = g.grid.index(mate.pose.position[None])[0] - g.lo
+        return cone_mask(table, origin, 0, g.shape, g.blocked)
