@@ -16,11 +16,10 @@ from typing import NamedTuple
 import numpy as np
 
 from entromap.explore.context import SelectionContext
-from entromap.explore.cost import cost_factor
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
-from entromap.explore.reachability import reachability
-from entromap.explore.sight import blocking_distance, sees, visible_counts
+from entromap.explore.places import PlaceScorer, best_heading, standing_places
+from entromap.explore.sight import blocking_distance
 from entromap.explore.team import body_mask
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
@@ -193,17 +192,9 @@ def cone_voxels(ctx: SelectionContext) -> float:
     return 2.0 * np.pi / 3.0 * (1.0 - np.cos(ctx.alpha)) * (ctx.r / ctx.voxel_size) ** 3
 
 
-SPOT_CHUNK = 64
-"""Places :func:`view_frontier` evaluates at a time, nearest first, before checking its bound."""
-CHUNKS_PAST_FIRST = 4
-"""Chunks of places evaluated beyond the first that sees the frontier: the search's horizon (the
-exact bound, κ being small, would reach metres past it for a better ρ)."""
 MAX_TARGETS = 2000
 """Frontier voxels tried at most (evenly thinned in key order beyond): views of a large unexplored
 hall see hundreds of them, and the choice needs only whether a place sees some."""
-LATTICE_ABOVE = 2000
-"""With more reachable cells than this, places are taken on every other cell each way (0.2 m apart at
-ε = 0.1 m): neighbouring cells see nearly the same."""
 
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
 
@@ -233,8 +224,9 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     """Beyond the paper: the nearest place in all the map from which the camera sees the 3-D frontier.
 
     The places are the floor cells the robot's planner reaches with room for its
-    body (:attr:`SelectionContext.path_field`), with the sensor at its current
-    height; a frontier voxel (:func:`frontier_voxels`) is seen from one when it
+    body (:func:`~entromap.explore.places.standing_places`), with the sensor at its current
+    height, rated by :class:`~entromap.explore.places.PlaceScorer`; a frontier voxel
+    (:func:`frontier_search`) is seen from one when it
     lies within ``sensor_range`` (r by default) and the camera's vertical field (at the heading that faces it:
     the platform turns) with a line of sight crossing no probably covered voxel
     (:mod:`entromap.explore.sight`). The place maximises eq. (33)'s argument
@@ -253,30 +245,29 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     place sees any.
     """
     whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))   # the same planner on bounds
-    local, grad = _frontier_targets(whole, coordinate)
+    local, grad = frontier_search(whole, coordinate)
     if len(local) == 0:
         return None
-    places = _standing_places(whole, ctx.pose.position[2], ctx.r)
-    targets = whole.grid.centre(local + whole.lo)
-    blocking = blocking_distance(whole.covered)
+    places = standing_places(whole.path_field, ctx.pose.position[2], ctx.r)
     reach = ctx.r if sensor_range is None else float(sensor_range)
-    best = _best_place(ctx, places, targets, grad, blocking, whole.lo * whole.voxel_size, reach)
+    scorer = PlaceScorer(whole.grid.centre(local + whole.lo), grad, blocking_distance(whole.covered),
+                         whole.lo * whole.voxel_size, whole.voxel_size, reach, ctx.body.elevation_range(),
+                         ctx.r, ctx.alpha, ctx.params.kappa)
+    best = scorer.best(places)
     if best is None:
         return None
     k, value, chosen_gradient, share = best
-    spots, eps = places.spots, whole.voxel_size
-    tan_low, tan_high = np.tan(ctx.body.elevation_range())
-    seen = np.array([sees(spots[k], t, blocking, whole.lo * eps, eps, reach, tan_low, tan_high) for t in targets])
-    gaze, seen = _best_heading(spots[k], targets, seen, ctx.body.horizontal_half_fov_rad, ctx.p)
+    spot = places.spots[k]
+    gaze, seen = best_heading(spot, scorer.targets, scorer.seen_from(spot), ctx.body.horizontal_half_fov_rad, ctx.p)
     # the terms the place was chosen by: value = gradient · share · ρ − κ · cost
     terms = {"gradient": chosen_gradient, "share": share, "rho": float(places.rho[k]), "cost": float(places.cost[k]),
              "distance_m": float(places.distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
-    return whole.viewpoint_from(spots[k, :2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+    return whole.viewpoint_from(spot[:2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
 
 
-def _frontier_targets(whole: SelectionContext, coordinate: bool) -> tuple[np.ndarray, np.ndarray]:
+def frontier_search(whole: SelectionContext, coordinate: bool) -> Frontier3D:
     """The frontier search of :func:`view_frontier`: the frontier voxels (region indices) worth a view
-    and their gradients, the steepest first, at most :data:`MAX_TARGETS` of them."""
+    and their gradients, the steepest first, at most :data:`MAX_TARGETS` of them; ``coordinate`` as there."""
     local, grad = frontier_voxels(whole)
     keep = np.ones(len(local), dtype=bool)
     if len(local) and whole.teammates:
@@ -292,61 +283,7 @@ def _frontier_targets(whole: SelectionContext, coordinate: bool) -> tuple[np.nda
     if len(local) > MAX_TARGETS:
         thin = np.sort(np.linspace(0, len(local) - 1, MAX_TARGETS).astype(np.int64))
         local, grad = local[thin], grad[thin]
-    return local, grad
-
-
-class _Places(NamedTuple):
-    """The standing places :func:`view_frontier` weighs, nearest first: their floor cells, path lengths
-    (m), sensor positions (K, 3), reachability ρ (eq. 30) and cost factors ϑ (eq. 32)."""
-    cells: np.ndarray
-    distance: np.ndarray
-    spots: np.ndarray
-    rho: np.ndarray
-    cost: np.ndarray
-
-
-def _standing_places(whole: SelectionContext, height: float, r: float) -> _Places:
-    """The floor cells the planner reaches with room for the body (every other one on a large floor)."""
-    field = whole.path_field
-    cells = np.argwhere(np.isfinite(field.distance) & (field.grid.cost == 1.0))
-    if len(cells) > LATTICE_ABOVE:
-        cells = cells[(cells[:, 0] % 2 == 0) & (cells[:, 1] % 2 == 0)]
-    distance = field.distance[cells[:, 0], cells[:, 1]]
-    order = np.argsort(distance, kind="stable")
-    cells, distance = cells[order], distance[order]
-    spots = np.column_stack([(cells + field.grid.lo + 0.5) * field.grid.cell_m, np.full(len(cells), height)])
-    rho = reachability(field.swept_coverage(spots[:, :2]), np.zeros(len(cells), dtype=bool))
-    return _Places(cells, distance, spots, rho, cost_factor(distance, r))
-
-
-def _best_place(ctx: SelectionContext, places: _Places, targets, grad, blocking, origin, reach: float):
-    """The scoring of :func:`view_frontier`: (index, value, gradient, share) of the place of the best
-    gradient · share · ρ − κ·ϑ, searched nearest first and stopped where no place farther on can beat
-    it; None when no place sees a target."""
-    eps = ctx.voxel_size
-    spots, rho, cost = places.spots, places.rho, places.cost
-    tan_low, tan_high = np.tan(ctx.body.elevation_range())
-    face = np.pi * (ctx.r * np.tan(ctx.alpha) / eps) ** 2     # voxels across a view at range r
-    kappa, g_max = ctx.params.kappa, float(grad[0])
-    value, k, left = -np.inf, -1, CHUNKS_PAST_FIRST
-    chosen_gradient = share = 0.0
-    for start in range(0, len(spots), SPOT_CHUNK):
-        if g_max - kappa * cost[start] <= value or left < 0:
-            break                                  # no place farther on can do better, or past the horizon
-        if k >= 0:                                 # the horizon counts from the first place that sees some
-            left -= 1
-        chunk = slice(start, start + SPOT_CHUNK)
-        # a place wins only with value < g · ρ − κ·cost (share ≤ 1), and its share is full at `face`
-        with np.errstate(invalid="ignore", divide="ignore"):
-            least = np.where(np.isfinite(value), (value + kappa * cost[chunk]) / rho[chunk], -np.inf)
-        counts, g_seen = visible_counts(spots[chunk], targets, grad, blocking, origin, eps, reach, tan_low,
-                                        tan_high, int(np.ceil(face)), least)
-        v = np.where(counts > 0, g_seen * np.minimum(1.0, counts / face) * rho[chunk] - kappa * cost[chunk], -np.inf)
-        j = int(np.argmax(v))
-        if v[j] > value:
-            value, k = float(v[j]), start + j
-            chosen_gradient, share = float(g_seen[j]), float(min(1.0, counts[j] / face))
-    return None if k < 0 else (k, value, chosen_gradient, share)
+    return Frontier3D(local, grad)
 
 
 def standing_bodies(ctx: SelectionContext) -> np.ndarray:
@@ -361,18 +298,3 @@ def standing_bodies(ctx: SelectionContext) -> np.ndarray:
         for x, y in (mate.position, ctx.body.base_of(mate.pose.position, mate.pose.yaw)):
             out |= body_mask(ctx.grid, ctx.lo, ctx.hi, (x, y, z), mate.body_radius + ctx.voxel_size, ctx.floor)
     return out
-
-
-def _best_heading(spot, targets, seen, half_fov: float, default) -> tuple[np.ndarray, np.ndarray]:
-    """The gaze in Γ (of 72 headings) whose horizontal field holds most of the ``seen`` targets, and
-    which of them it holds; targets straight above or below count for every heading."""
-    offset = (targets - spot)[:, :2]
-    azimuth = np.arctan2(offset[:, 1], offset[:, 0])
-    overhead = np.hypot(offset[:, 0], offset[:, 1]) < 1e-9
-    headings = np.arange(72) * (2 * np.pi / 72)
-    inside = (np.abs(np.remainder(azimuth[None] - headings[:, None] + np.pi, 2 * np.pi) - np.pi) <= half_fov) \
-        | overhead[None]
-    best = int(np.argmax((inside & seen[None]).sum(axis=1)))
-    if not (inside[best] & seen).any():
-        return np.asarray(default, dtype=np.float64), seen
-    return np.array([np.cos(headings[best]), np.sin(headings[best]), 0.0]), inside[best] & seen

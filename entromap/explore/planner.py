@@ -45,7 +45,8 @@ class Planner(Frozen):
     def over(self, region) -> "Planner":
         """This planner over the box of voxel columns ``region`` (None: the bounds): itself when that is
         the box it plans over already."""
-        if region is None or (self.region is not None and all(np.array_equal(a, b) for a, b in zip(region, self.region))):
+        same = self.region is not None and all(np.array_equal(a, b) for a, b in zip(region or (), self.region))
+        if region is None or same:
             return self
         return Planner(self.map, self.body, self.params, self.start, self.obstacles, self.team_discs, region,
                        self.profiler)

@@ -22,7 +22,8 @@ their bodies in view) and ρ (eq. 30, their bodies in the way, and the planner's
 
 
 def check_team(teammates, team_terms) -> tuple[list[Teammate], frozenset]:
-    """``teammates`` as a list of at most :data:`MAX_TEAMMATES` Teammate, ``team_terms`` as a set of :data:`TEAM_TERMS`."""
+    """``teammates`` as a list of at most :data:`MAX_TEAMMATES` Teammate, and ``team_terms`` as a set
+    of :data:`TEAM_TERMS`."""
     if isinstance(teammates, Teammate):
         raise TypeError("teammates must be a sequence of Teammate, got a single Teammate")
     teammates = [] if teammates is None else list(teammates)
