@@ -172,45 +172,16 @@ def agreement(m, tree, rng, sample: int):
     }
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="one timed repetition per measurement")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the numpy Generator for the clouds (default 0)")
-    ap.add_argument("--sample", type=int, default=1_000_000,
-                    help="free voxels checked per map for the agreement before sampling (default 1e6)")
-    args = ap.parse_args(argv)
-    reps = 1 if args.quick else 5
-    budget = 0.0 if args.quick else 25.0      # s of runs per measurement, past which no more are added
-
-    t_start = time.perf_counter()
-    rng = np.random.default_rng(args.seed)
-    cam = camera_cloud(rng)
-    clouds = {"camera": [cam], "laser": laser_scans(rng)}
-
-    # Warm-up: the first integrate of a process loads (or, in a fresh checkout, compiles) numba kernels.
-    t0 = time.perf_counter()
-    warm = VoxelMap(voxel_size=0.1)
-    warm.integrate(cam.points[:500], cam.origin)
-    warm.observed_coverage()
-    t_warm = time.perf_counter() - t0
-
-    print(f"entromap vs OctoMap  (seed {args.seed}, {'quick' if args.quick else 'full'} run; "
-          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; both single-threaded)")
-    print(f"warm-up (numba kernels load/compile, untimed below): {t_warm:.2f} s")
-    for name, scans in clouds.items():
-        n = sum(len(s.points) for s in scans)
-        r = np.concatenate([np.linalg.norm(s.points - s.origin, axis=1) for s in scans])
-        print(f"cloud {name}: {len(scans)} scan(s), {n} points, range {r.min():.2f}-{r.max():.2f} m")
-    print()
-
+def _measure(clouds, reps: int, budget: float, rng, sample: int) -> list[dict]:
+    """Build each cloud's maps at each voxel size (entromap per ray and per scan, OctoMap): times and agreement."""
     rows = []
     for name, scans in clouds.items():
         for eps in VOXEL_SIZES:
             (te, ne, m), (ts, ns, m_scan), (to, no, tree) = _timed_pair(
                 [lambda: build_entromap(scans, eps, PER_RAY), lambda: build_entromap(scans, eps, PER_SCAN),
                  lambda: build_octomap(scans, eps)], reps, budget)
-            ag = agreement(m, tree, rng, args.sample)
-            ag_scan = agreement(m_scan, tree, rng, args.sample)
+            ag = agreement(m, tree, rng, sample)
+            ag_scan = agreement(m_scan, tree, rng, sample)
             rows.append(dict(cloud=name, eps=eps, points=sum(len(s.points) for s in scans), voxels=len(m),
                              te=te, ne=ne, ts=ts, ns=ns, to=to, no=no, e_b=m.nbytes / len(m),
                              o_b=tree.memoryUsage() / tree.getNumLeafNodes(), o_leaves=tree.getNumLeafNodes(),
@@ -220,7 +191,11 @@ def main(argv=None) -> int:
                              **{k: v for k, v in ag_scan.items() if not k.startswith("e_") or k == "e_only"}))
             del m, m_scan, tree
             gc.collect()
+    return rows
 
+
+def _report(rows: list[dict]) -> None:
+    """Print the table of :func:`_measure`'s rows, the agreement and disagreement lines and the targets."""
     hdr = (f"{'cloud':<7}{'eps m':>6}{'points':>8}{'voxels':>10}{'per-ray s':>12}{'per-scan s':>12}"
            f"{'OctoMap s':>11}{'ratio ray':>10}{'ratio scan':>11}"
            f"{'B/vox E':>9}{'B/leaf O':>10}{'B/vox O':>9}{'both obs':>10}{'agree %':>9}{'surf %':>8}")
@@ -253,6 +228,41 @@ def main(argv=None) -> int:
     print("columns: times are medians over (n) runs, each building a fresh map from all scans; B/vox E = "
           "m.nbytes/len(m); B/leaf O = memoryUsage()/getNumLeafNodes(); B/vox O = memoryUsage()/len(entromap); "
           "surf % = agreement on voxels either map calls occupied")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="one timed repetition per measurement")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the numpy Generator for the clouds (default 0)")
+    ap.add_argument("--sample", type=int, default=1_000_000,
+                    help="free voxels checked per map for the agreement before sampling (default 1e6)")
+    args = ap.parse_args(argv)
+    reps = 1 if args.quick else 5
+    budget = 0.0 if args.quick else 25.0      # s of runs per measurement, past which no more are added
+
+    t_start = time.perf_counter()
+    rng = np.random.default_rng(args.seed)
+    cam = camera_cloud(rng)
+    clouds = {"camera": [cam], "laser": laser_scans(rng)}
+
+    # Warm-up: the first integrate of a process loads (or, in a fresh checkout, compiles) numba kernels.
+    t0 = time.perf_counter()
+    warm = VoxelMap(voxel_size=0.1)
+    warm.integrate(cam.points[:500], cam.origin)
+    warm.observed_coverage()
+    t_warm = time.perf_counter() - t0
+
+    print(f"entromap vs OctoMap  (seed {args.seed}, {'quick' if args.quick else 'full'} run; "
+          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; both single-threaded)")
+    print(f"warm-up (numba kernels load/compile, untimed below): {t_warm:.2f} s")
+    for name, scans in clouds.items():
+        n = sum(len(s.points) for s in scans)
+        r = np.concatenate([np.linalg.norm(s.points - s.origin, axis=1) for s in scans])
+        print(f"cloud {name}: {len(scans)} scan(s), {n} points, range {r.min():.2f}-{r.max():.2f} m")
+    print()
+
+    rows = _measure(clouds, reps, budget, rng, args.sample)
+    _report(rows)
     print(f"total run time {time.perf_counter() - t_start:.0f} s")
     return 0
 

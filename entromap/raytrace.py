@@ -140,6 +140,20 @@ _NO_DENSE = np.zeros((0, 2), dtype=np.uint8)
 _NO_BOX = np.zeros(3, dtype=np.int64)
 
 
+@numba.njit(cache=True, inline="always")
+def _first_voxel(o, d, t0, t1, eps):
+    """The voxel (ix, iy, iz) the unit ray o + t·d is in just after t0, then each axis's step, next
+    boundary and spacing (:func:`_axis_setup`), x's, y's, z's."""
+    tm = t0 + 1e-12 * eps if t1 > t0 else t0
+    ix = np.int64(np.floor((o[0] + tm * d[0]) / eps))
+    iy = np.int64(np.floor((o[1] + tm * d[1]) / eps))
+    iz = np.int64(np.floor((o[2] + tm * d[2]) / eps))
+    sx, tx, dx = _axis_setup(o[0], d[0], ix, eps)
+    sy, ty, dy = _axis_setup(o[1], d[1], iy, eps)
+    sz, tz, dz = _axis_setup(o[2], d[2], iz, eps)
+    return ix, iy, iz, sx, tx, dx, sy, ty, dy, sz, tz, dz
+
+
 @numba.njit(cache=True, nogil=True)
 def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX, box_hi=_NO_BOX, cap=0,
           end=(0, 0, 0)):
@@ -160,13 +174,7 @@ def _walk(o, d, t0, t1, eps, free_len, out_idx, dense=_NO_DENSE, box_lo=_NO_BOX,
     ny = box_hi[1] - box_lo[1]
     nz = box_hi[2] - box_lo[2]
     limit = int((t1 - t0) / eps * 1.7321) + 4 if counting else out_idx.shape[0]
-    tm = t0 + 1e-12 * eps if t1 > t0 else t0
-    ix = np.int64(np.floor((o[0] + tm * d[0]) / eps))
-    iy = np.int64(np.floor((o[1] + tm * d[1]) / eps))
-    iz = np.int64(np.floor((o[2] + tm * d[2]) / eps))
-    sx, tx, dx = _axis_setup(o[0], d[0], ix, eps)
-    sy, ty, dy = _axis_setup(o[1], d[1], iy, eps)
-    sz, tz, dz = _axis_setup(o[2], d[2], iz, eps)
+    ix, iy, iz, sx, tx, dx, sy, ty, dy, sz, tz, dz = _first_voxel(o, d, t0, t1, eps)
     n = 0
     n_free = 0
     tol = _TIE * eps

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import tomli_w
@@ -48,6 +49,40 @@ def floor_plan(width_m: float = 50.0, depth_m: float = 30.0, height_m: float = 3
         positive(key, value)
     if not isinstance(rng, np.random.Generator):
         raise ValueError("rng must be a numpy.random.Generator")
+    plan = _layout(width_m, depth_m, height_m, corridor_m, room_width_m, room_depth_m, door_m)
+    objects: list[dict] = []
+    for u in range(plan.units):
+        _corridor_unit(objects, plan, u, rng)
+    starts = []
+    for i in range(robots):
+        u = i % plan.units
+        y = u * plan.unit + plan.room_d + corridor_m / 2
+        starts.append({"x": plan.x0 + 1.0 + i // plan.units, "y": y, "yaw": 0.0})
+    return {"name": name,
+            "description": f"generated floor {width_m:g} x {depth_m:g} x {height_m:g} m: {plan.units} corridor(s), "
+                           f"{2 * plan.units * plan.n_rooms} rooms of {plan.room_w:.2f} x {plan.room_d:.2f} m",
+            "bounds": [[0.0, 0.0, 0.0], [float(width_m), float(depth_m), float(height_m)]],
+            "room": {"wall_height": float(height_m) + 0.2, "wall_thickness": WALL_THICKNESS_M},
+            "objects": objects, "starts": starts}
+
+
+class _Layout(NamedTuple):
+    """The floor's units along y (a corridor with a row of rooms either side), rooms along x between
+    the end corridors (x0 to x1), and the door and wall sizes, m."""
+    units: int
+    unit: float
+    room_d: float
+    n_rooms: int
+    room_w: float
+    x0: float
+    x1: float
+    corridor_m: float
+    door_m: float
+    height_m: float
+
+
+def _layout(width_m, depth_m, height_m, corridor_m, room_width_m, room_depth_m, door_m) -> _Layout:
+    """Nominal sizes stretched to fill the floor exactly; an error when the rooms leave no room for a door."""
     units = max(1, round(depth_m / (2 * room_depth_m + corridor_m)))
     unit = depth_m / units
     room_d = (unit - corridor_m) / 2
@@ -57,47 +92,40 @@ def floor_plan(width_m: float = 50.0, depth_m: float = 30.0, height_m: float = 3
     if room_d < door_m + 1.0 or room_w < door_m + 4 * WALL_THICKNESS_M:
         raise ValueError(f"a {width_m:g} x {depth_m:g} m floor leaves rooms of {room_w:.2f} x {room_d:.2f} m, "
                          f"too small for a {door_m:g} m door")
-    x0, x1 = corridor_m, width_m - corridor_m
-    objects: list[dict] = []
+    return _Layout(units, unit, room_d, n_rooms, room_w, corridor_m, width_m - corridor_m, corridor_m, door_m,
+                   height_m)
 
+
+def _corridor_unit(objects: list, plan: _Layout, u: int, rng: np.random.Generator) -> None:
+    """The walls of unit ``u`` (its back wall, the corridor's walls with a door per room, the rooms'
+    partitions) and the rooms' furniture."""
     def wall(name_, a, b):
         """A wall box from corner a to corner b (x-y), full height."""
         (ax, ay), (bx, by) = a, b
-        objects.append({"type": "box", "name": name_, "size": [bx - ax, by - ay, height_m],
-                        "position": [(ax + bx) / 2, (ay + by) / 2, height_m / 2], "texture": "wall",
+        objects.append({"type": "box", "name": name_, "size": [bx - ax, by - ay, plan.height_m],
+                        "position": [(ax + bx) / 2, (ay + by) / 2, plan.height_m / 2], "texture": "wall",
                         "color": WALL_COLOR})
 
     t = WALL_THICKNESS_M / 2
-    for u in range(units):
-        y0 = u * unit
-        corridor = (y0 + room_d, y0 + room_d + corridor_m)
-        if u > 0:
-            wall(f"back_{u}", (x0, y0 - t), (x1, y0 + t))
-        for side, (lo, hi), face in (("s", (y0, corridor[0]), corridor[0]),
-                                     ("n", (corridor[1], y0 + unit), corridor[1])):
-            slack = door_m / 2 + 2 * WALL_THICKNESS_M
-            doors = x0 + np.arange(n_rooms) * room_w + rng.uniform(slack, room_w - slack, n_rooms)
-            edges = [x0 - t, *[e for d in doors for e in (d - door_m / 2, d + door_m / 2)], x1 + t]
-            for k in range(0, len(edges), 2):
-                wall(f"corridor_{u}{side}_{k // 2}", (edges[k], face - t), (edges[k + 1], face + t))
-            for k in range(n_rooms + 1):
-                x = x0 + k * room_w
-                wall(f"partition_{u}{side}_{k}", (x - t, lo), (x + t, hi))
-            back = lo if side == "s" else hi
-            for k in range(n_rooms):
-                _furniture(objects, f"furniture_{u}{side}_{k}", x0 + k * room_w, room_w, back,
-                           1.0 if side == "s" else -1.0, rng)
-    starts = []
-    for i in range(robots):
-        u = i % units
-        y = u * unit + room_d + corridor_m / 2
-        starts.append({"x": x0 + 1.0 + i // units, "y": y, "yaw": 0.0})
-    return {"name": name,
-            "description": f"generated floor {width_m:g} x {depth_m:g} x {height_m:g} m: {units} corridor(s), "
-                           f"{2 * units * n_rooms} rooms of {room_w:.2f} x {room_d:.2f} m",
-            "bounds": [[0.0, 0.0, 0.0], [float(width_m), float(depth_m), float(height_m)]],
-            "room": {"wall_height": float(height_m) + 0.2, "wall_thickness": WALL_THICKNESS_M},
-            "objects": objects, "starts": starts}
+    x0, x1, n_rooms, room_w, door_m = plan.x0, plan.x1, plan.n_rooms, plan.room_w, plan.door_m
+    y0 = u * plan.unit
+    corridor = (y0 + plan.room_d, y0 + plan.room_d + plan.corridor_m)
+    if u > 0:
+        wall(f"back_{u}", (x0, y0 - t), (x1, y0 + t))
+    for side, (lo, hi), face in (("s", (y0, corridor[0]), corridor[0]),
+                                 ("n", (corridor[1], y0 + plan.unit), corridor[1])):
+        slack = door_m / 2 + 2 * WALL_THICKNESS_M
+        doors = x0 + np.arange(n_rooms) * room_w + rng.uniform(slack, room_w - slack, n_rooms)
+        edges = [x0 - t, *[e for d in doors for e in (d - door_m / 2, d + door_m / 2)], x1 + t]
+        for k in range(0, len(edges), 2):
+            wall(f"corridor_{u}{side}_{k // 2}", (edges[k], face - t), (edges[k + 1], face + t))
+        for k in range(n_rooms + 1):
+            x = x0 + k * room_w
+            wall(f"partition_{u}{side}_{k}", (x - t, lo), (x + t, hi))
+        back = lo if side == "s" else hi
+        for k in range(n_rooms):
+            _furniture(objects, f"furniture_{u}{side}_{k}", x0 + k * room_w, room_w, back,
+                       1.0 if side == "s" else -1.0, rng)
 
 
 def _furniture(objects: list, name: str, x_lo: float, room_w: float, back_y: float, inward: float,

@@ -260,15 +260,7 @@ class Robot:
         of the path is dropped and ``reached`` is False. The motion is appended to
         :attr:`trajectory`, which must not extend past ``start_s``.
         """
-        params = self.params if params is None else params
-        if not isinstance(params, RobotParams):
-            raise ValueError(f"params must be a RobotParams, got {type(params).__name__}")
-        pts = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2) if len(waypoints) else np.empty((0, 2))
-        if not np.isfinite(pts).all():
-            raise ValueError(f"follow: waypoints must be finite, got {pts.tolist()}")
-        gaze_yaw = _finite3(0.0, 0.0, gaze_yaw, "follow")[2]
-        if start_s < self.trajectory.end_time:
-            raise ValueError(f"follow: the robot is busy until {self.trajectory.end_time} s, not free at {start_s} s")
+        params, pts, gaze_yaw = self._follow_arguments(waypoints, gaze_yaw, start_s, params)
         x0, y0, yaw = self.trajectory.end_pose
         t = float(start_s)
         self.trajectory.append(t, x0, y0, yaw)
@@ -311,6 +303,20 @@ class Robot:
         self._put(x0, y0, final_yaw)
         return MoveResult(reason == "reached", float(t - start_s), float(travelled), float(turned), self._base_pose,
                           reason, blocked_at)
+
+    def _follow_arguments(self, waypoints, gaze_yaw, start_s, params):
+        """:meth:`follow`'s arguments checked: the parameters (the robot's by default), the waypoints
+        (K, 2) and the gaze; an error when the robot is still busy at ``start_s``."""
+        params = self.params if params is None else params
+        if not isinstance(params, RobotParams):
+            raise ValueError(f"params must be a RobotParams, got {type(params).__name__}")
+        pts = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2) if len(waypoints) else np.empty((0, 2))
+        if not np.isfinite(pts).all():
+            raise ValueError(f"follow: waypoints must be finite, got {pts.tolist()}")
+        gaze_yaw = _finite3(0.0, 0.0, gaze_yaw, "follow")[2]
+        if start_s < self.trajectory.end_time:
+            raise ValueError(f"follow: the robot is busy until {self.trajectory.end_time} s, not free at {start_s} s")
+        return params, pts, gaze_yaw
 
     def place_at(self, time_s: float) -> None:
         """Put the body where its trajectory has it at ``time_s``."""

@@ -90,14 +90,12 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     body : RobotBody, optional
         The robot's body (see :class:`SelectionContext`).
     obstacles : sequence of entromap.navigation.Obstacle
-        Obstacles the planner avoids beyond the map and the teammates (those the platform's sonars
-        stopped it at, say), when no ``planner`` is given.
+        Obstacles the planner avoids beyond the map and the teammates (what the sonars stopped it at).
     ignore : collection of int
         Packed keys of voxels the robot went to see twice and did not: the views of the frontier
         and the coverage baseline no longer aim at them.
     avoid_teammates : bool
-        Whether the planner keeps out of the teammates' bodies (where each stood as it announced, and
-        where it said it was going), when no ``planner`` is given.
+        Whether the planner keeps out of the teammates' bodies (:func:`~entromap.explore.planner.robot_planner`).
     sensor_range : float, optional
         How far the sensor sees at most, m, for views of the frontier (r by default).
     trace : SelectionTrace, optional
@@ -106,8 +104,8 @@ def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates:
     team_terms : collection of str
         Which of λ, η, ρ see the teammates (:data:`~entromap.explore.context.TEAM_TERMS`; all by default).
     planner : Planner, optional
-        The robot's planner, built by the caller (:func:`~entromap.explore.planner.robot_planner`);
-        by default one from ``body``, ``obstacles``, ``avoid_teammates`` and ``team_terms``.
+        The robot's planner, built by the caller; by default ``robot_planner`` of ``body``,
+        ``obstacles``, ``avoid_teammates`` and ``team_terms`` (which it then replaces).
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {sorted(STRATEGIES)}")

@@ -1,0 +1,31 @@
+"""House rules checked over the source: functions small enough to read at a glance."""
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("entromap", "labsim", "cli", "benchmarks")
+LONGEST_FUNCTION = 60
+"""Lines from ``def`` to the function's last line, decorators excluded."""
+
+
+def function_lengths(root: Path, packages=PACKAGES) -> dict[str, int]:
+    """``path:line name`` → length in lines of every function and method under ``packages``."""
+    out = {}
+    for package in packages:
+        for path in sorted((root / package).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    out[f"{path.relative_to(root)}:{node.lineno} {node.name}"] = node.end_lineno - node.lineno + 1
+    return out
+
+
+def test_no_function_is_longer_than_sixty_lines():
+    long = {name: n for name, n in function_lengths(ROOT).items() if n > LONGEST_FUNCTION}
+    assert not long, f"functions over {LONGEST_FUNCTION} lines: " + ", ".join(
+        f"{name} ({n})" for name, n in sorted(long.items(), key=lambda kv: -kv[1]))
+
+
+def test_the_measure_counts_from_def_to_the_last_line_without_decorators(tmp_path):
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "m.py").write_text("@staticmethod\ndef f():\n    x = 1\n\n    return x\n")
+    assert function_lengths(tmp_path, ("pkg",)) == {"pkg/m.py:2 f": 4}
