@@ -25,8 +25,8 @@ from entromap.explore.gradient import entropy_gradient, gaze_direction, normalis
 from entromap.explore.interference import non_interference
 from entromap.explore.params import ExploreParams
 from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
-from entromap.explore.planner import Planner, robot_planner
-from entromap.explore.profile import Profiler, timed
+from entromap.explore.planner import NAVIGATION_PARAMS, Planner, robot_planner
+from entromap.explore.profile import timed
 from entromap.explore.reachability import reachability, swept_maxima
 from entromap.explore.region import Region
 from entromap.explore.team import body_centre, body_layers
@@ -108,12 +108,15 @@ class SelectionContext(Frozen):
         if trace is not None:
             check_instance("trace", trace, SelectionTrace)
         if planner is None:
-            planner = robot_planner(m, pose, params, body, teammates, team_terms=team_terms, profiler=Profiler())
+            planner = robot_planner(m, pose, params, body, teammates, team_terms=team_terms)
         check_instance("planner", planner, Planner)
         body = planner.body if body is None else body
         check_instance("body", body, RobotBody)
-        if body != planner.body or not planner.plans_with(params):
-            raise ValueError("planner must be built for this body and these navigation parameters")
+        if body != planner.body:
+            raise ValueError("planner must be built for this body, got one for another")
+        if not planner.plans_with(params):
+            raise ValueError("planner must be built with these params' navigation parameters "
+                             f"({', '.join(NAVIGATION_PARAMS)}), got other ones")
         region = Region(m, pose.position, search_radius + r, params.occlusion_aware, params.occlusion_threshold,
                         planner.profiler)
         p, q = plane_axes(pose, params.plane)
