@@ -2,7 +2,8 @@
 
 A :class:`SelectionContext` composes the parts of one robot's selection problem, as explore_lite's
 ``Explore`` composes its frontier search and its costmap client: the map's arrays over the region
-the selection can touch (:class:`~entromap.explore.region.Region`), the planner its caller built
+the selection can touch (:class:`~entromap.explore.region.Region`), the candidates and their entropy gradient
+(:class:`~entromap.explore.candidates.Neighbourhood`), the planner its caller built
 (:class:`~entromap.explore.planner.Planner`), the candidates' views
 (:class:`~entromap.explore.views.Views`), the teammates over the region
 (:class:`~entromap.explore.team_region.TeamRegion`) and the viewpoints it makes
@@ -14,17 +15,16 @@ these terms.
 from __future__ import annotations
 
 from functools import cached_property
-from typing import NamedTuple
 
 import numpy as np
 
 from entromap.body import RobotBody
+from entromap.explore.candidates import Neighbourhood
 from entromap.explore.cost import cost_factor
 from entromap.explore.frozen import Frozen, Part
-from entromap.explore.gradient import entropy_gradient, gaze_direction, normalised_magnitude, plane_gradient
 from entromap.explore.interference import non_interference
 from entromap.explore.params import ExploreParams
-from entromap.explore.plane import neighbourhood, plane_axes, project_on_plane
+from entromap.explore.plane import plane_axes
 from entromap.explore.planner import NAVIGATION_PARAMS, Planner, robot_planner
 from entromap.explore.profile import timed
 from entromap.explore.reachability import reachability, swept_maxima
@@ -39,23 +39,6 @@ from entromap.explore.visibility import check_visibility
 from entromap.navigation import PathField
 from entromap.pose import Pose
 from entromap.validate import check_instance, positive
-
-
-class Candidates(NamedTuple):
-    """The voxels of N_Γ(x, r) (eq. 24)."""
-
-    index: np.ndarray      # (N, 3) global voxel indices l
-    local: np.ndarray      # (N, 3) indices into the context's dense arrays
-    centres: np.ndarray    # (N, 3) w(l), m
-    distance: np.ndarray   # (N,) ‖u(x, l)‖, m (eq. 23)
-
-
-class Gradient(NamedTuple):
-    """The entropy gradient at the candidates (eqs. 25-28)."""
-
-    plane: np.ndarray      # (N, 3) ∇H_Γ(l), bits/m
-    magnitude: np.ndarray  # (N,) ‖∇H_Γ(l)‖_N in [0, 1]
-    gaze: np.ndarray       # (N, 3) p̂(l), zero rows where ∇H_Γ(l) = 0
 
 
 class SelectionContext(Frozen):
@@ -125,6 +108,7 @@ class SelectionContext(Frozen):
         self._set(map=m, pose=pose, r=r, alpha=alpha, search_radius=search_radius, params=params, body=body,
                   trace=trace, ignore=np.fromiter(ignore, dtype=np.int64), region=region, planner=planner,
                   team=TeamRegion(region, teammates, team_terms), p=p, q=q, base=base,
+                  neighbourhood=Neighbourhood(region, pose, search_radius, p, q),
                   profiler=planner.profiler,
                   make=ViewpointFactory(pose, base, body, params.plane, params.path, planner, m.grid))
 
@@ -133,6 +117,7 @@ class SelectionContext(Frozen):
     entropy, expected_coverage, observed, covered, blocked = (Part("region") for _ in range(5))
     teammates, team_terms, team_visible, team_weights, team_drop_weights, team_bodies = \
         (Part("team") for _ in range(6))
+    candidates, gradient, gaze = (Part("neighbourhood") for _ in range(3))
     path_field: PathField = Part("planner")
 
     @property
@@ -153,41 +138,7 @@ class SelectionContext(Frozen):
                                 body=self.body, planner=self.planner, trace=self.trace, ignore=self.ignore,
                                 team_terms=self.team_terms)
 
-    # -- candidates and the gradient (eqs. 23-28) --------------------------------------
-    @cached_property
-    @timed
-    def candidates(self) -> Candidates:
-        """N_Γ(x, r), eq. (24) (within :attr:`search_radius` instead of r when that is given)."""
-        if self.empty:
-            idx = np.empty((0, 3), dtype=np.int64)
-        else:
-            idx = neighbourhood(self.grid, self.pose.position, self.search_radius, self.p, self.q, self.lo, self.hi)
-        centres = self.grid.centre(idx)
-        return Candidates(idx, idx - self.lo, centres, np.linalg.norm(centres - self.pose.position, axis=1))
-
-    @cached_property
-    @timed
-    def gradient(self) -> Gradient:
-        """∇H_Γ(l), ‖∇H_Γ(l)‖_N and p̂(l) at the candidates, eqs. (25)-(28)."""
-        g = plane_gradient(entropy_gradient(self.entropy, self.candidates.local, self.voxel_size), self.p, self.q)
-        return Gradient(g, normalised_magnitude(g, self.voxel_size, self.map.bins), gaze_direction(g))
-
-    @cached_property
-    def gaze(self) -> np.ndarray:
-        """Gaze of each candidate: p̂(l) (eq. 28) where ∇H_Γ(l) ≠ 0.
-
-        Elsewhere (for strategies other than the paper's, which never pick such
-        a voxel) the direction in Γ from the robot to the candidate, or the
-        current heading in Γ for the robot's own voxel.
-        """
-        gaze = self.gradient.gaze.copy()
-        undefined = ~gaze.any(axis=1)
-        if undefined.any():
-            away = project_on_plane(self.candidates.centres[undefined] - self.pose.position, self.p, self.q)
-            away[~away.any(axis=1)] = self.p
-            gaze[undefined] = gaze_direction(away)
-        return gaze
-
+    # -- the way to the candidates (eqs. 23, 32) ------------------------------------------
     @cached_property
     def cost(self) -> np.ndarray:
         """ϑ(x, l) of each candidate, eq. (32), with the length of the way there (:meth:`travel`)."""

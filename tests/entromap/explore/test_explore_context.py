@@ -22,8 +22,8 @@ PACKAGE = Path(__file__).resolve().parents[3] / "entromap"
 
 
 def _parts(ctx):
-    return {"context": ctx, "region": ctx.region, "planner": ctx.planner, "team": ctx.team, "views": ctx.views,
-            "make": ctx.make}
+    return {"context": ctx, "region": ctx.region, "neighbourhood": ctx.neighbourhood, "planner": ctx.planner,
+            "team": ctx.team, "views": ctx.views, "make": ctx.make}
 
 
 def test_no_value_of_a_context_or_its_parts_can_be_assigned(quadrant_map):
