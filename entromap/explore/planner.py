@@ -13,6 +13,7 @@ import numpy as np
 
 from entromap.body import RobotBody
 from entromap.explore.frozen import Frozen
+from entromap.explore.params import ExploreParams
 from entromap.explore.profile import Profiler, timed
 from entromap.explore.team_region import TEAM_TERMS, check_team
 from entromap.navigation import Obstacle, PathField, Traversability
@@ -32,9 +33,10 @@ class Planner(Frozen):
     :meth:`over`).
     """
 
-    def __init__(self, m, body: RobotBody, params, start, obstacles=(), team_discs=(), region=None,
+    def __init__(self, m, body: RobotBody, params: ExploreParams, start, obstacles=(), team_discs=(), region=None,
                  profiler: Profiler | None = None):
         check_instance("body", body, RobotBody)
+        check_instance("params", params, ExploreParams)
         obstacles, team_discs = list(obstacles), list(team_discs)
         for j, o in enumerate(obstacles):
             check_instance(f"obstacles[{j}]", o, Obstacle)
@@ -87,7 +89,7 @@ def teammate_discs(body: RobotBody, teammates) -> list[Obstacle]:
     return discs
 
 
-def robot_planner(m, pose, params, body: RobotBody | None = None, teammates=(), obstacles=(),
+def robot_planner(m, pose: Pose, params: ExploreParams, body: RobotBody | None = None, teammates=(), obstacles=(),
                   avoid_teammates: bool = True, team_terms=TEAM_TERMS, profiler: Profiler | None = None) -> Planner:
     """The planner of a robot whose sensor is at ``pose``: from its base, round ``obstacles`` and, when
     ``avoid_teammates`` and ρ sees the teammates (``team_terms``), round the teammates' bodies."""
