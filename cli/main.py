@@ -4,10 +4,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
-import signal
 import sys
-import threading
-from functools import cached_property
 from pathlib import Path
 
 import click
@@ -23,13 +20,19 @@ class _LibraryChoice(click.Choice):
     first needs it: the command line never retypes the names, and starts without the libraries."""
 
     def __init__(self, module: str, name: str):
-        self.case_sensitive = True
-        self._source = (module, name)
+        self._source, self._choices = (module, name), None
+        super().__init__((), case_sensitive=True)
 
-    @cached_property
+    @property
     def choices(self) -> tuple:
-        module, name = self._source
-        return tuple(getattr(importlib.import_module(module), name))
+        if self._choices is None:
+            module, name = self._source
+            self._choices = tuple(getattr(importlib.import_module(module), name))
+        return self._choices
+
+    @choices.setter
+    def choices(self, given) -> None:
+        """click.Choice's own ``__init__`` sets the empty tuple passed to it: the names come from the library."""
 
     def get_invalid_choice_message(self, value, ctx) -> str:
         from entromap.validate import did_you_mean
@@ -47,7 +50,8 @@ COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 class _Commands(click.Group):
     """The command group. Ctrl-C while ``mission``'s options are still being read (its choices import
-    the libraries) is the same request as during the mission (:class:`_CtrlC`), not click's abort.
+    the libraries) is the same request as during the mission (:func:`labsim.mission.interrupt.ctrl_c`),
+    not click's abort.
     File-system errors and Ctrl-C elsewhere are one-line exits (:func:`cli.errors.user_errors`)."""
 
     def invoke(self, ctx):
@@ -57,7 +61,9 @@ class _Commands(click.Group):
     def resolve_command(self, ctx, args):
         name, command, rest = super().resolve_command(ctx, args)
         if name == "mission":
-            ctx.obj = ctx.with_resource(_CtrlC())
+            from labsim.mission.interrupt import ctrl_c
+
+            ctx.with_resource(ctrl_c())
         return name, command, rest
 
 
@@ -116,10 +122,10 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
     two cycles, still writes the outputs whole, and exits with 130.
     """
     from .progress import MissionProgress, closing_lines
+    from labsim.mission.interrupt import ctrl_c
 
-    installed = click.get_current_context().find_object(_CtrlC)
-    with contextlib.nullcontext(installed) if installed else _CtrlC() as ctrl_c, MissionProgress(quiet) as progress:
-        result, out_dir = _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time,
+    with ctrl_c() as request, MissionProgress(quiet) as progress:     # the group's, armed before the options
+        result, out_dir = _mission(progress, config_path, world, robots, strategy, sensor, seed, max_time,
                                    out_dir, record_name, resume_dir, trace, deploy)
     s = result.summary
     resumed = f"; resumed from t = {', '.join(f'{t:.0f}' for t in s['resumed_from_s'])} s" \
@@ -132,12 +138,12 @@ def mission(config_path, world, robots, strategy, sensor, seed, max_time, out_di
                f"{_pct(acc['occupied_precision'])}, recall {_pct(acc['occupied_recall'])}")
     for line in closing_lines(out_dir, record_name):
         click.echo(line)
-    if ctrl_c.seen or s["stop_reason"] == "interrupted":
+    if request.seen or s["stop_reason"] == "interrupted":
         click.echo("interrupted (Ctrl-C)", err=True)
         raise click.exceptions.Exit(130)
 
 
-def _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, record_name,
+def _mission(progress, config_path, world, robots, strategy, sensor, seed, max_time, out_dir, record_name,
              resume_dir, trace, deploy):
     """The mission command's work: a new mission or a resumed one, and its outputs; (result, folder)."""
     from labsim.mission.checkpoint import CHECKPOINT
@@ -173,7 +179,6 @@ def _mission(ctrl_c, progress, config_path, world, robots, strategy, sensor, see
             claim.enter_context(claimed_output_dir(out_dir))
             recorder = _recorder(out_dir, record_name) if record_name else None
             runner = MissionRunner(cfg, observer=recorder, out_dir=out_dir, trace=trace)
-        ctrl_c.watch(runner)
         progress.aim(cfg.stop_entropy_fraction, cfg.max_time_s)
         runner.progress, runner.on_loaded = progress, progress.on_loaded
         try:
@@ -208,37 +213,6 @@ def _check_resumable(folder: Path) -> None:
     if not (folder / CHECKPOINT).exists():
         raise ValueError(f"cannot resume {folder}: it holds no {CHECKPOINT} (a mission writes one into its "
                          f"--out folder every checkpoint_interval_s of simulated time)")
-
-
-class _CtrlC:
-    """Ctrl-C during the mission command is a request, never an exception: it makes the runner stop
-    at its next cycle boundary (at its first, if it arrives before the runner exists), and a Ctrl-C
-    while the outputs are written does not cut them."""
-
-    def __init__(self):
-        self.seen = False
-        self.runner = None
-        self._installed = False
-
-    def watch(self, runner) -> None:
-        self.runner = runner
-        if self.seen:
-            runner.interrupt()
-
-    def _on_sigint(self, signum, frame):
-        self.seen = True
-        if self.runner is not None:
-            self.runner.interrupt()
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._on_sigint)
-            self._installed = True
-        return self
-
-    def __exit__(self, *exc):
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
 
 
 @main.command()

@@ -29,11 +29,8 @@ from __future__ import annotations
 
 import heapq
 import math
-import signal
-import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +51,7 @@ from labsim.mission.checkpoint import (CHECKPOINT, load_checkpoint, restore, sav
                                        viewpoint_from_state, viewpoint_state)
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
+from labsim.mission.interrupt import ctrl_c
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionObserver, MissionView, RobotView
@@ -211,9 +209,11 @@ class MissionRunner:
         sim_rng, sensor_rng, loc_rng, bus_rng = seed_streams(cfg.seed)
         interval = cfg.checkpoint_interval_s if self.out_dir is not None else 0.0
         starts = self._entrance_starts(sim_rng) if cfg.deploy.mode == "entrance" else None
-        with self._sigint_at_the_loop(), Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng,
-                                                    start_jitter_m=0.0 if starts else cfg.start_jitter_m,
-                                                    params=cfg.robot, starts=starts) as sim:
+        # Ctrl-C stops the loop between cycles (interrupt()), never inside a compiled kernel or a file
+        jitter_m = 0.0 if starts else cfg.start_jitter_m
+        with ctrl_c() as request, request.watching(self), \
+                Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng, start_jitter_m=jitter_m, params=cfg.robot,
+                           starts=starts) as sim:
             run = self._start(sim, sensor_rng, loc_rng, bus_rng)
             events, next_checkpoint = [(cfg.deploy.start_time_s(i), i) for i in range(cfg.robots)], interval
             if self._resume is not None:
@@ -509,22 +509,6 @@ class MissionRunner:
             "wall_time_s": wall,
             "versions": package_versions(),
         }
-
-    @contextmanager
-    def _sigint_at_the_loop(self):
-        """While the mission runs (in the main thread), Ctrl-C sets a flag the loop checks between
-        cycles instead of raising inside a compiled kernel or a half-written output."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-
-        def interrupt(signum, frame):
-            self._interrupted = True
-        previous = signal.signal(signal.SIGINT, interrupt)
-        try:
-            yield
-        finally:
-            signal.signal(signal.SIGINT, previous)
 
 
 def _all_done(run: _Run, now: float) -> bool:

@@ -1,5 +1,6 @@
 """Ctrl-C, kill -9 and --resume of `entromap mission`, against the real command in a subprocess."""
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -13,6 +14,7 @@ from click.testing import CliRunner
 from cli.main import main
 from entromap import VoxelMap
 from labsim.mission.checkpoint import CHECKPOINT
+from labsim.mission.interrupt import ARMED_LINE
 from labsim.mission.outputs import OUTPUT_FILES
 from labsim.mission.runner import WALL_CLOCK_FIELDS
 
@@ -25,7 +27,8 @@ def _launch(out: Path, *args, config: str = "", max_time: int = 300):
     cfg.write_text(config)
     return subprocess.Popen([str(ENTROMAP), "mission", "--sensor", "raycast", "--world", "lab", "--out", str(out),
                              "--max-time", str(max_time), "--config", str(cfg), *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "ENTROMAP_SAY_CTRL_C": "1"})
 
 
 def _wait_for(proc, condition, what):
@@ -54,8 +57,9 @@ def test_ctrl_c_always_leaves_complete_outputs(tmp_path, moment):
     the summary says the mission was interrupted (unless it had already ended), the exit code is 130."""
     out = tmp_path / "run"
     proc = _launch(out, config="checkpoint_interval_s = 30.0\n", max_time=120 if moment == "writing" else 600)
-    if moment == "imports":
-        time.sleep(1.0)          # the command line is parsed (0.3 s), the libraries are loading
+    if moment == "imports":      # Ctrl-C is a request from here on; the options' choices are importing the libraries
+        line = proc.stderr.readline()
+        assert line.strip() == ARMED_LINE, line + proc.stderr.read()
     elif moment == "first-cycle":
         _wait_for(proc, lambda: out.is_dir(), "output folder")     # made once the first cycle is due
     elif moment == "after-a-checkpoint":

@@ -9,6 +9,7 @@ from cli.main import main
 from labsim.experiments.report import flatten, summary_table, team_percent
 from labsim.experiments.sweep import RunKey, plan, run_sweep
 from labsim.mission.config import MissionConfig
+from labsim.mission.interrupt import ARMED_LINE
 from labsim.mission.runner import WALL_CLOCK_FIELDS
 
 pytestmark = pytest.mark.slow     # whole missions
@@ -246,7 +247,6 @@ def test_ctrl_c_stops_compare_with_exit_130_and_stores_no_interrupted_run(tmp_pa
     import signal
     import subprocess
     import sys
-    import time
     from pathlib import Path
 
     exe = Path(sys.executable).with_name("entromap")
@@ -254,12 +254,15 @@ def test_ctrl_c_stops_compare_with_exit_130_and_stores_no_interrupted_run(tmp_pa
     proc = subprocess.Popen([str(exe), "compare", "--robots", "1", "--strategies", "coordinated", "--seeds", "2",
                              "--sensor", "raycast", "--max-time", "3000", "--workers", str(workers), "--out", str(out)],
                             stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env={**os.environ, "ENTROMAP_SAY_CTRL_C": "1"},
                             # as from a terminal: the full suite was seen to leave SIGINT ignored in this process,
                             # and an ignored signal stays ignored across exec
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    while "2 runs" not in proc.stderr.readline():       # the sweep has started its missions
-        assert proc.poll() is None
-    time.sleep(2.0)
+    started = 0
+    while started < workers:          # each worker (or the command itself) has begun its first mission
+        line = proc.stderr.readline()
+        assert line, f"the sweep ended before its missions started: {proc.communicate()}"
+        started += line.strip() == ARMED_LINE
     (os.killpg if group else os.kill)(proc.pid, signal.SIGINT)
     err = proc.stderr.read()
     assert proc.wait(timeout=60) == 130, err
