@@ -44,6 +44,7 @@ nav:
   - Home: index.md
   - User guide:
       - Missions: guide/missions.md
+      - The summary's fields: guide/summary.md
       - Configuration: guide/configuration.md
       - Worlds: guide/worlds.md
       - Compare and sweeps: guide/compare.md

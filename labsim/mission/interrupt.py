@@ -69,7 +69,8 @@ def ctrl_c() -> Iterator[CtrlC]:
     _armed = request
     try:
         if os.environ.get("ENTROMAP_SAY_CTRL_C") == "1":
-            print(ARMED_LINE, file=sys.stderr, flush=True)
+            sys.stderr.write(ARMED_LINE + "\n")      # one write: the lines of a pool's workers stay whole
+            sys.stderr.flush()
         yield request
     finally:
         _armed = None

@@ -57,6 +57,8 @@ from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionObserver, MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
 from labsim.mission.redundancy import RedundancyTracker
+from labsim.mission.summary_schema import PROVENANCE_FIELDS, WALL_CLOCK_FIELDS, ordered  # noqa: F401 (the first
+# two are the runner's interface too: what a comparison of two runs' summaries leaves out)
 from labsim.radio import Radio, radio_summary
 from labsim.provenance import package_versions
 from labsim.sim import Simulation
@@ -68,10 +70,6 @@ first, fifth, ... viewpoint): replaying every one made the short lab mission of 
 some 70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission
 replays every selection for its rows, but its summary counts the same sample, so tracing changes
 no summary field."""
-WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
-PROVENANCE_FIELDS = ("versions",)
-"""Summary fields that say what produced the run, not what it did."""
-"""Summary fields measured on the machine's clock: the only ones a rerun with the same seed changes."""
 
 
 @dataclass
@@ -471,7 +469,7 @@ class MissionRunner:
             per = stats.get(i, {})
             messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements")}
         logs = run.logs
-        return {
+        return ordered({
             "robots": cfg.robots,
             "strategy": cfg.strategy,
             "sensor": cfg.sensor,
@@ -508,7 +506,7 @@ class MissionRunner:
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
             "versions": package_versions(),
-        }
+        }, cfg.free_volume_fraction, REACHABLE_FRACTION)
 
 
 def _all_done(run: _Run, now: float) -> bool:

@@ -10,11 +10,10 @@ from click.testing import CliRunner
 
 from cli.main import main
 from entromap import VoxelMap
+from labsim.mission.config import MissionConfig
+from labsim.mission.reachable import REACHABLE_FRACTION
 from labsim.mission.runner import WALL_CLOCK_FIELDS
-
-SUMMARY_FIELDS = ["robots", "strategy", "sensor", "seed", "world", "voxel_size_m", "bins", "initial_entropy_bits",
-                  "final_entropy_bits", "mission_time_s", "time_to_entropy_fraction_s", "viewpoints", "distance_m",
-                  "messages", "accuracy", "stop_reason", "wall_time_s"]
+from labsim.mission.summary_schema import problems
 
 
 def test_world_help_lists_every_shipped_world():
@@ -43,10 +42,10 @@ def test_mission_writes_every_output(mission_dir):
 
 
 @pytest.mark.slow
-def test_summary_has_the_documented_fields(mission_dir):
+def test_summary_has_exactly_the_declared_fields_and_types(mission_dir):
     s = json.loads((mission_dir / "summary.json").read_text())
-    for field in SUMMARY_FIELDS:
-        assert field in s, field
+    cfg = MissionConfig()
+    assert problems(s, 2, cfg.report_fractions, cfg.free_volume_fraction, REACHABLE_FRACTION) == []
     assert s["robots"] == 2 and s["seed"] == 3 and s["sensor"] == "raycast" and s["world"] == "lab"
     assert set(s["time_to_entropy_fraction_s"]) >= {"0.5", "0.3"}
     assert s["messages"]["0"]["viewpoint"]["bytes"] > 0
