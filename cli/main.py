@@ -12,16 +12,21 @@ import click
 from .errors import describe, user_errors
 from labsim.assets import list_worlds
 
-WORLD_HELP = f"World name ({', '.join(list_worlds())}) or path to a world TOML.  [default: lab]"
+WORLD_HELP = f"World name ({', '.join(list_worlds())}) or path to a world TOML.  [default: {{world}}]"
 
 
 class _LibraryChoice(click.Choice):
     """A click.Choice over a library's own tuple (or registry), imported when a value or the help
     first needs it: the command line never retypes the names, and starts without the libraries."""
 
-    def __init__(self, module: str, name: str):
-        self._source, self._choices = (module, name), None
+    def __init__(self, module: str, name: str, default: str | None = None):
+        self._source, self._choices, self._default = (module, name), None, default
         super().__init__((), case_sensitive=True)
+
+    @property
+    def default(self) -> str:
+        """The library's default among the choices (its attribute named ``default``)."""
+        return getattr(importlib.import_module(self._source[0]), self._default)
 
     @property
     def choices(self) -> tuple:
@@ -40,12 +45,36 @@ class _LibraryChoice(click.Choice):
         return f"{value!r}{did_you_mean(value, self.choices)} is not one of {', '.join(self.choices)}."
 
 
-SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS")
-DEPLOY_CHOICE = _LibraryChoice("labsim.deployment", "DEPLOY_MODES")
+SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS", "DEFAULT_SENSOR")
+DEPLOY_CHOICE = _LibraryChoice("labsim.deployment", "DEPLOY_MODES", "DEFAULT_DEPLOY")
 DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
-               "entrance, leaving one robot after another.  [default: the config's, starts]")
-STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
+               "entrance, leaving one robot after another.  [default: the config's, {deploy}]")
+STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES", "DEFAULT_STRATEGY")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
+
+
+def _shown_defaults() -> dict:
+    """The defaults the help shows, read where each is declared (modules that load no libraries)."""
+    from labsim.experiments import grid
+    from labsim.mission import defaults
+
+    return {"world": defaults.WORLD, "robots": defaults.ROBOTS, "seed": defaults.SEED,
+            "max_time_s": defaults.MAX_TIME_S, "stop_entropy_fraction": defaults.STOP_ENTROPY_FRACTION,
+            "strategy": STRATEGY_CHOICE.default, "sensor": SENSOR_CHOICE.default, "deploy": DEPLOY_CHOICE.default,
+            "teams": ",".join(map(str, grid.TEAMS)), "full_teams": ",".join(map(str, grid.FULL_TEAMS)),
+            "seeds": grid.SEEDS, "full_seeds": grid.FULL_SEEDS}
+
+
+class _Defaults(click.Option):
+    """An option whose help names defaults as ``{max_time_s:g}``, filled in from
+    :func:`_shown_defaults` when the help is shown: the command line never retypes them."""
+
+    def get_help_record(self, ctx):
+        template, self.help = self.help, self.help.format_map(_shown_defaults())
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.help = template
 
 
 class _Commands(click.Group):
@@ -82,15 +111,16 @@ def main():
 @main.command()
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Mission TOML (any MissionConfig field; command-line options override it).")
-@click.option("--world", help=WORLD_HELP)
-@click.option("--robots", type=click.IntRange(min=1), help="Team size.  [default: 2]")
-@click.option("--strategy", type=STRATEGY_CHOICE, help="Exploration strategy (`coordinated` is the paper's).  "
-                                                              "[default: information-rate]")
-@click.option("--sensor", type=SENSOR_CHOICE, help="Range sensor.  [default: stereo]")
-@click.option("--seed", type=click.IntRange(min=0), help="Seed of start poses and noise.  [default: 0]")
-@click.option("--deploy", type=DEPLOY_CHOICE, help=DEPLOY_HELP)
-@click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
-              help="Simulated time limit in seconds.  [default: 3600]")
+@click.option("--world", cls=_Defaults, help=WORLD_HELP)
+@click.option("--robots", type=click.IntRange(min=1), cls=_Defaults, help="Team size.  [default: {robots}]")
+@click.option("--strategy", type=STRATEGY_CHOICE, cls=_Defaults,
+              help="Exploration strategy (`coordinated` is the paper's).  [default: {strategy}]")
+@click.option("--sensor", type=SENSOR_CHOICE, cls=_Defaults, help="Range sensor.  [default: {sensor}]")
+@click.option("--seed", type=click.IntRange(min=0), cls=_Defaults,
+              help="Seed of start poses and noise.  [default: {seed}]")
+@click.option("--deploy", type=DEPLOY_CHOICE, cls=_Defaults, help=DEPLOY_HELP)
+@click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True), cls=_Defaults,
+              help="Simulated time limit in seconds.  [default: {max_time_s:g}]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               help="Output folder (must be new or empty).  [default: a new runs/<world>-<robots>r-<strategy>-<sensor>-s<seed>]")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
@@ -218,24 +248,26 @@ def _check_resumable(folder: Path) -> None:
 @main.command()
 @click.option("--config", "config_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Base mission TOML for every run (strategy, robots and seed are set per run).")
-@click.option("--world", help=WORLD_HELP)
-@click.option("--robots", "robots", help="Comma-separated team sizes.  [default: 1,2; with --full 1,2,4]")
+@click.option("--world", cls=_Defaults, help=WORLD_HELP)
+@click.option("--robots", "robots", cls=_Defaults,
+              help="Comma-separated team sizes.  [default: {teams}; with --full {full_teams}]")
 @click.option("--strategies", help="Comma-separated strategies.  [default: the mission's default, its uncoordinated "
                                    "twin, coordinated and uncoordinated; with --full every registered one, as "
                                    "`mission --help` lists them, the mission's default first]")
 @click.option("--sensor", type=SENSOR_CHOICE, default="raycast", show_default=True)
-@click.option("--deploy", type=DEPLOY_CHOICE, help=DEPLOY_HELP)
-@click.option("--seeds", type=click.IntRange(min=1),
+@click.option("--deploy", type=DEPLOY_CHOICE, cls=_Defaults, help=DEPLOY_HELP)
+@click.option("--seeds", type=click.IntRange(min=1), cls=_Defaults,
               help="Seeds 0..N-1; a seed gives every strategy the same start poses and noise.  "
-                   "[default: 3; with --full 10]")
-@click.option("--full", is_flag=True, help="The full grid (every strategy, teams of 1, 2 and 4, 10 seeds: hours) "
-                                           "instead of the default one (minutes); --robots, --strategies and "
-                                           "--seeds still override it.")
+                   "[default: {seeds}; with --full {full_seeds}]")
+@click.option("--full", is_flag=True, cls=_Defaults,
+              help="The full grid (every strategy, teams of {full_teams}, {full_seeds} seeds: hours) instead of the "
+                   "default one (minutes); --robots, --strategies and --seeds still override it.")
 @click.option("--max-time", "max_time", type=click.FloatRange(min=0, min_open=True),
               help="Simulated time limit per run, s.  [default: the config's]")
-@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.5, show_default=True,
+@click.option("--fraction", type=click.FloatRange(0, 1, min_open=True, max_open=True), cls=_Defaults,
               help="Entropy fraction H/H0 of the headline team-vs-single comparison (the table also gives the "
-                   "others); the default stop fraction, which single robots reach within the default time limit.")
+                   "others).  [default: {stop_entropy_fraction:g}, the default stop fraction, which single robots "
+                   "reach within the default time limit]")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Local worker processes.  [default: number of CPUs]")
 @click.option("--ray-address", help="Run on a Ray cluster at this address ('local' starts one here).")
@@ -265,6 +297,7 @@ def compare(config_path, world, robots, strategies, sensor, seeds, full, max_tim
     from labsim.mission.config import MissionConfig, load_config
 
     grid = default_grid(full)
+    fraction = MissionConfig().stop_entropy_fraction if fraction is None else fraction
     sizes, names = _team_sizes(robots, grid), _strategy_names(strategies, grid)
     seeds = grid.seeds if seeds is None else seeds
     try:

@@ -6,3 +6,5 @@
 """
 
 DEPLOY_MODES = ("starts", "entrance")
+DEFAULT_DEPLOY = "starts"
+"""How a mission that names none deploys its team."""

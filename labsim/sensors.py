@@ -5,3 +5,5 @@
 """
 
 SENSORS = ("stereo", "raycast")
+DEFAULT_SENSOR = "stereo"
+"""The sensor of a mission that names none."""

@@ -25,6 +25,7 @@ from entromap.cores import shared_among
 from entromap.explore.selection import STRATEGIES
 from entromap.io.atomic import atomic_path
 from entromap.io.files import read_text
+from labsim.experiments.grid import FULL_SEEDS, FULL_TEAMS, SEEDS, TEAMS, Grid
 from labsim.mission.config import DEFAULT_STRATEGY, MissionConfig, config_from_dict
 from labsim.mission.preflight import check_mission
 
@@ -36,27 +37,15 @@ finished runs yet: lab ray-cast runs took 15-23 s each, two at a time on two cor
 (benchmarks/results/compare_lab_*.csv); a stereo run renders and matches images, several times that."""
 
 
-@dataclass(frozen=True)
-class Grid:
-    """The (strategy, team size, seed) combinations a sweep runs."""
-
-    strategies: tuple[str, ...]
-    robots: tuple[int, ...]
-    seeds: int
-
-    @property
-    def runs(self) -> int:
-        return len(self.strategies) * len(self.robots) * self.seeds
-
-
 def default_grid(full: bool = False) -> Grid:
     """The sweep of ``entromap compare`` given no grid: the mission's default strategy, its
-    uncoordinated twin and the paper's pair, teams of 1 and 2, 3 seeds (minutes); or with ``full``
-    every registered strategy (the default first), teams of 1, 2 and 4, 10 seeds."""
+    uncoordinated twin and the paper's pair over :data:`~labsim.experiments.grid.TEAMS` and
+    ``SEEDS`` (minutes); or with ``full`` every registered strategy (the default first) over
+    ``FULL_TEAMS`` and ``FULL_SEEDS`` (hours)."""
     if full:
-        return Grid((DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)), (1, 2, 4), 10)
+        return Grid((DEFAULT_STRATEGY, *(s for s in STRATEGIES if s != DEFAULT_STRATEGY)), FULL_TEAMS, FULL_SEEDS)
     quick = (DEFAULT_STRATEGY, f"{DEFAULT_STRATEGY}-uncoordinated", "coordinated", "uncoordinated")
-    return Grid(tuple(s for s in dict.fromkeys(quick) if s in STRATEGIES), (1, 2), 3)
+    return Grid(tuple(s for s in dict.fromkeys(quick) if s in STRATEGIES), TEAMS, SEEDS)
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,12 @@ from entromap.io.files import read_text
 from entromap.map import MAX_BINS
 from entromap.sensor_model import SensorModel
 from entromap.validate import did_you_mean, flag, integer, non_negative, number, one_of, positive, shorten
-from labsim.deployment import DEPLOY_MODES
+from labsim.deployment import DEFAULT_DEPLOY, DEPLOY_MODES
 from labsim.localization import MODES as LOCALIZATION_MODES
 from labsim.radio import ChannelConfig, channel_config
 from labsim.robot import RobotParams
-from labsim.sensors import SENSORS
+from labsim.mission import defaults
+from labsim.sensors import DEFAULT_SENSOR, SENSORS
 MAX_SNAPSHOTS = 12
 """Most instants mission.png shows (each one is a panel with its own gradient field)."""
 
@@ -50,7 +51,7 @@ class DeployConfig:
     still stops any drive short of a teammate still standing in the way.
     """
 
-    mode: str = "starts"
+    mode: str = DEFAULT_DEPLOY
     """``starts``: robot i at the world's start pose i, every robot setting off at once; ``entrance``: the
     team in a cluster at the world's entrance (:mod:`labsim.entrance`), leaving one after another."""
     gap_m: float = 0.15
@@ -98,18 +99,18 @@ class Fault:
 class MissionConfig:
     """Everything a mission depends on; the same config and seed give the same mission."""
 
-    world: str = "lab"
+    world: str = defaults.WORLD
     """World name (under assets/worlds) or path to a world TOML file."""
-    robots: int = 2
+    robots: int = defaults.ROBOTS
     strategy: str = DEFAULT_STRATEGY
-    sensor: str = "stereo"
+    sensor: str = DEFAULT_SENSOR
     """``stereo``: rendered images matched by entromap.stereo; ``raycast``: ray-cast range camera."""
-    seed: int = 0
-    max_time_s: float = 3600.0
+    seed: int = defaults.SEED
+    max_time_s: float = defaults.MAX_TIME_S
     """Simulated time limit, s."""
     voxel_size_m: float = 0.1
     bins: int = 128
-    stop_entropy_fraction: float = 0.5
+    stop_entropy_fraction: float = defaults.STOP_ENTROPY_FRACTION
     """Stop when the team map's entropy falls to this fraction of its initial value (the paper's map
     was at 0.49 after 1 149 s)."""
     stop_at_reachable_free: bool = False

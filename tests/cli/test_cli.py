@@ -3,17 +3,42 @@ import subprocess
 import sys
 from pathlib import Path
 
+import click
 import numpy as np
 import open3d as o3d
 import pytest
 from click.testing import CliRunner
 
-from cli.main import main
+from cli.main import compare, main, mission
 from entromap import VoxelMap
+from labsim.experiments.sweep import default_grid
 from labsim.mission.config import MissionConfig
 from labsim.mission.reachable import REACHABLE_FRACTION
 from labsim.mission.runner import WALL_CLOCK_FIELDS
 from labsim.mission.summary_schema import problems
+
+
+def _option_help(command) -> dict[str, str]:
+    """Each option's help text as ``--help`` shows it, by option name."""
+    ctx = click.Context(command, info_name=command.name)
+    return {p.opts[0]: p.get_help_record(ctx)[1] for p in command.params if isinstance(p, click.Option)}
+
+
+def test_the_help_shows_the_defaults_of_the_configuration_and_the_grid():
+    cfg, grid, full = MissionConfig(), default_grid(), default_grid(full=True)
+    shown = _option_help(mission)
+    for option, value in [("--world", cfg.world), ("--robots", cfg.robots), ("--strategy", cfg.strategy),
+                          ("--sensor", cfg.sensor), ("--seed", cfg.seed), ("--max-time", f"{cfg.max_time_s:g}"),
+                          ("--deploy", f"the config's, {cfg.deploy.mode}")]:
+        assert f"[default: {value}]" in shown[option], option
+    words = " ".join(CliRunner().invoke(main, ["mission", "--help"]).output.split())
+    assert f"Simulated time limit in seconds. [default: {cfg.max_time_s:g}]" in words
+    shown = _option_help(compare)
+    assert f"[default: {','.join(map(str, grid.robots))}; with --full {','.join(map(str, full.robots))}]" \
+        in shown["--robots"]
+    assert f"[default: {grid.seeds}; with --full {full.seeds}]" in shown["--seeds"]
+    assert f"[default: {cfg.stop_entropy_fraction:g}, the default stop fraction" in shown["--fraction"]
+    assert "{" not in "".join(_option_help(mission).values()) + "".join(shown.values())
 
 
 def test_world_help_lists_every_shipped_world():
