@@ -41,6 +41,26 @@ def test_the_help_shows_the_defaults_of_the_configuration_and_the_grid():
     assert "{" not in "".join(_option_help(mission).values()) + "".join(shown.values())
 
 
+def _guide_defaults(page: str) -> dict[str, str]:
+    """The default column of a guide page's option table, by option name."""
+    rows = [line.split(" | ") for line in (Path(__file__).resolve().parents[2] / "docs" / "guide" / page)
+            .read_text().splitlines() if line.startswith("| `--")]
+    return {row[0].strip("| `").split()[0].rstrip("`"): row[1].replace("`", "") for row in rows}
+
+
+def test_the_guides_option_tables_give_the_same_defaults():
+    cfg, grid, full = MissionConfig(), default_grid(), default_grid(full=True)
+    shown = _guide_defaults("missions.md")
+    assert {k: shown[k] for k in ("--world", "--robots", "--strategy", "--sensor", "--seed", "--deploy", "--max-time")} \
+        == {"--world": cfg.world, "--robots": str(cfg.robots), "--strategy": cfg.strategy, "--sensor": cfg.sensor,
+            "--seed": str(cfg.seed), "--deploy": f"the config's ({cfg.deploy.mode})", "--max-time": f"{cfg.max_time_s:g}"}
+    shown = _guide_defaults("compare.md")
+    teams = [",".join(map(str, g.robots)) for g in (grid, full)]
+    assert shown["--robots"] == f"{teams[0]} (--full: {teams[1]})"
+    assert shown["--seeds"] == f"{grid.seeds} (--full: {full.seeds})"
+    assert shown["--fraction"] == f"{cfg.stop_entropy_fraction:g}"
+
+
 def test_world_help_lists_every_shipped_world():
     shipped = sorted(p.stem for p in (Path(__file__).resolve().parents[2] / "assets" / "worlds").glob("*.toml"))
     assert "box" in shipped and len(shipped) >= 6
