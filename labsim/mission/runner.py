@@ -29,11 +29,8 @@ from __future__ import annotations
 
 import heapq
 import math
-import signal
-import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,11 +51,14 @@ from labsim.mission.checkpoint import (CHECKPOINT, load_checkpoint, restore, sav
                                        viewpoint_from_state, viewpoint_state)
 from labsim.mission.config import MissionConfig, config_from_dict
 from labsim.mission.host import MapCollector, MasterController
+from labsim.mission.interrupt import ctrl_c
 from labsim.mission.metrics import FreeVolumeTracker, MapScorer, team_metrics
 from labsim.mission.preflight import check_mission
 from labsim.mission.record import MissionObserver, MissionView, RobotView
 from labsim.mission.reachable import REACHABLE_FRACTION, reachable_free
 from labsim.mission.redundancy import RedundancyTracker
+from labsim.mission.summary_schema import PROVENANCE_FIELDS, WALL_CLOCK_FIELDS, ordered  # noqa: F401 (the first
+# two are the runner's interface too: what a comparison of two runs' summaries leaves out)
 from labsim.radio import Radio, radio_summary
 from labsim.provenance import package_versions
 from labsim.sim import Simulation
@@ -70,10 +70,6 @@ first, fifth, ... viewpoint): replaying every one made the short lab mission of 
 some 70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission
 replays every selection for its rows, but its summary counts the same sample, so tracing changes
 no summary field."""
-WALL_CLOCK_FIELDS = ("wall_time_s", "path_planning_ms")
-PROVENANCE_FIELDS = ("versions",)
-"""Summary fields that say what produced the run, not what it did."""
-"""Summary fields measured on the machine's clock: the only ones a rerun with the same seed changes."""
 
 
 @dataclass
@@ -211,9 +207,11 @@ class MissionRunner:
         sim_rng, sensor_rng, loc_rng, bus_rng = seed_streams(cfg.seed)
         interval = cfg.checkpoint_interval_s if self.out_dir is not None else 0.0
         starts = self._entrance_starts(sim_rng) if cfg.deploy.mode == "entrance" else None
-        with self._sigint_at_the_loop(), Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng,
-                                                    start_jitter_m=0.0 if starts else cfg.start_jitter_m,
-                                                    params=cfg.robot, starts=starts) as sim:
+        # Ctrl-C stops the loop between cycles (interrupt()), never inside a compiled kernel or a file
+        jitter_m = 0.0 if starts else cfg.start_jitter_m
+        with ctrl_c() as request, request.watching(self), \
+                Simulation(self.spec, n_robots=cfg.robots, rng=sim_rng, start_jitter_m=jitter_m, params=cfg.robot,
+                           starts=starts) as sim:
             run = self._start(sim, sensor_rng, loc_rng, bus_rng)
             events, next_checkpoint = [(cfg.deploy.start_time_s(i), i) for i in range(cfg.robots)], interval
             if self._resume is not None:
@@ -471,7 +469,7 @@ class MissionRunner:
             per = stats.get(i, {})
             messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements")}
         logs = run.logs
-        return {
+        return ordered({
             "robots": cfg.robots,
             "strategy": cfg.strategy,
             "sensor": cfg.sensor,
@@ -508,23 +506,7 @@ class MissionRunner:
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
             "versions": package_versions(),
-        }
-
-    @contextmanager
-    def _sigint_at_the_loop(self):
-        """While the mission runs (in the main thread), Ctrl-C sets a flag the loop checks between
-        cycles instead of raising inside a compiled kernel or a half-written output."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-
-        def interrupt(signum, frame):
-            self._interrupted = True
-        previous = signal.signal(signal.SIGINT, interrupt)
-        try:
-            yield
-        finally:
-            signal.signal(signal.SIGINT, previous)
+        }, cfg.free_volume_fraction, REACHABLE_FRACTION)
 
 
 def _all_done(run: _Run, now: float) -> bool:

@@ -3,18 +3,62 @@ import subprocess
 import sys
 from pathlib import Path
 
+import click
 import numpy as np
 import open3d as o3d
 import pytest
 from click.testing import CliRunner
 
-from cli.main import main
+from cli.main import compare, main, mission
 from entromap import VoxelMap
+from labsim.experiments.sweep import default_grid
+from labsim.mission.config import MissionConfig
+from labsim.mission.reachable import REACHABLE_FRACTION
 from labsim.mission.runner import WALL_CLOCK_FIELDS
+from labsim.mission.summary_schema import problems
 
-SUMMARY_FIELDS = ["robots", "strategy", "sensor", "seed", "world", "voxel_size_m", "bins", "initial_entropy_bits",
-                  "final_entropy_bits", "mission_time_s", "time_to_entropy_fraction_s", "viewpoints", "distance_m",
-                  "messages", "accuracy", "stop_reason", "wall_time_s"]
+
+def _option_help(command) -> dict[str, str]:
+    """Each option's help text as ``--help`` shows it, by option name."""
+    ctx = click.Context(command, info_name=command.name)
+    return {p.opts[0]: p.get_help_record(ctx)[1] for p in command.params if isinstance(p, click.Option)}
+
+
+def test_the_help_shows_the_defaults_of_the_configuration_and_the_grid():
+    cfg, grid, full = MissionConfig(), default_grid(), default_grid(full=True)
+    shown = _option_help(mission)
+    for option, value in [("--world", cfg.world), ("--robots", cfg.robots), ("--strategy", cfg.strategy),
+                          ("--sensor", cfg.sensor), ("--seed", cfg.seed), ("--max-time", f"{cfg.max_time_s:g}"),
+                          ("--deploy", f"the config's, {cfg.deploy.mode}")]:
+        assert f"[default: {value}]" in shown[option], option
+    words = " ".join(CliRunner().invoke(main, ["mission", "--help"]).output.split())
+    assert f"Simulated time limit in seconds. [default: {cfg.max_time_s:g}]" in words
+    shown = _option_help(compare)
+    assert f"[default: {','.join(map(str, grid.robots))}; with --full {','.join(map(str, full.robots))}]" \
+        in shown["--robots"]
+    assert f"[default: {grid.seeds}; with --full {full.seeds}]" in shown["--seeds"]
+    assert f"[default: {cfg.stop_entropy_fraction:g}, the default stop fraction" in shown["--fraction"]
+    assert "{" not in "".join(_option_help(mission).values()) + "".join(shown.values())
+
+
+def _guide_defaults(page: str) -> dict[str, str]:
+    """The default column of a guide page's option table, by option name."""
+    rows = [line.split(" | ") for line in (Path(__file__).resolve().parents[2] / "docs" / "guide" / page)
+            .read_text().splitlines() if line.startswith("| `--")]
+    return {row[0].strip("| `").split()[0].rstrip("`"): row[1].replace("`", "") for row in rows}
+
+
+def test_the_guides_option_tables_give_the_same_defaults():
+    cfg, grid, full = MissionConfig(), default_grid(), default_grid(full=True)
+    shown = _guide_defaults("missions.md")
+    assert {k: shown[k] for k in ("--world", "--robots", "--strategy", "--sensor", "--seed", "--deploy", "--max-time")} \
+        == {"--world": cfg.world, "--robots": str(cfg.robots), "--strategy": cfg.strategy, "--sensor": cfg.sensor,
+            "--seed": str(cfg.seed), "--deploy": f"the config's ({cfg.deploy.mode})", "--max-time": f"{cfg.max_time_s:g}"}
+    shown = _guide_defaults("compare.md")
+    teams = [",".join(map(str, g.robots)) for g in (grid, full)]
+    assert shown["--robots"] == f"{teams[0]} (--full: {teams[1]})"
+    assert shown["--seeds"] == f"{grid.seeds} (--full: {full.seeds})"
+    assert shown["--fraction"] == f"{cfg.stop_entropy_fraction:g}"
 
 
 def test_world_help_lists_every_shipped_world():
@@ -43,10 +87,10 @@ def test_mission_writes_every_output(mission_dir):
 
 
 @pytest.mark.slow
-def test_summary_has_the_documented_fields(mission_dir):
+def test_summary_has_exactly_the_declared_fields_and_types(mission_dir):
     s = json.loads((mission_dir / "summary.json").read_text())
-    for field in SUMMARY_FIELDS:
-        assert field in s, field
+    cfg = MissionConfig()
+    assert problems(s, 2, cfg.report_fractions, cfg.free_volume_fraction, REACHABLE_FRACTION) == []
     assert s["robots"] == 2 and s["seed"] == 3 and s["sensor"] == "raycast" and s["world"] == "lab"
     assert set(s["time_to_entropy_fraction_s"]) >= {"0.5", "0.3"}
     assert s["messages"]["0"]["viewpoint"]["bytes"] > 0
