@@ -41,7 +41,7 @@ SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS")
 DEPLOY_CHOICE = _LibraryChoice("labsim.deployment", "DEPLOY_MODES")
 DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
                "entrance, leaving one robot after another.  [default: the config's, starts]")
-STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES")
+STRATEGY_CHOICE = _LibraryChoice("entromap.explore.registry", "STRATEGIES")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 

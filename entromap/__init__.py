@@ -6,10 +6,10 @@ imports pybullet or labsim, so a real rig can drive it.
 """
 from importlib.metadata import PackageNotFoundError, version
 
-from entromap.map import VoxelMap
-from entromap.pose import Pose
+from entromap.lazy import lazy_names
 
 __all__ = ["VoxelMap", "Pose"]
+__getattr__, __dir__ = lazy_names(__name__, {"VoxelMap": "entromap.map", "Pose": "entromap.pose"})
 try:
     __version__ = version("entromap")   # declared once, in pyproject.toml
 except PackageNotFoundError:          # a source tree that was never installed

@@ -4,23 +4,24 @@ The entry point is :func:`select_viewpoint`; each equation lives in its own
 module (``visibility``, ``mutual_information``, ``plane``, ``gradient``,
 ``nonredundancy``, ``reachability``, ``interference``, ``cost``,
 ``selection``) and :mod:`entromap.explore.useful` chooses the measurements
-worth sharing. :mod:`entromap.explore.baselines` registers the strategies
-from the field the paper's are compared with, and :mod:`entromap.explore.partition` a team
-coordinated by a geodesic partition of the floor, :mod:`entromap.explore.assignment` one
-whose robots are assigned distinct regions of views on path cost.
+worth sharing. :mod:`entromap.explore.registry` names every strategy:
+:mod:`entromap.explore.baselines` holds the strategies from the field the paper's are
+compared with, :mod:`entromap.explore.partition` a team coordinated by a geodesic partition of
+the floor, :mod:`entromap.explore.assignment` one whose robots are assigned distinct regions of
+views on path cost.
+
+The names below are imported on first use, so that the registry's names (the command line's
+choices) are read without the compiled kernels.
 """
-from entromap.explore.context import SelectionContext
-from entromap.explore.gradient import gradient_field
-from entromap.explore.params import ExploreParams
-from entromap.explore.selection import STRATEGIES, register_strategy, select_viewpoint, utility
-from entromap.explore import baselines  # noqa: F401  (registers the baseline strategies)
-from entromap.explore import partition  # noqa: F401  (registers the partitioned team)
-from entromap.explore import assignment  # noqa: F401  (registers the team assigned views on path cost)
-from entromap.explore.team import Teammate
-from entromap.explore.useful import MeasurementBatch, select_useful
-from entromap.explore.viewpoint import Viewpoint
-from entromap.pose import Pose
+from entromap.lazy import lazy_names
 
 __all__ = ["Pose", "ExploreParams", "Teammate", "select_viewpoint", "Viewpoint", "STRATEGIES",
            "register_strategy", "SelectionContext", "utility", "gradient_field", "select_useful",
            "MeasurementBatch"]
+__getattr__, __dir__ = lazy_names(__name__, {
+    "Pose": "entromap.pose", "ExploreParams": "entromap.explore.params", "Teammate": "entromap.explore.team",
+    "select_viewpoint": "entromap.explore.selection", "Viewpoint": "entromap.explore.viewpoint",
+    "STRATEGIES": "entromap.explore.registry", "register_strategy": "entromap.explore.registry",
+    "SelectionContext": "entromap.explore.context", "utility": "entromap.explore.selection",
+    "gradient_field": "entromap.explore.gradient", "select_useful": "entromap.explore.useful",
+    "MeasurementBatch": "entromap.explore.useful"})

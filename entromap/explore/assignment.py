@@ -43,7 +43,7 @@ from entromap.explore.baselines import (ViewScores, rate_then_gradient, rebuilt,
                                         view_of, view_rate)
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
-from entromap.explore.selection import eq33_choice, offer_runner_up, register_strategy
+from entromap.explore.selection import eq33_choice, offer_runner_up
 from entromap.explore.viewpoint import Viewpoint
 
 SEPARATION = 0.5
@@ -51,7 +51,6 @@ SEPARATION = 0.5
 share of r: nearer, much of what they see is the same."""
 
 
-@register_strategy("information-rate-assigned")
 def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
     """The robot's view in the team's assignment of distinct views [1]_ (see the module), else eq. (33)."""
     if not ctx.teammates:
@@ -59,7 +58,6 @@ def information_rate_assigned(ctx: SelectionContext) -> Viewpoint | None:
     return _assigned_view(rebuilt(ctx, whole_map=True)) or eq33_choice(ctx, coordinate=True)
 
 
-@register_strategy("information-rate-assigned-uncoordinated", team_aware=False)
 def information_rate_assigned_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-rate-assigned`` without teammates: ``information-rate-uncoordinated``'s choice
     (λ = η = 1, no assignment; the teammates' bodies still obstacles on the way)."""

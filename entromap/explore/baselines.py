@@ -1,6 +1,6 @@
 """Baseline strategies from the field, on the same interface as the paper's.
 
-Seven strategies, registered on ``import entromap.explore``, to compare the
+Seven strategies, declared in :mod:`entromap.explore.registry`, to compare the
 paper's method against:
 
 ``"nearest-frontier"``
@@ -60,7 +60,7 @@ from entromap.explore.cost import cost_factor
 from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
-from entromap.explore.selection import eq33_choice, offer_runner_up, register_strategy, utility
+from entromap.explore.selection import eq33_choice, offer_runner_up, utility
 from entromap.explore.viewpoint import Viewpoint
 from entromap.geometry import pack_keys
 
@@ -80,7 +80,6 @@ def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     return ctx.widened(radius, params)
 
 
-@register_strategy("nearest-frontier", team_aware=False)
 def nearest_frontier(ctx: SelectionContext) -> Viewpoint | None:
     """Yamauchi's frontier-based exploration [1]_: go to the nearest reachable frontier.
 
@@ -133,7 +132,6 @@ def coverage_reduction(centres, teammates) -> np.ndarray:
     return total
 
 
-@register_strategy("utility-reduction")
 def utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     """Burgard et al.'s coordinated exploration [2]_: the frontier target of best utility less cost.
 
@@ -153,7 +151,6 @@ def utility_reduction(ctx: SelectionContext) -> Viewpoint | None:
     return _utility_reduction(rebuilt(ctx, whole_map=True))
 
 
-@register_strategy("utility-reduction-uncoordinated", team_aware=False)
 def utility_reduction_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``utility-reduction``'s twin: the same targets and utility with no reduction by the
     teammates' announced targets."""
@@ -188,7 +185,6 @@ def gaze_fan(ctx: SelectionContext, n: int) -> np.ndarray:
     return gaze_direction(np.outer(np.cos(beta), ring.u) + np.outer(np.sin(beta), ring.v))
 
 
-@register_strategy("coverage")
 def coverage(ctx: SelectionContext) -> Viewpoint | None:
     """Next-best view by coverage [3]_ under the paper's coordination: eq. (33) with coverage for the gradient.
 
@@ -213,7 +209,6 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
     return _near_then_anywhere(ctx, _unobserved_gain)
 
 
-@register_strategy("coverage-uncoordinated", team_aware=False)
 def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coverage`` without its coordination: λ_c = η = 1, the teammates' announced views ignored (their
     bodies still obstacles on the way, ρ), as ``uncoordinated`` is the paper's method without it. Beside
@@ -221,7 +216,6 @@ def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     return _near_then_anywhere(ctx, _unobserved_gain, coordinate=False)
 
 
-@register_strategy("information-gain")
 def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     """Next-best view by expected information gain [4]_ under the paper's coordination: ``coverage``
     with, for each voxel of the view, the entropy one more scan is expected to remove from it.
@@ -240,14 +234,12 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     return _near_then_anywhere(ctx, scan_gain)
 
 
-@register_strategy("information-gain-uncoordinated", team_aware=False)
 def information_gain_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-gain`` without its coordination (λ_g = η = 1, the teammates' announced views
     ignored, their bodies still obstacles)."""
     return _near_then_anywhere(ctx, scan_gain, coordinate=False)
 
 
-@register_strategy("information-rate")
 def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     """``information-gain`` per second of the robot's cycle rather than less a cost [5]_, and the
     paper's eq. (33) once no view is worth it.
@@ -265,7 +257,6 @@ def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     return rate_then_gradient(ctx, coordinate=True)
 
 
-@register_strategy("information-rate-uncoordinated", team_aware=False)
 def information_rate_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-rate`` without its coordination (λ = η = 1, the teammates' announced views
     ignored, their bodies still obstacles; then eq. 33 as ``uncoordinated``): what the choice of

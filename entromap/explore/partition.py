@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from entromap.explore.context import SelectionContext
-from entromap.explore.selection import eq33_choice, register_strategy
+from entromap.explore.selection import eq33_choice
 from entromap.explore.viewpoint import Viewpoint
 
 
@@ -45,7 +45,6 @@ def own_part(ctx: SelectionContext) -> np.ndarray:
     return own
 
 
-@register_strategy("partitioned", eq33=True)
 def partitioned(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) without λ and η over the robot's part of the floor (:func:`own_part`), else over
     all of N_Γ(x, r)."""
@@ -55,7 +54,6 @@ def partitioned(ctx: SelectionContext) -> Viewpoint | None:
     return vp if vp is not None else eq33_choice(ctx, coordinate=False)
 
 
-@register_strategy("partitioned-uncoordinated", team_aware=False, eq33=True)
 def partitioned_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``partitioned``'s twin: without the teammates' viewpoints the robot's part is the whole floor,
     which is ``uncoordinated``."""

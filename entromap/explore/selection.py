@@ -1,10 +1,11 @@
-"""Selection of the next viewpoint (paper §V-C.7, eq. 33) and the strategy registry.
+"""Selection of the next viewpoint (paper §V-C.7, eq. 33).
 
-A strategy is a function ``fn(context) -> Viewpoint | None`` registered under a
-name; :func:`select_viewpoint` builds the :class:`SelectionContext` and calls
-it. The paper's two methods are registered here: ``"coordinated"`` (eq. 33
-with every term) and ``"uncoordinated"`` (its earlier method: no λ, no η,
-teammates ignored). Other strategies plug in with :func:`register_strategy`.
+A strategy is a function ``fn(context) -> Viewpoint | None`` under a name in
+:data:`~entromap.explore.registry.STRATEGIES`; :func:`select_viewpoint` builds
+the :class:`SelectionContext` and calls it. The paper's two methods live here:
+``"coordinated"`` (eq. 33 with every term) and ``"uncoordinated"`` (its earlier
+method: no λ, no η, teammates ignored). Other strategies plug in with
+:func:`~entromap.explore.registry.register_strategy`.
 
 Beyond the paper, the robot may also go to the nearest view of the 3-D
 frontier anywhere in its map (:func:`~entromap.explore.frontier.view_frontier`):
@@ -17,7 +18,7 @@ view of the frontier selects nothing.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable, Collection, Sequence
+from typing import Collection, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,6 +28,7 @@ from entromap.explore.context import TEAM_TERMS, SelectionContext
 from entromap.explore.frontier import view_frontier
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.params import ExploreParams
+from entromap.explore.registry import DEFAULT_STRATEGY, EQ33_STRATEGIES, STRATEGIES, TEAM_AWARE
 from entromap.explore.team import Teammate
 from entromap.explore.trace import BASELINE, EQ33, FRONTIER, SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
@@ -34,35 +36,7 @@ from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.pose import Pose
 
-Strategy = Callable[[SelectionContext], "Viewpoint | None"]
-STRATEGIES: dict[str, Strategy] = {}
-TEAM_AWARE: set[str] = set()
-"""Strategies that leave teammates' announced views to them (their fallback does too)."""
-EQ33_STRATEGIES: set[str] = set()
-"""Strategies of eq. (33)'s utility, which the views of the frontier anywhere compete with."""
-DEFAULT_STRATEGY = "information-rate"
-"""The strategy of a robot (and a mission) that names none; the paper's own is ``"coordinated"``."""
-
 _CHUNK = 128   # candidates evaluated per step of the coordinated search
-
-
-def register_strategy(name: str, team_aware: bool = True, eq33: bool = False) -> Callable[[Strategy], Strategy]:
-    """Decorator registering ``fn(context) -> Viewpoint | None`` as strategy ``name``; ``team_aware``
-    when it takes the teammates' announced views into account (see :data:`TEAM_AWARE`), ``eq33``
-    when its utility is eq. (33)'s (see :data:`EQ33_STRATEGIES`)."""
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"strategy name must be a non-empty string, got {name!r}")
-
-    def decorate(fn: Strategy) -> Strategy:
-        if name in STRATEGIES:
-            raise ValueError(f"strategy {name!r} is already registered")
-        STRATEGIES[name] = fn
-        if team_aware:
-            TEAM_AWARE.add(name)
-        if eq33:
-            EQ33_STRATEGIES.add(name)
-        return fn
-    return decorate
 
 
 def select_viewpoint(m: VoxelMap, pose: Pose, r: float, alpha: float, teammates: Sequence[Teammate] = (),
@@ -139,13 +113,11 @@ def utility(gradient: ArrayLike, lam: ArrayLike, rho: ArrayLike, eta: ArrayLike,
     return np.asarray(gradient) * lam * rho * eta - kappa * np.asarray(cost)
 
 
-@register_strategy("coordinated", eq33=True)
 def coordinated(ctx: SelectionContext) -> Viewpoint | None:
     """Eq. (33) with non-redundancy, reachability through the team, and non-interference."""
     return eq33_choice(ctx, coordinate=True)
 
 
-@register_strategy("coordinated-drop", eq33=True)
 def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     """Beyond the paper: ``coordinated`` with λ (eq. 29) charging each voxel of the view that a
     teammate's view W_i shares the entropy one more scan is expected to remove from it
@@ -155,7 +127,6 @@ def coordinated_drop(ctx: SelectionContext) -> Viewpoint | None:
     return eq33_choice(ctx, coordinate=True, weights=ctx.team_drop_weights)
 
 
-@register_strategy("coordinated-occlusion-aware", eq33=True)
 def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     """Beyond the paper: ``coordinated`` with every visible region occlusion-aware
     (``ExploreParams.occlusion_aware``): the robot's views Z_i (eq. 15), the teammates' W_i (eq. 18,
@@ -166,20 +137,17 @@ def coordinated_occlusion_aware(ctx: SelectionContext) -> Viewpoint | None:
     return eq33_choice(seen, coordinate=True)
 
 
-@register_strategy("uncoordinated", team_aware=False, eq33=True)
 def uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """The paper's earlier single-robot method: eq. (33) without λ and η, teammates ignored."""
     return eq33_choice(ctx, coordinate=False)
 
 
-@register_strategy("coordinated-drop-uncoordinated", team_aware=False, eq33=True)
 def coordinated_drop_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coordinated-drop``'s twin: its λ is all that differs from ``coordinated``, so without the
     teammates' views it is ``uncoordinated``."""
     return eq33_choice(ctx, coordinate=False)
 
 
-@register_strategy("coordinated-occlusion-aware-uncoordinated", team_aware=False, eq33=True)
 def coordinated_occlusion_aware_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coordinated-occlusion-aware``'s twin: the occlusion-aware views Z_i without λ and η."""
     seen = ctx.widened(ctx.search_radius, replace(ctx.params, occlusion_aware=True))

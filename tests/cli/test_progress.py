@@ -75,10 +75,11 @@ def test_no_pybullet_banner_and_light_imports():
     assert out.stdout.strip() == "[]"        # `info` and reading a map start without them
 
 
-def test_the_help_of_mission_and_compare_loads_neither_open3d_nor_pybullet():
+def test_the_help_of_mission_and_compare_loads_none_of_open3d_pybullet_numba_scipy():
     code = ("import sys; from click.testing import CliRunner; from cli.main import main; "
-            "[CliRunner().invoke(main, [c, '--help']) for c in ('mission', 'compare')]; "
-            "print(sorted(m for m in ('open3d', 'pybullet', 'matplotlib') if m in sys.modules))")
+            "outs = [CliRunner().invoke(main, [c, '--help']).output for c in ('mission', 'compare')]; "
+            "assert 'information-rate-assigned-uncoordinated' in outs[0], outs[0]; "
+            "print(sorted(m for m in ('open3d', 'pybullet', 'matplotlib', 'numba', 'scipy') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[2])
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
