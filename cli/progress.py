@@ -7,6 +7,8 @@ error; elsewhere (a log, a pipe) a line per phase and per tenth of the way, so l
 """
 from __future__ import annotations
 
+import bisect
+import math
 import sys
 import time
 
@@ -18,10 +20,8 @@ MISSION = "mission"
 WRITING = "writing the outputs"
 STEPS = 1000
 """The bar's resolution."""
-PACE_SHARE = 1 / 3
-"""The ETA follows the pace of the last third of the mission so far: the entropy falls ever more
-slowly (the last voxels are the hardest to see), so the pace since the start would promise too soon."""
-MIN_PACE_WINDOW_S = 5.0
+MIN_ELAPSED_S = 3.0
+"""No ETA before the mission has run this long: its thirds would be a cycle or two."""
 
 
 def completion(time_s: float, fraction: float, stop_fraction: float, max_time_s: float) -> tuple[float, str]:
@@ -34,17 +34,46 @@ def completion(time_s: float, fraction: float, stop_fraction: float, max_time_s:
 
 
 def eta_s(samples) -> float | None:
-    """Wall seconds left, from ``(wall s, completion)`` samples in time order, at the pace of the
-    last :data:`PACE_SHARE` of the elapsed time (at least :data:`MIN_PACE_WINDOW_S`); None while
-    there is no pace yet."""
+    """Wall seconds left, from ``(wall s, completion)`` samples in time order, by a decline curve [1]_.
+
+    The completion gained over each of the last two thirds of the elapsed time, D1 then D2, says how
+    the pace slows: by k = D2 / D1 a third. A pace falling by k every third (an exponential decline,
+    of which a steady pace, k = 1, is the case that does not slow) reaches the stop after n more
+    thirds, D2 (k + k² + ... + kⁿ) = 1 − done. The entropy falls ever more slowly, often more slowly
+    than that (the last voxels are the hardest to see): when that sum never reaches the stop, the pace
+    is taken to fall as 1 / elapsed time (the harmonic decline), gaining D2 each time the elapsed time
+    grows by half. None while the mission has run less than :data:`MIN_ELAPSED_S` or gained nothing
+    over either third.
+
+    References
+    ----------
+    .. [1] J. J. Arps, "Analysis of decline curves", Trans. AIME 160(1), 1945, pp. 228-247.
+    """
     if len(samples) < 2:
         return None
-    now, done = samples[-1]
-    start = now - max(MIN_PACE_WINDOW_S, PACE_SHARE * (now - samples[0][0]))
-    then, before = next((w, d) for w, d in samples if w >= start)
-    if now <= then or done <= before:
+    (start, _), (now, done) = samples[0], samples[-1]
+    third = (now - start) / 3
+    if third < MIN_ELAPSED_S / 3:
         return None
-    return (1.0 - done) * (now - then) / (done - before)
+    d1 = _completion_at(samples, start + 2 * third) - _completion_at(samples, start + third)
+    d2 = done - _completion_at(samples, start + 2 * third)
+    if d1 <= 0 or d2 <= 0:
+        return None
+    left, k = 1.0 - done, d2 / d1
+    if k >= 1:                                 # not slowing: the last third's pace
+        return left / d2 * third
+    if left < d2 * k / (1 - k):                # the geometric sum reaches the stop
+        return third * math.log(1 - left * (1 - k) / (d2 * k)) / math.log(k)
+    return 3 * third * (1.5 ** (left / d2) - 1)
+
+
+def _completion_at(samples, wall: float) -> float:
+    """The completion at wall time ``wall``, interpolated between the samples around it."""
+    i = bisect.bisect_left(samples, (wall,))
+    if i == 0:
+        return samples[0][1]
+    (w0, d0), (w1, d1) = samples[i - 1], samples[min(i, len(samples) - 1)]
+    return d1 if w1 <= w0 else d0 + (d1 - d0) * (wall - w0) / (w1 - w0)
 
 
 def _clock(seconds: float | None) -> str:

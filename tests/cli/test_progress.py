@@ -1,5 +1,6 @@
 """The mission command's progress: phases, a bar towards the nearer stop, closing lines, no banner."""
 import io
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -20,13 +21,45 @@ def test_the_bar_shows_the_nearer_stop(time_s, fraction, expected):
     assert (pytest.approx(done), nearer) == expected
 
 
-def test_the_eta_follows_the_recent_pace():
+def _curve(fraction, stop_fraction=0.5, end_s=3000.0):
+    """(wall s, completion) samples a second apart of an H/H0 curve, and the wall time it reaches the stop."""
+    samples = [(float(w), completion(0.0, fraction(w), stop_fraction, 3600.0)[0]) for w in range(int(end_s))]
+    return samples, next(w for w, done in samples if done >= 1.0)
+
+
+def _mean_pace_eta(samples):
+    (start, _), (now, done) = samples[0], samples[-1]
+    return (1 - done) * (now - start) / done
+
+
+def _last_third_pace_eta(samples):
+    (start, _), (now, done) = samples[0], samples[-1]
+    then = now - (now - start) / 3
+    before = next(d for w, d in samples if w >= then)
+    return (1 - done) * (now - then) / (done - before)
+
+
+def test_the_eta_of_a_steady_pace_is_exact():
     steady = [(float(w), w / 100) for w in range(0, 51)]          # 1 % a second: 50 s left at 50 %
     assert eta_s(steady) == pytest.approx(50.0)
-    slowing = [(float(w), 0.5 * (1 - (1 - w / 60) ** 2)) for w in range(0, 41)]
-    overall = (1 - slowing[-1][1]) * 40 / slowing[-1][1]
-    assert eta_s(slowing) > 1.3 * overall                        # the pace since the start would promise too soon
-    assert eta_s(steady[:1]) is None and eta_s([(0.0, 0.2), (1.0, 0.2)]) is None
+    assert eta_s(steady[:1]) is None and eta_s(steady[:3]) is None          # too soon to tell
+    assert eta_s([(float(w), 0.2) for w in range(10)]) is None              # no gain yet
+
+
+@pytest.mark.parametrize("name, fraction", [
+    ("exponential decay", lambda w: math.exp(-w / 300)),
+    ("exponential decay to a floor near the stop", lambda w: 0.4 + 0.6 * math.exp(-w / 300)),
+    ("slower than exponential", lambda w: 1 - 0.12 * math.log1p(w / 10)),
+])
+def test_the_eta_of_a_slowing_entropy_within_30_percent_once_a_third_has_passed(name, fraction):
+    samples, end = _curve(fraction)
+    for share in (1 / 3, 1 / 2, 3 / 4):
+        now = int(share * end)
+        assert eta_s(samples[:now + 1]) == pytest.approx(end - now, rel=0.3), (name, share)
+    now = int(end // 3)
+    if name == "exponential decay to a floor near the stop":      # where the pace so far promises too soon
+        assert _mean_pace_eta(samples[:now + 1]) < 0.5 * (end - now)
+        assert _last_third_pace_eta(samples[:now + 1]) < 0.7 * (end - now)
 
 
 class _Log(io.StringIO):
