@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from entromap.io.files import read_text, regular_file
+from entromap.io.o3d import open3d
 from entromap.validate import one_of
 
 if TYPE_CHECKING:
@@ -211,7 +212,7 @@ def _manifest_scan(path: Path, lineno: int, entry) -> ScanSource:
 # -- PLY / PCD ------------------------------------------------------------------------------
 def read_cloud(path: str | os.PathLike) -> np.ndarray:
     """The points (N, 3) of a PLY or PCD file, read by Open3D once its header and size are checked."""
-    import open3d as o3d
+    o3d = open3d()
 
     path = Path(path)
     if path.is_dir():

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 from entromap.io.atomic import WriteError, atomic_path
 from entromap.io.mesh import cube_mesh, occupied_voxels
+from entromap.io.o3d import open3d
 
 if TYPE_CHECKING:
     from entromap.map import VoxelMap
@@ -23,7 +24,7 @@ def write_ply(m: VoxelMap, path: str | os.PathLike, threshold: float | None = No
     A map with no such voxel is a valid map: it gets a valid PLY with no vertices
     (Open3D refuses to write one, so its header is written here, in Open3D's layout).
     """
-    import open3d as o3d       # most of a second to import: loaded by the writers alone
+    o3d = open3d()       # most of a second to import: loaded by the writers alone
 
     centres, colors = occupied_voxels(m, threshold, color_by)
     counts = {"vertex": 8 * len(centres), "face": 12 * len(centres)} if mesh else {"vertex": len(centres)}
