@@ -119,7 +119,9 @@ class SensorModel:
         """Whether voxels are believed covered: THE rule of what counts as covered, one query for the
         planner's obstacles, the occlusion of views, the scorer's occupied voxels, the exports and
         the report (as OctoMap's ``isNodeOccupied``). See :func:`believed_covered`."""
-        return believed_covered(np.asarray(n_hit), np.asarray(expected_coverage), self.obstacle_coverage)
+        # the kernel's own Python on the arrays: the same rule, without a kernel load whose first
+        # call from Python costs numba's typing (half a second of `entromap export`)
+        return believed_covered.py_func(np.asarray(n_hit), np.asarray(expected_coverage), self.obstacle_coverage)
 
     @property
     def covered_rule(self) -> str:
