@@ -101,6 +101,10 @@ def kind(rows: list[dict]) -> str:
         return "compare"
     if "peak_rss_mb" in columns and "wall_per_sim_s" in columns:
         return "scale"
+    if {"command", "wall_s_median", "cpu_s_median", "target_s"} <= columns:
+        return "cli"
+    if {"share_of_wall", "remaining_s", "eta_s"} <= columns:
+        return "eta"
     raise ValueError(f"unknown results columns {sorted(columns)}")
 
 
@@ -161,6 +165,32 @@ def scale_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def cli_table(rows: list[dict]) -> str:
+    """``benchmarks/bench_cli.py`` rows: one per command, medians of fresh processes."""
+    lines = ["| command | wall s (median) | CPU s (median) | target | runs |", "|---|---|---|---|---|"]
+    for r in rows:
+        target = f"≤ {float(r['target_s']):g} s" if r["target_s"] else "—"
+        lines.append(f"| `{r['command']}` | {float(r['wall_s_median']):.2f} | {float(r['cpu_s_median']):.2f} | "
+                     f"{target} | {r['runs']} |")
+    return "\n".join(lines)
+
+
+def eta_table(rows: list[dict]) -> str:
+    """``benchmarks/bench_eta.py`` rows: each estimator's ETA at a share of the mission's wall time, and
+    as a share of the time that was left."""
+    def cell(value, left):
+        return "—" if value == "" else f"{float(value):.0f} ({float(value) / left:.2f})"
+    lines = ["ETA, s (as a share of the time left):", "",
+             "| at | elapsed s | completion | left s | bar's ETA (decline curve) | pace since the start | "
+             "pace of the last third |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        left = float(r["remaining_s"])
+        lines.append(f"| {100 * float(r['share_of_wall']):.0f} % of the wall time | {float(r['elapsed_s']):.0f} | "
+                     f"{float(r['completion']):.3f} | {left:.0f} | {cell(r['eta_s'], left)} | "
+                     f"{cell(r['mean_pace_eta_s'], left)} | {cell(r['last_third_pace_eta_s'], left)} |")
+    return "\n".join(lines)
+
+
 def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     sys.path.insert(0, str(HERE))
     try:
@@ -175,6 +205,10 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return bench_navigation.table(rows + paired)
     if which == "scale":
         return scale_table(rows + paired)
+    if which == "cli":
+        return cli_table(rows + paired)
+    if which == "eta":
+        return eta_table(rows + paired)
     return compare_tables(rows + paired)
 
 
