@@ -24,3 +24,16 @@ print(sys.modules['open3d.visualization.draw_plotly'].get_mesh_object.__module__
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines() == ["[]", "plotly.graph_objs._figure ['dash', 'plotly']",
                                        "open3d.visualization.draw_plotly"], out.stdout
+
+
+def test_a_map_exports_without_dash_plotly_or_a_numba_kernel(tmp_path):
+    from room_maps import wall_and_floor_map
+
+    wall_and_floor_map().save(tmp_path / "map.npz")
+    code = (f"import sys, entromap.io; from entromap import VoxelMap; "
+            f"entromap.io.export(VoxelMap.load({str(tmp_path / 'map.npz')!r}), {str(tmp_path / 'map.ply')!r}); "
+            "print(sorted(m for m in ('dash', 'plotly', 'numba.np.arraymath') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"       # numba.np.arraymath: what the first call of a kernel imports
+    assert (tmp_path / "map.ply").stat().st_size > 1000
