@@ -22,6 +22,8 @@ STEPS = 1000
 """The bar's resolution."""
 MIN_ELAPSED_S = 3.0
 """No ETA before the mission has run this long: its thirds would be a cycle or two."""
+MAX_GROWTH = 20.0
+"""No ETA beyond e^20 times the elapsed time (a mission that has all but stalled)."""
 
 
 def completion(time_s: float, fraction: float, stop_fraction: float, max_time_s: float) -> tuple[float, str]:
@@ -42,8 +44,8 @@ def eta_s(samples) -> float | None:
     thirds, D2 (k + k² + ... + kⁿ) = 1 − done. The entropy falls ever more slowly, often more slowly
     than that (the last voxels are the hardest to see): when that sum never reaches the stop, the pace
     is taken to fall as 1 / elapsed time (the harmonic decline), gaining D2 each time the elapsed time
-    grows by half. None while the mission has run less than :data:`MIN_ELAPSED_S` or gained nothing
-    over either third.
+    grows by half. None while the mission has run less than :data:`MIN_ELAPSED_S`, gained nothing
+    over either third, or would need more than e^:data:`MAX_GROWTH` times its elapsed time.
 
     References
     ----------
@@ -64,7 +66,8 @@ def eta_s(samples) -> float | None:
         return left / d2 * third
     if left < d2 * k / (1 - k):                # the geometric sum reaches the stop
         return third * math.log(1 - left * (1 - k) / (d2 * k)) / math.log(k)
-    return 3 * third * (1.5 ** (left / d2) - 1)
+    growth = left / d2 * math.log(1.5)          # e^growth: how much longer the mission has run by then
+    return 3 * third * math.expm1(growth) if growth < MAX_GROWTH else None
 
 
 def _completion_at(samples, wall: float) -> float:

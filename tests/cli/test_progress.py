@@ -44,6 +44,8 @@ def test_the_eta_of_a_steady_pace_is_exact():
     assert eta_s(steady) == pytest.approx(50.0)
     assert eta_s(steady[:1]) is None and eta_s(steady[:3]) is None          # too soon to tell
     assert eta_s([(float(w), 0.2) for w in range(10)]) is None              # no gain yet
+    stalled = [(float(w), min(w, 6) / 10 + 1e-12 * w) for w in range(10)]
+    assert eta_s(stalled) is None                                           # all but stalled: no estimate
 
 
 @pytest.mark.parametrize("name, fraction", [
