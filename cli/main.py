@@ -49,7 +49,7 @@ SENSOR_CHOICE = _LibraryChoice("labsim.sensors", "SENSORS", "DEFAULT_SENSOR")
 DEPLOY_CHOICE = _LibraryChoice("labsim.deployment", "DEPLOY_MODES", "DEFAULT_DEPLOY")
 DEPLOY_HELP = ("Where the team starts: `starts`, the world's start poses; `entrance`, a cluster at the world's "
                "entrance, leaving one robot after another.  [default: the config's, {deploy}]")
-STRATEGY_CHOICE = _LibraryChoice("entromap.explore.selection", "STRATEGIES", "DEFAULT_STRATEGY")
+STRATEGY_CHOICE = _LibraryChoice("entromap.explore.registry", "STRATEGIES", "DEFAULT_STRATEGY")
 COLOR_BY_CHOICE = _LibraryChoice("entromap.io.mesh", "COLOR_BY")
 
 
