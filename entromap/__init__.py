@@ -4,6 +4,10 @@ Rocha, Dias & Carvalho, "Entropy Gradient-based Exploration with Cooperative
 Robots in 3-D Mapping Missions". This package is the robot software: it never
 imports pybullet or labsim, so a real rig can drive it.
 """
+from entromap.determinism import cap_numpy_kernels
+
+cap_numpy_kernels()    # before anything imports NumPy
+
 from importlib.metadata import PackageNotFoundError, version
 
 from entromap.lazy import lazy_names

@@ -16,3 +16,4 @@ Modules, one concept each:
 
 labsim may import entromap; entromap never imports labsim.
 """
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels every machine has, entromap.determinism)

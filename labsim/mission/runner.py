@@ -225,30 +225,7 @@ class MissionRunner:
                 self.out_dir.mkdir(exist_ok=True)
             self.master.start()
             try:
-                while events and self.master.active:
-                    self.master.wait_while_paused()
-                    if self._interrupted:
-                        self.master.stop("interrupted")
-                    if not self.master.running:
-                        break
-                    if interval and events[0][0] >= next_checkpoint:
-                        next_checkpoint = (math.floor(events[0][0] / interval) + 1) * interval
-                        save_checkpoint(self.out_dir / CHECKPOINT, run, cfg, events, next_checkpoint,
-                                        time.perf_counter() - wall0, self.resumed_from_s)
-                    now, i = heapq.heappop(events)      # the robot whose cycle comes next
-                    if now > cfg.max_time_s:
-                        self.master.stop("time_limit")
-                        break
-                    if self._fails(run, i, now):
-                        continue
-                    t_seen, duration = self._cycle(run, i, now)
-                    reason = self._account(run, t_seen) or ("all_done" if self.config.stop_when_done and _all_done(run, now) else None)
-                    if reason:
-                        self.master.stop(reason)
-                    else:
-                        heapq.heappush(events, (now + duration, i))
-                if self.master.running:
-                    self.master.stop("all_done")
+                self._drive(run, events, next_checkpoint, interval, wall0)
             except KeyboardInterrupt:
                 self.master.stop("interrupted")
             finally:
@@ -263,6 +240,34 @@ class MissionRunner:
             if self.observer is not None:
                 self.observer.on_end(result)
             return result
+
+    def _drive(self, run: _Run, events: list, next_checkpoint: float, interval: float, wall0: float) -> None:
+        """Cycle the robots in time order until a stop: the master's, the time limit or all done."""
+        cfg = self.config
+        while events and self.master.active:
+            self.master.wait_while_paused()
+            if self._interrupted:
+                self.master.stop("interrupted")
+            if not self.master.running:
+                break
+            if interval and events[0][0] >= next_checkpoint:
+                next_checkpoint = (math.floor(events[0][0] / interval) + 1) * interval
+                save_checkpoint(self.out_dir / CHECKPOINT, run, cfg, events, next_checkpoint,
+                                time.perf_counter() - wall0, self.resumed_from_s)
+            now, i = heapq.heappop(events)      # the robot whose cycle comes next
+            if now > cfg.max_time_s:
+                self.master.stop("time_limit")
+                break
+            if self._fails(run, i, now):
+                continue
+            t_seen, duration = self._cycle(run, i, now)
+            reason = self._account(run, t_seen) or ("all_done" if self.config.stop_when_done and _all_done(run, now) else None)
+            if reason:
+                self.master.stop(reason)
+            else:
+                heapq.heappush(events, (now + duration, i))
+        if self.master.running:
+            self.master.stop("all_done")
 
     def _entrance_starts(self, rng) -> list:
         """The team's start poses at the world's entrance, in the order it leaves (jittered per seed)."""
