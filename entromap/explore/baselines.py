@@ -55,6 +55,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from entromap.explore.bound import best_first, cone_bounds, summed_volume
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
 from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
@@ -330,13 +331,20 @@ class ViewScores(NamedTuple):
     gain: ViewGain
 
 
-def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weighed=None) -> ViewScores | None:
-    """Every view of a fan of gazes at each reachable candidate, by the cone sum of the :class:`ViewGain`
-    ``view_gain(ctx)`` as a share of a whole view of unobserved voxels, or None when none is reachable;
-    not at the candidates ``weighed`` (global indices (n, 3))."""
+class ViewFan(NamedTuple):
+    """The reachable views of a fan of gazes (:func:`view_fan`), before their cones are walked:
+    candidate ``which`` gazing along ``gaze``, its ρ and the length of the way there (``travel``, m)."""
+    which: np.ndarray
+    gaze: np.ndarray
+    rho: np.ndarray
+    travel: np.ndarray
+
+
+def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
+    """Every view of a fan of gazes at each reachable candidate, or None when none is reachable; not at
+    the candidates ``weighed`` (global indices (n, 3))."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
-    n = len(ctx.candidates.index)
-    fresh = np.arange(n)
+    fresh = np.arange(len(ctx.candidates.index))
     if weighed is not None:
         fresh = fresh[~np.isin(pack_keys(ctx.candidates.index), pack_keys(weighed))]
     which, gaze = np.repeat(fresh, len(fan)), np.tile(fan, (len(fresh), 1))
@@ -344,8 +352,14 @@ def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weigh
     if not keep.any():
         return None
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
-    travel = ctx.travel(which, gaze)
-    gain = view_gain(ctx)
+    return ViewFan(which, gaze, rho, ctx.travel(which, gaze))
+
+
+def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: bool = True, part=None) -> ViewScores:
+    """The views ``part`` (indices into ``fan``; all by default) scored by the cone sum of ``gain`` as a
+    share of a whole view of unobserved voxels, with λ and η (ones without coordination)."""
+    part = np.arange(len(fan.which)) if part is None else np.asarray(part, dtype=np.int64)
+    which, gaze = fan.which[part], fan.gaze[part]
     sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.shared, 0.0)]),
                                    which, gaze=gaze)
     if coordinate:
@@ -354,7 +368,14 @@ def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weigh
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)
-    return ViewScores(which, gaze, share, lam, rho, eta, travel, sums, gain)
+    return ViewScores(which, gaze, share, lam, fan.rho[part], eta, fan.travel[part], sums, gain)
+
+
+def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weighed=None) -> ViewScores | None:
+    """Every view of a fan of gazes at each reachable candidate (:func:`view_fan`), scored by
+    :func:`score_fan` with the :class:`ViewGain` ``view_gain(ctx)``, or None when none is reachable."""
+    fan = view_fan(ctx, weighed)
+    return None if fan is None else score_fan(ctx, fan, view_gain(ctx), coordinate)
 
 
 def view_rate(views: ViewScores, travel, rate_distance_m: float) -> np.ndarray:
@@ -362,25 +383,54 @@ def view_rate(views: ViewScores, travel, rate_distance_m: float) -> np.ndarray:
     return views.share * views.lam * views.rho * views.eta / (1.0 + travel / rate_distance_m)
 
 
-def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
-               ) -> Viewpoint | None:
-    """The best view of :func:`score_views`, by rate or by eq. (33)'s utility; not at the candidates
-    ``weighed``, whose views were weighed and found wanting already (in N_Γ: their regions hold their
-    whole cones, so their utilities are the same here)."""
-    views = score_views(ctx, view_gain, coordinate, weighed)
-    if views is None:
-        return None
-    cost = cost_factor(views.travel, ctx.r)
+def view_values(ctx: SelectionContext, views: ViewScores, rate: bool) -> np.ndarray:
+    """What a view-scoring strategy maximises: the rate of :func:`view_rate`, or eq. (33)'s utility
+    with the share for the gradient; −inf for views showing less than ``coverage_min_share``."""
     if rate:
         u = view_rate(views, views.travel, ctx.params.rate_distance_m)
     else:
-        u = utility(views.share, views.lam, views.rho, views.eta, cost, ctx.params.kappa)
+        u = utility(views.share, views.lam, views.rho, views.eta, cost_factor(views.travel, ctx.r),
+                    ctx.params.kappa)
     u[views.share < ctx.params.coverage_min_share] = -np.inf
+    return u
+
+
+def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
+               ) -> Viewpoint | None:
+    """The best view of :func:`view_fan`, by rate or by eq. (33)'s utility (:func:`view_values`); not at
+    the candidates ``weighed``, whose views were weighed and found wanting already (in N_Γ: their
+    regions hold their whole cones, so their utilities are the same here). Views are scored best
+    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all."""
+    fan = view_fan(ctx, weighed)
+    if fan is None:
+        return None
+    gain = view_gain(ctx)
+    scored = []                      # (views of `fan`, their scores), as evaluated
+
+    def evaluate(part):
+        scored.append((part, score_fan(ctx, fan, gain, coordinate, part)))
+        return view_values(ctx, scored[-1][1], rate)
+    u = best_first(view_values(ctx, view_bounds(ctx, fan, gain), rate), evaluate,
+                   places=1 if ctx.trace is None else 2)
     k = int(np.argmax(u))
     if u[k] <= 0:
         return None
-    offer_runner_up(ctx, u, k, views.which, views.gaze)
-    return view_of(ctx, views, k, float(u[k]), {"cost": float(cost[k])})
+    offer_runner_up(ctx, u, k, fan.which, fan.gaze)
+    part, views = next((part, views) for part, views in scored if k in part)
+    j = int(np.flatnonzero(part == k)[0])
+    return view_of(ctx, views, j, float(u[k]), {"cost": float(cost_factor(views.travel[j], ctx.r))})
+
+
+def view_bounds(ctx: SelectionContext, fan: ViewFan, gain: ViewGain) -> ViewScores:
+    """The views of ``fan`` with upper bounds for their shares (the gain summed over the box that bounds
+    each cone, :func:`~entromap.explore.bound.cone_bounds`) and λ = η = 1: their values bound those of
+    :func:`score_fan`, as λ, η <= 1 and the gain is never negative."""
+    table = ctx.cone_table(fan.which, fan.gaze)          # the one table every view's walk uses
+    ubound = cone_bounds(table, summed_volume(np.maximum(gain.voxels, 0.0)), ctx.candidates.local[fan.which],
+                         ctx.view_axes(fan.which, fan.gaze))
+    ones = np.ones(len(fan.which))
+    return ViewScores(fan.which, fan.gaze, ubound / (cone_voxels(ctx) * gain.unit), ones, fan.rho, ones,
+                      fan.travel, None, gain)
 
 
 def view_of(ctx: SelectionContext, views: ViewScores, k: int, value: float, terms: dict) -> Viewpoint:

@@ -506,6 +506,11 @@ class SelectionContext:
             raise ValueError("gaze directions must be non-zero")
         return gaze / norm
 
+    def view_axes(self, which=None, gaze=None) -> np.ndarray:
+        """The ring axis (an index into :attr:`ring`) of the views of candidates ``which``; ``gaze`` as in
+        :meth:`cone_sums`."""
+        return self._axes(self._which(which), gaze)
+
     def _axes(self, which, gaze) -> np.ndarray:
         """The ring axis of each candidate's view: :attr:`gaze_axis`, or the axes nearest ``gaze``."""
         return self.gaze_axis[which] if gaze is None else self.ring.nearest(self._gazes(which, gaze))

@@ -223,7 +223,8 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     weighed = []           # the candidates (packed global indices) whose views each search weighs
     real = SelectionContext.cone_sums
     monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None:
-                        weighed.append(set(pack_keys(c.candidates.index[which]).tolist())) or real(c, w, which, gaze))
+                        weighed.append((id(c), set(pack_keys(c.candidates.index[which]).tolist())))
+                        or real(c, w, which, gaze))
     near = rebuilt(ctx)
     assert baselines._best_view(near, gain, rate=rate) is None
     everywhere = baselines._best_view(rebuilt(ctx, whole_map=True), gain, rate=rate)
@@ -231,7 +232,11 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     chosen = baselines._near_then_anywhere(ctx, gain, rate=rate)
     assert np.array_equal(chosen.position, everywhere.position) and np.array_equal(chosen.gaze, everywhere.gaze)
     assert chosen.utility == everywhere.utility and np.hypot(*(chosen.position[:2] - [2.05, 1.25])) > 0.5
-    assert len(weighed) == 2 and weighed[0] and not weighed[0] & weighed[1]     # none weighed twice
+    searches = {}          # each search's context, and what it weighed (best bound first: in parts)
+    for c, keys in weighed:
+        searches[c] = searches.get(c, set()) | keys
+    near_keys, far_keys = searches.values()
+    assert near_keys and not near_keys & far_keys                                # none weighed twice
 
 
 def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_it():

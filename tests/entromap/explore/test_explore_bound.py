@@ -1,0 +1,113 @@
+"""Branch and bound over views (entromap.explore.bound): the bounds hold, and the pruned search chooses
+exactly what scoring every view does, on random maps."""
+import numpy as np
+import pytest
+
+from entromap import VoxelMap
+from entromap.explore import Pose, SelectionContext, Teammate
+from entromap.explore import baselines
+from entromap.explore.bound import best_first, box_sums, cone_bounds, summed_volume
+from entromap.explore.cones import GazeRing, cone_sums, cone_table
+from entromap.explore.trace import SelectionTrace
+from explore_maps import EPS, explore_columns
+
+R, ALPHA = 1.5, 0.5
+
+
+def test_box_sums_are_the_sums_over_the_boxes_clipped_to_the_volume():
+    rng = np.random.default_rng(0)
+    w = rng.random((7, 5, 4))
+    lo = rng.integers(-3, 8, (50, 3))
+    hi = lo + rng.integers(0, 6, (50, 3))
+    got = box_sums(summed_volume(w), lo, hi)
+    want = [w[max(a, 0):max(b, 0), max(c, 0):max(d, 0), max(e, 0):max(f, 0)].sum()
+            for (a, c, e), (b, d, f) in zip(lo, hi)]
+    assert np.allclose(got, want)
+
+
+@pytest.mark.parametrize("occlusion", [False, True])
+def test_cone_bounds_bound_every_cone_sum(occlusion):
+    rng = np.random.default_rng(1)
+    shape = (30, 30, 7)
+    w = rng.random(shape) * (rng.random(shape) < 0.3)
+    blocked = rng.random(shape) < 0.1 if occlusion else None
+    ring = GazeRing(np.array([0.0, 0.0, -0.2]), np.array([0.98, 0.0, 0.0]), np.array([0.0, 0.98, 0.0]), 72)
+    table = cone_table(ring, 12.0, ALPHA, with_ancestors=occlusion)
+    origins = np.column_stack([rng.integers(-5, 35, 400), rng.integers(-5, 35, 400), rng.integers(0, 7, 400)])
+    axes = rng.integers(0, 72, 400)
+    sums = cone_sums(table, origins, axes, w[None], blocked=blocked)[0][:, 0]
+    bounds = cone_bounds(table, summed_volume(w), origins, axes)
+    assert np.all(bounds >= sums) and sums.max() > 0
+    assert np.median(bounds[sums > 0] / sums[sums > 0]) < 6          # a bound, not the whole volume
+
+
+def test_best_first_finds_the_argmax_and_runner_up_of_all_the_values_ties_to_the_first():
+    rng = np.random.default_rng(2)
+    for trial in range(200):
+        n = int(rng.integers(1, 600))
+        values = np.round(rng.normal(0.2, 0.5, n), 1)                     # many ties
+        values[rng.random(n) < 0.2] = -np.inf                             # views that cannot count
+        bounds = np.where(rng.random(n) < 0.3, values, values + rng.random(n))
+        seen = []
+        got = best_first(bounds, lambda part: seen.append(len(part)) or values[part], places=2,
+                         chunk=int(rng.integers(1, 40)))
+        assert np.all((got == values) | (got == -np.inf))
+        k = int(np.argmax(values))
+        if values[k] > 0:
+            assert int(np.argmax(got)) == k
+            rest, mine = values.copy(), got.copy()
+            rest[k] = mine[k] = -np.inf
+            assert int(np.argmax(mine)) == int(np.argmax(rest)) and np.max(mine) == np.max(rest)
+    assert sum(seen) < n                                                  # the last one pruned some
+
+
+def random_map(rng) -> VoxelMap:
+    """3 x 3 x 0.7 m: a random part of the columns observed a random number of times, and random boxes
+    seen from a random spot (hits that cover voxels and hide what is behind them)."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (3.0, 3.0, 0.7)))
+    columns = [(i, j) for i in range(30) for j in range(30) if rng.random() < 0.5]
+    explore_columns(m, columns, times=int(rng.integers(1, 4)))
+    for _ in range(4):
+        corner = rng.integers(0, 27, 2)
+        cells = np.array([(i, j, k) for i in range(3) for j in range(3) for k in range(1, 5)]) + [*corner, 0]
+        hits = (cells + 0.5) * EPS
+        for _ in range(3):
+            m.integrate(np.repeat(hits, m.model.rays_per_scan, axis=0), [*rng.uniform(0.2, 2.8, 2), 0.35])
+    return m
+
+
+def exhaustive(ctx, view_gain, coordinate, rate):
+    """Every view scored (:func:`baselines.score_views`): the value, position and gaze of the argmax and
+    the runner-up's value, or None when no value is positive."""
+    views = baselines.score_views(ctx, view_gain, coordinate)
+    if views is None:
+        return None
+    u = baselines.view_values(ctx, views, rate)
+    k = int(np.argmax(u))
+    if u[k] <= 0:
+        return None
+    rest = u.copy()
+    rest[k] = -np.inf
+    return u[k], ctx.candidates.centres[views.which[k]], views.gaze[k], rest.max()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_pruned_search_chooses_as_scoring_every_view_does_on_random_maps(seed):
+    rng = np.random.default_rng(seed)
+    m = random_map(rng)
+    mates = [Teammate(Pose([*rng.uniform(0.3, 2.7, 2), 0.35], rng.uniform(-np.pi, np.pi)), R, ALPHA)
+             for _ in range(int(rng.integers(0, 3)))]
+    pose = Pose([*rng.uniform(0.3, 2.7, 2), 0.35], rng.uniform(-np.pi, np.pi))
+    gain, rate = [(baselines._unobserved_gain, False), (baselines.scan_gain, True)][seed % 2]
+    coordinate, traced = seed % 3 != 0, seed % 4 < 2
+    trace = SelectionTrace() if traced else None
+    ctx = baselines.rebuilt(SelectionContext(m, pose, R, ALPHA, mates, trace=trace), whole_map=seed % 3 == 1)
+    want = exhaustive(ctx, gain, coordinate, rate)
+    got = baselines._best_view(ctx, gain, coordinate, rate)
+    assert (got is None) == (want is None)
+    if got is not None:
+        assert got.utility == want[0]
+        assert np.array_equal(got.position, want[1]) and np.allclose(got.gaze, want[2])
+        if traced and np.isfinite(want[3]):
+            trace.settle(got, "own")
+            assert trace.runner_up.utility == want[3]
