@@ -9,9 +9,8 @@ from entromap.explore import baselines
 from entromap.explore.bound import best_first, box_sums, cone_bounds, summed_volume
 from entromap.explore.cones import GazeRing, cone_sums, cone_table
 from entromap.explore.trace import SelectionTrace
-from explore_maps import EPS, explore_columns
 
-R, ALPHA = 1.5, 0.5
+EPS, R, ALPHA = 0.1, 1.5, 0.5
 
 
 def test_box_sums_are_the_sums_over_the_boxes_clipped_to_the_volume():
@@ -62,17 +61,19 @@ def test_best_first_finds_the_argmax_and_runner_up_of_all_the_values_ties_to_the
 
 
 def random_map(rng) -> VoxelMap:
-    """3 x 3 x 0.7 m: a random part of the columns observed a random number of times, and random boxes
-    seen from a random spot (hits that cover voxels and hide what is behind them)."""
+    """3 x 3 x 0.7 m seen by a few scans from random spots: rays of random lengths (their ends hit,
+    covering voxels that hide what is behind them) and random boxes, seen a random number of times."""
     m = VoxelMap(EPS, 128, ((0, 0, 0), (3.0, 3.0, 0.7)))
-    columns = [(i, j) for i in range(30) for j in range(30) if rng.random() < 0.5]
-    explore_columns(m, columns, times=int(rng.integers(1, 4)))
-    for _ in range(4):
-        corner = rng.integers(0, 27, 2)
-        cells = np.array([(i, j, k) for i in range(3) for j in range(3) for k in range(1, 5)]) + [*corner, 0]
-        hits = (cells + 0.5) * EPS
-        for _ in range(3):
-            m.integrate(np.repeat(hits, m.model.rays_per_scan, axis=0), [*rng.uniform(0.2, 2.8, 2), 0.35])
+    for _ in range(int(rng.integers(2, 6))):
+        origin = np.array([*rng.uniform(0.2, 2.8, 2), 0.35])
+        d = rng.normal(size=(1500, 3)) * [1.0, 1.0, 0.15]
+        ends = origin + d / np.linalg.norm(d, axis=1, keepdims=True) * rng.uniform(0.3, 2.5, (1500, 1))
+        corner = rng.uniform(0.0, 2.7, 2)
+        box = np.column_stack([rng.uniform(*corner[[0]] + [0, 0.3], (300, 2)), rng.uniform(0.05, 0.5, 300)])
+        box[:, 1] += corner[1] - corner[0]
+        points = np.clip(np.vstack([ends, box]), 0.01, [2.99, 2.99, 0.69])
+        for _ in range(int(rng.integers(1, 4))):
+            m.integrate(points, origin)
     return m
 
 
