@@ -13,12 +13,16 @@ from __future__ import annotations
 
 from typing import Callable
 
+import numba
 import numpy as np
 
+from entromap.cores import deal
 from entromap.explore.cones import ConeTable
 
-CHUNK = 256
+CHUNK = 128
 """Views evaluated at a time, best bound first, between checks of the bounds."""
+BLOCK = 4
+"""Side, in voxels, of the cubes of offsets a cone is bounded by, a box in each."""
 _SLACK = 1e-9
 """Relative slack on a box sum, for the rounding of the summed-volume table's differences."""
 
@@ -44,27 +48,66 @@ def box_sums(table: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return out
 
 
-def cone_extents(table: ConeTable) -> tuple[np.ndarray, np.ndarray]:
-    """Per gaze axis of ``table``, the least and greatest offsets (D, 3) of its in-cone entries
-    (zeros for an axis without any)."""
-    n = len(table.starts) - 1
-    lo, hi = np.zeros((n, 3), dtype=np.int64), np.zeros((n, 3), dtype=np.int64)
-    axis = np.repeat(np.arange(n), np.diff(table.starts))[table.in_cone]
-    offsets = table.offsets[table.in_cone]
-    if len(axis):
-        np.minimum.at(lo, axis, offsets)
-        np.maximum.at(hi, axis, offsets)
-    return lo, hi
+def cone_blocks(table: ConeTable, block: int = BLOCK) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The in-cone entries of each gaze axis of ``table`` grouped by the cube of ``block``³ offsets they
+    fall in, and the least box holding each group: ``starts`` (D + 1,) (axis d owns groups
+    ``starts[d]:starts[d + 1]``), and the groups' least and greatest offsets (G, 3). The groups are
+    disjoint, so the sums over their boxes add up to a bound of the cone's sum."""
+    reach = int(np.abs(table.offsets).max(initial=0)) // block + 1
+    return _blocks(table.starts, table.offsets, table.in_cone, block, reach)
+
+
+@numba.njit(cache=True)
+def _blocks(starts, offsets, in_cone, block, reach):
+    side = 2 * reach + 1
+    slot = np.full(side ** 3, -1, np.int64)            # the group of each cube of the axis at hand
+    lo, hi = np.empty((len(offsets), 3), np.int64), np.empty((len(offsets), 3), np.int64)
+    out_starts = np.zeros(len(starts), np.int64)
+    g = 0
+    for d in range(len(starts) - 1):
+        first = g
+        for k in range(starts[d], starts[d + 1]):
+            if not in_cone[k]:
+                continue
+            c = 0
+            for i in range(3):
+                c = c * side + offsets[k, i] // block + reach
+            if slot[c] < first:                         # a cube not met yet on this axis
+                slot[c] = g
+                lo[g], hi[g] = offsets[k], offsets[k]
+                g += 1
+            j = slot[c]
+            for i in range(3):
+                lo[j, i] = min(lo[j, i], offsets[k, i])
+                hi[j, i] = max(hi[j, i], offsets[k, i])
+        out_starts[d + 1] = g
+    return out_starts, lo[:g].copy(), hi[:g].copy()
 
 
 def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes) -> np.ndarray:
     """Upper bounds of :func:`~entromap.explore.cones.cone_sums` of the weights summed in ``sat``
     (:func:`summed_volume`) over the views at ``origins`` (n, 3) with gaze ``axes`` (n,), with or
-    without occlusion: the sums over the boxes that bound their cones."""
-    lo, hi = cone_extents(table)
-    origins, axes = np.asarray(origins, dtype=np.int64), np.asarray(axes, dtype=np.int64)
-    sums = box_sums(sat, origins + lo[axes], origins + hi[axes] + 1)
-    return sums + _SLACK * (abs(sums) + sat[-1, -1, -1] + 1.0)
+    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks`)."""
+    starts, least, most = cone_blocks(table)
+    origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
+    sums = np.zeros(len(origins))
+    deal(_block_sums, sat, starts, least, most, origins, np.ascontiguousarray(axes, dtype=np.int64), sums)
+    return sums + _SLACK * (sums + sat[-1, -1, -1] + 1.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _block_sums(sat, starts, least, most, origins, axes, out, first, step):
+    """:func:`cone_bounds` of the views first, first + step, ... (:func:`entromap.cores.deal`)."""
+    top = np.array(sat.shape) - 1
+    lo, hi = np.zeros(3, np.int64), np.zeros(3, np.int64)
+    for n in range(first, len(origins), step):
+        for g in range(starts[axes[n]], starts[axes[n] + 1]):
+            for d in range(3):
+                lo[d] = min(max(origins[n, d] + least[g, d], 0), top[d])
+                hi[d] = min(max(origins[n, d] + most[g, d] + 1, lo[d]), top[d])
+            out[n] += (sat[hi[0], hi[1], hi[2]] - sat[lo[0], hi[1], hi[2]] - sat[hi[0], lo[1], hi[2]]
+                       - sat[hi[0], hi[1], lo[2]] + sat[lo[0], lo[1], hi[2]] + sat[lo[0], hi[1], lo[2]]
+                       + sat[hi[0], lo[1], lo[2]] - sat[lo[0], lo[1], lo[2]])
 
 
 def best_first(bounds: np.ndarray, evaluate: Callable[[np.ndarray], np.ndarray], places: int = 1,
