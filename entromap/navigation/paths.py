@@ -1,6 +1,6 @@
-"""Geodesic costs and paths over a traversability grid (scipy's Dijkstra on the grid's moves).
+"""Geodesic costs and paths over a traversability grid (Dijkstra's search on the grid's moves).
 
-One pass of :func:`scipy.sparse.csgraph.dijkstra` from the robot's cell gives
+One pass of Dijkstra's search from the robot's cell (compiled, on the grid itself) gives
 the path length to every cell (8-connected moves, diagonals √2 long, each
 weighed by the mean cost of the two cells it joins); a path is traced back from
 its goal along the predecessors and shortened by line of sight to a few waypoints.
@@ -8,18 +8,15 @@ its goal along the predecessors and shortened by line of sight to a few waypoint
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numba
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from entromap.geometry import as_xy
 from entromap.navigation.traversability import Traversability
 
 _LOS_STEP = 0.25    # line-of-sight samples per cell
-_MOVES = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)])
+_DIAGONAL = np.sqrt(2.0)
 
 
 @dataclass(frozen=True)
@@ -58,9 +55,7 @@ class PathField:
         if not np.isfinite(cost[source]):
             cost = cost.copy()
             cost[source] = 1.0      # a robot standing where it does not fit may still leave
-        frm, to, length, indptr = _moves(grid.shape)
-        graph = csr_matrix((_weights(cost, frm, to, length), to, indptr), shape=(cost.size, cost.size))
-        distance, self._predecessor = dijkstra(graph, indices=source, return_predecessors=True)
+        distance, self._predecessor = _dijkstra(cost.reshape(grid.shape), source)
         self.distance = (distance * grid.cell_m).reshape(grid.shape)
         self._bottleneck = None
 
@@ -114,32 +109,70 @@ class PathField:
         return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
 
 
-@lru_cache(maxsize=8)
-def _moves(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The 8-connected moves within a grid of ``shape``, in compressed-row order: each move's cell
-    and neighbour (flat indices), its length in cells, and the row pointer (one grid shape's
-    moves serve every plan on it; read only)."""
-    i, j = np.indices(shape)
-    ni, nj = i[..., None] + _MOVES[:, 0], j[..., None] + _MOVES[:, 1]
-    inside = (ni >= 0) & (ni < shape[0]) & (nj >= 0) & (nj < shape[1])
-    index = np.int32 if inside.size < 2 ** 31 else np.int64     # scipy's own choice: no conversion per plan
-    frm = np.broadcast_to((i * shape[1] + j)[..., None], inside.shape)[inside].astype(index)
-    to = (ni * shape[1] + nj)[inside].astype(index)
-    length = np.hypot(*_MOVES.T).astype(np.float64)[np.nonzero(inside)[2]]
-    indptr = np.concatenate([[0], np.cumsum(inside.sum(axis=2).ravel())]).astype(index)
-    for a in (frm, to, length, indptr):
-        a.flags.writeable = False
-    return frm, to, length, indptr
-
-
 @numba.njit(cache=True)
-def _weights(cost, frm, to, length):
-    """Each move's cost: half its length in either cell (inf into a wall; compiled: a gather of
-    eight moves a cell)."""
-    out = np.empty(len(frm))
-    for e in range(len(frm)):
-        out[e] = length[e] * 0.5 * (cost[frm[e]] + cost[to[e]])
-    return out
+def _dijkstra(cost, source):
+    """Path lengths (in cells) from flat cell ``source`` to every cell of a grid of per-cell ``cost``,
+    and each cell's predecessor (−9999 for the source and cells with no path): Dijkstra's search on
+    the grid's 8-connected moves, each half its length in either cell, with an indexed binary heap
+    (compiled: no graph is built)."""
+    nx, ny = cost.shape
+    flat = cost.ravel()
+    distance = np.full(nx * ny, np.inf)
+    predecessor = np.full(nx * ny, -9999, dtype=np.int64)
+    where = np.full(nx * ny, -1, dtype=np.int64)      # a cell's place in the heap; -2 once settled
+    heap = np.empty(nx * ny, dtype=np.int64)
+    distance[source], heap[0], where[source], size = 0.0, source, 0, 1
+    while size:
+        u = heap[0]
+        where[u] = -2
+        size -= 1
+        if size:
+            heap[0] = heap[size]
+            where[heap[0]] = 0
+            _sift_down(heap, where, distance, size)
+        d, ui, uj = distance[u], u // ny, u % ny
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                vi, vj = ui + di, uj + dj
+                if (di == 0 and dj == 0) or not (0 <= vi < nx and 0 <= vj < ny):
+                    continue
+                v = vi * ny + vj
+                length = _DIAGONAL if di != 0 and dj != 0 else 1.0
+                nd = d + length * 0.5 * (flat[u] + flat[v])
+                if where[v] != -2 and nd < distance[v]:
+                    distance[v], predecessor[v] = nd, u
+                    if where[v] < 0:
+                        heap[size], where[v] = v, size
+                        size += 1
+                    _sift_up(heap, where, distance, where[v])
+    return distance, predecessor
+
+
+@numba.njit(cache=True, inline="always")
+def _sift_up(heap, where, key, k):
+    v = heap[k]
+    while k > 0 and key[v] < key[heap[(k - 1) // 2]]:
+        heap[k] = heap[(k - 1) // 2]
+        where[heap[k]] = k
+        k = (k - 1) // 2
+    heap[k], where[v] = v, k
+
+
+@numba.njit(cache=True, inline="always")
+def _sift_down(heap, where, key, size):
+    k, v = 0, heap[0]
+    while True:
+        c = 2 * k + 1
+        if c >= size:
+            break
+        if c + 1 < size and key[heap[c + 1]] < key[heap[c]]:
+            c += 1
+        if not key[heap[c]] < key[v]:
+            break
+        heap[k] = heap[c]
+        where[heap[k]] = k
+        k = c
+    heap[k], where[v] = v, k
 
 
 @numba.njit(cache=True)

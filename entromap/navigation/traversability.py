@@ -160,8 +160,7 @@ class Traversability:
         r = int(np.ceil(limit_m / self.cell_m))
         d = np.arange(-r, r + 1, dtype=np.float64)
         near = ~(np.sqrt(d[:, None] ** 2 + d[None, :] ** 2) * self.cell_m > limit_m)
-        blocked = ndimage.binary_dilation(np.pad(self.obstacle, 1, constant_values=True), structure=near)
-        return ~blocked[1:-1, 1:-1]
+        return ~_dilated(np.pad(self.obstacle, 1, constant_values=True), near)[1:-1, 1:-1]
 
     @cached_property
     def coverage(self) -> np.ndarray:
@@ -196,6 +195,22 @@ class Traversability:
         """Local cell indices (N, 2) of points (N, 2), and which of them lie on the grid."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         return _cells(xy, self.cell_m, self.lo[0], self.lo[1], self.shape[0], self.shape[1])
+
+
+def _dilated(mask: np.ndarray, disc: np.ndarray) -> np.ndarray:
+    """``mask`` (X, Y) dilated by the symmetric, convex-by-rows structure ``disc`` (2r + 1, 2r + 1), as
+    :func:`scipy.ndimage.binary_dilation` dilates it: the union of its rows' rectangles, each a maximum
+    along x then along y (two one-dimensional passes a row, not a pass per element of the disc)."""
+    r = disc.shape[0] // 2
+    out = np.zeros(mask.shape, dtype=bool)
+    image = mask.astype(np.uint8)
+    for dx in range(r + 1):
+        high = int(np.flatnonzero(disc[r + dx]).max(initial=-1) - r) if disc[r + dx].any() else -1
+        if high < 0:
+            continue
+        part = ndimage.maximum_filter1d(image, 2 * dx + 1, axis=0, mode="constant", cval=0)
+        out |= ndimage.maximum_filter1d(part, 2 * high + 1, axis=1, mode="constant", cval=0).astype(bool)
+    return out
 
 
 @numba.njit(cache=True)
