@@ -28,6 +28,8 @@ import numpy as np
 from entromap.cores import deal
 
 _TOL = 1e-9
+TABLES = 8
+"""Cone tables kept for reuse (:func:`cone_table`)."""
 
 
 @dataclass(frozen=True)
@@ -101,16 +103,30 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
         Tabulate only these axes (the others get empty lists); all by default.
     """
     n = int(np.floor(r_voxels + _TOL))
-    off, dirs, norm, parent = _cube(n)
     if dz_range is None or with_ancestors:
         dz_range = (-n, n)
     wanted = np.zeros(ring.n, dtype=np.bool_)
     wanted[np.arange(ring.n) if axes is None else np.asarray(axes, dtype=np.int64)] = True
-    vec = [np.ascontiguousarray(x, dtype=np.float64) for x in (ring.base, ring.u, ring.v)]
-    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2], r_voxels * (1 + _TOL), *vec, int(ring.n),
-                                         wanted, np.cos(alpha), bool(with_ancestors),
-                                         int(dz_range[0]), int(dz_range[1]))
-    return ConeTable(starts, _gather(off, members), ppos, flag, bool(with_ancestors))
+    key = (*(tuple(float(c) for c in x) for x in (ring.base, ring.u, ring.v)), float(r_voxels), float(alpha),
+           bool(with_ancestors), int(dz_range[0]), int(dz_range[1]), tuple(np.flatnonzero(wanted).tolist()), ring.n)
+    # a ring of one axis (a teammate's heading) changes with each announcement: not worth keeping
+    return _tabulated(*key) if ring.n > 1 else _tabulated.__wrapped__(*key)
+
+
+@lru_cache(maxsize=TABLES)
+def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, n_axes) -> ConeTable:
+    """:func:`cone_table` of the ring (base, u, v, n_axes) for ``axes`` (a tuple), its arrays read only:
+    a robot's ring, range and gazes change seldom, so its selections share their tables."""
+    off, dirs, norm, parent = _cube(int(np.floor(r_voxels + _TOL)))
+    wanted = np.zeros(n_axes, dtype=np.bool_)
+    wanted[list(axes)] = True
+    vec = [np.array(x, dtype=np.float64) for x in (base, u, v)]
+    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2], r_voxels * (1 + _TOL), *vec, int(n_axes),
+                                         wanted, np.cos(alpha), with_ancestors, dz_lo, dz_hi)
+    table = ConeTable(starts, _gather(off, members), ppos, flag, with_ancestors)
+    for arr in (table.starts, table.offsets, table.parent, table.in_cone):
+        arr.setflags(write=False)
+    return table
 
 
 def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None):
