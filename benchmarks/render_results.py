@@ -101,6 +101,8 @@ def kind(rows: list[dict]) -> str:
         return "compare"
     if "peak_rss_mb" in columns and "wall_per_sim_s" in columns:
         return "scale"
+    if "cpu_ms_median" in columns:
+        return "selection"
     raise ValueError(f"unknown results columns {sorted(columns)}")
 
 
@@ -161,6 +163,17 @@ def scale_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def selection_table(rows: list[dict]) -> str:
+    """``benchmarks/bench_selection.py`` rows: one per world and commit, as measured."""
+    lines = ["| world | robots | commit | selections | wall ms (median / p95) | CPU ms (median / p95) | "
+             "same choices |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['world']} | {r['robots']} | `{r['commit']}` | {r['selections']} | "
+                     f"{float(r['wall_ms_median']):.0f} / {float(r['wall_ms_p95']):.0f} | "
+                     f"{float(r['cpu_ms_median']):.0f} / {float(r['cpu_ms_p95']):.0f} | {r['same_choices'] or '—'} |")
+    return "\n".join(lines)
+
+
 def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     sys.path.insert(0, str(HERE))
     try:
@@ -175,6 +188,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return bench_navigation.table(rows + paired)
     if which == "scale":
         return scale_table(rows + paired)
+    if which == "selection":
+        return selection_table(rows + paired)
     return compare_tables(rows + paired)
 
 
