@@ -1,0 +1,135 @@
+"""Branch and bound over views: what a view can still gain, bounded before its cone is walked.
+
+A view's gain is a cone sum (:func:`~entromap.explore.cones.cone_sums`) of non-negative
+weights over the voxels it sees, which lie within the axis-aligned box that bounds its gaze
+axis's offsets; so the sum of the weights over that box, read in eight look-ups of a summed-volume
+table, bounds it. With λ and η at most 1 (eqs. 29, 31) and ρ and the way's length known before any
+cone is walked, that bounds the view's utility too. :func:`best_first` then evaluates views by
+decreasing bound and stops once no remaining bound reaches the best exact values found: the search
+costs what the views that could still win cost, not what all Γ does, and its choice is the
+exhaustive search's (the same values, so the same argmax, ties to the first).
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numba
+import numpy as np
+
+from entromap.cores import deal
+from entromap.explore.cones import ConeTable
+
+CHUNK = 128
+"""Views evaluated at a time, best bound first, between checks of the bounds."""
+BLOCK = 4
+"""Side, in voxels, of the cubes of offsets a cone is bounded by, a box in each."""
+_SLACK = 1e-9
+"""Relative slack on a box sum, for the rounding of the summed-volume table's differences."""
+
+
+def summed_volume(weights: np.ndarray) -> np.ndarray:
+    """S of shape (X + 1, Y + 1, Z + 1): S[i, j, k] = Σ weights[:i, :j, :k] (float64)."""
+    table = np.zeros(tuple(n + 1 for n in weights.shape))
+    table[1:, 1:, 1:] = np.asarray(weights, dtype=np.float64).cumsum(0).cumsum(1).cumsum(2)
+    return table
+
+
+def box_sums(table: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Σ of the weights of :func:`summed_volume` ``table`` over each box lo <= index < hi ((n, 3), clipped
+    to the volume), by inclusion and exclusion of its eight corners."""
+    top = np.array(table.shape) - 1
+    lo, hi = np.clip(lo, 0, top), np.clip(hi, 0, top)
+    hi = np.maximum(hi, lo)
+    out = np.zeros(len(lo))
+    for corner in range(8):
+        pick = [(corner >> d) & 1 for d in range(3)]
+        at = tuple(np.where(pick[d], hi[:, d], lo[:, d]) for d in range(3))
+        out += (-1) ** (3 - sum(pick)) * table[at]
+    return out
+
+
+def cone_blocks(table: ConeTable, block: int = BLOCK) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The in-cone entries of each gaze axis of ``table`` grouped by the cube of ``block``³ offsets they
+    fall in, and the least box holding each group: ``starts`` (D + 1,) (axis d owns groups
+    ``starts[d]:starts[d + 1]``), and the groups' least and greatest offsets (G, 3). The groups are
+    disjoint, so the sums over their boxes add up to a bound of the cone's sum."""
+    reach = int(np.abs(table.offsets).max(initial=0)) // block + 1
+    return _blocks(table.starts, table.offsets, table.in_cone, block, reach)
+
+
+@numba.njit(cache=True)
+def _blocks(starts, offsets, in_cone, block, reach):
+    side = 2 * reach + 1
+    slot = np.full(side ** 3, -1, np.int64)            # the group of each cube of the axis at hand
+    lo, hi = np.empty((len(offsets), 3), np.int64), np.empty((len(offsets), 3), np.int64)
+    out_starts = np.zeros(len(starts), np.int64)
+    g = 0
+    for d in range(len(starts) - 1):
+        first = g
+        for k in range(starts[d], starts[d + 1]):
+            if not in_cone[k]:
+                continue
+            c = 0
+            for i in range(3):
+                c = c * side + offsets[k, i] // block + reach
+            if slot[c] < first:                         # a cube not met yet on this axis
+                slot[c] = g
+                lo[g], hi[g] = offsets[k], offsets[k]
+                g += 1
+            j = slot[c]
+            for i in range(3):
+                lo[j, i] = min(lo[j, i], offsets[k, i])
+                hi[j, i] = max(hi[j, i], offsets[k, i])
+        out_starts[d + 1] = g
+    return out_starts, lo[:g].copy(), hi[:g].copy()
+
+
+def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes) -> np.ndarray:
+    """Upper bounds of :func:`~entromap.explore.cones.cone_sums` of the weights summed in ``sat``
+    (:func:`summed_volume`) over the views at ``origins`` (n, 3) with gaze ``axes`` (n,), with or
+    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks`)."""
+    starts, least, most = cone_blocks(table)
+    origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
+    sums = np.zeros(len(origins))
+    deal(_block_sums, sat, starts, least, most, origins, np.ascontiguousarray(axes, dtype=np.int64), sums)
+    return sums + _SLACK * (sums + sat[-1, -1, -1] + 1.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _block_sums(sat, starts, least, most, origins, axes, out, first, step):
+    """:func:`cone_bounds` of the views first, first + step, ... (:func:`entromap.cores.deal`)."""
+    top = np.array(sat.shape) - 1
+    lo, hi = np.zeros(3, np.int64), np.zeros(3, np.int64)
+    for n in range(first, len(origins), step):
+        for g in range(starts[axes[n]], starts[axes[n] + 1]):
+            for d in range(3):
+                lo[d] = min(max(origins[n, d] + least[g, d], 0), top[d])
+                hi[d] = min(max(origins[n, d] + most[g, d] + 1, lo[d]), top[d])
+            out[n] += (sat[hi[0], hi[1], hi[2]] - sat[lo[0], hi[1], hi[2]] - sat[hi[0], lo[1], hi[2]]
+                       - sat[hi[0], hi[1], lo[2]] + sat[lo[0], lo[1], hi[2]] + sat[lo[0], hi[1], lo[2]]
+                       + sat[hi[0], lo[1], lo[2]] - sat[lo[0], lo[1], lo[2]])
+
+
+def best_first(bounds: np.ndarray, evaluate: Callable[[np.ndarray], np.ndarray], places: int = 1,
+               chunk: int = CHUNK) -> np.ndarray:
+    """The exact values of the views that may rank among the best ``places``, −inf for the others.
+
+    Views are evaluated (``evaluate(indices) -> values``) ``chunk`` at a time by decreasing
+    ``bounds`` (upper bounds of their values, −inf for views that cannot count), until every
+    remaining bound is below the ``places``-th best value found, or at most 0 with no value
+    above 0 (then nothing positive is left to find). Every view left out is worth less than those
+    found, so the argmax of the result (and its runner-up) is that of all the values.
+    """
+    bounds = np.asarray(bounds, dtype=np.float64)
+    values = np.full(len(bounds), -np.inf)
+    order = np.argsort(-bounds, kind="stable")
+    order = order[np.isfinite(bounds[order])]
+    top = np.full(places, -np.inf)                  # the best `places` values so far, best first
+    for start in range(0, len(order), chunk):
+        head = bounds[order[start]]
+        if head < top[-1] or (head <= 0 and top[0] <= 0):
+            break
+        part = order[start:start + chunk]
+        values[part] = evaluate(part)
+        top = np.sort(np.concatenate([top, values[part]]))[::-1][:places]
+    return values
