@@ -273,10 +273,10 @@ def information_rate_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     return rate_then_gradient(ctx, coordinate=False)
 
 
-def rate_then_gradient(ctx: SelectionContext, coordinate: bool) -> Viewpoint | None:
+def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) -> Viewpoint | None:
     """``information-rate``'s choice (with or without its coordination): the best view per second of
-    the cycle, else eq. (33)."""
-    return (_near_then_anywhere(ctx, scan_gain, coordinate, rate=True)
+    the cycle, else eq. (33); the views' gain is ``view_gain(ctx)`` (:func:`scan_gain` by default)."""
+    return (_near_then_anywhere(ctx, scan_gain if view_gain is None else view_gain, coordinate, rate=True)
             or eq33_choice(ctx, coordinate=coordinate))
 
 
@@ -284,11 +284,13 @@ class ViewGain(NamedTuple):
     """What a view-scoring strategy gains from each voxel of a view (dense arrays over the region):
     ``voxels``, and ``shared``, the bits of mutual information (eq. 9) it has with a teammate's
     view that holds it, for λ (eq. 29); ``unit``, the gain of one unobserved voxel, and the
-    ``name`` of the view's share in its terms."""
+    ``name`` of the view's share in its terms; ``team``, the voxels the teammates will see (dense
+    bool), when λ weighs more than their announced views W_i (eq. 18)."""
     voxels: np.ndarray
     shared: np.ndarray
     unit: float
     name: str
+    team: np.ndarray | None = None
 
 
 def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
@@ -346,7 +348,8 @@ def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weigh
     which, gaze, rho = which[keep], gaze[keep], rho[keep]
     travel = ctx.travel(which, gaze)
     gain = view_gain(ctx)
-    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(ctx.team_visible, gain.shared, 0.0)]),
+    team = ctx.team_visible if gain.team is None else gain.team
+    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(team, gain.shared, 0.0)]),
                                    which, gaze=gaze)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
