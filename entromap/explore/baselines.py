@@ -353,7 +353,7 @@ def score_views(ctx: SelectionContext, view_gain, coordinate: bool = True, weigh
                                    which, gaze=gaze)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
-        eta = ctx.interference(flags, which, gaze=gaze)
+        eta = ctx.interference(flags, which, gaze=gaze) if ctx.params.non_interference else np.ones(len(which))
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)

@@ -97,8 +97,9 @@ class ExploreParams:
     0.9 m for a platform at 0.3 m/s taking 3 s a batch."""
 
     non_interference: bool = True
-    """Ablation switch: False sets η (eq. 31) to 1 in the coordinated selection, keeping λ and
-    the teammates' bodies in ρ, to measure what the interference term costs or gains."""
+    """Ablation switch: False sets η (eq. 31) to 1 in the coordinated selections (eq. 33's and the
+    view-scoring baselines'), keeping λ and the teammates' bodies in ρ, to measure what the
+    interference term costs or gains."""
 
     path: str = "planned"
     """How reachability ρ (eq. 30) and cost ϑ (eq. 32) see the way to a candidate. ``"planned"``
