@@ -8,7 +8,8 @@ worth sharing. :mod:`entromap.explore.registry` names every strategy:
 :mod:`entromap.explore.baselines` holds the strategies from the field the paper's are
 compared with, :mod:`entromap.explore.partition` a team coordinated by a geodesic partition of
 the floor, :mod:`entromap.explore.assignment` one whose robots are assigned distinct regions of
-views on path cost.
+views on path cost, :mod:`entromap.explore.minpos` one whose robots take the views fewest teammates
+reach sooner, :mod:`entromap.explore.routes` λ over what the teammates will see along their ways.
 
 The names below are imported on first use, so that the registry's names (the command line's
 choices) are read without the compiled kernels.
