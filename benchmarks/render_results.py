@@ -93,6 +93,8 @@ def provenance(rows: list[dict], meta: dict) -> dict[str, str]:
 def kind(rows: list[dict]) -> str:
     """Which benchmark wrote the CSV, from its columns."""
     columns = set(rows[0]) if rows else set()
+    if {"ratio_99", "verdict"} <= columns:
+        return "cooperation"
     if "time_to_fraction_s" in columns:
         return "coordination"
     if "time_to_0.99_reachable_s" in columns:
@@ -164,11 +166,14 @@ def scale_table(rows: list[dict]) -> str:
 def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     sys.path.insert(0, str(HERE))
     try:
+        import bench_cooperation
         import bench_coordination
         import bench_navigation
     finally:
         sys.path.remove(str(HERE))
     which = kind(rows)
+    if which == "cooperation":
+        return bench_cooperation.table(rows + paired)
     if which == "coordination":
         return bench_coordination.tables(rows + paired, float(meta.get("fraction", 0.7)))
     if which == "navigation":
