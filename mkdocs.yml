@@ -60,6 +60,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Results:
       - results/index.md
+      - Cooperation where it counts (issue 25): results/cooperation.md
       - Default strategy, three worlds: results/coordination_information_rate.md
       - Default strategy, four robots: results/coordination_lab_4r_rate.md
       - Default strategy without coordination: results/coordination_lab_rate_u.md

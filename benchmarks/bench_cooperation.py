@@ -263,6 +263,44 @@ def table(rows: list[dict]) -> str:
     return "\n".join([legend, "", *lines])
 
 
+def write_sidecar(rows: list[dict], csv_path: Path, command: str) -> None:
+    """``X.meta.json`` beside the CSV: title, command, commit and versions; its notes are kept."""
+    path = csv_path.with_suffix(".meta.json")
+    old = json.loads(path.read_text()) if path.exists() else {}
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+    versions = dict(p.split("=", 1) for r in rows for p in r["versions"].split(";") if p)
+    meta = {"title": "Cooperation where it counts: coordinated methods against their uncoordinated twins",
+            "command": command, "commit": commit.stdout.strip() or None, "versions": versions or None,
+            "notes": old.get("notes", "")}
+    tmp = path.with_suffix(".partial")
+    tmp.write_text(json.dumps(meta, indent=2, ensure_ascii=False) + "\n")
+    tmp.rename(path)
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    """The paired ratios with their intervals, one line per cell and pair, against the ±5 % band."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    shown = [r for r in rows if r["ratio_99"] is not None]
+    fig, ax = plt.subplots(figsize=(7, 0.3 * len(shown) + 1.2))
+    for y, r in enumerate(shown):
+        lo, hi = r["ratio_99_lo"] or r["ratio_99"], r["ratio_99_hi"] or r["ratio_99"]
+        ax.errorbar(r["ratio_99"], y, xerr=[[r["ratio_99"] - lo], [hi - r["ratio_99"]]], fmt="o", color="C0")
+    ax.axvspan(0.95, 1.05, color="0.9")
+    ax.axvline(1.0, color="0.5", lw=0.8)
+    ax.axvline(0.8, color="C3", lw=0.8, ls="--")
+    ax.set_yticks(range(len(shown)), [f"{r['world']} {r['robots']}r {r['deploy']} {r['radio']}: {r['coordinated']}"
+                                      for r in shown], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("time to 99 % reachable free, coordinated / twin (95 % CI); band ±5 %, dashed: 20 % sooner")
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.partial")
+    fig.savefig(tmp, format="png", dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    tmp.rename(path)
+
+
 def _num(v, scale: float = 1.0, digits: int = 1) -> str:
     return "—" if v in ("", None) else f"{float(v) * scale:.{digits}f}"
 
@@ -299,6 +337,8 @@ def main() -> None:
     if not rows:
         raise SystemExit(f"no finished pair of runs under {a.out}")
     write_csv(rows, a.csv)
+    write_sidecar(rows, a.csv, " ".join([".venv/bin/python benchmarks/bench_cooperation.py", *sys.argv[1:]]))
+    plot(rows, a.csv.with_suffix(".png"))
     print(table(rows))
     print(f"\n{len(rows)} rows in {a.csv}")
 
