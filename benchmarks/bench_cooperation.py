@@ -59,6 +59,12 @@ class Cell:
         return f"{self.world}-{self.deploy}-{self.radio}-{self.robots}r"
 
     @property
+    def baseline(self) -> "Cell | None":
+        """The entrance, ideal-radio cell this one's deployment or radio is measured against (None: it is one)."""
+        same = Cell(self.world, self.robots, self.seeds)
+        return None if same == self else same
+
+    @property
     def single(self) -> "Cell":
         """The one-robot cell its shares are taken against."""
         return Cell(self.world, 1, self.seeds, self.deploy, "ideal")
@@ -167,8 +173,10 @@ def _mean(values) -> float | None:
     return sum(v) / len(v) if v else None
 
 
-def analyse(cell: Cell, pair: tuple[str, str], runs: dict, single: dict) -> dict | None:
-    """One CSV row for the cell and pair, over the seeds both methods finished; None when none did."""
+def analyse(cell: Cell, pair: tuple[str, str], runs: dict, single: dict, baseline: dict | None = None) -> dict | None:
+    """One CSV row for the cell and pair, over the seeds both methods finished; None when none did.
+    ``baseline``: the runs of the entrance, ideal-radio cell of the same world and team, which each
+    method's time to 99 % is paired with (``vs_baseline_*``: this cell's over the baseline's)."""
     coord, twin = pair
     seeds = sorted(sd for (s, sd) in runs if s == coord and (twin, sd) in runs)
     if not seeds:
@@ -198,6 +206,11 @@ def analyse(cell: Cell, pair: tuple[str, str], runs: dict, single: dict) -> dict
         row[f"bytes_per_robot_per_min_{side}"] = _mean(_metric(x, "bytes_per_robot_per_min") for x in runs_)
         row[f"delivery_ratio_{side}"] = _mean(_metric(x, "delivery_ratio") for x in runs_)
         row[f"idle_share_max_{side}"] = max((_metric(x, "idle_share") or 0.0 for x in runs_), default=None)
+        method = coord if side == "coordinated" else twin
+        base = [(baseline or {}).get((method, sd)) for sd in seeds]
+        vs = paired_ratio([_metric(x, REACHABLE) for x in runs_], [_metric(x, REACHABLE) for x in base])
+        row[f"vs_baseline_{side}"], row[f"vs_baseline_{side}_lo"], row[f"vs_baseline_{side}_hi"] = vs.ratio, vs.lo, vs.hi
+        row[f"vs_baseline_{side}_n"] = vs.n if baseline is not None else None
     versions = {json.dumps(x["summary"].get("versions", {}), sort_keys=True) for x in a + b}
     row["versions"] = ";".join(f"{k}={v}" for vs in sorted(versions) for k, v in json.loads(vs).items())
     return row
@@ -252,6 +265,19 @@ def table(rows: list[dict]) -> str:
         lines.append(f"| {r['world']} | {r['robots']} | {r['deploy']} | {r['radio']} | {pair} | {r['seeds']} | "
                      f"{t99} | {ratio} | {r['wins']} / {r['losses']} | {r['verdict']} | {half} | {share} | "
                      f"{red} | {rate} | {deliv} | {idle} |")
+    against = [r for r in rows if r["vs_baseline_coordinated_n"] not in ("", None)]
+    if against:
+        lines += ["", "Against the same world and team from the entrance with the ideal radio, paired by seed "
+                  "(time to 99 % of the reachable free volume, this cell's / the baseline's; geometric mean, "
+                  "95 % interval):", "",
+                  "| world | robots | deploy | radio | method | seeds | reached 99 % | ratio to entrance, ideal |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in against:
+            for side, method in (("coordinated", r["coordinated"]), ("twin", r["twin"])):
+                v, lo, hi = (num(r[f"vs_baseline_{side}{k}"]) for k in ("", "_lo", "_hi"))
+                text = "—" if v is None else f"{v:.3f}" + (f" ({lo:.3f}–{hi:.3f})" if lo is not None else "")
+                lines.append(f"| {r['world']} | {r['robots']} | {r['deploy']} | {r['radio']} | {method} | "
+                             f"{r[f'vs_baseline_{side}_n']} | {r[f'reached_99_{side}']} of {r['seeds']} | {text} |")
     legend = ("Each cell \"a / b\" is the coordinated method's, then its twin's (means over the seeds both "
               "finished). Ratio: geometric mean of the per-seed ratios coordinated / twin of the time to 99 % of "
               "the reachable free volume, with the 95 % t-interval of the log ratios; below 1 the coordinated "
@@ -333,7 +359,8 @@ def main() -> None:
     rows = []
     for cell in issue_cells():                 # the CSV holds every cell measured so far
         runs, single = records(a.out / cell.name), records(a.out / cell.single.name)
-        rows += [row for pair in pairs if (row := analyse(cell, pair, runs, single))]
+        baseline = records(a.out / cell.baseline.name) if cell.baseline else None
+        rows += [row for pair in pairs if (row := analyse(cell, pair, runs, single, baseline))]
     if not rows:
         raise SystemExit(f"no finished pair of runs under {a.out}")
     write_csv(rows, a.csv)

@@ -72,3 +72,15 @@ def test_the_csv_renders_as_a_cooperation_page(tmp_path):
     assert render_results.kind(rows) == "cooperation"
     page = render_results.render_page(path)
     assert "| lab | 2 | entrance | ideal | information-rate / information-rate-uncoordinated | 2 | 82.5 / 100.0 |" in page
+
+
+def test_a_radio_or_deployment_cell_is_paired_with_the_entrance_ideal_one():
+    cell = bc.Cell("lab", 4, 2, radio="indoor")
+    assert cell.baseline == bc.Cell("lab", 4, 2) and bc.Cell("lab", 4, 2).baseline is None
+    pair = ("information-rate", "information-rate-uncoordinated")
+    runs = {(s, sd): _record(s, sd, 110.0) for s in pair for sd in range(2)}
+    baseline = {(s, sd): _record(s, sd, 100.0) for s in pair for sd in range(2)}
+    row = bc.analyse(cell, pair, runs, {}, baseline)
+    assert row["vs_baseline_coordinated"] == pytest.approx(1.1) and row["vs_baseline_twin_n"] == 2
+    assert bc.analyse(bc.Cell("lab", 4, 2), pair, runs, {})["vs_baseline_twin_n"] is None
+    assert "| lab | 4 | entrance | indoor | information-rate | 2 | 2 of 2 | 1.100 (1.100–1.100) |" in bc.table([row])
