@@ -66,7 +66,7 @@ def route_visible(ctx: SelectionContext) -> np.ndarray:
     seen = ctx.team_visible.copy()
     if not ctx.teammates:
         return seen
-    grid = ctx.traversability(ctx.obstacles)
+    grid = ctx.planner.traversability(ctx.planner.obstacles)
     for mate in ctx.teammates:
         for position, gaze in route_poses(ctx, mate, grid):
             seen |= sight(ctx, position, gaze, mate.r, mate.alpha)
@@ -80,7 +80,7 @@ def route_poses(ctx: SelectionContext, mate: Teammate, grid) -> list[tuple[np.nd
     puts it, straight where this robot's map holds none; the sensor ahead of the base along the way,
     at the announced height and pitch."""
     goal = ctx.body.base_of(mate.pose.position, mate.pose.yaw)
-    path = ctx.field_from(mate.position, grid).path_to(goal)
+    path = ctx.planner.field_from(mate.position, grid).path_to(goal)
     way = np.stack([mate.position, goal]) if path is None else path.waypoints
     poses = []
     for a, b in zip(way[:-1], way[1:]):

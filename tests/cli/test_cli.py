@@ -207,9 +207,10 @@ def test_choices_are_the_libraries_names_loaded_only_when_needed():
     words = " ".join(CliRunner().invoke(main, ["export", "--help"]).output.split())
     assert f"--color-by [{'|'.join(COLOR_BY)}]" in words
     light = subprocess.run([sys.executable, "-c", "import sys, cli.main; print(sorted(m for m in sys.modules "
-                            "if m.startswith(('entromap', 'labsim.mission', 'pybullet'))))"],
+                            "if m.startswith(('entromap', 'labsim.mission', 'pybullet', 'numpy'))))"],
                            capture_output=True, text=True, check=True)
-    assert light.stdout.strip() == "[]"        # `entromap --help` starts without the libraries
+    # `entromap --help` starts without the libraries: only the package roots that keep NumPy's kernels
+    assert light.stdout.strip() == "['entromap', 'entromap.determinism', 'entromap.lazy']"
 
 
 # -- one-line errors before the mission, and outputs of every mission -------------------------------------

@@ -41,3 +41,13 @@ def walled_room() -> VoxelMap:
         for _ in range(4):
             m.integrate(np.repeat(hits, m.model.rays_per_scan, axis=0), [x - 0.4, y, SENSOR_Z])
     return m
+
+
+def context_through_teammates(m: VoxelMap, pose, r: float, alpha: float, mates, params=None):
+    """A selection context whose planner drives through the teammates' bodies (the survey
+    controller's later rungs), so a test sees the team terms alone."""
+    from entromap.explore import ExploreParams, SelectionContext
+    from entromap.explore.planner import robot_planner
+    params = ExploreParams() if params is None else params
+    planner = robot_planner(m, pose, params, teammates=mates, avoid_teammates=False)
+    return SelectionContext(m, pose, r, alpha, mates, params=params, planner=planner)

@@ -9,7 +9,7 @@ from entromap.explore.baselines import coverage_reduction, frontiers, reachable,
 from entromap.explore.frontier import frontier_targets
 
 from entromap.geometry import pack_keys
-from explore_maps import EPS, SENSOR_Z, corridor_map, explore_columns
+from explore_maps import EPS, SENSOR_Z, context_through_teammates, corridor_map, explore_columns
 
 R, ALPHA = 1.5, 0.5
 BASELINES = ("nearest-frontier", "utility-reduction", "coverage", "coverage-uncoordinated", "information-gain",
@@ -305,8 +305,7 @@ def test_the_interference_ablation_reaches_the_view_scores():
     """``non_interference = False`` sets η to 1 for the view-scoring strategies (as for eq. 33), λ kept."""
     m, me = corridor_map(30), Pose([1.5, 0.6, SENSOR_Z])
     mate = Teammate(Pose([2.2, 0.6, SENSOR_Z], yaw=np.pi / 2), 0.05, 0.5)     # in the way of the frontier's views
-    views = [score_views(rebuilt(SelectionContext(m, me, 1.5, 0.5, [mate], avoid_teammates=False,
-                                                  params=ExploreParams(non_interference=on))), scan_gain)
+    views = [score_views(rebuilt(context_through_teammates(m, me, 1.5, 0.5, [mate], ExploreParams(non_interference=on))), scan_gain)
              for on in (True, False)]
     assert views[0].eta.min() < 0.5 and np.all(views[1].eta == 1.0)
     np.testing.assert_array_equal(views[0].lam, views[1].lam)

@@ -8,7 +8,7 @@ from entromap.explore.baselines import rebuilt, scan_gain, score_views
 from entromap.explore.context import SelectionContext
 from entromap.explore.minpos import least_rank_view, teammate_arrival, view_ranks
 
-from explore_maps import SENSOR_Z
+from explore_maps import SENSOR_Z, context_through_teammates
 
 R, ALPHA = 1.5, 0.5
 ME = Pose([0.5, 0.5, SENSOR_Z])
@@ -22,7 +22,7 @@ def mate_at(xy, stood=None) -> Teammate:
 
 
 def whole(quadrant_map, mates) -> SelectionContext:
-    return rebuilt(SelectionContext(quadrant_map, ME, R, ALPHA, mates, avoid_teammates=False), whole_map=True)
+    return rebuilt(context_through_teammates(quadrant_map, ME, R, ALPHA, mates), whole_map=True)
 
 
 def test_a_teammate_reaches_a_view_after_its_drive_and_acquisition(quadrant_map):

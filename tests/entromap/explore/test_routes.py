@@ -7,7 +7,7 @@ from entromap.explore.baselines import rebuilt
 from entromap.explore.context import SelectionContext
 from entromap.explore.routes import ROUTE_SPACING, route_poses, route_visible
 
-from explore_maps import SENSOR_Z, corridor_map
+from explore_maps import SENSOR_Z, context_through_teammates, corridor_map
 
 R, ALPHA = 1.5, 0.5
 ME = Pose([1.5, 0.6, SENSOR_Z])
@@ -22,12 +22,12 @@ def corridor():
 
 
 def context(m, mates) -> SelectionContext:
-    return rebuilt(SelectionContext(m, ME, R, ALPHA, mates, avoid_teammates=False))
+    return rebuilt(context_through_teammates(m, ME, R, ALPHA, mates))
 
 
 def test_poses_follow_the_way_gazing_along_it(corridor):
     ctx = context(corridor, [DRIVER])
-    poses = route_poses(ctx, DRIVER, ctx.traversability(ctx.obstacles))
+    poses = route_poses(ctx, DRIVER, ctx.planner.traversability(ctx.planner.obstacles))
     positions = np.array([p for p, _ in poses])
     gazes = np.array([g for _, g in poses])
     goal = ctx.body.base_of(DRIVER.pose.position, DRIVER.pose.yaw)
