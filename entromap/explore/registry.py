@@ -96,28 +96,23 @@ def _declare(name: str, module: str, team_aware: bool = True, eq33: bool = False
     _add(name, team_aware, eq33, module=f"entromap.explore.{module}")
 
 
+def _twins(name: str, module: str, eq33: bool = False, twin: str | None = None) -> None:
+    """Coordinated strategy ``name`` and its twin blind to the teammates (``name-uncoordinated`` unless
+    ``twin``), both of ``entromap.explore.<module>``."""
+    _declare(name, module, eq33=eq33)
+    _declare(twin or f"{name}-uncoordinated", module, team_aware=False, eq33=eq33)
+
+
 # Every coordinated strategy S has its twin blind to the teammates, S-uncoordinated (the paper's own
 # pair: coordinated, uncoordinated), so a gain can be credited to coordination.
-_declare("coordinated", "selection", eq33=True)
-_declare("coordinated-drop", "selection", eq33=True)
-_declare("coordinated-occlusion-aware", "selection", eq33=True)
-_declare("uncoordinated", "selection", team_aware=False, eq33=True)
-_declare("coordinated-drop-uncoordinated", "selection", team_aware=False, eq33=True)
-_declare("coordinated-occlusion-aware-uncoordinated", "selection", team_aware=False, eq33=True)
+_twins("coordinated", "selection", eq33=True, twin="uncoordinated")
+_twins("coordinated-drop", "selection", eq33=True)
+_twins("coordinated-occlusion-aware", "selection", eq33=True)
 _declare("nearest-frontier", "baselines", team_aware=False)
-_declare("utility-reduction", "baselines")
-_declare("utility-reduction-uncoordinated", "baselines", team_aware=False)
-_declare("coverage", "baselines")
-_declare("coverage-uncoordinated", "baselines", team_aware=False)
-_declare("information-gain", "baselines")
-_declare("information-gain-uncoordinated", "baselines", team_aware=False)
-_declare("information-rate", "baselines")
-_declare("information-rate-uncoordinated", "baselines", team_aware=False)
-_declare("partitioned", "partition", eq33=True)
-_declare("partitioned-uncoordinated", "partition", team_aware=False, eq33=True)
-_declare("information-rate-assigned", "assignment")
-_declare("information-rate-assigned-uncoordinated", "assignment", team_aware=False)
-_declare("information-rate-minpos", "minpos")
-_declare("information-rate-minpos-uncoordinated", "minpos", team_aware=False)
-_declare("information-rate-paths", "routes")
-_declare("information-rate-paths-uncoordinated", "routes", team_aware=False)
+for _name in ("utility-reduction", "coverage", "information-gain", "information-rate"):
+    _twins(_name, "baselines")
+del _name
+_twins("partitioned", "partition", eq33=True)
+_twins("information-rate-assigned", "assignment")
+_twins("information-rate-minpos", "minpos")
+_twins("information-rate-paths", "routes")
