@@ -85,6 +85,7 @@ nav:
       - Team assignment, offices: results/assignment_offices.md
       - Scale, area and team size: results/scale.md
       - Scale, six robots on a 50 x 30 m floor: results/scale_600s.md
+      - Selection time per world, before and after: results/selection.md
       - Command-line start-up: results/cli.md
       - Progress ETA: results/eta.md
   - API reference:
