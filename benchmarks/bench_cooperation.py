@@ -17,10 +17,11 @@ ratio, and the largest share of a mission a robot was idle (summary.json's ``idl
 
 Usage: ``.venv/bin/python benchmarks/bench_cooperation.py [--cells 'lab-*,tworooms-entrance-ideal-2r']
 [--pairs information-rate,coordinated:uncoordinated] [--seeds 20] [--seed-step 5] [--workers 2]
-[--out runs/cooperation] [--csv benchmarks/results/cooperation.csv] [--no-run] [--list]``. ``--cells``
+[--out runs/cooperation] [--csv benchmarks/results/cooperation.csv] [--no-run] [--no-single] [--list]``. ``--cells``
 takes cell names or shell patterns (``--list`` prints them); a pair is ``S`` (S against its twin)
 or ``S:T``; ``--seeds`` caps every cell's seed count. ``--no-run`` only reads the folders and
-writes the CSV. The stored sweep is rendered by ``render_results.py`` into docs/results/cooperation.md.
+writes the CSV; ``--no-single`` skips the one-robot runs (long in the
+large worlds), whose shares are then left blank. The stored sweep is rendered by ``render_results.py`` into docs/results/cooperation.md.
 """
 from __future__ import annotations
 
@@ -341,6 +342,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "cooperation")
     ap.add_argument("--csv", type=Path, default=HERE / "results" / "cooperation.csv")
     ap.add_argument("--no-run", action="store_true", help="only read the folders and write the CSV")
+    ap.add_argument("--no-single", action="store_true",
+                    help="skip the one-robot runs (the shares of one robot's time are then left out)")
     ap.add_argument("--list", action="store_true", help="print the cells and exit")
     a = ap.parse_args()
     if a.seeds is not None and a.seeds < 1 or a.seed_step < 1 or a.workers < 1:
@@ -355,7 +358,8 @@ def main() -> None:
     if not a.no_run:
         for cell in cells:
             seeds = min(cell.seeds, a.seeds or cell.seeds)
-            run_cells([(cell, strategies), (cell.single, twins)], seeds, a.out, a.workers, a.seed_step)
+            jobs = [(cell, strategies)] + ([] if a.no_single else [(cell.single, twins)])
+            run_cells(jobs, seeds, a.out, a.workers, a.seed_step)
     rows = []
     for cell in issue_cells():                 # the CSV holds every cell measured so far
         runs, single = records(a.out / cell.name), records(a.out / cell.single.name)
