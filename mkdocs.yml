@@ -86,6 +86,7 @@ nav:
       - Scale, area and team size: results/scale.md
       - Scale, six robots on a 50 x 30 m floor: results/scale_600s.md
       - Selection time per world, before and after: results/selection.md
+      - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Command-line start-up: results/cli.md
       - Progress ETA: results/eta.md
   - API reference:

@@ -31,10 +31,11 @@ from labsim.mission.preflight import check_mission
 
 PER_RUN = ("strategy", "robots", "seed")
 """The settings a sweep varies; every other one is the folder's."""
-RUN_WALL_S = {"raycast": 20.0, "stereo": 90.0}
+RUN_WALL_S = {"raycast": 5.0, "stereo": 15.0}
 """A run's typical wall time by sensor, s, for the estimate before a sweep whose folder holds no
-finished runs yet: lab ray-cast runs took 15-23 s each, two at a time on two cores
-(benchmarks/results/compare_lab_*.csv); a stereo run renders and matches images, several times that."""
+finished runs yet: 100 lab ray-cast runs to 0.5 H0 took 3.8-6.2 s each, two at a time on two cores
+(benchmarks/results/sweep_lab_100.csv); the default stereo mission about 13 s alone. Larger worlds
+and teams take longer; the bar's ETA then follows the actual pace."""
 
 
 def default_grid(full: bool = False) -> Grid:
