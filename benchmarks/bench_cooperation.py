@@ -320,7 +320,7 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_yticks(range(len(shown)), [f"{r['world']} {r['robots']}r {r['deploy']} {r['radio']}: {r['coordinated']}"
                                       for r in shown], fontsize=7)
     ax.invert_yaxis()
-    ax.set_xlabel("time to 99 % reachable free, coordinated / twin (95 % CI); band ±5 %, dashed: 20 % sooner")
+    ax.set_xlabel("time to 99 % of the reachable free volume, coordinated / twin (95 % CI)\ngrey: ±5 %; dashed: 20 % sooner")
     fig.tight_layout()
     tmp = path.with_name(f".{path.name}.partial")
     fig.savefig(tmp, format="png", dpi=100, metadata={"Software": None})
