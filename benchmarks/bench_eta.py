@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -97,7 +98,8 @@ def main() -> None:
             "versions": package_versions(),
             "notes": (f"The default mission (lab, 2 robots, stereo, seed 0): {s['stop_reason']} at "
                       f"{s['mission_time_s']:.0f} s simulated, {samples[-1][0] - samples[0][0]:.0f} s of wall "
-                      f"time from its first cycle's end, on a machine shared with other jobs. "
+                      f"time from its first cycle's end (load average {os.getloadavg()[0]:.1f} on "
+                      f"{os.cpu_count()} CPUs). "
                       "`eta_s` is the bar's (`cli.progress.eta_s`, a decline curve); the two paces are "
                       "the linear estimates it replaced.")}
     (RESULTS / "eta.meta.json").write_text(json.dumps(meta, indent=2) + "\n")
