@@ -87,6 +87,7 @@ nav:
       - Scale, six robots on a 50 x 30 m floor: results/scale_600s.md
       - Selection time per world, before and after: results/selection.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
+      - Sixteen robots on floor: results/floor_16r.md
       - Command-line start-up: results/cli.md
       - Progress ETA: results/eta.md
   - API reference:
