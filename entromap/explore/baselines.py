@@ -358,7 +358,7 @@ def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: b
                                    which, gaze=gaze)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
-        eta = ctx.interference(flags, which, gaze=gaze) if ctx.params.non_interference else np.ones(len(which))
+        eta = ctx.interference(flags, which, gaze=gaze)
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)

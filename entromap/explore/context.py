@@ -243,9 +243,10 @@ class SelectionContext(Frozen):
 
     @timed
     def interference(self, flags, which=None, gaze=None) -> np.ndarray:
-        """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view); ``gaze`` as there."""
+        """η(l), eq. (31), from the flags of :meth:`cone_sums` (teammates in view); ``gaze`` as there. Ones
+        when η is not a team term or is switched off (``params.non_interference``, the ablation)."""
         which = self._which(which)
-        if "eta" not in self.team_terms:
+        if "eta" not in self.team_terms or not self.params.non_interference:
             return np.ones(len(which))
         mates = np.array([t.centre_of_mass(self.floor) for t in self.teammates]).reshape(-1, 3)
         centres = body_centre(self.candidates.centres[which], self.floor)

@@ -198,7 +198,7 @@ def eq33_choice(ctx: SelectionContext, coordinate: bool, weights: np.ndarray | N
             break
         sums, flags, _ = ctx.cone_sums(weights, cand[chunk])
         lam = non_redundancy(sums[:, 0], ctx.params.xi_bits)
-        eta = ctx.interference(flags, cand[chunk]) if ctx.params.non_interference else np.ones(len(chunk))
+        eta = ctx.interference(flags, cand[chunk])
         u = utility(grad[cand[chunk]], lam, rho[chunk], eta, cost[cand[chunk]], kappa)
         top = np.argsort(-u, kind="stable")[:places]
         best = sorted(best + [(u[j], chunk[j], lam[j], eta[j]) for j in top], key=lambda b: -b[0])[:places]

@@ -205,7 +205,7 @@ def _dilated(mask: np.ndarray, disc: np.ndarray) -> np.ndarray:
     out = np.zeros(mask.shape, dtype=bool)
     image = mask.astype(np.uint8)
     for dx in range(r + 1):
-        high = int(np.flatnonzero(disc[r + dx]).max(initial=-1) - r) if disc[r + dx].any() else -1
+        high = int(np.flatnonzero(disc[r + dx]).max(initial=r - 1)) - r     # -1: the row is empty
         if high < 0:
             continue
         part = ndimage.maximum_filter1d(image, 2 * dx + 1, axis=0, mode="constant", cval=0)

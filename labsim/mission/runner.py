@@ -261,7 +261,7 @@ class MissionRunner:
             if self._fails(run, i, now):
                 continue
             t_seen, duration = self._cycle(run, i, now)
-            reason = self._account(run, t_seen) or ("all_done" if self.config.stop_when_done and _all_done(run, now) else None)
+            reason = self._account(run, t_seen) or ("all_done" if cfg.stop_when_done and _all_done(run, now) else None)
             if reason:
                 self.master.stop(reason)
             else:
