@@ -27,7 +27,8 @@ class ClearanceMap:
     resolution_m : float
         Raster cell edge. Distances are exact to about half a cell; a solid
         thinner than a cell may fall between cell centres and be missed (the
-        robot's final PyBullet contact check catches those).
+        robot's final PyBullet contact check catches those). Clearances beyond
+        :data:`MAX_CLEARANCE_M` read as that.
     """
 
     def __init__(self, solids, bounds, z_range, resolution_m: float = 0.01):
@@ -79,19 +80,28 @@ class ClearanceMap:
         return out
 
 
-ROWS_AT_ONCE = 256
-"""Raster rows whose distances are computed at once from the feature transform."""
+MAX_CLEARANCE_M = 2.0
+"""Clearances are exact up to this distance and read this beyond it, m: what drives by the clearance
+needs it near obstacles only, and the cap lets the raster's distances be computed a band at a time."""
+
+ROWS_AT_ONCE = 1024
+"""Raster rows whose distances are computed at once, from the feature transform of these rows and of
+the rows within :data:`MAX_CLEARANCE_M` on either side."""
 
 
-def _distance_to_blocked(blocked: np.ndarray, res: float) -> np.ndarray:
-    """``scipy.ndimage.distance_transform_edt(~blocked, sampling=res)``, the same arithmetic, from the
-    feature transform a band of rows at a time: scipy's own holds five raster-sized arrays at once."""
-    ft = ndimage.distance_transform_edt(~blocked, sampling=res, return_distances=False, return_indices=True)
+def _distance_to_blocked(blocked: np.ndarray, res: float, cap_m: float = MAX_CLEARANCE_M) -> np.ndarray:
+    """``min(scipy.ndimage.distance_transform_edt(~blocked, sampling=res), cap_m)``, the same arithmetic,
+    a band of rows at a time: the nearest blocked cell within ``cap_m`` of a row lies within the band
+    widened by ``cap_m``, so the memory is that of a band, not of five raster-sized arrays."""
     out = np.empty(blocked.shape)
+    halo = int(math.ceil(cap_m / res)) + 1
     cols = np.arange(blocked.shape[1])
     for r0 in range(0, blocked.shape[0], ROWS_AT_ONCE):
         r1 = min(blocked.shape[0], r0 + ROWS_AT_ONCE)
-        dx = (ft[0, r0:r1] - np.arange(r0, r1, dtype=ft.dtype)[:, None]).astype(np.float64) * res
-        dy = (ft[1, r0:r1] - cols.astype(ft.dtype)[None, :]).astype(np.float64) * res
-        out[r0:r1] = np.sqrt(dx * dx + dy * dy)
+        a0, a1 = max(0, r0 - halo), min(blocked.shape[0], r1 + halo)
+        ft = ndimage.distance_transform_edt(~blocked[a0:a1], sampling=res, return_distances=False,
+                                            return_indices=True)[:, r0 - a0:r1 - a0]
+        dx = (ft[0] - np.arange(r0 - a0, r1 - a0, dtype=ft.dtype)[:, None]).astype(np.float64) * res
+        dy = (ft[1] - cols.astype(ft.dtype)[None, :]).astype(np.float64) * res
+        np.minimum(np.sqrt(dx * dx + dy * dy), cap_m, out=out[r0:r1])
     return out

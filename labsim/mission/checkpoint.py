@@ -3,8 +3,8 @@
 The file is a native map file of the team map (``entromap info`` and ``export`` read it as it is),
 with more members beside it: each robot's own map (``robot<i>_``) and the map collector's per-robot
 maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
-flight on the bus and those held for a link that is down (``bus``), when each robot last scanned
-each voxel (``redundancy_last``), and everything else as JSON (``state``): the configuration, the
+flight on the bus and those held for a link that is down (``bus``), when each voxel scanned so far was
+last scanned, by whom and by anyone else (``redundancy_*``), and everything else as JSON (``state``): the configuration, the
 event queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
 teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows,
 the bus counters, queue and held messages, the odometry fallback, the fractions reached, the
@@ -31,11 +31,12 @@ from entromap.navigation import Obstacle
 from entromap.pose import Pose
 from entromap.validate import integer, is_real, non_negative, number
 from labsim.mission.config import config_from_dict
+from labsim.mission.redundancy import FIELDS as REDUNDANCY_FIELDS
 from labsim.trajectory import Trajectory
 
 CHECKPOINT = "checkpoint.npz"
 FORMAT = "entromap-mission-checkpoint"
-VERSION = 2
+VERSION = 3
 MAX_STATE_BYTES = 1 << 30
 """Largest JSON state or bus queue a checkpoint may declare (a damaged file is refused unread)."""
 STREAMS = ("simulation", "sensor", "localization", "bus")
@@ -79,7 +80,8 @@ def save_checkpoint(path, run, config, events, next_checkpoint_s: float, wall_s:
     }
     arrays = {**map_arrays(run.team.map),
               "state": np.frombuffer(json.dumps(state).encode(), dtype=np.uint8),
-              "bus": np.frombuffer(blob, dtype=np.uint8), "redundancy_last": run.team.redundancy.last}
+              "bus": np.frombuffer(blob, dtype=np.uint8),
+              **{f"redundancy_{k}": v for k, v in run.team.redundancy.arrays().items()}}
     for i, (agent, own) in enumerate(zip(run.agents, run.own)):
         arrays.update(map_arrays(agent.map, f"robot{i}_"))
         arrays.update(map_arrays(own.map, f"own{i}_"))
@@ -187,11 +189,8 @@ def _restore(run, state, path, new_map, snapshot_type) -> list:
     run.reachable_part.reached_at = state.get("reachable_part_at")
     run.selections = state.get("selections")
     run.coordination = [int(n) for n in state["coordination"]]
-    last = np.load(io.BytesIO(_member(path, "redundancy_last")), allow_pickle=False)
-    want = run.team.redundancy.last.shape
-    if last.shape != want:
-        raise ValueError(f"its redundancy record has shape {last.shape}, the mission's {want}")
-    run.team.redundancy.last, run.team.redundancy.bits = last, float(state["redundant_bits"])
+    run.team.redundancy.restore({k: np.load(io.BytesIO(_member(path, f"redundancy_{k}")), allow_pickle=False)
+                                 for k in REDUNDANCY_FIELDS}, state["redundant_bits"])
     if run.selections is not None and not all(isinstance(r, list) and len(r) == len(SELECTION_COLUMNS)
                                               for r in run.selections):
         raise ValueError(f"its selections are not rows of {len(SELECTION_COLUMNS)} columns")

@@ -30,3 +30,17 @@ def test_a_taller_robot_meets_the_shelf():
 def test_bad_band_or_resolution_is_refused(z_range, resolution):
     with pytest.raises(ValueError, match="ClearanceMap needs"):
         ClearanceMap([CRATE], BOUNDS, z_range, resolution)
+
+
+def test_a_raster_of_many_bands_has_the_whole_rasters_distances_up_to_the_cap():
+    from scipy import ndimage
+
+    from labsim.clearance import MAX_CLEARANCE_M, ROWS_AT_ONCE, _distance_to_blocked
+    rng = np.random.default_rng(0)
+    blocked = rng.random((3 * ROWS_AT_ONCE + 17, 60)) < 0.002
+    blocked[:, [0, -1]] = True
+    blocked[ROWS_AT_ONCE - 400:ROWS_AT_ONCE + 400] = False      # open floor across a band's edge
+    whole = ndimage.distance_transform_edt(~blocked, sampling=0.01)
+    banded = _distance_to_blocked(blocked, 0.01)
+    assert whole.max() > MAX_CLEARANCE_M
+    np.testing.assert_allclose(banded, np.minimum(whole, MAX_CLEARANCE_M), rtol=0, atol=1e-12)

@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from entromap.geometry import pack_keys
 from entromap.map import VoxelMap
 from labsim.mission.host import MapCollector
 from labsim.mission.redundancy import RedundancyTracker
@@ -53,3 +54,26 @@ def test_only_the_shared_voxels_count():
     before = team.redundancy.bits
     team.integrate(points, origin, [])                           # no robot named: not tracked
     assert team.redundancy.bits == before
+
+
+def test_the_sparse_record_counts_as_every_scan_remembered():
+    """Random scans by three robots against a record of every (time, robot) per voxel."""
+    m = VoxelMap(0.1, 128, BOUNDS)
+    tracker, history, expected = RedundancyTracker(m.grid, robots=3), {}, 0.0
+    rng = np.random.default_rng(3)
+    all_keys = np.unique(pack_keys(m.grid.index(rng.uniform((0, 0, 0), (3, 2, 0.7), (400, 3)))))
+    for t in np.sort(rng.uniform(0, 300, 60)):
+        keys = np.unique(rng.choice(all_keys, 50))
+        removed, robot = rng.uniform(0, 2, len(keys)), int(rng.integers(3))
+        for k, bits in zip(keys, removed):
+            if any(r != robot and s >= t - 60.0 for s, r in history.get(k, [])):
+                expected += bits
+            history.setdefault(k, []).append((t, robot))
+        tracker.add(keys, removed, robot, t)
+    assert expected > 0 and tracker.bits == pytest.approx(expected, rel=1e-12)
+    assert len(tracker.keys) == len(history) and np.all(np.diff(tracker.keys) > 0)
+    other = RedundancyTracker(m.grid, robots=3)
+    other.restore(tracker.arrays(), tracker.bits)
+    assert other.bits == tracker.bits and np.array_equal(other.keys, tracker.keys)
+    with pytest.raises(ValueError, match="robots outside 0-1"):
+        RedundancyTracker(m.grid, robots=2).restore(tracker.arrays(), 0.0)
