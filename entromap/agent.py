@@ -30,7 +30,7 @@ from entromap.explore.planner import robot_planner
 from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import cut_at_swept_bodies, distance_to_segment, pack_keys
+from entromap.geometry import cut_at_swept_bodies, distance_to_segment
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.messages import Message, ViewpointAnnouncement
@@ -230,7 +230,7 @@ class SurveyController:
         voxel at its second miss."""
         if len(self._aimed_at) == 0:
             return
-        missed = self._aimed_at[~np.isin(self._aimed_at, pack_keys(self.map.observed_indices()))]
+        missed = self._aimed_at[~np.isin(self._aimed_at, self.map.observed_keys())]
         for key in missed.tolist():
             self._tries[key] = self._tries.get(key, 0) + 1
             if self._tries[key] >= FALLBACK_TRIES:

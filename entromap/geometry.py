@@ -180,14 +180,24 @@ def pack_keys(index) -> np.ndarray:
     return pack_key(idx[:, 0], idx[:, 1], idx[:, 2])
 
 
+def unpack_key(key):
+    """The voxel ``(ix, iy, iz)`` of a key (:func:`pack_key`): plain arithmetic, as that is."""
+    return (((key >> (2 * KEY_BITS)) & KEY_MASK) - KEY_OFFSET, ((key >> KEY_BITS) & KEY_MASK) - KEY_OFFSET,
+            (key & KEY_MASK) - KEY_OFFSET)
+
+
 def unpack_keys(keys) -> np.ndarray:
     """Inverse of :func:`pack_keys`."""
     keys = np.asarray(keys, dtype=np.int64)
     out = np.empty((len(keys), 3), dtype=np.int64)
-    out[:, 0] = (keys >> (2 * KEY_BITS)) & KEY_MASK
-    out[:, 1] = (keys >> KEY_BITS) & KEY_MASK
-    out[:, 2] = keys & KEY_MASK
-    return out - KEY_OFFSET
+    out[:, 0], out[:, 1], out[:, 2] = unpack_key(keys)
+    return out
+
+
+def x_slab(keys, x0: int, x1: int) -> slice:
+    """The entries of sorted ``keys`` whose voxels have x index in [x0, x1): keys are x-major, so a slice."""
+    lo, hi = ((int(x) + KEY_OFFSET) << (2 * KEY_BITS) for x in (x0, x1))
+    return slice(int(np.searchsorted(keys, lo)), int(np.searchsorted(keys, hi)))
 
 
 def _as_bounds(bounds) -> np.ndarray:

@@ -10,8 +10,8 @@ from numpy.typing import ArrayLike
 
 from entromap.cores import deal
 from entromap.entropy import map_entropy
-from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_keys
-from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray
+from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_keys, x_slab
+from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
 from entromap.sensor_model import SensorModel
 from entromap.validate import integer, number, positive
 
@@ -139,10 +139,10 @@ class VoxelMap:
         """Counts over the whole bounds in C order, for direct look-up; empty when too large or unbounded."""
         if self.grid.bounds is None or self.grid.n_voxels > DENSE_LOOKUP_LIMIT:
             return np.zeros((0, 2), dtype=np.uint8)
-        dense = np.zeros((self.grid.n_voxels, 2), dtype=np.uint8)
-        rel = self.observed_indices() - self.grid.lo_index
-        dense[np.ravel_multi_index(rel.T, self.grid.shape)] = self._counts
-        return dense
+        dense = np.zeros((*self.grid.shape, 2), dtype=np.uint8)
+        for c in range(2):
+            _scatter_box(self._keys, self.grid.lo_index, self._counts[:, c], dense[..., c])
+        return dense.reshape(self.grid.n_voxels, 2)
 
     # -- queries ------------------------------------------------------------------
     def _lookup_counts(self, keys):
@@ -181,6 +181,12 @@ class VoxelMap:
         """E[C] of each stored voxel, in key order."""
         return self.model.tables(self.bins)[1][self._counts[:, 0], self._counts[:, 1]]
 
+    def observed_keys(self) -> np.ndarray:
+        """Packed keys (K,) of the stored voxels, sorted (read-only view)."""
+        keys = self._keys.view()
+        keys.flags.writeable = False
+        return keys
+
     def observed_counts(self) -> np.ndarray:
         """Counts (K, 2) ``(n_hit, n_free)`` of each stored voxel, in key order (read-only view)."""
         counts = self._counts.view()
@@ -188,14 +194,15 @@ class VoxelMap:
         return counts
 
     def observed_indices(self) -> np.ndarray:
-        """Integer indices (K, 3) of the stored voxels, in key order (read-only)."""
-        # Kept while the key array is the same object: every update makes a new one.
-        cached = getattr(self, "_indices", None)
-        if cached is None or cached[0] is not self._keys:
-            indices = unpack_keys(self._keys)
-            indices.flags.writeable = False
-            self._indices = cached = (self._keys, indices)
-        return cached[1]
+        """Integer indices (K, 3) of the stored voxels, in key order. Not kept: 24 bytes a voxel, where
+        the map holds 10; the kernels that pass over the stored voxels read their keys."""
+        return unpack_keys(self._keys)
+
+    def count_within(self, mask: np.ndarray, lo: ArrayLike) -> int:
+        """How many stored voxels the bool ``mask`` (a box from voxel index ``lo``) holds."""
+        lo = np.asarray(lo, dtype=np.int64)
+        part = x_slab(self._keys, lo[0], lo[0] + mask.shape[0])
+        return int(_count_box(self._keys[part], lo, np.ascontiguousarray(mask, dtype=np.bool_)))
 
     def entropy(self) -> float:
         """H(C | M_k), eq. (11), in bits: every voxel of the bounds, or the observed ones when unbounded."""
@@ -220,7 +227,8 @@ class VoxelMap:
         if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
             raise ValueError(f"dense region needs lo < hi index 3-vectors, got {lo} and {hi}")
         out = np.full(tuple(hi - lo), fill, dtype=dtype)
-        _scatter_box(self.observed_indices(), lo, np.asarray(values, dtype=dtype), out)
+        part = x_slab(self._keys, lo[0], hi[0])
+        _scatter_box(self._keys[part], lo, np.asarray(values, dtype=dtype)[part], out)
         return out
 
     def dense_entropy(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
@@ -325,13 +333,27 @@ class VoxelMap:
 
 
 @numba.njit(cache=True, nogil=True)
-def _scatter_box(indices, lo, values, out):
-    """out[l − lo] = values[n] for every voxel index l = indices[n] inside the box ``out`` covers from lo."""
+def _scatter_box(keys, lo, values, out):
+    """out[l − lo] = values[n] for every voxel l of keys[n] inside the box ``out`` covers from lo."""
     nx, ny, nz = out.shape
-    for n in range(indices.shape[0]):
-        i, j, k = indices[n, 0] - lo[0], indices[n, 1] - lo[1], indices[n, 2] - lo[2]
+    for n in range(keys.shape[0]):
+        x, y, z = voxel_of(keys[n])
+        i, j, k = x - lo[0], y - lo[1], z - lo[2]
         if 0 <= i < nx and 0 <= j < ny and 0 <= k < nz:
             out[i, j, k] = values[n]
+
+
+@numba.njit(cache=True, nogil=True)
+def _count_box(keys, lo, mask):
+    """How many voxels of ``keys`` lie where ``mask`` (a box from lo) holds."""
+    nx, ny, nz = mask.shape
+    total = 0
+    for n in range(keys.shape[0]):
+        x, y, z = voxel_of(keys[n])
+        i, j, k = x - lo[0], y - lo[1], z - lo[2]
+        if 0 <= i < nx and 0 <= j < ny and 0 <= k < nz and mask[i, j, k]:
+            total += 1
+    return total
 
 
 @numba.njit(cache=True, nogil=True)

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from entromap.geometry import VoxelGrid, pack_key
+from entromap.geometry import VoxelGrid, pack_key, unpack_key
 
 _EMPTY = -1
 _TIE = 1e-9   # relative tolerance (in voxels) under which boundary crossings count as simultaneous
@@ -25,6 +25,8 @@ _TIE = 1e-9   # relative tolerance (in voxels) under which boundary crossings co
 
 key_of = numba.njit(cache=True, inline="always")(pack_key)
 """:func:`entromap.geometry.pack_key` compiled, for kernels that look voxels up by key."""
+voxel_of = numba.njit(cache=True, inline="always")(unpack_key)
+""":func:`entromap.geometry.unpack_key` compiled, for kernels that read the stored keys."""
 
 
 class RayArgs(NamedTuple):

@@ -324,6 +324,10 @@ class ViewScores(NamedTuple):
     gain: ViewGain
 
 
+FAN_VIEWS = 1 << 16
+"""Views of a fan whose reachability is found at once: a whole-map fan's transients stay this size."""
+
+
 class ViewFan(NamedTuple):
     """The reachable views of a fan of gazes (:func:`view_fan`), before their cones are walked:
     candidate ``which`` gazing along ``gaze``, its ρ and the length of the way there (``travel``, m)."""
@@ -340,12 +344,16 @@ def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
     fresh = np.arange(len(ctx.candidates.index))
     if weighed is not None:
         fresh = fresh[~np.isin(pack_keys(ctx.candidates.index), pack_keys(weighed))]
-    which, gaze = np.repeat(fresh, len(fan)), np.tile(fan, (len(fresh), 1))
-    keep, rho = reachable(ctx, which, gaze)
-    if not keep.any():
+    parts, step = [], max(1, FAN_VIEWS // len(fan))
+    for start in range(0, len(fresh), step):            # a part at a time: a fan may span all of Γ
+        which = np.repeat(fresh[start:start + step], len(fan))
+        gaze = np.tile(fan, (len(which) // len(fan), 1))
+        keep, rho = reachable(ctx, which, gaze)
+        which, gaze, rho = which[keep], gaze[keep], rho[keep]
+        parts.append(ViewFan(which, gaze, rho, ctx.travel(which, gaze)))
+    if not any(len(p.which) for p in parts):
         return None
-    which, gaze, rho = which[keep], gaze[keep], rho[keep]
-    return ViewFan(which, gaze, rho, ctx.travel(which, gaze))
+    return ViewFan(*(np.concatenate(column) for column in zip(*parts)))
 
 
 def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: bool = True, part=None) -> ViewScores:

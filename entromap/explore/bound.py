@@ -29,8 +29,11 @@ _SLACK = 1e-9
 
 def summed_volume(weights: np.ndarray) -> np.ndarray:
     """S of shape (X + 1, Y + 1, Z + 1): S[i, j, k] = Σ weights[:i, :j, :k] (float64)."""
-    table = np.zeros(tuple(n + 1 for n in weights.shape))
-    table[1:, 1:, 1:] = np.asarray(weights, dtype=np.float64).cumsum(0).cumsum(1).cumsum(2)
+    table = np.zeros(tuple(n + 1 for n in np.shape(weights)))
+    inner = table[1:, 1:, 1:]
+    inner[...] = weights
+    for axis in range(3):                    # in place: a whole map's table holds no copies of itself
+        np.cumsum(inner, axis=axis, out=inner)
     return table
 
 

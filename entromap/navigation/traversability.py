@@ -28,7 +28,8 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.body import RobotBody
-from entromap.geometry import as_xy
+from entromap.geometry import as_xy, x_slab
+from entromap.raytrace import voxel_of
 from entromap.sensor_model import PRIOR_COVERAGE, believed_covered
 from entromap.validate import integer, one_of
 
@@ -243,25 +244,28 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
     shape = tuple(int(n) for n in hi - lo)
     table = m.model.tables(m.bins)[1]
     cell_i, cell_j = (np.arange(n * merge) // merge for n in shape)     # a voxel column's cell, looked up
-    largest, any_covered, seen = _columns(m.observed_indices(), m.observed_counts(), table, m.model.obstacle_coverage,
-                                          lo[0] * merge, lo[1] * merge, k0, k1, cell_i, cell_j, min_returns)
+    part = x_slab(m.observed_keys(), lo[0] * merge, (lo[0] + shape[0]) * merge)
+    largest, any_covered, seen = _columns(m.observed_keys()[part], m.observed_counts()[part], table,
+                                          m.model.obstacle_coverage, lo[0] * merge, lo[1] * merge, k0, k1,
+                                          cell_i, cell_j, min_returns)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, PRIOR_COVERAGE), largest)
     return with_prior, any_covered, seen > 0
 
 
 @numba.njit(cache=True)
-def _columns(idx, counts, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, cell_i, cell_j, min_returns):
-    """One pass over the stored voxels (voxel columns from ``(lo0, lo1)``, in cells ``cell_i``,
+def _columns(keys, counts, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, cell_i, cell_j, min_returns):
+    """One pass over the stored voxels ``keys`` (voxel columns from ``(lo0, lo1)``, in cells ``cell_i``,
     ``cell_j``): per cell, the band's largest E[C], whether one is believed covered (with
     ``min_returns`` returns), and how many are observed (E[C] from the model's table, as
     VoxelMap.observed_coverage)."""
     largest = np.zeros((cell_i[-1] + 1, cell_j[-1] + 1))
     any_covered = np.zeros(largest.shape, dtype=np.bool_)
     seen = np.zeros(largest.shape, dtype=np.int64)
-    for v in range(idx.shape[0]):
-        if idx[v, 2] < k0 or idx[v, 2] > k1:
+    for v in range(keys.shape[0]):
+        x, y, z = voxel_of(keys[v])
+        if z < k0 or z > k1:
             continue
-        a, b = idx[v, 0] - lo0, idx[v, 1] - lo1
+        a, b = x - lo0, y - lo1
         if 0 <= a < len(cell_i) and 0 <= b < len(cell_j):
             i, j = cell_i[a], cell_j[b]
             c = coverage_table[counts[v, 0], counts[v, 1]]

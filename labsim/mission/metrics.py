@@ -138,9 +138,7 @@ class FreeVolumeTracker:
     def share(self, m) -> float:
         """Share of the voxels the map ``m`` has observed (a look-up per observed voxel, not a pass
         over the bounds: it runs after every cycle)."""
-        rel = m.observed_indices() - self.lo
-        inside = np.all((rel >= 0) & (rel < self.voxels.shape), axis=1)
-        return float(self.voxels[tuple(rel[inside].T)].sum() / self.n)
+        return m.count_within(self.voxels, self.lo) / self.n
 
     def update(self, m, time_s: float) -> None:
         if self.reached_at is None and self.share(m) >= self.fraction:

@@ -95,6 +95,21 @@ def test_occupied_centres_and_dense_views():
     assert c[5, 0, 0] > 0.5 and c[2, 0, 0] < 0.5 and c[9, 9, 9] == 0.5
 
 
+def test_dense_boxes_and_counts_within_a_mask_read_the_stored_voxels_by_key():
+    m = bounded_map()
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        m.integrate(rng.uniform(0.01, 0.99, (200, 3)), rng.uniform(0.2, 0.8, 3))
+    idx = m.observed_indices()
+    lo, hi = np.array([3, 1, 2]), np.array([8, 9, 7])
+    want = np.full(tuple(hi - lo), 7.0)
+    inside = np.all((idx >= lo) & (idx < hi), axis=1)
+    want[tuple((idx[inside] - lo).T)] = m.observed_entropies()[inside]
+    assert 0 < inside.sum() < len(m) and np.array_equal(m.dense_entropy(lo, hi), want)
+    mask = rng.random(tuple(hi - lo)) < 0.5
+    assert m.count_within(mask, lo) == int(mask[tuple((idx[inside] - lo).T)].sum())
+
+
 def test_ray_information_matches_actual_entropy_drop():
     m = bounded_map()
     for _ in range(40):

@@ -112,3 +112,14 @@ def test_the_pruned_search_chooses_as_scoring_every_view_does_on_random_maps(see
         if traced and np.isfinite(want[3]):
             trace.settle(got, "own")
             assert trace.runner_up.utility == want[3]
+
+
+def test_a_fan_found_a_part_at_a_time_is_the_fan_found_at_once(monkeypatch):
+    from explore_maps import walled_room
+    ctx = baselines.rebuilt(SelectionContext(walled_room(), Pose([1.0, 1.2, 0.35], 0.0), R, ALPHA), whole_map=True)
+    whole = baselines.view_fan(ctx)
+    monkeypatch.setattr(baselines, "FAN_VIEWS", 100)
+    parts = baselines.view_fan(ctx)
+    assert len(whole.which) > 10 * baselines.FAN_VIEWS
+    for a, b in zip(whole, parts):
+        assert np.array_equal(a, b)
