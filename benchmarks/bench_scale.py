@@ -5,7 +5,9 @@
 
 Each (world, team) runs in a process of its own, so its peak resident memory is its own. A row of
 ``scale.csv`` per run: the world's voxels of bounds, the voxels the team observed, peak RSS and the
-RSS before the mission (the base: interpreter, PyBullet, kernels), the wall time to its first cycle
+RSS before the mission (the base: interpreter, PyBullet and the compiled kernels, loaded by a 20 s
+lab mission run first in the same process; ``cold_base_rss_mb`` is the RSS before that), the wall
+time to its first cycle
 (world, simulation, ground truth) and the wall time per simulated second after it,
 the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
 bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
@@ -32,9 +34,11 @@ import numpy as np
 RESULTS = Path(__file__).resolve().parent / "results"
 COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
            "own_observed_voxels",
-           "base_rss_mb", "peak_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
+           "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
            "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
+WARM_UP_S = 20.0
+"""Simulated seconds of the lab mission that loads the kernels before the base is read."""
 
 
 def world_path(name: str, robots: int, folder: Path) -> str:
@@ -79,6 +83,10 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         spec = load_world(path)
         cfg = MissionConfig(world=path, robots=robots, sensor="raycast", seed=0, max_time_s=sim_s,
                             voxel_size_m=voxel)
+        cold = rss_mb()
+        MissionRunner(MissionConfig(world="lab", robots=1, sensor="raycast", seed=0, max_time_s=WARM_UP_S,
+                                    voxel_size_m=voxel)).run()
+        selection_ms.clear()
         base = rss_mb()
         first = _FirstCycle()
         t0 = time.perf_counter()
@@ -89,7 +97,7 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
     return {"world": world, "robots": robots, "sim_s": sim_s, "voxel_size_m": voxel,
             "bounds_voxels": VoxelGrid(voxel, spec.bounds).n_voxels, "observed_voxels": len(result.team_map),
             "own_observed_voxels": sum(len(m) for m in result.robot_maps),
-            "base_rss_mb": round(base, 1),
+            "cold_base_rss_mb": round(cold, 1), "base_rss_mb": round(base, 1),
             "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
             "start_s": round(first.wall - t0, 2), "wall_s": round(wall, 2),
             "wall_per_sim_s": round((t0 + wall - first.wall) / max(s["mission_time_s"] - first.sim, 1e-9), 4),

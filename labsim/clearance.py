@@ -57,12 +57,7 @@ class ClearanceMap:
             if zz.size == 0:    # thinner than the z sampling: test it at its mid-height
                 zz = np.array([np.clip((box[0, 2] + box[1, 2]) / 2, z0, z1)])
             blocked[ix, iy] |= solid.contains_grid(xs[ix], ys[iy], zz).any(axis=2)
-        # Distance between cell centres, less half a cell: the obstacle's edge lies
-        # somewhere between the last free and the first blocked centre.
-        self.distance = _distance_to_blocked(blocked, res)
-        self.distance -= res / 2
-        np.maximum(self.distance, 0.0, out=self.distance)
-        self.blocked = blocked
+        self.distance = _clearance_raster(blocked, res)
 
     def clearance(self, xy) -> np.ndarray:
         """Clearance ``(N,)`` in metres at floor points ``(N, 2)``, bilinear between cell centres; 0 outside."""
@@ -89,11 +84,13 @@ ROWS_AT_ONCE = 1024
 the rows within :data:`MAX_CLEARANCE_M` on either side."""
 
 
-def _distance_to_blocked(blocked: np.ndarray, res: float, cap_m: float = MAX_CLEARANCE_M) -> np.ndarray:
-    """``min(scipy.ndimage.distance_transform_edt(~blocked, sampling=res), cap_m)``, the same arithmetic,
-    a band of rows at a time: the nearest blocked cell within ``cap_m`` of a row lies within the band
-    widened by ``cap_m``, so the memory is that of a band, not of five raster-sized arrays."""
-    out = np.empty(blocked.shape)
+def _clearance_raster(blocked: np.ndarray, res: float, cap_m: float = MAX_CLEARANCE_M) -> np.ndarray:
+    """The distance (float32, m) from each cell centre to the nearest blocked one, capped at ``cap_m``,
+    less half a cell (the obstacle's edge lies somewhere between the last free and the first blocked
+    centre): ``scipy.ndimage.distance_transform_edt(~blocked, sampling=res)``'s arithmetic, a band of
+    rows at a time. The nearest blocked cell within ``cap_m`` of a row lies within the band widened by
+    ``cap_m``, so the memory is that of a band, not of five raster-sized float64 arrays."""
+    out = np.empty(blocked.shape, dtype=np.float32)
     halo = int(math.ceil(cap_m / res)) + 1
     cols = np.arange(blocked.shape[1])
     for r0 in range(0, blocked.shape[0], ROWS_AT_ONCE):
@@ -103,5 +100,5 @@ def _distance_to_blocked(blocked: np.ndarray, res: float, cap_m: float = MAX_CLE
                                             return_indices=True)[:, r0 - a0:r1 - a0]
         dx = (ft[0] - np.arange(r0 - a0, r1 - a0, dtype=ft.dtype)[:, None]).astype(np.float64) * res
         dy = (ft[1] - cols.astype(ft.dtype)[None, :]).astype(np.float64) * res
-        np.minimum(np.sqrt(dx * dx + dy * dy), cap_m, out=out[r0:r1])
+        out[r0:r1] = np.maximum(np.minimum(np.sqrt(dx * dx + dy * dy), cap_m) - res / 2, 0.0)
     return out

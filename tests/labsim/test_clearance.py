@@ -35,12 +35,13 @@ def test_bad_band_or_resolution_is_refused(z_range, resolution):
 def test_a_raster_of_many_bands_has_the_whole_rasters_distances_up_to_the_cap():
     from scipy import ndimage
 
-    from labsim.clearance import MAX_CLEARANCE_M, ROWS_AT_ONCE, _distance_to_blocked
+    from labsim.clearance import MAX_CLEARANCE_M, ROWS_AT_ONCE, _clearance_raster
     rng = np.random.default_rng(0)
     blocked = rng.random((3 * ROWS_AT_ONCE + 17, 60)) < 0.002
     blocked[:, [0, -1]] = True
     blocked[ROWS_AT_ONCE - 400:ROWS_AT_ONCE + 400] = False      # open floor across a band's edge
     whole = ndimage.distance_transform_edt(~blocked, sampling=0.01)
-    banded = _distance_to_blocked(blocked, 0.01)
-    assert whole.max() > MAX_CLEARANCE_M
-    np.testing.assert_allclose(banded, np.minimum(whole, MAX_CLEARANCE_M), rtol=0, atol=1e-12)
+    banded = _clearance_raster(blocked, 0.01)
+    assert whole.max() > MAX_CLEARANCE_M and banded.dtype == np.float32
+    want = np.maximum(np.minimum(whole, MAX_CLEARANCE_M) - 0.005, 0.0).astype(np.float32)
+    np.testing.assert_array_equal(banded, want)
