@@ -64,6 +64,7 @@ class VoxelMap:
         self.model = model or SensorModel()
         self._keys = np.empty(0, dtype=np.int64)
         self._counts = np.empty((0, 2), dtype=np.uint8)    # columns: n_hit, n_free
+        self._entropy = None                                 # H(C | M_k) of the store as it is, once read
 
     # -- geometry -----------------------------------------------------------------
     @property
@@ -114,6 +115,7 @@ class VoxelMap:
         if scan.layout != self._layout():
             raise ValueError("the scan was made for another grid or sensor model")
         self._keys, self._counts = _merge(self._keys, self._counts, scan.keys, scan.counts, self.model.count_cap)
+        self._entropy = None
 
     def _rays(self, points, origin, max_range):
         """Validated rays: end points, origin (each within the keys' reach) and max range."""
@@ -206,8 +208,11 @@ class VoxelMap:
 
     def entropy(self) -> float:
         """H(C | M_k), eq. (11), in bits: every voxel of the bounds, or the observed ones when unbounded."""
-        n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
-        return map_entropy(self.observed_entropies(), n_prior, self.bins)
+        # Kept until the next update: a mission reads every robot's map after each robot's cycle.
+        if getattr(self, "_entropy", None) is None:
+            n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
+            self._entropy = map_entropy(self.observed_entropies(), n_prior, self.bins)
+        return self._entropy
 
     def occupied(self, threshold: float | None = None) -> np.ndarray:
         """Which stored voxels are occupied, in key order: believed covered by the sensor model's

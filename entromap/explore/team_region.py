@@ -48,8 +48,16 @@ class TeamRegion(Frozen):
     @timed
     def team_visible(self) -> np.ndarray:
         """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
-        masks = [self._teammate_view(t) for t in self.teammates] if "lambda" in self.team_terms else []
+        masks = [self._teammate_view(t) for t in self.teammates if self._in_reach(t)] \
+            if "lambda" in self.team_terms else []
         return team_visible_voxels(masks, self.region.shape)
+
+    def _in_reach(self, mate: Teammate) -> bool:
+        """Whether the teammate's view (range r) can reach the region's box: a far teammate's cannot."""
+        g = self.region
+        x = mate.pose.position
+        gap = np.maximum(np.maximum(g.lo * g.voxel_size - x, x - g.hi * g.voxel_size), 0.0)
+        return float(np.linalg.norm(gap)) <= mate.r + g.voxel_size
 
     @cached_property
     def team_weights(self) -> np.ndarray:
