@@ -63,6 +63,10 @@ def neighbourhood(grid, position, r: float, p, q, lo=None, hi=None) -> np.ndarra
     x = as_point(position, "position")
     box_lo = grid.index(x[None] - r)[0]
     box_hi = grid.index(x[None] + r)[0] + 1
+    # Γ's points within r of x lie within r·|(p_z, q_z)| of its height (Cauchy-Schwarz): a layer when level
+    reach_z = r * float(np.hypot(p[2], q[2]))
+    box_lo[2] = max(box_lo[2], int(np.floor((x[2] - reach_z) / grid.voxel_size)) - 1)
+    box_hi[2] = min(box_hi[2], int(np.floor((x[2] + reach_z) / grid.voxel_size)) + 2)
     if lo is not None:
         box_lo, box_hi = np.maximum(box_lo, lo), np.minimum(box_hi, hi)
     if grid.bounds is not None:     # the voxels outside are left out: never enumerate them

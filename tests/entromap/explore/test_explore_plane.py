@@ -42,3 +42,15 @@ def test_neighbourhood_stays_inside_the_bounds():
     p, q = plane_axes(Pose(x), "level")
     idx = neighbourhood(grid, x, 2.0, p, q)
     assert grid.inside(idx).all() and len(idx) == 6     # (0..2, 0..1) and (0, 2) within 2 of (0, 0)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.3, 1.2])
+def test_the_neighbourhood_is_every_voxel_of_the_box_on_the_plane(tilt):
+    from entromap.explore.plane import _on_plane
+    grid = VoxelGrid(0.1, ((0, 0, 0), (4.0, 4.0, 3.0)))
+    x = np.array([2.03, 1.97, 1.26])
+    p, q = np.array([1.0, 0.0, 0.0]), np.array([0.0, np.cos(tilt), np.sin(tilt)])
+    box = [np.arange(a, b) for a, b in zip(grid.lo_index, grid.hi_index)]
+    want = _on_plane(grid, x, 1.5, p, q, box)
+    got = neighbourhood(grid, x, 1.5, p, q)
+    assert len(want) > 100 and np.array_equal(got, want)

@@ -25,3 +25,4 @@ def test_only_teammates_out_of_reach_are_left_out_and_their_views_are_empty(occl
         if not near:
             assert not team._teammate_view(t).any()
     assert team.team_visible.any()
+
