@@ -12,6 +12,7 @@ Run: ``.venv/bin/python benchmarks/bench_acquisition.py [--runs 50] [--world lab
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import dataclasses
 import pathlib

@@ -21,6 +21,7 @@ in ``--out`` are not run again, so an interrupted sweep resumes). The stored swe
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import csv
 import itertools

@@ -22,6 +22,7 @@ Run: ``.venv/bin/python benchmarks/bench_evidence.py [--seeds 5] [--workers 2] [
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import os
 import sys

@@ -16,6 +16,7 @@ Run: ``.venv/bin/python benchmarks/bench_integrate.py [--voxel-size 0.1] [--swee
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import os
 import subprocess

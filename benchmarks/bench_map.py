@@ -39,6 +39,7 @@ Run: ``.venv/bin/python benchmarks/bench_map.py [--quick] [--seed N]``.
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import gc
 import os

@@ -14,6 +14,7 @@ a table a configuration; ``benchmarks/render_results.py`` renders the stored CSV
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import csv
 import itertools

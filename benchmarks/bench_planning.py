@@ -15,6 +15,7 @@ Usage: ``.venv/bin/python benchmarks/bench_planning.py [--runs 15]``
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import time
 

@@ -4,6 +4,7 @@ Run: ``python benchmarks/bench_platform.py [world]`` (default ``lab``); prints o
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import math
 import sys
 import time

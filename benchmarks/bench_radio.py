@@ -11,6 +11,7 @@ in range / out of range / forwarded.
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import sys
 import time

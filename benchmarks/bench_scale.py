@@ -17,6 +17,7 @@ bounds and against team size on log-log axes, with the exponents of straight-lin
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import csv
 import json

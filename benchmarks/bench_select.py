@@ -10,6 +10,7 @@ call; the first, compiling call is timed separately.
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import pathlib
 import sys

@@ -15,6 +15,7 @@ against another replay's, so two versions of the code are compared on the same s
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import csv
 import os

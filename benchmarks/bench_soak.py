@@ -11,6 +11,7 @@ whether RSS stayed flat (within 5 %, or 50 MiB) after the first 10 minutes.
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
 import os
 import time

@@ -8,6 +8,7 @@ comes from the ``numpy.random.Generator`` passed in.
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 from dataclasses import dataclass
 
 import numpy as np

@@ -12,6 +12,7 @@ for assessing the equivalence of average bioavailability. J. Pharmacokinet. Biop
 """
 from __future__ import annotations
 
+import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import math
 from dataclasses import dataclass
 

@@ -29,3 +29,29 @@ def test_the_measure_counts_from_def_to_the_last_line_without_decorators(tmp_pat
     (tmp_path / "pkg").mkdir()
     (tmp_path / "pkg" / "m.py").write_text("@staticmethod\ndef f():\n    x = 1\n\n    return x\n")
     assert function_lengths(tmp_path, ("pkg",)) == {"pkg/m.py:2 f": 4}
+
+
+NUMERIC = ("numpy", "scipy", "open3d", "cv2", "numba", "matplotlib", "pybullet")
+"""Modules that load NumPy: a script must import entromap (or labsim) before them, or NumPy picks its own
+kernels and the script's missions are not those of the CLI (:mod:`entromap.determinism`)."""
+
+
+def numpy_before_entromap(path: Path) -> bool:
+    """Whether the module imports NumPy (or a module that loads it) at top level before entromap."""
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+            [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+        for name in names:
+            top = name.split(".")[0]
+            if top in ("entromap", "labsim", "cli"):
+                return False
+            if top in NUMERIC:
+                return True
+    return False
+
+
+def test_benchmarks_import_entromap_before_numpy(tmp_path):
+    late = [p.name for p in sorted((ROOT / "benchmarks").glob("*.py")) if numpy_before_entromap(p)]
+    assert not late, f"benchmarks importing NumPy before entromap: {late}"
+    (tmp_path / "m.py").write_text("import argparse\nimport numpy as np\nimport entromap\n")
+    assert numpy_before_entromap(tmp_path / "m.py")
