@@ -1,18 +1,20 @@
 """How a mission's cost grows with the world's area and the team's size (ray cast, short missions).
 
-    .venv/bin/python benchmarks/bench_scale.py [--worlds lab,hall,floor50x30] [--teams 1,2,4,8]
+    .venv/bin/python benchmarks/bench_scale.py [--worlds lab,hall,floor,floor50x30] [--teams 1,2,4,8,16]
         [--time 120] [--voxel 0.1] [--out benchmarks/results/scale.csv] [--plot-only]
 
 Each (world, team) runs in a process of its own, so its peak resident memory is its own. A row of
 ``scale.csv`` per run: the world's voxels of bounds, the voxels the team observed, peak RSS and the
 RSS before the mission (the base: interpreter, PyBullet and the compiled kernels, loaded by a 20 s
-lab mission run first in the same process; ``cold_base_rss_mb`` is the RSS before that), the wall
+lab mission run first in the same process; ``cold_base_rss_mb`` is the RSS before that), the RSS at
+the end of its first cycle and of its last (what the mission holds beyond its world's ground truth,
+clearance and scorer grows from one to the other with what the robots observe), the wall
 time to its first cycle
 (world, simulation, ground truth) and the wall time per simulated second after it,
 the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
 bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
 ``floorWxD`` is a generated building floor of W × D × 3 m (:mod:`labsim.floorplan`, seed 0).
-Teams larger than a world's start poses are skipped. ``scale.png`` plots cost against voxels of
+Teams larger than a world's start poses are deployed from its entrance (``deploy``). ``scale.png`` plots cost against voxels of
 bounds and against team size on log-log axes, with the exponents of straight-line fits.
 """
 from __future__ import annotations
@@ -33,9 +35,9 @@ from pathlib import Path
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / "results"
-COLUMNS = ("world", "robots", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
+COLUMNS = ("world", "robots", "deploy", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
            "own_observed_voxels",
-           "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
+           "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_rss_mb", "end_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
            "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
 WARM_UP_S = 20.0
@@ -61,6 +63,11 @@ def rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
 
 
+def deployment(spec, robots: int) -> str:
+    """From the world's start poses while it has one for each robot, else from its entrance."""
+    return "starts" if robots <= len(spec.starts) else "entrance"
+
+
 def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
     """One mission, measured (in this process)."""
     from entromap.agent import SurveyController
@@ -83,7 +90,7 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         path = world_path(world, robots, Path(tmp))
         spec = load_world(path)
         cfg = MissionConfig(world=path, robots=robots, sensor="raycast", seed=0, max_time_s=sim_s,
-                            voxel_size_m=voxel)
+                            voxel_size_m=voxel).with_deploy(deployment(spec, robots))
         cold = rss_mb()
         MissionRunner(MissionConfig(world="lab", robots=1, sensor="raycast", seed=0, max_time_s=WARM_UP_S,
                                     voxel_size_m=voxel)).run()
@@ -95,11 +102,12 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         wall = time.perf_counter() - t0
     s = result.summary
     planning = [v for log in result.logs for v in log.planning_ms if np.isfinite(v)]
-    return {"world": world, "robots": robots, "sim_s": sim_s, "voxel_size_m": voxel,
+    return {"world": world, "robots": robots, "deploy": cfg.deploy.mode, "sim_s": sim_s, "voxel_size_m": voxel,
             "bounds_voxels": VoxelGrid(voxel, spec.bounds).n_voxels, "observed_voxels": len(result.team_map),
             "own_observed_voxels": sum(len(m) for m in result.robot_maps),
             "cold_base_rss_mb": round(cold, 1), "base_rss_mb": round(base, 1),
             "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e6, 1),
+            "start_rss_mb": round(first.rss, 1), "end_rss_mb": round(first.last_rss, 1),
             "start_s": round(first.wall - t0, 2), "wall_s": round(wall, 2),
             "wall_per_sim_s": round((t0 + wall - first.wall) / max(s["mission_time_s"] - first.sim, 1e-9), 4),
             "selection_ms_median": _pct(selection_ms, 50), "selection_ms_p95": _pct(selection_ms, 95),
@@ -110,13 +118,15 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
 
 
 class _FirstCycle:
-    """A mission observer noting the wall clock and simulated time of the first cycle's end."""
+    """A mission observer noting the wall clock, simulated time and resident memory at the first cycle's
+    end, and the resident memory at the last."""
 
-    wall, sim = None, 0.0
+    wall, sim, rss, last_rss = None, 0.0, None, None
 
     def on_cycle(self, view):
         if self.wall is None:
-            self.wall, self.sim = time.perf_counter(), view.time_s
+            self.wall, self.sim, self.rss = time.perf_counter(), view.time_s, rss_mb()
+        self.last_rss = rss_mb()
 
     def on_end(self, result):
         pass
@@ -192,8 +202,8 @@ def plot(rows: list[dict], path: Path) -> list[str]:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--worlds", default="lab,hall,floor50x30")
-    ap.add_argument("--teams", default="1,2,4,8")
+    ap.add_argument("--worlds", default="lab,hall,floor,floor50x30")
+    ap.add_argument("--teams", default="1,2,4,8,16")
     ap.add_argument("--time", type=float, default=120.0, help="simulated seconds a mission runs at most")
     ap.add_argument("--voxel", type=float, default=0.1)
     ap.add_argument("--out", type=Path, default=RESULTS / "scale.csv")
@@ -206,15 +216,13 @@ def main():
     rows = read_rows(args.out)
     if not args.plot_only:
         from labsim.sim import MAX_ROBOTS
-        from labsim.world import load_world
         done = {(r["world"], int(r["robots"]), float(r["sim_s"]), float(r["voxel_size_m"])) for r in rows}
         for world in args.worlds.split(","):
             for robots in (int(t) for t in args.teams.split(",")):
                 if (world, robots, args.time, args.voxel) in done:
                     continue
-                starts = MAX_ROBOTS if _FLOOR.fullmatch(world) else len(load_world(world).starts)
-                if robots > min(starts, MAX_ROBOTS):
-                    print(f"{world} {robots} robots: skipped (at most {min(starts, MAX_ROBOTS)})", flush=True)
+                if robots > MAX_ROBOTS:
+                    print(f"{world} {robots} robots: skipped (at most {MAX_ROBOTS})", flush=True)
                     continue
                 out = subprocess.run([sys.executable, __file__, "--one", world, str(robots), str(args.time),
                                       str(args.voxel)], capture_output=True, text=True)
