@@ -18,3 +18,10 @@ def cap_numpy_kernels() -> bool:
         return False
     os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", NUMPY_KERNELS_ABOVE_X86_64_V3)
     return True
+
+
+def numpy_kernel_env() -> dict[str, str]:
+    """The kernel switch as an environment, for worker processes that start without this one's (a Ray
+    cluster's): each imports NumPy before entromap, so only the environment can choose for it."""
+    value = os.environ.get("NPY_DISABLE_CPU_FEATURES")
+    return {} if value is None else {"NPY_DISABLE_CPU_FEATURES": value}

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from entromap.cores import shared_among
+from entromap.determinism import numpy_kernel_env
 from entromap.explore.selection import STRATEGIES
 from entromap.io.atomic import atomic_path
 from entromap.io.files import read_text
@@ -300,7 +301,7 @@ def _run_ray(todo, address: str, keep) -> None:
     except ImportError:
         raise ValueError("--ray-address needs Ray: pip install 'entromap[ray]'") from None
     ray.init(address=None if address == "local" else address, ignore_reinit_error=True,
-             include_dashboard=False, log_to_driver=False)
+             include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": numpy_kernel_env()})
     remote = ray.remote(run_one)
     pending = {remote.remote(key, cfg): key for key, cfg in todo}
     try:

@@ -33,3 +33,11 @@ def test_numpy_imported_first_is_too_late_and_says_so():
     out = subprocess.run([sys.executable, "-c", "import numpy, sys; from entromap.determinism import "
                           "cap_numpy_kernels; print(cap_numpy_kernels())"], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_switch_is_passed_on_as_an_environment(monkeypatch):
+    from entromap.determinism import numpy_kernel_env
+    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", "X86_V4")
+    assert numpy_kernel_env() == {"NPY_DISABLE_CPU_FEATURES": "X86_V4"}
+    monkeypatch.delenv("NPY_DISABLE_CPU_FEATURES")
+    assert numpy_kernel_env() == {}
