@@ -30,6 +30,9 @@ from entromap.cores import deal
 _TOL = 1e-9
 TABLES = 8
 """Cone tables kept for reuse (:func:`cone_table`)."""
+TEAMMATE_TABLES = 32
+"""Tables of one axis kept apart (a teammate's view, of the heading it announced): each announcement is
+read by every other robot's selections until the next, and a team may have 16."""
 
 
 @dataclass(frozen=True)
@@ -109,8 +112,7 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
     wanted[np.arange(ring.n) if axes is None else np.asarray(axes, dtype=np.int64)] = True
     key = (*(tuple(float(c) for c in x) for x in (ring.base, ring.u, ring.v)), float(r_voxels), float(alpha),
            bool(with_ancestors), int(dz_range[0]), int(dz_range[1]), tuple(np.flatnonzero(wanted).tolist()), ring.n)
-    # a ring of one axis (a teammate's heading) changes with each announcement: not worth keeping
-    return _tabulated(*key) if ring.n > 1 else _tabulated.__wrapped__(*key)
+    return _tabulated(*key) if ring.n > 1 else _teammate_tabulated(*key)
 
 
 @lru_cache(maxsize=TABLES)
@@ -127,6 +129,9 @@ def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, 
     for arr in (table.starts, table.offsets, table.parent, table.in_cone):
         arr.setflags(write=False)
     return table
+
+
+_teammate_tabulated = lru_cache(maxsize=TEAMMATE_TABLES)(_tabulated.__wrapped__)
 
 
 def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None):
