@@ -114,7 +114,14 @@ def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     farther than the radius from the segment, or above the top."""
     table = np.array([(*start, *end, radius, top) for start, end, radius, top in sweeps],
                      dtype=np.float64).reshape(-1, 6)
-    return _outside_swept(np.asarray(points, dtype=np.float64).reshape(-1, 3), table)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) and len(table):          # bodies wholly beside the points' box cannot hold one of them
+        lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+        reach = table[:, 4:5]
+        near = np.all((np.minimum(table[:, 0:2], table[:, 2:4]) - reach <= hi)
+                      & (np.maximum(table[:, 0:2], table[:, 2:4]) + reach >= lo), axis=1)
+        table = table[near]
+    return _outside_swept(points, table)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -150,6 +150,16 @@ def test_a_swept_body_covers_its_whole_segment_and_a_standing_one_its_disc():
                                   [True, False, True, True, True, True])
 
 
+def test_bodies_beside_the_points_are_left_out_without_changing_which_points_they_hold():
+    from entromap.geometry import _outside_swept, outside_swept_bodies
+    rng = np.random.default_rng(4)
+    sweeps = [(rng.uniform(0, 10, 2), rng.uniform(0, 10, 2), rng.uniform(0.1, 0.5), 0.4) for _ in range(30)]
+    table = np.array([(*a, *b, r, top) for a, b, r, top in sweeps])
+    for _ in range(20):
+        pts = rng.uniform(0, 1, (200, 3)) * [3, 3, 0.6] + [*rng.uniform(0, 8, 2), 0.0]
+        np.testing.assert_array_equal(outside_swept_bodies(pts, sweeps), _outside_swept(pts, table))
+
+
 def test_a_ray_into_a_body_is_cut_where_it_enters():
     from entromap.geometry import cut_at_swept_bodies, standing_sweeps
     pts = np.array([[1.0, 0.0, 0.1], [1.0, 0.5, 0.1]])            # into the body; beside it
