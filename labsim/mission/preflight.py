@@ -23,21 +23,21 @@ BYTES_PER_VOXEL = 40
 """Per voxel of the world's bounds: the ground truth's coverage, the scorer's masks, the reachable
 free volume and the transients that build them (bool and float64 arrays over the bounds)."""
 BYTES_PER_CLEARANCE_CELL = 10
-"""Per cell of the platform's floor clearance raster (1 cm cells): its float64 distances and its
-obstacle mask. (The feature transform they come from, 8 bytes more a cell, is freed before the
-mission's own arrays are made.)"""
+"""Per cell of the platform's floor clearance raster (1 cm cells): its float32 distances, the obstacle
+mask they come from and the labels of the floor the team can reach (the feature transform is made a
+band of rows at a time)."""
 BYTES_PER_ROBOT = 10_000_000
 """Per robot, whatever the world: its PyBullet body and range camera, its controller and planner."""
-BYTES_PER_ROBOT_VOXEL = 60
-"""Per robot and voxel it may observe (at most the bounds' voxels): its map (keys, counts and their
-unpacked indices, 34 bytes) and the host's record of what it measured (10 bytes)."""
+BYTES_PER_ROBOT_VOXEL = 30
+"""Per robot and voxel it may observe (at most the bounds' voxels): its map (keys and counts, 10 bytes),
+the host's record of what it measured (10 bytes) and the copy an update merges into."""
 
 
 def mission_bytes(n_voxels: int, clearance_cells: int, robots: int) -> int:
     """The peak resident memory a mission is budgeted: :data:`BASE_BYTES` and the per-voxel, per-cell
-    and per-robot terms above (measured with benchmarks/bench_scale.py: a generated 50 x 30 x 3 m
-    floor at 0.1 m, 4.5 M voxels and 15 M clearance cells, peaked at 0.85 GB with 1 robot and 0.86 GB
-    with 2; the hall at 0.48 GB with 1 robot and 0.51 GB with 4)."""
+    and per-robot terms above: an upper bound (measured with benchmarks/bench_scale.py, a generated
+    50 x 30 x 3 m floor at 0.1 m, 4.5 M voxels and 15 M clearance cells, peaked at 0.78 GB with 8
+    robots in 600 s, budgeted 2.0 GB)."""
     return BASE_BYTES + n_voxels * (BYTES_PER_VOXEL + robots * BYTES_PER_ROBOT_VOXEL) \
         + clearance_cells * BYTES_PER_CLEARANCE_CELL + robots * BYTES_PER_ROBOT
 
