@@ -193,6 +193,11 @@ def plot(rows: list[dict], path: Path) -> list[str]:
             ax.set_ylabel(label)
             ax.legend(fontsize=7)
             ax.grid(True, which="both", alpha=0.3)
+    grown = [(float(r["own_observed_voxels"]), float(r["end_rss_mb"]) - float(r["start_rss_mb"]))
+             for r in rows if r.get("end_rss_mb") not in ("", None)]
+    k = fit_exponent(*zip(*grown)) if grown else None
+    if k is not None:
+        notes.append(f"RSS grown from first to last cycle vs own_observed_voxels, every run: exponent {k:.2f}")
     fig.tight_layout()
     tmp = path.with_name(path.stem + ".tmp.png")
     fig.savefig(tmp, dpi=90)

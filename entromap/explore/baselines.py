@@ -265,6 +265,24 @@ def information_rate_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     return rate_then_gradient(ctx, coordinate=False)
 
 
+def information_rate_occluded(ctx: SelectionContext) -> Viewpoint | None:
+    """``information-rate`` with η (eq. 31) replaced by the occlusion it stands for: the teammates'
+    bodies at their announced viewpoints hide what lies behind them, as covered voxels do, so a
+    teammate in view costs a view the information it hides rather than up to all of it (η falls to
+    0 with a teammate on the line of sight, however small the part of the view it hides)."""
+    return rate_then_gradient(ctx, coordinate=True, view_gain=occluded_scan_gain)
+
+
+def information_rate_occluded_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
+    """``information-rate-occluded`` without its coordination: ``information-rate-uncoordinated``'s choice."""
+    return rate_then_gradient(ctx, coordinate=False, view_gain=occluded_scan_gain)
+
+
+def occluded_scan_gain(ctx: SelectionContext) -> ViewGain:
+    """:func:`scan_gain`, hidden by the teammates' bodies in coordinated views."""
+    return scan_gain(ctx)._replace(occluded=True)
+
+
 def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) -> Viewpoint | None:
     """``information-rate``'s choice (with or without its coordination): the best view per second of
     the cycle, else eq. (33); the views' gain is ``view_gain(ctx)`` (:func:`scan_gain` by default)."""
@@ -277,12 +295,15 @@ class ViewGain(NamedTuple):
     ``voxels``, and ``shared``, the bits of mutual information (eq. 9) it has with a teammate's
     view that holds it, for λ (eq. 29); ``unit``, the gain of one unobserved voxel, and the
     ``name`` of the view's share in its terms; ``team``, the voxels the teammates will see (dense
-    bool), when λ weighs more than their announced views W_i (eq. 18)."""
+    bool), when λ weighs more than their announced views W_i (eq. 18); ``occluded``, whether the
+    teammates' bodies hide what lies behind them from a coordinated view (instead of η, eq. 31:
+    :meth:`~entromap.explore.context.SelectionContext.occluded_by_team`)."""
     voxels: np.ndarray
     shared: np.ndarray
     unit: float
     name: str
     team: np.ndarray | None = None
+    occluded: bool = False
 
 
 def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
@@ -362,11 +383,12 @@ def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: b
     part = np.arange(len(fan.which)) if part is None else np.asarray(part, dtype=np.int64)
     which, gaze = fan.which[part], fan.gaze[part]
     team = ctx.team_visible if gain.team is None else gain.team
+    occluded = coordinate and gain.occluded
     sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(team, gain.shared, 0.0)]),
-                                   which, gaze=gaze)
+                                   which, gaze=gaze, blocked=ctx.occluded_by_team() if occluded else None)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
-        eta = ctx.interference(flags, which, gaze=gaze)
+        eta = np.ones(len(which)) if occluded else ctx.interference(flags, which, gaze=gaze)
     else:
         lam = eta = np.ones(len(which))
     share = sums[:, 0] / (cone_voxels(ctx) * gain.unit)

@@ -179,17 +179,27 @@ class SelectionContext(Frozen):
         (:meth:`Views.cone_table`); ``gaze`` as in :meth:`cone_sums`."""
         return self.views.cone_table(self._axes(self._which(which), gaze))
 
-    def cone_sums(self, weights, which=None, gaze=None):
+    def cone_sums(self, weights, which=None, gaze=None, blocked=None):
         """Sums of dense ``weights`` (K, *shape) over each candidate's visible voxels Z_i(Y_l).
 
         Returns ``(sums (n, K), flags (n,), counts (n,))`` where ``flags`` ORs
         :attr:`team_bodies` over the region: bit j when teammate j is in view.
         The views are taken at the candidates' :attr:`gaze`, or at ``gaze``
         (n, 3), directions in Γ, one per entry of ``which`` (which may repeat a
-        candidate to try it with several gazes), for strategies that aim otherwise.
+        candidate to try it with several gazes), for strategies that aim otherwise. ``blocked`` (dense
+        bool) replaces :attr:`blocked` as what hides voxels (:meth:`occluded_by_team`).
         """
         which = self._which(which)
-        return self.views.cone_sums(weights, which, self._axes(which, gaze), self.team_bodies)
+        return self.views.cone_sums(weights, which, self._axes(which, gaze), self.team_bodies, blocked)
+
+    def occluded_by_team(self) -> np.ndarray:
+        """What hides voxels from a view when the teammates' bodies at their announced viewpoints do, as
+        covered voxels do (:attr:`blocked`, or nothing, with them): the occlusion η (eq. 31) stands for.
+        Without them when η is not a team term or is switched off (``params.non_interference``)."""
+        own = np.zeros(self.shape, dtype=bool) if self.blocked is None else self.blocked
+        if "eta" not in self.team_terms or not self.params.non_interference:
+            return own
+        return own | (self.team_bodies != 0)
 
     def view_keys(self, i: int, gaze, where: np.ndarray) -> np.ndarray:
         """Packed keys of the voxels of candidate ``i``'s visible region Z_i(Y_l), gazing along ``gaze``

@@ -45,10 +45,12 @@ class Views(Frozen):
         return self._table
 
     @timed
-    def cone_sums(self, weights, which, axes, bits):
+    def cone_sums(self, weights, which, axes, bits, blocked=None):
         """Sums of dense ``weights`` (K, *shape) over the views of candidates ``which`` on ``axes``, and the
-        OR of ``bits`` over each (see :func:`~entromap.explore.cones.cone_sums`)."""
-        return cone_sums(self.cone_table(axes), self.local[which], axes, weights, bits, self.region.blocked)
+        OR of ``bits`` over each (see :func:`~entromap.explore.cones.cone_sums`); what hides voxels from
+        a view is the region's :attr:`~Region.blocked` unless ``blocked`` is given."""
+        blocked = self.region.blocked if blocked is None else blocked
+        return cone_sums(self.cone_table(axes), self.local[which], axes, weights, bits, blocked)
 
     def keys(self, i: int, axis: int, where: np.ndarray) -> np.ndarray:
         """Packed keys of the voxels of candidate ``i``'s view on ``axis`` where the dense mask ``where`` holds."""

@@ -222,9 +222,9 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     gain, rate = (baselines._unobserved_gain, False) if strategy == "coverage" else (baselines.scan_gain, True)
     weighed = []           # the candidates (packed global indices) whose views each search weighs
     real = SelectionContext.cone_sums
-    monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None:
+    monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None, blocked=None:
                         weighed.append((id(c), set(pack_keys(c.candidates.index[which]).tolist())))
-                        or real(c, w, which, gaze))
+                        or real(c, w, which, gaze, blocked))
     near = rebuilt(ctx)
     assert baselines._best_view(near, gain, rate=rate) is None
     everywhere = baselines._best_view(rebuilt(ctx, whole_map=True), gain, rate=rate)
