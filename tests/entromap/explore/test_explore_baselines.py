@@ -309,3 +309,22 @@ def test_the_interference_ablation_reaches_the_view_scores():
              for on in (True, False)]
     assert views[0].eta.min() < 0.5 and np.all(views[1].eta == 1.0)
     np.testing.assert_array_equal(views[0].lam, views[1].lam)
+
+
+def test_a_teammate_in_view_hides_what_lies_behind_it_instead_of_eta():
+    from entromap.explore import baselines
+    m = corridor_map(explored_to=20)                       # unobserved beyond x = 2 m
+    mate = Teammate(Pose([2.4, 0.6, SENSOR_Z], 0.0), R, ALPHA)
+    ctx = rebuilt(context_through_teammates(m, Pose([1.0, 0.6, SENSOR_Z], 0.0), R, ALPHA, [mate]))
+    fan = baselines.view_fan(ctx)
+    plain = baselines.score_fan(ctx, fan, scan_gain(ctx))
+    hidden = baselines.score_fan(ctx, fan, baselines.occluded_scan_gain(ctx))
+    alone = baselines.score_fan(ctx, fan, baselines.occluded_scan_gain(ctx), coordinate=False)
+    _, flags, _ = ctx.cone_sums(np.stack([scan_gain(ctx).voxels]), fan.which, gaze=fan.gaze)
+    seen = flags != 0
+    assert seen.any() and (~seen).any() and np.all(hidden.eta == 1.0)
+    far = np.linalg.norm(ctx.candidates.centres[fan.which] - mate.pose.position, axis=1) > R + 0.5
+    assert far.any() and np.array_equal(hidden.share[far], plain.share[far])   # out of its reach: no change
+    assert np.all(hidden.share <= plain.share) and np.any(hidden.share[seen] < plain.share[seen])
+    assert np.any((plain.eta < 0.2) & (hidden.share > 0.5 * plain.share))      # η took far more than it hid
+    assert np.array_equal(alone.share, baselines.score_fan(ctx, fan, scan_gain(ctx), coordinate=False).share)
