@@ -62,6 +62,7 @@ nav:
   - Results:
       - results/index.md
       - Cooperation where it counts (issue 25): results/cooperation.md
+      - Cooperation, more seeds and η as occlusion: results/cooperation_occluded.md
       - Default strategy, three worlds: results/coordination_information_rate.md
       - Default strategy, four robots: results/coordination_lab_4r_rate.md
       - Default strategy without coordination: results/coordination_lab_rate_u.md
@@ -84,7 +85,7 @@ nav:
       - Team assignment, tworooms: results/assignment_tworooms.md
       - Team assignment, offices: results/assignment_offices.md
       - Scale, area and team size: results/scale.md
-      - Scale, six robots on a 50 x 30 m floor: results/scale_600s.md
+      - Scale, eight robots on a 50 x 30 m floor: results/scale_600s.md
       - Selection time per world, before and after: results/selection.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
