@@ -24,8 +24,8 @@ BYTES_PER_VOXEL = 40
 free volume and the transients that build them (bool and float64 arrays over the bounds)."""
 BYTES_PER_CLEARANCE_CELL = 10
 """Per cell of the platform's floor clearance raster (1 cm cells): its float32 distances, the obstacle
-mask they come from and the labels of the floor the team can reach (the feature transform is made a
-band of rows at a time)."""
+mask they come from and the bool rasters of the floor the team can reach (the feature transform is
+made a band of rows at a time)."""
 BYTES_PER_ROBOT = 10_000_000
 """Per robot, whatever the world: its PyBullet body and range camera, its controller and planner."""
 BYTES_PER_ROBOT_VOXEL = 30

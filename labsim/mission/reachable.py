@@ -56,14 +56,14 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
     eps = grid.voxel_size
     radius_m = body.radius_m
     reach = clearance.distance > radius_m
-    labels, n = ndimage.label(reach, structure=np.ones((3, 3), dtype=bool))
     idx = np.floor((np.asarray(starts, dtype=np.float64).reshape(-1, 2) - clearance.origin)
                    / clearance.resolution_m).astype(np.int64)
-    idx = np.clip(idx, 0, np.array(labels.shape) - 1)
-    started = np.zeros(n + 1, dtype=bool)      # a look-up by label: np.isin would sort the raster
-    started[labels[idx[:, 0], idx[:, 1]]] = True
-    started[0] = False
-    floor = started[labels]
+    idx = np.clip(idx, 0, np.array(reach.shape) - 1)
+    seeds = np.zeros(reach.shape, dtype=bool)
+    seeds[idx[:, 0], idx[:, 1]] = True
+    # the floor connected to a start: grown from the starts through reach (a bool raster, where
+    # labelling every component would hold an int32 one)
+    floor = ndimage.binary_propagation(seeds, structure=np.ones((3, 3), dtype=bool), mask=reach)
     # The voxel columns the body stands on: their centres on reachable floor.
     cx = (np.arange(grid.lo_index[0], grid.hi_index[0]) + 0.5) * eps
     cy = (np.arange(grid.lo_index[1], grid.hi_index[1]) + 0.5) * eps
