@@ -112,16 +112,26 @@ def standing_sweeps(bodies) -> list:
 def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     """Which points lie outside every body swept along a floor segment ``(xy start, xy end, radius, top z)``:
     farther than the radius from the segment, or above the top."""
-    table = np.array([(*start, *end, radius, top) for start, end, radius, top in sweeps],
-                     dtype=np.float64).reshape(-1, 6)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if len(points) and len(table):          # bodies wholly beside the points' box cannot hold one of them
-        lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
-        reach = table[:, 4:5]
-        near = np.all((np.minimum(table[:, 0:2], table[:, 2:4]) - reach <= hi)
-                      & (np.maximum(table[:, 0:2], table[:, 2:4]) + reach >= lo), axis=1)
-        table = table[near]
-    return _outside_swept(points, table)
+    return _outside_swept(points, _sweeps_near(_sweep_table(sweeps), points))
+
+
+def _sweep_table(sweeps) -> np.ndarray:
+    """The sweeps ``(xy start, xy end, radius, top z)`` as rows of six floats."""
+    return np.array([(*start, *end, radius, top) for start, end, radius, top in sweeps],
+                    dtype=np.float64).reshape(-1, 6)
+
+
+def _sweeps_near(table: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The rows of ``table`` whose bodies reach into the xy box of ``points``: one wholly beside it
+    cannot hold any of them."""
+    if len(points) == 0 or len(table) == 0:
+        return table
+    lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+    reach = table[:, 4:5]
+    near = np.all((np.minimum(table[:, 0:2], table[:, 2:4]) - reach <= hi)
+                  & (np.maximum(table[:, 0:2], table[:, 2:4]) + reach >= lo), axis=1)
+    return table[near]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -157,15 +167,17 @@ def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps) -> tuple
     :func:`outside_swept_bodies`): the end points, those inside a body moved back to just before
     where their ray enters it, and which were cut (N bools). A body is convex, so the entry is
     found by bisection along the ray."""
-    ends = np.array(points, dtype=np.float64)
-    cut = ~outside_swept_bodies(ends, sweeps)
+    ends = np.array(points, dtype=np.float64).reshape(-1, 3)
+    o = np.asarray(origin, dtype=np.float64)
+    # every point tested lies on a ray, so in the box of the origin and the ends
+    table = _sweeps_near(_sweep_table(sweeps), np.vstack([ends, o[None]]))
+    cut = ~_outside_swept(ends, table)
     if cut.any():
-        o = np.asarray(origin, dtype=np.float64)
         d = ends[cut] - o
         outside, inside = np.zeros(len(d)), np.ones(len(d))
         for _ in range(BISECTIONS):
             t = 0.5 * (outside + inside)
-            within = ~outside_swept_bodies(o + t[:, None] * d, sweeps)
+            within = ~_outside_swept(o + t[:, None] * d, table)
             inside = np.where(within, t, inside)
             outside = np.where(within, outside, t)
         ends[cut] = o + outside[:, None] * d
