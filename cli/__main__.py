@@ -1,16 +1,28 @@
 """``python -m cli`` in a checkout (``python -m entromap_cli`` installed) and the ``entromap``
 executable: the command group, with a Ctrl-C that arrives while the command line is still starting
-(before click handles it) a quiet exit 130."""
+(before click handles it, or while click parses it: click's own "Aborted!" exits 1) a quiet exit 130."""
+import signal
 import sys
 
 
 def run() -> None:
+    interrupted = []
+
+    def on_ctrl_c(signum, frame):        # Python's own, noted: click turns it into "Aborted!" and exit 1
+        interrupted.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_ctrl_c)
     try:
         from .main import main
         main(prog_name="entromap")
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         sys.exit(130)
+    except SystemExit as exc:
+        if interrupted and exc.code == 1:
+            sys.exit(130)
+        raise
 
 
 if __name__ == "__main__":

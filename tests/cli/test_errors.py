@@ -89,6 +89,17 @@ def test_a_long_option_value_is_shortened_in_clicks_own_messages():
     assert result.exit_code == 2 and "more)" in result.output and len(result.output) < 1000
 
 
+def test_ctrl_c_that_click_catches_while_it_parses_exits_130_not_1():
+    """The race the test below samples, made certain: the signal lands in click's make_context, where
+    click turns it into its "Aborted!" and exit 1."""
+    code = ("import signal, sys; import click.core as c; make = c.Command.make_context\n"
+            "def late(self, *a, **k):\n    signal.raise_signal(signal.SIGINT)\n    return make(self, *a, **k)\n"
+            "c.Command.make_context = late; sys.argv = ['entromap', 'info', 'no.npz']\n"
+            "from cli.__main__ import run; run()")
+    p = subprocess.run([sys.executable, "-c", code], cwd=CHECKOUT, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+
+
 @pytest.mark.slow      # 25 processes
 def test_ctrl_c_while_the_command_line_starts_prints_no_traceback(saved_map):
     """From the moment the entry point runs (`entromap` is cli.__main__:run; the process says 'go' a few
