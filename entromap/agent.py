@@ -230,9 +230,7 @@ class SurveyController:
         voxel at its second miss."""
         if len(self._aimed_at) == 0:
             return
-        keys = self.map.observed_keys()
-        at = np.minimum(np.searchsorted(keys, self._aimed_at), max(len(keys) - 1, 0))
-        missed = self._aimed_at if len(keys) == 0 else self._aimed_at[keys[at] != self._aimed_at]
+        missed = self._aimed_at[~self.map.holds(self._aimed_at)]
         for key in missed.tolist():
             self._tries[key] = self._tries.get(key, 0) + 1
             if self._tries[key] >= FALLBACK_TRIES:

@@ -151,11 +151,20 @@ class VoxelMap:
         if len(self._keys) == 0:
             zero = np.zeros(len(keys), dtype=np.int64)
             return zero, zero.copy()
-        pos = np.minimum(np.searchsorted(self._keys, keys), len(self._keys) - 1)
-        found = self._keys[pos] == keys
+        pos, found = self._find(keys)
         h = np.where(found, self._counts[pos, 0], 0).astype(np.int64)
         f = np.where(found, self._counts[pos, 1], 0).astype(np.int64)
         return h, f
+
+    def _find(self, keys):
+        """Where packed ``keys`` are (or would go) in the non-empty sorted store, and which are stored."""
+        pos = np.minimum(np.searchsorted(self._keys, keys), len(self._keys) - 1)
+        return pos, self._keys[pos] == keys
+
+    def holds(self, keys) -> np.ndarray:
+        """Which of the packed voxel ``keys`` (int64) are stored, i.e. observed."""
+        keys = np.asarray(keys, dtype=np.int64)
+        return np.zeros(len(keys), dtype=bool) if len(self._keys) == 0 else self._find(keys)[1]
 
     def _voxel_stat(self, points, which: int):
         pts = as_points(points)
@@ -209,7 +218,7 @@ class VoxelMap:
     def entropy(self) -> float:
         """H(C | M_k), eq. (11), in bits: every voxel of the bounds, or the observed ones when unbounded."""
         # Kept until the next update: a mission reads every robot's map after each robot's cycle.
-        if getattr(self, "_entropy", None) is None:
+        if self._entropy is None:
             n_prior = self.grid.n_voxels - len(self) if self.grid.bounds is not None else 0
             self._entropy = map_entropy(self.observed_entropies(), n_prior, self.bins)
         return self._entropy

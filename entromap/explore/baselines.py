@@ -297,7 +297,7 @@ class ViewGain(NamedTuple):
     ``name`` of the view's share in its terms; ``team``, the voxels the teammates will see (dense
     bool), when λ weighs more than their announced views W_i (eq. 18); ``occluded``, whether the
     teammates' bodies hide what lies behind them from a coordinated view (instead of η, eq. 31:
-    :meth:`~entromap.explore.context.SelectionContext.occluded_by_team`)."""
+    :attr:`~entromap.explore.context.SelectionContext.occluded_by_team`)."""
     voxels: np.ndarray
     shared: np.ndarray
     unit: float
@@ -385,7 +385,7 @@ def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: b
     team = ctx.team_visible if gain.team is None else gain.team
     occluded = coordinate and gain.occluded
     sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(team, gain.shared, 0.0)]),
-                                   which, gaze=gaze, blocked=ctx.occluded_by_team() if occluded else None)
+                                   which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
         eta = np.ones(len(which)) if occluded else ctx.interference(flags, which, gaze=gaze)

@@ -187,11 +187,12 @@ class SelectionContext(Frozen):
         The views are taken at the candidates' :attr:`gaze`, or at ``gaze``
         (n, 3), directions in Γ, one per entry of ``which`` (which may repeat a
         candidate to try it with several gazes), for strategies that aim otherwise. ``blocked`` (dense
-        bool) replaces :attr:`blocked` as what hides voxels (:meth:`occluded_by_team`).
+        bool) replaces :attr:`blocked` as what hides voxels (:attr:`occluded_by_team`).
         """
         which = self._which(which)
         return self.views.cone_sums(weights, which, self._axes(which, gaze), self.team_bodies, blocked)
 
+    @cached_property
     def occluded_by_team(self) -> np.ndarray:
         """What hides voxels from a view when the teammates' bodies at their announced viewpoints do, as
         covered voxels do (:attr:`blocked`, or nothing, with them): the occlusion η (eq. 31) stands for.

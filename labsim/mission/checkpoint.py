@@ -3,9 +3,9 @@
 The file is a native map file of the team map (``entromap info`` and ``export`` read it as it is),
 with more members beside it: each robot's own map (``robot<i>_``) and the map collector's per-robot
 maps (``own<i>_``), the team maps of mission.png's snapshots (``snapshot<k>_``), the messages in
-flight on the bus and those held for a link that is down (``bus``), when each voxel scanned so far was
-last scanned, by whom and by anyone else (``redundancy_*``), and everything else as JSON (``state``): the configuration, the
-event queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
+flight on the bus and those held for a link that is down (``bus``), when each voxel scanned so far
+was last scanned, by whom and by anyone else (``redundancy_*``), and everything else as JSON
+(``state``): the configuration, the event queue, simulated time, each robot's trajectory keyframes, its agent's state (r, α, announced
 teammates, sonar obstacles and stops, unseeable voxels, fallback tries, done), logs, entropy rows,
 the bus counters, queue and held messages, the odometry fallback, the fractions reached, the
 coordination counts and redundant entropy, the state of every random stream and, in a traced

@@ -236,3 +236,12 @@ def test_from_arrays_refuses_what_is_not_a_voxel_store(change, message):
     keys, counts = change(m.arrays()["keys"], m.arrays()["counts"])
     with pytest.raises(ValueError, match=message):
         VoxelMap.from_arrays(keys, counts, 0.1, 128, ((0, 0, 0), (1, 1, 1)), SensorModel(count_cap=3))
+
+
+def test_holds_tells_the_stored_keys():
+    from entromap.geometry import pack_keys
+    m = bounded_map()
+    keys = pack_keys([[0, 0, 0], [5, 0, 0], [9, 9, 9]])
+    assert not m.holds(keys).any()
+    m.integrate(END, ORIGIN)
+    assert m.holds(keys).tolist() == [True, True, False]
