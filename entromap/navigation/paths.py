@@ -1,8 +1,8 @@
 """Geodesic costs and paths over a traversability grid (Dijkstra's search on the grid's moves).
 
-One pass of Dijkstra's search from the robot's cell (compiled, on the grid itself) gives
-the path length to every cell (8-connected moves, diagonals √2 long, each
-weighed by the mean cost of the two cells it joins); a path is traced back from
+Dijkstra's search from the robot's cell (compiled, on the grid itself) gives the path length
+to the cells (8-connected moves, diagonals √2 long, each weighed by the mean cost of the two
+cells it joins), settled only as far as the goals asked for so far; a path is traced back from
 its goal along the predecessors and shortened by line of sight to a few waypoints.
 """
 from __future__ import annotations
@@ -30,16 +30,17 @@ class Path:
 class PathField:
     """Geodesic distances from one start over a :class:`Traversability` grid.
 
+    The search is Dijkstra's, settled lazily: a query settles cells only until its goals are, and a
+    later query resumes where the last stopped, so a selection that asks for nearby goals pays for
+    the cells around the robot, not the floor. A cell's distance and predecessor are final once
+    settled, and the cells settle in the order one whole search would: every answer is that
+    search's, bit for bit.
+
     Parameters
     ----------
     grid : Traversability
     start : (2,) array
         The robot's base position, m; it must lie on the grid.
-
-    Attributes
-    ----------
-    distance : (X, Y) float64
-        Path length from the start to each cell's centre, m; inf where no path exists.
     """
 
     def __init__(self, grid: Traversability, start):
@@ -55,9 +56,16 @@ class PathField:
         if not np.isfinite(cost[source]):
             cost = cost.copy()
             cost[source] = 1.0      # a robot standing where it does not fit may still leave
-        distance, self._predecessor = _dijkstra(cost.reshape(grid.shape), source)
-        self.distance = (distance * grid.cell_m).reshape(grid.shape)
-        self._bottleneck = None
+        self._search = _Search(cost, grid.shape, source)
+        self._bottleneck = np.ones(cost.size)       # swept coverage's path maxima, for settled cells
+        self._maxima_done = 0                       # how many settled cells have theirs
+
+    @property
+    def distance(self) -> np.ndarray:
+        """(X, Y) float64: path length from the start to each cell's centre, m; inf where no path
+        exists (the whole search, settled on first use)."""
+        self._search.settle(None)
+        return (self._search.distance * self.grid.cell_m).reshape(self.grid.shape)
 
     def distance_to(self, xy) -> np.ndarray:
         """Path length (N,) from the start to goals at points (N, 2), m; inf off the grid, unreachable,
@@ -65,35 +73,28 @@ class PathField:
         return self._goals(xy)[1]
 
     def _goals(self, xy) -> tuple[np.ndarray, np.ndarray]:
-        """The cells (N, 2) of points (N, 2) and their :meth:`distance_to`."""
+        """The cells (N, 2) of points (N, 2) and their :meth:`distance_to`, settled."""
         idx, inside = self.grid.cells(xy)
         out = np.full(len(idx), np.inf)
         i, j = idx[inside, 0], idx[inside, 1]
         goal = (self.grid.cost[i, j] == 1.0) | ((i == self._start_cell[0]) & (j == self._start_cell[1]))
-        out[inside] = np.where(goal, self.distance[i, j], np.inf)
+        flat = (i * self.grid.shape[1] + j)[goal]
+        self._search.settle(flat)
+        out[np.flatnonzero(inside)[goal]] = self._search.distance[flat] * self.grid.cell_m
         return idx, out
 
     def swept_coverage(self, xy) -> np.ndarray:
         """max E[C] (N,) the body sweeps along the path to each point's cell: over the body's band
         and footprint on every cell of the path (1 where there is no path)."""
-        if self._bottleneck is None:
-            self._bottleneck = self._path_maxima()
         idx, distance = self._goals(xy)
+        s = self._search
+        _path_maxima(s.order, self._maxima_done, s.settled, s.predecessor, self.grid.coverage.ravel(),
+                     self._bottleneck)
+        self._maxima_done = s.settled
         reached = np.isfinite(distance)
         out = np.ones(len(idx))
-        out[reached] = self._bottleneck[idx[reached, 0], idx[reached, 1]]
+        out[reached] = self._bottleneck[idx[reached, 0] * self.grid.shape[1] + idx[reached, 1]]
         return out
-
-    def _path_maxima(self) -> np.ndarray:
-        """Max of the grid's swept coverage along each cell's traced-back path, by pointer doubling."""
-        pred = np.where(self._predecessor >= 0, self._predecessor, np.arange(self._predecessor.size))
-        best = self.grid.coverage.ravel().copy()
-        while True:
-            nxt = pred[pred]
-            best = np.maximum(best, best[pred])
-            if np.array_equal(nxt, pred):
-                return best.reshape(self.grid.shape)
-            pred = nxt
 
     def path_to(self, goal) -> Path | None:
         """The path to ``goal`` (2,) m, shortened to a few waypoints, or None when there is none."""
@@ -101,7 +102,7 @@ class PathField:
         if not np.isfinite(self.distance_to(goal)[0]):
             return None
         idx, _ = self.grid.cells(goal)
-        flat = _traced(self._predecessor, int(np.ravel_multi_index(tuple(idx[0]), self.grid.shape)))
+        flat = _traced(self._search.predecessor, int(np.ravel_multi_index(tuple(idx[0]), self.grid.shape)))
         cells = np.stack(np.unravel_index(flat, self.grid.shape), axis=1)
         centres = (cells + self.grid.lo + 0.5) * self.grid.cell_m
         centres[0], centres[-1] = self.start, goal
@@ -109,43 +110,84 @@ class PathField:
         return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
 
 
+class _Search:
+    """The state of one Dijkstra's search from flat cell ``source`` over a grid of per-cell ``cost``
+    (flat, of ``shape``), settled as far as the queries so far needed.
+
+    ``distance`` (in cells) and ``predecessor`` (−9999 for the source and cells not reached) are
+    final for the first ``settled`` cells of ``order``; ``where`` holds a cell's place in the heap,
+    −1 before it is reached and −2 once settled.
+    """
+
+    def __init__(self, cost: np.ndarray, shape, source: int):
+        n = cost.size
+        self.cost, self.nx, self.ny = cost, int(shape[0]), int(shape[1])
+        self.distance = np.full(n, np.inf)
+        self.predecessor = np.full(n, -9999, dtype=np.int64)
+        self.where = np.full(n, -1, dtype=np.int64)
+        self.heap = np.empty(n, dtype=np.int64)
+        self.order = np.empty(n, dtype=np.int64)
+        self.distance[source], self.heap[0], self.where[source] = 0.0, source, 0
+        self.counts = np.array([1, 0], dtype=np.int64)      # heap size, cells settled
+
+    @property
+    def settled(self) -> int:
+        return int(self.counts[1])
+
+    def settle(self, goals) -> None:
+        """Go on until every flat cell of ``goals`` is settled, or no cell is left to reach (all
+        cells when ``goals`` is None)."""
+        if self.counts[0] == 0:
+            return
+        if goals is None:
+            goals = np.array([-1], dtype=np.int64)
+        _settle(self.cost, self.nx, self.ny, self.distance, self.predecessor, self.where, self.heap, self.order,
+                self.counts, np.asarray(goals, dtype=np.int64))
+
+
 @numba.njit(cache=True)
-def _dijkstra(cost, source):
-    """Path lengths (in cells) from flat cell ``source`` to every cell of a grid of per-cell ``cost``,
-    and each cell's predecessor (−9999 for the source and cells with no path): Dijkstra's search on
-    the grid's 8-connected moves, each half its length in either cell, with an indexed binary heap
-    (compiled: no graph is built)."""
-    nx, ny = cost.shape
-    flat = cost.ravel()
-    distance = np.full(nx * ny, np.inf)
-    predecessor = np.full(nx * ny, -9999, dtype=np.int64)
-    where = np.full(nx * ny, -1, dtype=np.int64)      # a cell's place in the heap; -2 once settled
-    heap = np.empty(nx * ny, dtype=np.int64)
-    distance[source], heap[0], where[source], size = 0.0, source, 0, 1
-    while size:
-        u = heap[0]
-        where[u] = -2
-        size -= 1
-        if size:
-            heap[0] = heap[size]
-            where[heap[0]] = 0
-            _sift_down(heap, where, distance, size)
-        d, ui, uj = distance[u], u // ny, u % ny
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                vi, vj = ui + di, uj + dj
-                if (di == 0 and dj == 0) or not (0 <= vi < nx and 0 <= vj < ny):
-                    continue
-                v = vi * ny + vj
-                length = _DIAGONAL if di != 0 and dj != 0 else 1.0
-                nd = d + length * 0.5 * (flat[u] + flat[v])
-                if where[v] != -2 and nd < distance[v]:
-                    distance[v], predecessor[v] = nd, u
-                    if where[v] < 0:
-                        heap[size], where[v] = v, size
-                        size += 1
-                    _sift_up(heap, where, distance, where[v])
-    return distance, predecessor
+def _settle(cost, nx, ny, distance, predecessor, where, heap, order, counts, goals):
+    """Dijkstra's search on the grid's 8-connected moves, each half its length in either cell, with an
+    indexed binary heap (compiled: no graph is built), resumed from its state until every goal (flat
+    cells; −1: all cells) is settled or the heap is empty."""
+    size, settled = counts[0], counts[1]
+    for g in goals:
+        while size and (g < 0 or where[g] != -2):
+            u = heap[0]
+            where[u] = -2
+            order[settled] = u
+            settled += 1
+            size -= 1
+            if size:
+                heap[0] = heap[size]
+                where[heap[0]] = 0
+                _sift_down(heap, where, distance, size)
+            d, ui, uj = distance[u], u // ny, u % ny
+            for di in range(-1, 2):
+                for dj in range(-1, 2):
+                    vi, vj = ui + di, uj + dj
+                    if (di == 0 and dj == 0) or not (0 <= vi < nx and 0 <= vj < ny):
+                        continue
+                    v = vi * ny + vj
+                    length = _DIAGONAL if di != 0 and dj != 0 else 1.0
+                    nd = d + length * 0.5 * (cost[u] + cost[v])
+                    if where[v] != -2 and nd < distance[v]:
+                        distance[v], predecessor[v] = nd, u
+                        if where[v] < 0:
+                            heap[size], where[v] = v, size
+                            size += 1
+                        _sift_up(heap, where, distance, where[v])
+    counts[0], counts[1] = size, settled
+
+
+@numba.njit(cache=True)
+def _path_maxima(order, done, settled, predecessor, coverage, maxima):
+    """Max of ``coverage`` along each settled cell's traced-back path, for cells ``done``..``settled``
+    of the settling ``order``: a cell settles after its predecessor, so one pass in that order."""
+    for k in range(done, settled):
+        v = order[k]
+        p = predecessor[v]
+        maxima[v] = coverage[v] if p < 0 else max(coverage[v], maxima[p])
 
 
 @numba.njit(cache=True, inline="always")

@@ -226,3 +226,33 @@ def test_the_path_lengths_are_the_shortest_over_eight_connected_moves_on_a_grid_
     path = field.path_to(goal)
     assert np.allclose(path.waypoints[[0, -1]], [(2.6, 1.4), goal])
     assert np.hypot(*(goal - (2.6, 1.4))) < path.length_m <= field.distance_to([goal])[0] + 1e-9
+
+
+def scattered_map(seed=3):
+    """8 x 6 x 0.7 m with obstacles returned at random and free rays to them."""
+    rng = np.random.default_rng(seed)
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (8.0, 6.0, 0.7)))
+    for _ in range(3):
+        m.integrate(rng.uniform((0, 0, 0.2), (8.0, 6.0, 0.5), (30, 3)), (4.0, 3.0, 0.35))
+    return m
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_field_asked_goal_by_goal_answers_as_the_whole_search_does(seed):
+    g = grid(scattered_map(seed), position=(4.0, 3.0))
+    rng = np.random.default_rng(seed)
+    goals = [rng.uniform((0, 0), (8.0, 6.0), (n, 2)) for n in (1, 5, 40, 300)]
+    whole = PathField(g, (4.0, 3.0))
+    distance = whole.distance                                       # settles every cell first
+    lazy = PathField(g, (4.0, 3.0))
+    cell = np.argwhere((np.abs(distance - 0.5) < 0.1) & (g.cost == 1.0))[0]
+    near = lazy.distance_to([(cell + g.lo + 0.5) * g.cell_m])
+    assert near[0] == distance[tuple(cell)] and lazy._search.settled < 0.1 * g.cost.size   # a near goal settles few cells
+    for xy in goals + goals[::-1]:
+        assert np.array_equal(lazy.swept_coverage(xy), whole.swept_coverage(xy))
+        assert np.array_equal(lazy.distance_to(xy), whole.distance_to(xy))
+        far = xy[np.argmax(np.where(np.isfinite(whole.distance_to(xy)), whole.distance_to(xy), -1))]
+        a, b = lazy.path_to(far), whole.path_to(far)
+        assert (a is None) == (b is None) and (a is None or np.array_equal(a.waypoints, b.waypoints))
+    assert np.array_equal(lazy.distance, distance)
+    assert np.array_equal(lazy._search.predecessor, whole._search.predecessor)

@@ -6,7 +6,7 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from entromap.navigation.paths import _dijkstra
+from entromap.navigation.paths import _Search
 from entromap.navigation.traversability import _dilated
 
 MOVES = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
@@ -34,7 +34,9 @@ def test_the_grid_search_finds_scipys_path_lengths_bit_for_bit(seed):
     cost = np.where(rng.random((23, 17)) < 0.25, np.inf, rng.choice([1.0, 4.0], (23, 17), p=[0.9, 0.1]))
     source = int(rng.integers(cost.size))
     cost.ravel()[source] = 1.0
-    distance, predecessor = _dijkstra(cost, source)
+    search = _Search(cost.ravel(), cost.shape, source)
+    search.settle(None)
+    distance, predecessor = search.distance, search.predecessor
     assert np.array_equal(distance, scipy_lengths(cost, source))
     reached = np.flatnonzero(np.isfinite(distance) & (np.arange(cost.size) != source))
     assert len(reached) > 100 and predecessor[source] == -9999 and np.all(predecessor[np.isinf(distance)] == -9999)
