@@ -257,6 +257,12 @@ class SurveyController:
                 Attempt(forget_memory=False, avoid_teammates=False, explore=replace(tight, obstacle_returns=2)),
                 Attempt(forget_memory=True, avoid_teammates=False, explore=tight)]
 
+    def _selection_of(self, attempt: Attempt) -> tuple:
+        """What a rung's selection depends on beyond the map and the pose: two rungs alike in it choose
+        alike (the obstacles it plans round, whether teammates' bodies are among them, the parameters)."""
+        obstacles = () if attempt.forget_memory else tuple(self.obstacles)
+        return obstacles, attempt.avoid_teammates and bool(self.teammates), attempt.explore
+
     def _select(self, sensor_pose: Pose, attempt: Attempt, team_terms=TEAM_TERMS,
                 trace: SelectionTrace | None = None) -> Viewpoint | None:
         """One selection with the settings of ``attempt`` (a rung of :meth:`_retry_ladder`); the
@@ -289,8 +295,12 @@ class SurveyController:
         """
         self._note_unseen()
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
+        tried = set()
         for attempt in self._retry_ladder():
             forget = attempt.forget_memory
+            if self._selection_of(attempt) in tried:
+                continue        # the same selection as a rung that found nothing (no memory to forget, say)
+            tried.add(self._selection_of(attempt))
             vp = self._select(sensor_pose, attempt, trace=trace)
             if vp is not None:
                 if not (forget and self._refused(here, vp)):

@@ -64,11 +64,14 @@ class RobotBody:
         """Base centres (N, 2) that put the sensor at ``sensor_xy`` (N, 2) looking along ``gaze_xy`` (N, 2)."""
         sensor_xy = np.asarray(sensor_xy, dtype=np.float64).reshape(-1, 2)
         g = np.asarray(gaze_xy, dtype=np.float64).reshape(-1, 2)
-        norm = np.linalg.norm(g, axis=1, keepdims=True)
+        norm = np.sqrt(g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1])[:, None]
         unit = np.divide(g, norm, out=np.zeros_like(g), where=norm > 0)
         return sensor_xy - self.sensor_forward_m * unit
 
     def base_of(self, sensor_position, yaw: float) -> np.ndarray:
-        """The base centre (2,) under a sensor at ``sensor_position`` with heading ``yaw``."""
-        return self.base_from_sensor(np.asarray(sensor_position, dtype=np.float64)[:2],
-                                     [np.cos(yaw), np.sin(yaw)])[0]
+        """The base centre (2,) under a sensor at ``sensor_position`` with heading ``yaw``
+        (:meth:`base_from_sensor` of one pose, in scalars: it runs for every teammate of every batch)."""
+        c, s = float(np.cos(yaw)), float(np.sin(yaw))
+        norm = math.sqrt(c * c + s * s)
+        x, y = float(sensor_position[0]), float(sensor_position[1])
+        return np.array([x - self.sensor_forward_m * (c / norm), y - self.sensor_forward_m * (s / norm)])

@@ -294,3 +294,22 @@ def test_with_no_margin_a_robot_goes_round_a_remembered_echo_before_it_forgets_t
     way = np.vstack([start, vp.path.waypoints[1:]])
     nearest = min(distance_to_segment(np.reshape(echo.xy, (1, 2)), a, b)[0] for a, b in zip(way[:-1], way[1:]))
     assert nearest >= 0.4 - np.sqrt(2) * EPS        # round it, to within a cell of the planner's grid
+
+
+@pytest.mark.parametrize("memory, teammate, selections", [(False, False, 3), (True, False, 5), (False, True, 4),
+                                                          (True, True, 6)])
+def test_a_robot_with_nowhere_to_go_tries_each_distinct_rung_once(memory, teammate, selections):
+    # Rungs alike in what they plan round choose alike: with no sonar memory to forget, forgetting it
+    # is the same selection, and so is avoiding teammates when there are none.
+    from entromap.navigation import Obstacle
+    agent = SurveyController(0, corridor_map(explored_to=60), RobotBody(), strategy="coordinated")
+    if memory:
+        agent.obstacles = [Obstacle((4.0, 0.6), 0.1)]
+    if teammate:
+        agent.receive(Message(1, 0.0, ViewpointAnnouncement(Pose([5.0, 0.6, SENSOR_Z]), 1.0, 0.5, 0.2, (5.0, 0.6))))
+    made = []
+    select = agent._select
+    agent._select = lambda *a, **k: made.append(a[1]) or select(*a, **k)
+    vp, _ = agent.select_next(HERE)
+    assert vp is None and agent.done
+    assert len(made) == selections and len(set(map(agent._selection_of, made))) == selections
