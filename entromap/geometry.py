@@ -138,16 +138,39 @@ def _sweeps_near(table: np.ndarray, points: np.ndarray) -> np.ndarray:
 def _outside_swept(points, sweeps):
     # compiled: every batch of thousands of points is tested against every teammate's way
     keep = np.ones(points.shape[0], dtype=np.bool_)
+    for i in range(points.shape[0]):
+        keep[i] = _outside_point(points[i, 0], points[i, 1], points[i, 2], sweeps)
+    return keep
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _outside_point(x, y, z, sweeps) -> bool:
     for s in range(sweeps.shape[0]):
         ax, ay, bx, by, radius, top = sweeps[s]
-        dx, dy = bx - ax, by - ay
-        dd = max(dx * dx + dy * dy, 1e-12)
-        for i in range(points.shape[0]):
-            if keep[i] and points[i, 2] <= top:
-                px, py = points[i, 0] - ax, points[i, 1] - ay
-                t = min(max((px * dx + py * dy) / dd, 0.0), 1.0)
-                keep[i] = not math.hypot(px - t * dx, py - t * dy) < radius
-    return keep
+        if z <= top:
+            dx, dy = bx - ax, by - ay
+            dd = max(dx * dx + dy * dy, 1e-12)
+            px, py = x - ax, y - ay
+            t = min(max((px * dx + py * dy) / dd, 0.0), 1.0)
+            if math.hypot(px - t * dx, py - t * dy) < radius:
+                return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _entries(o, d, sweeps, halvings):
+    # compiled: the bisection of every cut ray at once, each step a test against every sweep
+    outside = np.zeros(d.shape[0])
+    for k in range(d.shape[0]):
+        lo, hi = 0.0, 1.0
+        for _ in range(halvings):
+            t = 0.5 * (lo + hi)
+            if _outside_point(o[0] + t * d[k, 0], o[1] + t * d[k, 1], o[2] + t * d[k, 2], sweeps):
+                lo = t
+            else:
+                hi = t
+        outside[k] = lo
+    return outside
 
 
 def distance_to_segment(xy: np.ndarray, start, end) -> np.ndarray:
@@ -174,13 +197,7 @@ def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps) -> tuple
     cut = ~_outside_swept(ends, table)
     if cut.any():
         d = ends[cut] - o
-        outside, inside = np.zeros(len(d)), np.ones(len(d))
-        for _ in range(BISECTIONS):
-            t = 0.5 * (outside + inside)
-            within = ~_outside_swept(o + t[:, None] * d, table)
-            inside = np.where(within, t, inside)
-            outside = np.where(within, outside, t)
-        ends[cut] = o + outside[:, None] * d
+        ends[cut] = o + _entries(o, d, table, BISECTIONS)[:, None] * d
     return ends, cut
 
 
