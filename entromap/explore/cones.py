@@ -190,11 +190,26 @@ def cone_mask(table: ConeTable, origin, axis: int, shape, blocked=None) -> np.nd
                       np.asarray(origin, dtype=np.int64), int(axis), blocked, occlusion, max(table.max_length, 1))
 
 
-@lru_cache(maxsize=8)
+_largest_cube: list = []
+"""(n, cube) of the largest n tabulated so far: a smaller cube is its prefix."""
+
+
 def _cube(n: int):
     """Offsets of Chebyshev norm <= n ordered by Chebyshev then Euclidean norm: unit directions,
     norms and parents. Parents are strictly closer than their children, so every ball
-    around the apex is closed under parent."""
+    around the apex is closed under parent.
+
+    The order (stable, from the offsets' lexicographic order) puts the (2n + 1)³ offsets of norm
+    <= n first for any larger cube, parents included, so one cube of the largest range serves every
+    range (the teammates' ranges differ, and a cube of 4 m at 0.1 m takes milliseconds to sort)."""
+    if not _largest_cube or _largest_cube[0][0] < n:
+        _largest_cube[:] = [(n, _sorted_cube(n))]
+    size = (2 * n + 1) ** 3
+    return tuple(a[:size] for a in _largest_cube[0][1])
+
+
+def _sorted_cube(n: int):
+    """:func:`_cube` of range ``n``, built."""
     ax = np.arange(-n, n + 1)
     off = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
     norm = np.linalg.norm(off, axis=1)

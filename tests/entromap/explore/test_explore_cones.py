@@ -98,3 +98,15 @@ def test_ray_tree_parents_follow_the_line_of_sight():
     unit = child / np.linalg.norm(child, axis=1, keepdims=True)
     off_line = np.linalg.norm(np.cross(parent, unit), axis=1)
     assert off_line.max() <= np.sqrt(3) / 2 + 1e-9                          # within the child's sight line
+
+
+def test_a_cube_cut_from_a_larger_ranges_cube_is_the_cube_built_for_its_own_range():
+    # one cube of the largest range serves every smaller one (teammates' ranges differ)
+    from entromap.explore import cones
+    alone = {n: cones._sorted_cube(n) for n in (3, 7)}
+    cones._cube(12)
+    for n, built in alone.items():
+        cut = cones._cube(n)
+        assert len(cut[0]) == (2 * n + 1) ** 3
+        for a, b in zip(cut, built):
+            assert np.array_equal(a, b) and not a.flags.writeable
