@@ -77,6 +77,20 @@ def body_layers(grid, z_low: float, z_top: float) -> tuple[int, int]:
     return k0, max(k0, k1)
 
 
+def body_box(grid, sensor_position, radius: float, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The part [lo', hi') of the index box [lo, hi) that holds every voxel :func:`body_mask` may set for
+    a body of ``radius`` under the sensor (its columns, every layer)."""
+    x = np.asarray(sensor_position, dtype=np.float64)
+    eps = grid.voxel_size
+    reach = np.array([radius, radius]) * (1 + _TOL) + eps
+    own = grid.index(x[None])[0]
+    low = np.minimum(np.floor((x[:2] - reach) / eps).astype(np.int64), own[:2])
+    high = np.maximum(np.ceil((x[:2] + reach) / eps).astype(np.int64) + 1, own[:2] + 1)
+    lo, hi = np.asarray(lo, dtype=np.int64), np.asarray(hi, dtype=np.int64)
+    return (np.concatenate([np.maximum(lo[:2], low), lo[2:]]),
+            np.concatenate([np.minimum(hi[:2], high), hi[2:]]))
+
+
 def body_mask(grid, lo, hi, sensor_position, radius: float, floor: float) -> np.ndarray:
     """Voxels of a body cylinder over the index box [lo, hi), as a bool mask.
 

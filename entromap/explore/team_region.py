@@ -11,7 +11,7 @@ from entromap.explore.frozen import Frozen
 from entromap.explore.mutual_information import team_visible_voxels
 from entromap.explore.profile import timed
 from entromap.explore.region import Region
-from entromap.explore.team import Teammate
+from entromap.explore.team import Teammate, body_box
 from entromap.explore.visibility import visible_voxels
 from entromap.validate import check_instance
 
@@ -78,7 +78,11 @@ class TeamRegion(Frozen):
         g = self.region
         bits = np.zeros(g.shape, dtype=np.int64)
         for j, t in enumerate(self.teammates):
-            bits |= t.body_voxels(g.grid, g.lo, g.hi, g.floor).astype(np.int64) << j
+            # over the box of its body only: a whole region's mask per teammate would cost the region
+            lo, hi = body_box(g.grid, t.pose.position, t.body_radius, g.lo, g.hi)
+            if np.all(hi > lo):
+                box = tuple(slice(a, b) for a, b in zip(lo - g.lo, hi - g.lo))
+                bits[box] |= t.body_voxels(g.grid, lo, hi, g.floor).astype(np.int64) << j
         return bits
 
     def _teammate_view(self, mate: Teammate) -> np.ndarray:

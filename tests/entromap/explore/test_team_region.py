@@ -26,3 +26,19 @@ def test_only_teammates_out_of_reach_are_left_out_and_their_views_are_empty(occl
             assert not team._teammate_view(t).any()
     assert team.team_visible.any()
 
+
+
+def test_a_body_drawn_in_its_own_box_is_the_body_drawn_over_the_whole_box():
+    from entromap.explore.team import body_box, body_mask
+    grid = VoxelMap(0.1, 128, ((0, 0, 0), (6.0, 5.0, 0.7))).grid
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        lo = np.array([rng.integers(0, 30), rng.integers(0, 25), rng.integers(0, 3)])
+        hi = lo + rng.integers(1, 40, 3) % [40, 40, 7] + 1
+        x, radius = np.array([*rng.uniform(-1.0, 7.0, 2), rng.uniform(0.1, 0.6)]), rng.uniform(0.01, 0.5)
+        whole = body_mask(grid, lo, hi, x, radius, 0.0)
+        a, b = body_box(grid, x, radius, lo, hi)
+        drawn = np.zeros_like(whole)
+        if np.all(b > a):
+            drawn[tuple(slice(p, q) for p, q in zip(a - lo, b - lo))] = body_mask(grid, a, b, x, radius, 0.0)
+        assert np.array_equal(drawn, whole)
