@@ -89,6 +89,7 @@ nav:
       - Selection time per world, before and after: results/selection.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
+      - Planning, one field for near and far goals: results/planning.md
       - Command-line start-up: results/cli.md
       - Progress ETA: results/eta.md
   - API reference:

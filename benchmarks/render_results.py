@@ -109,6 +109,8 @@ def kind(rows: list[dict]) -> str:
         return "eta"
     if "cpu_ms_median" in columns:
         return "selection"
+    if {"query", "ms_median", "settled_share"} <= columns:
+        return "planning"
     raise ValueError(f"unknown results columns {sorted(columns)}")
 
 
@@ -206,6 +208,17 @@ def selection_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def planning_table(rows: list[dict]) -> str:
+    """``benchmarks/bench_planning.py`` rows: one per map and query."""
+    lines = ["| map | cells | query | runs | ms (median, min-max) | cells settled | path found |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['map']} | {int(r['cells']):,} of {float(r['cell_m']):g} m | {r['query']} | {r['runs']} | "
+                     f"{float(r['ms_median']):.2f} ({float(r['ms_min']):.2f}-{float(r['ms_max']):.2f}) | "
+                     f"{100 * float(r['settled_share']):.1f} % | {'yes' if r['found'] == 'True' else 'no'} |")
+    return "\n".join(lines)
+
+
 def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     sys.path.insert(0, str(HERE))
     try:
@@ -229,6 +242,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return eta_table(rows + paired)
     if which == "selection":
         return selection_table(rows + paired)
+    if which == "planning":
+        return planning_table(rows + paired)
     return compare_tables(rows + paired)
 
 
