@@ -42,6 +42,9 @@ from cooperation_stats import paired_ratio, share_of_single  # noqa: E402
 ROOT = HERE.parent
 PAIRS = "information-rate,coordinated:uncoordinated,information-rate-assigned"
 REACHABLE = "time_to_0.99_reachable_free_observed_s"
+BULK = "time_to_0.9_reachable_free_observed_s"
+"""The time to 90 % of the reachable free volume (the missions' ``free_volume_fraction``): the bulk of
+the work, before the last tenth (which takes 35-70 % of a mission to 99 %)."""
 HALF = "0.5"
 BASE = {"sensor": "raycast", "stop_at_reachable_free": True, "stop_entropy_fraction": 0.05, "max_time_s": 1800.0}
 """Every cell's mission: ray cast, stopped at 99 % of the reachable free volume or 1 800 s simulated."""
@@ -154,8 +157,8 @@ def _metric(rec: dict | None, name: str):
     if rec is None:
         return None
     s = rec["summary"]
-    if name == REACHABLE:
-        return s.get(REACHABLE)
+    if name in (REACHABLE, BULK):
+        return s.get(name)
     if name == HALF:
         return s["time_to_entropy_fraction_s"].get(HALF)
     if name == "redundant_entropy_bits":
@@ -187,6 +190,7 @@ def analyse(cell: Cell, pair: tuple[str, str], runs: dict, single: dict, baselin
     one = [single.get((twin, sd)) for sd in seeds]
     r = paired_ratio([_metric(x, REACHABLE) for x in a], [_metric(x, REACHABLE) for x in b])
     half = paired_ratio([_metric(x, HALF) for x in a], [_metric(x, HALF) for x in b])
+    bulk = paired_ratio([_metric(x, BULK) for x in a], [_metric(x, BULK) for x in b])
     row = {"world": cell.world, "robots": cell.robots, "deploy": cell.deploy, "radio": cell.radio,
            "coordinated": coord, "twin": twin, "seeds": len(seeds), "paired_99": r.n,
            "reached_99_coordinated": sum(_metric(x, REACHABLE) is not None for x in a),
@@ -198,7 +202,10 @@ def analyse(cell: Cell, pair: tuple[str, str], runs: dict, single: dict, baselin
            "reached_half_coordinated": sum(_metric(x, HALF) is not None for x in a),
            "reached_half_twin": sum(_metric(x, HALF) is not None for x in b),
            "time_half_coordinated_s": _mean(_metric(x, HALF) for x in a),
-           "time_half_twin_s": _mean(_metric(x, HALF) for x in b), "ratio_half": half.ratio}
+           "time_half_twin_s": _mean(_metric(x, HALF) for x in b), "ratio_half": half.ratio,
+           "time_90_coordinated_s": _mean(_metric(x, BULK) for x in a),
+           "time_90_twin_s": _mean(_metric(x, BULK) for x in b),
+           "ratio_90": bulk.ratio, "ratio_90_lo": bulk.lo, "ratio_90_hi": bulk.hi}
     for side, runs_ in (("coordinated", a), ("twin", b)):
         for metric, col in ((REACHABLE, "share_99"), (HALF, "share_half")):
             mean, hw, n = share_of_single([_metric(x, metric) for x in runs_], [_metric(x, metric) for x in one])
@@ -231,6 +238,14 @@ def _cell_text(v):
     return "" if v is None else (f"{v:.6g}" if isinstance(v, float) else v)
 
 
+def _ratio_text(row: dict, at: str) -> str:
+    """The paired ratio at ``at`` % of the reachable free volume with its interval ("—" when the row has none)."""
+    v, lo, hi = (row.get(f"ratio_{at}{k}") for k in ("", "_lo", "_hi"))
+    if v in ("", None):
+        return "—"
+    return f"{float(v):.3f}" + (f" ({float(lo):.3f}–{float(hi):.3f})" if lo not in ("", None) else "")
+
+
 def _pct(v, hw=None, n=None) -> str:
     if v in ("", None):
         return "—"
@@ -244,15 +259,16 @@ def table(rows: list[dict]) -> str:
         return None if v in ("", None) else float(v)
 
     head = ["| world | robots | deploy | radio | pair | seeds | to 99 % reachable, s | ratio (95 % CI) | "
-            "wins / losses | TOST ±5 % | to 0.5 H0, s (reached) | share of one robot's, % (99 % / 0.5 H0) | "
-            "redundant, kbit | kB/robot/min | delivery | max idle, % |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            "wins / losses | TOST ±5 % | to 90 % reachable, s: ratio (95 % CI) | to 0.5 H0, s (reached) | "
+            "share of one robot's, % (99 % / 0.5 H0) | redundant, kbit | kB/robot/min | delivery | max idle, % |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     lines = list(head)
     for r in rows:
         pair = f"{r['coordinated']} / {r['twin']}"
         t99 = f"{_num(r['time_99_coordinated_s'])} / {_num(r['time_99_twin_s'])}"
-        ratio = "—" if num(r["ratio_99"]) is None else f"{num(r['ratio_99']):.3f}" + (
-            f" ({num(r['ratio_99_lo']):.3f}–{num(r['ratio_99_hi']):.3f})" if num(r["ratio_99_lo"]) else "")
+        ratio = _ratio_text(r, "99")
+        bulk = (f"{_num(r.get('time_90_coordinated_s'))} / {_num(r.get('time_90_twin_s'))}: "
+                f"{_ratio_text(r, '90')}")
         half = (f"{_num(r['time_half_coordinated_s'])} ({r['reached_half_coordinated']}) / "
                 f"{_num(r['time_half_twin_s'])} ({r['reached_half_twin']})")
         share = (f"{_pct(r['share_99_coordinated_percent'], r['share_99_coordinated_hw'])} vs "
@@ -264,7 +280,7 @@ def table(rows: list[dict]) -> str:
         deliv = f"{_num(r['delivery_ratio_coordinated'], 1, 3)} / {_num(r['delivery_ratio_twin'], 1, 3)}"
         idle = f"{_num(r['idle_share_max_coordinated'], 100)} / {_num(r['idle_share_max_twin'], 100)}"
         lines.append(f"| {r['world']} | {r['robots']} | {r['deploy']} | {r['radio']} | {pair} | {r['seeds']} | "
-                     f"{t99} | {ratio} | {r['wins']} / {r['losses']} | {r['verdict']} | {half} | {share} | "
+                     f"{t99} | {ratio} | {r['wins']} / {r['losses']} | {r['verdict']} | {bulk} | {half} | {share} | "
                      f"{red} | {rate} | {deliv} | {idle} |")
     against = [r for r in rows if r["vs_baseline_coordinated_n"] not in ("", None)]
     if against:
@@ -282,7 +298,7 @@ def table(rows: list[dict]) -> str:
     legend = ("Each cell \"a / b\" is the coordinated method's, then its twin's (means over the seeds both "
               "finished). Ratio: geometric mean of the per-seed ratios coordinated / twin of the time to 99 % of "
               "the reachable free volume, with the 95 % t-interval of the log ratios; below 1 the coordinated "
-              "method is faster. TOST: two one-sided t-tests on the log ratios against ±5 %, α = 0.05 "
+              "method is faster; the same at 90 % of it, the bulk of the work before the last tenth. TOST: two one-sided t-tests on the log ratios against ±5 %, α = 0.05 "
               "(\"different\": not equivalent and the paired t-test rejects a ratio of 1). Share of one robot's: "
               "the team's time as % of one robot's running the twin, same seed (mean ± 95 % t half-width; "
               "in brackets, how many seeds reached 0.5 H0 both as a team and alone). Max idle: the largest "
