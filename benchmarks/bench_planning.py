@@ -111,7 +111,7 @@ def bench(name: str, m: VoxelMap, start, far, runs: int) -> list[dict]:
         cells = int(np.prod(field.grid.shape))
         rows.append({"map": name, "cells": cells, "cell_m": field.grid.cell_m, "query": query, "runs": runs,
                      "ms_median": round(float(np.median(times)), 3), "ms_min": round(min(times), 3),
-                     "ms_max": round(max(times), 3), "settled_share": round(field._search.settled / cells, 4),
+                     "ms_max": round(max(times), 3), "settled_share": round(field.settled_cells / cells, 4),
                      "found": found})
         print(f"{name} ({cells} cells of {field.grid.cell_m:g} m), {query}: median {rows[-1]['ms_median']:.2f} ms "
               f"(min {rows[-1]['ms_min']:.2f}, max {rows[-1]['ms_max']:.2f}) over {runs}, "

@@ -8,6 +8,7 @@ its goal along the predecessors and shortened by line of sight to a few waypoint
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numba
 import numpy as np
@@ -60,12 +61,17 @@ class PathField:
         self._bottleneck = np.ones(cost.size)       # swept coverage's path maxima, for settled cells
         self._maxima_done = 0                       # how many settled cells have theirs
 
-    @property
+    @cached_property
     def distance(self) -> np.ndarray:
         """(X, Y) float64: path length from the start to each cell's centre, m; inf where no path
         exists (the whole search, settled on first use)."""
         self._search.settle(None)
         return (self._search.distance * self.grid.cell_m).reshape(self.grid.shape)
+
+    @property
+    def settled_cells(self) -> int:
+        """How many cells the search has settled so far (every reachable one once :attr:`distance` is read)."""
+        return self._search.settled
 
     def distance_to(self, xy) -> np.ndarray:
         """Path length (N,) from the start to goals at points (N, 2), m; inf off the grid, unreachable,

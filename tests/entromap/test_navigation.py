@@ -247,7 +247,7 @@ def test_a_field_asked_goal_by_goal_answers_as_the_whole_search_does(seed):
     lazy = PathField(g, (4.0, 3.0))
     cell = np.argwhere((np.abs(distance - 0.5) < 0.1) & (g.cost == 1.0))[0]
     near = lazy.distance_to([(cell + g.lo + 0.5) * g.cell_m])
-    assert near[0] == distance[tuple(cell)] and lazy._search.settled < 0.1 * g.cost.size   # a near goal settles few cells
+    assert near[0] == distance[tuple(cell)] and lazy.settled_cells < 0.1 * g.cost.size   # a near goal settles few cells
     for xy in goals + goals[::-1]:
         assert np.array_equal(lazy.swept_coverage(xy), whole.swept_coverage(xy))
         assert np.array_equal(lazy.distance_to(xy), whole.distance_to(xy))
@@ -255,4 +255,7 @@ def test_a_field_asked_goal_by_goal_answers_as_the_whole_search_does(seed):
         a, b = lazy.path_to(far), whole.path_to(far)
         assert (a is None) == (b is None) and (a is None or np.array_equal(a.waypoints, b.waypoints))
     assert np.array_equal(lazy.distance, distance)
-    assert np.array_equal(lazy._search.predecessor, whole._search.predecessor)
+    reached = np.argwhere(np.isfinite(distance) & (g.cost == 1.0))
+    for cell in reached[rng.choice(len(reached), 40, replace=False)]:      # the same way to anywhere
+        goal = (cell + g.lo + 0.5) * g.cell_m
+        assert np.array_equal(lazy.path_to(goal).waypoints, whole.path_to(goal).waypoints)
