@@ -58,7 +58,7 @@ class PathField:
             cost = cost.copy()
             cost[source] = 1.0      # a robot standing where it does not fit may still leave
         self._search = _Search(cost, grid.shape, source)
-        self._bottleneck = np.ones(cost.size)       # swept coverage's path maxima, for settled cells
+        self._bottleneck = None                     # swept coverage's path maxima, for settled cells
         self._maxima_done = 0                       # how many settled cells have theirs
 
     @cached_property
@@ -94,6 +94,8 @@ class PathField:
         and footprint on every cell of the path (1 where there is no path)."""
         idx, distance = self._goals(xy)
         s = self._search
+        if self._bottleneck is None:
+            self._bottleneck = np.ones(s.distance.size)
         _path_maxima(s.order, self._maxima_done, s.settled, s.predecessor, self.grid.coverage.ravel(),
                      self._bottleneck)
         self._maxima_done = s.settled
