@@ -142,7 +142,9 @@ class Traversability:
             around = self.disc(p, self.reach_m) & ~fits & ~obstacle
             cell, on_grid = self.cells(p)
             if on_grid[0] and around.any():      # leaving, not closing in: no nearer an obstacle than it stands
-                around &= self.clearance >= self.clearance[cell[0, 0], cell[0, 1]] - 0.5 * self.cell_m
+                box, near = self._clearance_near(cell[0], self.reach_m + self.fit_m)
+                here_c = near[cell[0, 0] - box[0].start, cell[0, 1] - box[1].start]
+                around[box] &= near >= here_c - 0.5 * self.cell_m
             self.cost[around] = ESCAPE_COST
         self.passable_cells = np.isfinite(self.cost)
         self._band = coverage
@@ -153,6 +155,21 @@ class Traversability:
         are walls); made when first asked for, as plans need it only where the robot stands close in."""
         free = np.pad(~self.obstacle, 1, constant_values=False)
         return ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.cell_m
+
+    def _clearance_near(self, cell, reach_m: float) -> tuple[tuple[slice, slice], np.ndarray]:
+        """:attr:`clearance` over the window of cells within ``reach_m`` (and two cells more) of ``cell``
+        (2,): the window, and values exact wherever the nearest obstacle lies in it (at ``cell`` when its
+        clearance is under the window's half side, and at every cell within ``reach_m`` whose clearance
+        is under the rest), elsewhere no less than the clearance. The distance transform of one window
+        instead of the grid: a robot needs it only where it stands close in."""
+        k = int(np.ceil(reach_m / self.cell_m)) + 2
+        lo, hi = np.maximum(np.asarray(cell) - k, 0), np.minimum(np.asarray(cell) + k + 1, self.shape)
+        box = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
+        # the grid's bounds are walls, as for clearance; a window's other sides are open
+        edges = [(int(lo[d] == 0), int(hi[d] == self.shape[d])) for d in range(2)]
+        free = np.pad(~self.obstacle[box], edges, constant_values=False)
+        near = ndimage.distance_transform_edt(free) * self.cell_m
+        return box, near[edges[0][0]:near.shape[0] - edges[0][1], edges[1][0]:near.shape[1] - edges[1][1]]
 
     def clearance_above(self, limit_m: float) -> np.ndarray:
         """``clearance > limit_m`` (X, Y), without the distance transform: the obstacles (and the

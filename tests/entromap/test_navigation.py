@@ -259,3 +259,24 @@ def test_a_field_asked_goal_by_goal_answers_as_the_whole_search_does(seed):
     for cell in reached[rng.choice(len(reached), 40, replace=False)]:      # the same way to anywhere
         goal = (cell + g.lo + 0.5) * g.cell_m
         assert np.array_equal(lazy.path_to(goal).waypoints, whole.path_to(goal).waypoints)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_cells_a_robot_close_in_may_leave_by_are_those_the_whole_clearance_gives(seed):
+    # the clearance is read in a window round the robot only: the escape cells must be the grid's
+    from entromap.navigation.traversability import ESCAPE_COST
+    m = scattered_map(seed)
+    rng = np.random.default_rng(seed)
+    obstacles = np.argwhere(grid(m, position=(4.0, 3.0)).obstacle)
+    escapes = 0
+    for cell in obstacles[rng.choice(len(obstacles), 25, replace=False)]:
+        position = (cell + 0.5) * 0.1 + rng.uniform(-0.35, 0.35, 2)
+        g = grid(m, position=np.clip(position, 0.05, (7.95, 5.95)))
+        here = tuple(g.cells(np.clip(position, 0.05, (7.95, 5.95)))[0][0])
+        fits = g.clearance > g.fit_m
+        around = g.disc(np.clip(position, 0.05, (7.95, 5.95)), g.reach_m) & ~fits & ~g.obstacle
+        if around.any():
+            around &= g.clearance >= g.clearance[here] - 0.5 * g.cell_m
+        assert np.array_equal(g.cost == ESCAPE_COST, around)
+        escapes += around.any()
+    assert escapes > 5
