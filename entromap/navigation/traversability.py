@@ -129,7 +129,9 @@ class Traversability:
         if unknown == "blocked":
             obstacle |= ~observed & ~here
         for ob in obstacles:      # a disc, and at least the cell holding its centre
-            obstacle |= self.disc(ob.xy, ob.radius_m)
+            box, inside = self._disc_box(ob.xy, ob.radius_m)
+            if box is not None:
+                obstacle[box] |= inside
             cell, on_grid = self.cells(ob.xy)
             if on_grid[0]:
                 obstacle[cell[0, 0], cell[0, 1]] = True
@@ -196,18 +198,25 @@ class Traversability:
         """Cells (X, Y) whose centres lie within ``radius_m`` of ``xy`` (2,), m; measured only in the
         disc's bounding box (none for a point that is not finite)."""
         out = np.zeros(self.shape, dtype=bool)
+        box, inside = self._disc_box(xy, radius_m)
+        if box is not None:
+            out[box] = inside
+        return out
+
+    def _disc_box(self, xy, radius_m: float):
+        """:meth:`disc` within its bounding box on the grid: the box (two slices) and the cells in it,
+        or (None, None) when it holds none."""
         xy = np.asarray(xy, dtype=np.float64).reshape(2)
         r = radius_m * (1 + _TOL)
         if not (np.all(np.isfinite(xy)) and np.isfinite(r)):
-            return out
+            return None, None
         lo = np.maximum(np.floor((xy - r) / self.cell_m).astype(np.int64) - self.lo - 1, 0)
         hi = np.minimum(np.ceil((xy + r) / self.cell_m).astype(np.int64) - self.lo + 1, self.shape)
         if np.any(hi <= lo):
-            return out
+            return None, None
         i = (np.arange(lo[0], hi[0]) + self.lo[0] + 0.5) * self.cell_m
         j = (np.arange(lo[1], hi[1]) + self.lo[1] + 0.5) * self.cell_m
-        out[lo[0]:hi[0], lo[1]:hi[1]] = np.hypot(i[:, None] - xy[0], j[None, :] - xy[1]) <= r
-        return out
+        return (slice(lo[0], hi[0]), slice(lo[1], hi[1])), np.hypot(i[:, None] - xy[0], j[None, :] - xy[1]) <= r
 
     def cells(self, xy) -> tuple[np.ndarray, np.ndarray]:
         """Local cell indices (N, 2) of points (N, 2), and which of them lie on the grid."""
