@@ -89,7 +89,7 @@ def main(argv=None):
         named = {"entropy": "dense H", "expected_coverage": "dense E[C]", "candidates": "candidates N_Γ (eq. 24)",
                  "gradient": "gradient (eqs. 25-28)", "team_visible": "teammates' W_i (eqs. 15, 18)",
                  "team_bodies": "teammates' bodies O_j", "cone_table": "visible-region table (eq. 12)",
-                 "reachability": "ρ (eq. 30)", "cone_sums": "visible maps / MI (eqs. 9, 15) → λ",
+                 "reachability": "ρ (eq. 30)", "planned_ways": "ρ (eq. 30) and ways on planned paths", "cone_sums": "visible maps / MI (eqs. 9, 15) → λ",
                  "interference": "η (eq. 31)"}
         accounted = 0.0
         for k, v in terms.items():

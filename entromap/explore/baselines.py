@@ -58,7 +58,8 @@ import numpy as np
 from entromap.explore.bound import best_first, cone_bounds, summed_volume
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
-from entromap.explore.frontier import cone_voxels, frontier_targets, frontiers, map_radius, reachable  # noqa: F401
+from entromap.explore.frontier import (cone_voxels, frontier_targets, frontiers, map_radius,  # noqa: F401
+                                       reachable, reachable_ways)
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
 from entromap.explore.selection import eq33_choice, offer_runner_up, utility
@@ -369,9 +370,8 @@ def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
     for start in range(0, len(fresh), step):            # a part at a time: a fan may span all of Γ
         which = np.repeat(fresh[start:start + step], len(fan))
         gaze = np.tile(fan, (len(which) // len(fan), 1))
-        keep, rho = reachable(ctx, which, gaze)
-        which, gaze, rho = which[keep], gaze[keep], rho[keep]
-        parts.append(ViewFan(which, gaze, rho, ctx.travel(which, gaze)))
+        keep, rho, travel = reachable_ways(ctx, which, gaze)
+        parts.append(ViewFan(which[keep], gaze[keep], rho[keep], travel[keep]))
     if not any(len(p.which) for p in parts):
         return None
     return ViewFan(*(np.concatenate(column) for column in zip(*parts)))

@@ -153,6 +153,14 @@ class SelectionContext(Frozen):
             return self.candidates.distance[which]
         return self.path_field.distance_to(self.base_goals(which, gaze))
 
+    @timed
+    def planned_ways(self, which=None, gaze=None) -> tuple[np.ndarray, np.ndarray]:
+        """ρ (eq. 30) along the planned paths to candidates ``which`` and the paths' lengths, m (inf
+        where there is none): :meth:`reachability` and :meth:`travel` on ``"planned"``, each base goal
+        found and looked up once; ``gaze`` as in :meth:`cone_sums`."""
+        distance, swept = self.path_field.ways(self.base_goals(self._which(which), gaze))
+        return reachability(swept, ~np.isfinite(distance)), distance
+
     def base_goals(self, which, gaze=None) -> np.ndarray:
         """Base positions (n, 2) that put the sensor on candidates ``which`` gazing at their gaze."""
         return self.body.base_from_sensor(self.candidates.centres[which, :2], self._gazes(which, gaze)[:, :2])
@@ -233,9 +241,7 @@ class SelectionContext(Frozen):
         """
         which = self._which(which)
         if self.params.path == "planned":
-            goals = self.base_goals(which, gaze)
-            swept = self.path_field.swept_coverage(goals)
-            return reachability(swept, ~np.isfinite(self.path_field.distance_to(goals)))
+            return self.planned_ways(which, gaze)[0]
         eps, lo = self.voxel_size, self.lo
         x = self.pose.position
         centres = self.candidates.centres[which]

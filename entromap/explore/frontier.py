@@ -80,12 +80,19 @@ def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.n
     stands (covered voxels, a teammate's announced body) is let pass, so that
     a robot closer than the standoff to an obstacle or a teammate can leave.
     """
+    keep, rho, _ = reachable_ways(ctx, which, gaze)
+    return keep, rho
+
+
+def reachable_ways(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`reachable`, and the length of the way to each candidate (:meth:`SelectionContext.travel`;
+    inf where there is none), the planned path found once for both."""
     which = np.asarray(which, dtype=np.int64)
     if len(which) == 0:
-        return np.zeros(0, dtype=bool), np.zeros(0)
+        return np.zeros(0, dtype=bool), np.zeros(0), np.zeros(0)
     if ctx.params.path == "planned":
-        rho = ctx.reachability(which, gaze=gaze)
-        return rho >= CLEAR_RHO, rho
+        rho, travel = ctx.planned_ways(which, gaze)
+        return rho >= CLEAR_RHO, rho, travel
     x = ctx.pose.position
     cx = (np.arange(ctx.shape[0]) + ctx.lo[0] + 0.5) * ctx.voxel_size
     cy = (np.arange(ctx.shape[1]) + ctx.lo[1] + 0.5) * ctx.voxel_size
@@ -93,7 +100,7 @@ def reachable(ctx: SelectionContext, which, gaze=None) -> tuple[np.ndarray, np.n
     coverage = np.where(here[:, :, None], np.minimum(ctx.expected_coverage, PRIOR_COVERAGE), ctx.expected_coverage)
     bodies = np.where(here[:, :, None], 0, ctx.team_bodies)
     rho = ctx.reachability(which, teammates=True, coverage=coverage, bodies=bodies)
-    return rho >= CLEAR_RHO, rho
+    return rho >= CLEAR_RHO, rho, ctx.travel(which, gaze)
 
 
 class Targets(NamedTuple):

@@ -92,6 +92,10 @@ class PathField:
     def swept_coverage(self, xy) -> np.ndarray:
         """max E[C] (N,) the body sweeps along the path to each point's cell: over the body's band
         and footprint on every cell of the path (1 where there is no path)."""
+        return self.ways(xy)[1]
+
+    def ways(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`distance_to` and :meth:`swept_coverage` of points (N, 2), each goal looked up once."""
         idx, distance = self._goals(xy)
         s = self._search
         if self._bottleneck is None:
@@ -102,7 +106,7 @@ class PathField:
         reached = np.isfinite(distance)
         out = np.ones(len(idx))
         out[reached] = self._bottleneck[idx[reached, 0] * self.grid.shape[1] + idx[reached, 1]]
-        return out
+        return distance, out
 
     def path_to(self, goal) -> Path | None:
         """The path to ``goal`` (2,) m, shortened to a few waypoints, or None when there is none."""
