@@ -129,9 +129,9 @@ def frontier_targets(ctx: SelectionContext) -> Targets:
     number = candidate_at(ctx, spots.reshape(-1, 3)).reshape(len(found.which), len(back))
     gazes = np.repeat(found.gaze[:, None, :], len(back), axis=1)
     ok = np.zeros(number.shape, dtype=bool)
-    rho = np.zeros(number.shape)
+    rho, travel = np.zeros(number.shape), np.full(number.shape, np.inf)
     valid = number >= 0
-    ok[valid], rho[valid] = reachable(ctx, number[valid], gazes[valid])
+    ok[valid], rho[valid], travel[valid] = reachable_ways(ctx, number[valid], gazes[valid])
     rows = np.flatnonzero(ok.any(axis=1))
     first = np.argmax(ok[rows], axis=1)
     which = number[rows, first]
@@ -139,8 +139,7 @@ def frontier_targets(ctx: SelectionContext) -> Targets:
     # (a stray free voxel inside an obstacle makes a frontier no viewpoint can see).
     seen = clear_sight(ctx, ctx.candidates.centres[which], ctx.candidates.centres[found.which[rows]])
     rows, which, first = rows[seen], which[seen], first[seen]
-    gaze = found.gaze[rows]
-    return Targets(which, gaze, found.which[rows], rho[rows, first], ctx.travel(which, gaze))
+    return Targets(which, found.gaze[rows], found.which[rows], rho[rows, first], travel[rows, first])
 
 
 def clear_sight(ctx: SelectionContext, starts, ends) -> np.ndarray:
