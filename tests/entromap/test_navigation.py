@@ -268,13 +268,14 @@ def test_the_cells_a_robot_close_in_may_leave_by_are_those_the_whole_clearance_g
     m = scattered_map(seed)
     rng = np.random.default_rng(seed)
     obstacles = np.argwhere(grid(m, position=(4.0, 3.0)).obstacle)
+    near_obstacles = (obstacles[rng.choice(len(obstacles), 25, replace=False)] + 0.5) * 0.1 + rng.uniform(-0.35, 0.35, (25, 2))
+    near_walls = [(0.1, 0.1), (7.9, 0.2), (0.15, 5.9), (7.85, 5.85), (4.0, 0.1), (0.1, 3.0)]     # the bounds are walls
     escapes = 0
-    for cell in obstacles[rng.choice(len(obstacles), 25, replace=False)]:
-        position = (cell + 0.5) * 0.1 + rng.uniform(-0.35, 0.35, 2)
-        g = grid(m, position=np.clip(position, 0.05, (7.95, 5.95)))
-        here = tuple(g.cells(np.clip(position, 0.05, (7.95, 5.95)))[0][0])
+    for position in np.clip(np.vstack([near_obstacles, near_walls]), 0.05, (7.95, 5.95)):
+        g = grid(m, position=position)
+        here = tuple(g.cells(position)[0][0])
         fits = g.clearance > g.fit_m
-        around = g.disc(np.clip(position, 0.05, (7.95, 5.95)), g.reach_m) & ~fits & ~g.obstacle
+        around = g.disc(position, g.reach_m) & ~fits & ~g.obstacle
         if around.any():
             around &= g.clearance >= g.clearance[here] - 0.5 * g.cell_m
         assert np.array_equal(g.cost == ESCAPE_COST, around)
