@@ -297,10 +297,10 @@ class SurveyController:
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         tried = set()
         for attempt in self._retry_ladder():
-            forget = attempt.forget_memory
-            if self._selection_of(attempt) in tried:
+            forget, selection = attempt.forget_memory, self._selection_of(attempt)
+            if selection in tried:
                 continue        # the same selection as a rung that found nothing (no memory to forget, say)
-            tried.add(self._selection_of(attempt))
+            tried.add(selection)
             vp = self._select(sensor_pose, attempt, trace=trace)
             if vp is not None:
                 if not (forget and self._refused(here, vp)):
