@@ -138,7 +138,7 @@ def run_cells(cells: list[tuple[Cell, list[str]]], seeds: int, out: Path, worker
         for cell, strategies in cells:
             cmd = [sys.executable, "-m", "cli.main", "compare", "--config", str(base_config(out, cell)),
                    "--world", cell.world, "--robots", str(cell.robots), "--strategies", ",".join(strategies),
-                   "--seeds", str(min(k, cell.seeds)), "--workers", str(workers), "--out", str(out / cell.name)]
+                   "--seeds", str(k), "--workers", str(workers), "--out", str(out / cell.name)]
             print("$", " ".join(cmd), flush=True)
             subprocess.run(cmd, cwd=ROOT, check=True)
 
@@ -352,7 +352,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", help="comma-separated cell names or shell patterns [default: every cell]")
     ap.add_argument("--pairs", default=PAIRS, help=f"S or S:T, comma-separated [default: {PAIRS}]")
-    ap.add_argument("--seeds", type=int, help="at most this many seeds per cell [default: the cell's, 20 or 10]")
+    ap.add_argument("--seeds", type=int, help="this many seeds per cell [default: the cell's, 20 or 10]")
     ap.add_argument("--seed-step", type=int, default=5, help="seeds run in steps of this many [default: 5]")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "cooperation")
@@ -373,7 +373,7 @@ def main() -> None:
     twins = list(dict.fromkeys(t for _, t in pairs))
     if not a.no_run:
         for cell in cells:
-            seeds = min(cell.seeds, a.seeds or cell.seeds)
+            seeds = a.seeds or cell.seeds
             jobs = [(cell, strategies)] + ([] if a.no_single else [(cell.single, twins)])
             run_cells(jobs, seeds, a.out, a.workers, a.seed_step)
     rows = []
