@@ -154,9 +154,9 @@ class Traversability:
     @cached_property
     def clearance(self) -> np.ndarray:
         """Distance (X, Y) from each cell's centre to the nearest obstacle cell's centre, m (the bounds
-        are walls); made when first asked for, as plans need it only where the robot stands close in."""
-        free = np.pad(~self.obstacle, 1, constant_values=False)
-        return ndimage.distance_transform_edt(free)[1:-1, 1:-1] * self.cell_m
+        are walls); made when first asked for (the planner reads it only in a window round a robot
+        standing close in, :meth:`_clearance_near`)."""
+        return self._clearance_within((slice(0, self.shape[0]), slice(0, self.shape[1])))
 
     def _clearance_near(self, cell, reach_m: float) -> tuple[tuple[slice, slice], np.ndarray]:
         """:attr:`clearance` over the window of cells within ``reach_m`` (and two cells more) of ``cell``
@@ -167,11 +167,15 @@ class Traversability:
         k = int(np.ceil(reach_m / self.cell_m)) + 2
         lo, hi = np.maximum(np.asarray(cell) - k, 0), np.minimum(np.asarray(cell) + k + 1, self.shape)
         box = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
-        # the grid's bounds are walls, as for clearance; a window's other sides are open
-        edges = [(int(lo[d] == 0), int(hi[d] == self.shape[d])) for d in range(2)]
+        return box, self._clearance_within(box)
+
+    def _clearance_within(self, box: tuple[slice, slice]) -> np.ndarray:
+        """Distance from each cell's centre of ``box`` to the nearest obstacle cell's centre in it, m: the
+        grid's bounds are walls where the box meets them, its other sides open."""
+        edges = [(int(box[d].start == 0), int(box[d].stop == self.shape[d])) for d in range(2)]
         free = np.pad(~self.obstacle[box], edges, constant_values=False)
         near = ndimage.distance_transform_edt(free) * self.cell_m
-        return box, near[edges[0][0]:near.shape[0] - edges[0][1], edges[1][0]:near.shape[1] - edges[1][1]]
+        return near[edges[0][0]:near.shape[0] - edges[0][1], edges[1][0]:near.shape[1] - edges[1][1]]
 
     def clearance_above(self, limit_m: float) -> np.ndarray:
         """``clearance > limit_m`` (X, Y), without the distance transform: the obstacles (and the
