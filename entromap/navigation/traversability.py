@@ -190,7 +190,7 @@ class Traversability:
     def coverage(self) -> np.ndarray:
         """max E[C] (X, Y) over the band of the cells within ``radius + margin``: what the body sweeps
         standing on each cell (for eq. 30); made when first asked for, as plans alone need none."""
-        return disc_maximum(self._band, self.reach_m / self.cell_m)
+        return disc_maximum(self._band, self.reach_m / self.cell_m, background=PRIOR_COVERAGE)
 
     def centres(self) -> np.ndarray:
         """Cell centres (X, Y, 2), m."""
@@ -230,17 +230,33 @@ class Traversability:
 
 def _dilated(mask: np.ndarray, disc: np.ndarray) -> np.ndarray:
     """``mask`` (X, Y) dilated by the symmetric, convex-by-rows structure ``disc`` (2r + 1, 2r + 1), as
-    :func:`scipy.ndimage.binary_dilation` dilates it: the union of its rows' rectangles, each a maximum
-    along x then along y (two one-dimensional passes a row, not a pass per element of the disc)."""
+    :func:`scipy.ndimage.binary_dilation` dilates it: each run of masked cells along y stamps, on every
+    row of the disc, the run widened by that row's half-width. The cost grows with the masked cells
+    (the obstacles seen), not with the grid."""
     r = disc.shape[0] // 2
-    out = np.zeros(mask.shape, dtype=bool)
-    image = mask.astype(np.uint8)
-    for dx in range(r + 1):
-        high = int(np.flatnonzero(disc[r + dx]).max(initial=r - 1)) - r     # -1: the row is empty
-        if high < 0:
-            continue
-        part = ndimage.maximum_filter1d(image, 2 * dx + 1, axis=0, mode="constant", cval=0)
-        out |= ndimage.maximum_filter1d(part, 2 * high + 1, axis=1, mode="constant", cval=0).astype(bool)
+    half = np.array([int(np.flatnonzero(row).max(initial=r - 1)) - r for row in disc[r:]], dtype=np.int64)
+    return _stamped_runs(np.ascontiguousarray(mask, dtype=np.bool_), half)
+
+
+@numba.njit(cache=True)
+def _stamped_runs(mask, half):
+    """:func:`_dilated`'s stamping: ``half[d]`` is the half-width of the disc's rows ±d (−1: empty)."""
+    nx, ny = mask.shape
+    r = len(half) - 1
+    out = np.zeros((nx, ny), dtype=np.bool_)
+    for i in range(nx):
+        j = 0
+        while j < ny:
+            if not mask[i, j]:
+                j += 1
+                continue
+            j0 = j
+            while j < ny and mask[i, j]:
+                j += 1
+            for d in range(-r, r + 1):
+                h, row = half[abs(d)], i + d
+                if h >= 0 and 0 <= row < nx:
+                    out[row, max(j0 - h, 0):min(j + h, ny)] = True
     return out
 
 
@@ -310,12 +326,42 @@ def _columns(keys, counts, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, 
 _DISC_RECTANGLES = ((1.0, 0.1), (0.1, 1.0), (0.95, 0.31), (0.31, 0.95), (0.81, 0.59), (0.59, 0.81))
 
 
-def disc_maximum(values, radius_cells: float) -> np.ndarray:
+def disc_maximum(values, radius_cells: float, background: float | None = None) -> np.ndarray:
     """Maximum of ``values`` (X, Y) over a disc of ``radius_cells`` around each cell (cells within
-    the radius, centre to centre, slightly more at the rim); beyond the grid counts as 1."""
+    the radius, centre to centre, slightly more at the rim); beyond the grid counts as 1.
+
+    With ``background``, the filters run only over the box of cells holding another value (and the
+    disc's reach round it): elsewhere the maximum is the background's, or 1 where the disc leaves
+    the grid. The cost then grows with the part of the floor observed, not with the grid."""
+    values = np.asarray(values, dtype=np.float64)
+    halves = [(int(np.floor(a * radius_cells + _TOL)), int(np.floor(b * radius_cells + _TOL)))
+              for a, b in _DISC_RECTANGLES]
+    if background is None:
+        return _rectangle_maxima(values, halves)
+    other = values != background
+    rows, cols = np.flatnonzero(other.any(axis=1)), np.flatnonzero(other.any(axis=0))
+    shape = np.array(values.shape)
+    out = np.full(values.shape, background)
+    for ha, hb in halves:          # the disc leaves the grid: 1
+        i, j = np.arange(shape[0]), np.arange(shape[1])
+        out[(i < ha) | (i >= shape[0] - ha), :] = 1.0
+        out[:, (j < hb) | (j >= shape[1] - hb)] = 1.0
+    if len(rows):
+        reach = max(max(h) for h in halves)
+        lo, hi = np.array([rows[0], cols[0]]), np.array([rows[-1], cols[-1]]) + 1
+        inner_lo, inner_hi = np.maximum(lo - reach, 0), np.minimum(hi + reach, shape)
+        outer_lo, outer_hi = np.maximum(lo - 2 * reach, 0), np.minimum(hi + 2 * reach, shape)
+        part = _rectangle_maxima(values[outer_lo[0]:outer_hi[0], outer_lo[1]:outer_hi[1]], halves)
+        a, b = inner_lo - outer_lo, inner_hi - outer_lo
+        out[inner_lo[0]:inner_hi[0], inner_lo[1]:inner_hi[1]] = part[a[0]:b[0], a[1]:b[1]]
+    return out
+
+
+def _rectangle_maxima(values, halves) -> np.ndarray:
+    """Maximum of ``values`` over the union of the rectangles of half-widths ``halves`` round each
+    cell, beyond the grid counting as 1: two one-dimensional passes a rectangle."""
     out = np.full(values.shape, -np.inf)
-    for a, b in _DISC_RECTANGLES:
-        ha, hb = int(np.floor(a * radius_cells + _TOL)), int(np.floor(b * radius_cells + _TOL))
+    for ha, hb in halves:
         part = ndimage.maximum_filter1d(values, 2 * ha + 1, axis=0, mode="constant", cval=1.0)
         out = np.maximum(out, ndimage.maximum_filter1d(part, 2 * hb + 1, axis=1, mode="constant", cval=1.0))
     return out

@@ -7,7 +7,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from entromap.navigation.paths import _Search
-from entromap.navigation.traversability import _dilated
+from entromap.navigation.traversability import _dilated, disc_maximum
 
 MOVES = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
 
@@ -59,3 +59,16 @@ def test_the_disc_dilation_is_scipys(limit, cell):
         mask = rng.random((60, 50)) < 0.02
         mask[0, :] = True
         assert np.array_equal(_dilated(mask, disc), ndimage.binary_dilation(mask, structure=disc))
+
+
+@pytest.mark.parametrize("radius", [1.0, 3.9, 6.5])
+def test_the_disc_maximum_over_the_box_off_the_background_is_the_whole_grids(radius):
+    """Filtering only round the cells off the background gives the whole grid's maximum, boxes touching
+    the grid's edges and no box at all included."""
+    rng = np.random.default_rng(1)
+    for box in [((10, 12), (14, 20)), ((0, 0), (5, 3)), ((30, 40), (40, 50)), ((0, 20), (40, 22)), None]:
+        values = np.full((40, 50), 0.5)
+        if box is not None:
+            lo, hi = box
+            values[lo[0]:hi[0], lo[1]:hi[1]] = rng.choice([0.1, 0.3, 0.5, 0.9], size=(hi[0] - lo[0], hi[1] - lo[1]))
+        assert np.array_equal(disc_maximum(values, radius, background=0.5), disc_maximum(values, radius))
