@@ -69,16 +69,18 @@ from entromap.geometry import pack_keys
 def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
     """The same selection problem as the baselines see it.
 
-    - Views are occlusion-aware (``ExploreParams.occlusion_aware``): the
-      baselines count the unobserved voxels a view will see, so a voxel hidden
-      behind a probably covered one (the inside of a box, which no view ever
-      observes) must not count, whatever the paper's method is configured with.
+    - Views are occlusion-aware (``ExploreParams.occlusion_aware``) and the
+      camera's frustum (``ExploreParams.visible_region``): the baselines count
+      the unobserved voxels a view will see, so a voxel hidden behind a probably
+      covered one (the inside of a box, which no view ever observes) or outside
+      the camera's fields must not count, whatever the paper's method is
+      configured with.
     - With ``whole_map``, candidates are sought in all of Γ (:func:`map_radius`),
       as the frontier methods [1]_, [2]_ take frontiers anywhere in the map.
     """
     params = ctx.params
     radius = max(ctx.r, map_radius(ctx.map, ctx.pose.position)) if whole_map else ctx.search_radius
-    params = replace(params, occlusion_aware=True)
+    params = replace(params, occlusion_aware=True, visible_region="frustum")
     return ctx.widened(radius, params)
 
 
@@ -286,9 +288,16 @@ def occluded_scan_gain(ctx: SelectionContext) -> ViewGain:
 
 def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) -> Viewpoint | None:
     """``information-rate``'s choice (with or without its coordination): the best view per second of
-    the cycle, else eq. (33); the views' gain is ``view_gain(ctx)`` (:func:`scan_gain` by default)."""
+    the cycle, else eq. (33) over views of the camera's frustum; the views' gain is ``view_gain(ctx)``
+    (:func:`scan_gain` by default)."""
     return (_near_then_anywhere(ctx, scan_gain if view_gain is None else view_gain, coordinate, rate=True)
-            or eq33_choice(ctx, coordinate=coordinate))
+            or eq33_choice(framed(ctx), coordinate=coordinate))
+
+
+def framed(ctx: SelectionContext) -> SelectionContext:
+    """The same context with views of the camera's frustum (``ExploreParams.visible_region``), as the
+    baselines' views are (:func:`rebuilt`)."""
+    return ctx.widened(ctx.search_radius, replace(ctx.params, visible_region="frustum"))
 
 
 class ViewGain(NamedTuple):

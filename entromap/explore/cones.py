@@ -8,7 +8,10 @@ turning in its motion plane Γ); an offset of unit direction d̂ lies in the
 cone of a(β) when ``d̂·base + R cos(β − ψ) ≥ cos α`` with (R, ψ) the polar
 form of (d̂·u, d̂·v) — an interval of β, so the table is built in time
 proportional to its size. :func:`cone_sums` then sums dense weights over each
-candidate's region in one compiled pass.
+candidate's region in one compiled pass. With a camera's half ``fields`` the region
+is the pinhole frustum inside the cone (``ExploreParams.visible_region``): an offset
+o belongs to axis a when, in the camera's frame (a, the side a × n and the up, n
+the ring's normal), |o·side| <= tan(h)·(o·a) and |o·up| <= tan(v)·(o·a).
 
 For occlusion-aware visibility each offset also names its *parent*, the voxel
 one step back along the ray to the apex: ``round(o (m − 1) / m)`` with m the
@@ -56,6 +59,22 @@ class GazeRing:
         return np.rint(beta * self.n / (2 * np.pi)).astype(np.int64) % self.n
 
 
+def camera_frames(ring: GazeRing) -> np.ndarray:
+    """(D, 3, 3) frames of a camera on each axis of ``ring``: its axis, its side (the axis × the ring's
+    normal, the z axis for a ring of one axis) and its up (side × axis), unit vectors."""
+    axes = ring.axes()
+    axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    normal = np.cross(ring.u, ring.v)
+    normal = normal / np.linalg.norm(normal) if np.linalg.norm(normal) > _TOL else np.array([0.0, 0.0, 1.0])
+    side = np.cross(axes, normal)
+    size = np.linalg.norm(side, axis=1, keepdims=True)
+    # an axis along the normal has no side of its own: any perpendicular serves
+    other = np.cross(axes, np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0]))
+    side = np.where(size > _TOL, side / np.maximum(size, _TOL),
+                    other / np.maximum(np.linalg.norm(other, axis=1, keepdims=True), _TOL))
+    return np.ascontiguousarray(np.stack([axes, side, np.cross(side, axes)], axis=1))
+
+
 @dataclass(frozen=True)
 class ConeTable:
     """Offset lists of the visible region for each axis of a :class:`GazeRing`.
@@ -87,7 +106,7 @@ class ConeTable:
 
 
 def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bool = False,
-               dz_range: tuple[int, int] | None = None, axes=None) -> ConeTable:
+               dz_range: tuple[int, int] | None = None, axes=None, fields=None) -> ConeTable:
     """Tabulate V(w(l), a, r, α) of eq. (12) as voxel offsets for the axes of ``ring``.
 
     Parameters
@@ -104,6 +123,9 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
         box holds), which shortens the lists; ignored with ancestors.
     axes : int array, optional
         Tabulate only these axes (the others get empty lists); all by default.
+    fields : (float, float), optional
+        The camera's horizontal and vertical half fields of view, rad: the region is then the
+        frustum inside the cone. None: the cone of eq. (12).
     """
     n = int(np.floor(r_voxels + _TOL))
     if dz_range is None or with_ancestors:
@@ -111,20 +133,23 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
     wanted = np.zeros(ring.n, dtype=np.bool_)
     wanted[np.arange(ring.n) if axes is None else np.asarray(axes, dtype=np.int64)] = True
     key = (*(tuple(float(c) for c in x) for x in (ring.base, ring.u, ring.v)), float(r_voxels), float(alpha),
-           bool(with_ancestors), int(dz_range[0]), int(dz_range[1]), tuple(np.flatnonzero(wanted).tolist()), ring.n)
+           bool(with_ancestors), int(dz_range[0]), int(dz_range[1]), tuple(np.flatnonzero(wanted).tolist()), ring.n,
+           None if fields is None else tuple(float(f) for f in fields))
     return _tabulated(*key) if ring.n > 1 else _teammate_tabulated(*key)
 
 
 @lru_cache(maxsize=TABLES)
-def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, n_axes) -> ConeTable:
+def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, n_axes, fields) -> ConeTable:
     """:func:`cone_table` of the ring (base, u, v, n_axes) for ``axes`` (a tuple), its arrays read only:
     a robot's ring, range and gazes change seldom, so its selections share their tables."""
     off, dirs, norm, parent = _cube(int(np.floor(r_voxels + _TOL)))
     wanted = np.zeros(n_axes, dtype=np.bool_)
     wanted[list(axes)] = True
-    vec = [np.array(x, dtype=np.float64) for x in (base, u, v)]
-    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2], r_voxels * (1 + _TOL), *vec, int(n_axes),
-                                         wanted, np.cos(alpha), with_ancestors, dz_lo, dz_hi)
+    ring = GazeRing(*(np.array(x, dtype=np.float64) for x in (base, u, v)), int(n_axes))
+    tangents = np.tan(fields) if fields is not None else np.full(2, np.inf)
+    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2], r_voxels * (1 + _TOL), ring.base, ring.u,
+                                         ring.v, int(n_axes), wanted, np.cos(alpha), with_ancestors, dz_lo, dz_hi,
+                                         camera_frames(ring), fields is not None, *tangents)
     table = ConeTable(starts, _gather(off, members), ppos, flag, with_ancestors)
     for arr in (table.starts, table.offsets, table.parent, table.in_cone):
         arr.setflags(write=False)
@@ -249,7 +274,8 @@ def _axis_range(d, base, u, v, n_dirs, cos_a):
 
 
 @numba.njit(cache=True)
-def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, ancestors, dz_lo, dz_hi):
+def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, ancestors, dz_lo, dz_hi, frames,
+           fields, tan_h, tan_v):
     n_s = dirs.shape[0]
     first = np.zeros(n_s, dtype=np.int64)
     count = np.zeros(n_s, dtype=np.int64)
@@ -263,7 +289,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d]:
+                if wanted[d] and (s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)):
                     sizes[d] += 1
         starts = np.zeros(n_dirs + 1, dtype=np.int64)
         for d in range(n_dirs):
@@ -273,7 +299,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):                       # ascending s keeps each list ordered outwards
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d]:
+                if wanted[d] and (s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)):
                     members[cursor[d]] = s
                     cursor[d] += 1
         return starts, members, np.full(len(members), -1, dtype=np.int64), np.ones(len(members), dtype=np.bool_)
@@ -282,7 +308,8 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
     inside = np.zeros((n_dirs, n_s), dtype=np.bool_)
     for s in range(n_s):
         for t in range(count[s]):
-            inside[(first[s] + t) % n_dirs, s] = True
+            d = (first[s] + t) % n_dirs
+            inside[d, s] = s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)
     need = np.zeros(n_s, dtype=np.bool_)
     pos = np.full(n_s, -1, dtype=np.int64)
     members_l, ppos_l, flag_l = [0], [0], [True]      # numba types a list by its first item
@@ -302,6 +329,15 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
                     flag_l.append(inside[d, s])
         starts[d + 1] = len(members_l)
     return starts, np.array(members_l, dtype=np.int64), np.array(ppos_l, dtype=np.int64), np.array(flag_l)
+
+
+@numba.njit(cache=True, inline="always")
+def _in_fields(d, frame, tan_h, tan_v):
+    """Whether unit direction d lies in the fields of the camera of ``frame`` (axis, side, up)."""
+    ahead = d[0] * frame[0, 0] + d[1] * frame[0, 1] + d[2] * frame[0, 2]
+    side = d[0] * frame[1, 0] + d[1] * frame[1, 1] + d[2] * frame[1, 2]
+    up = d[0] * frame[2, 0] + d[1] * frame[2, 1] + d[2] * frame[2, 2]
+    return ahead > 0 and abs(side) <= tan_h * ahead + _TOL and abs(up) <= tan_v * ahead + _TOL
 
 
 @numba.njit(cache=True)

@@ -34,7 +34,7 @@ from entromap.explore.team_region import TEAM_TERMS, TeamRegion, check_team
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.viewpoint import Viewpoint
 from entromap.explore.viewpoint_factory import ViewpointFactory
-from entromap.explore.views import Views, gaze_ring
+from entromap.explore.views import Views, camera_fields, gaze_ring
 from entromap.explore.visibility import check_visibility
 from entromap.navigation import PathField
 from entromap.pose import Pose
@@ -107,7 +107,7 @@ class SelectionContext(Frozen):
         base = body.base_of(pose.position, pose.yaw)
         self._set(map=m, pose=pose, r=r, alpha=alpha, search_radius=search_radius, params=params, body=body,
                   trace=trace, ignore=np.fromiter(ignore, dtype=np.int64), region=region, planner=planner,
-                  team=TeamRegion(region, teammates, team_terms), p=p, q=q, base=base,
+                  team=TeamRegion(region, teammates, team_terms, camera_fields(body, params)), p=p, q=q, base=base,
                   neighbourhood=Neighbourhood(region, pose, search_radius, p, q),
                   profiler=planner.profiler,
                   make=ViewpointFactory(pose, base, body, params.plane, params.path, planner, m.grid))
@@ -170,7 +170,14 @@ class SelectionContext(Frozen):
     def views(self) -> Views:
         """The candidates' visible regions."""
         ring = gaze_ring(self.pose, self.params.plane, self.p, self.q, self.params.gaze_directions)
-        return Views(self.region, ring, self.candidates.local, self.r, self.alpha, self.params.occlusion_aware)
+        return Views(self.region, ring, self.candidates.local, self.r, self.alpha, self.params.occlusion_aware,
+                     self.fields)
+
+    @property
+    def fields(self) -> tuple[float, float] | None:
+        """The camera's (horizontal, vertical) half fields, rad, when views are its frustum
+        (``ExploreParams.visible_region``); None for eq. (12)'s cone."""
+        return camera_fields(self.body, self.params)
 
     @property
     def ring(self):

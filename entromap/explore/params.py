@@ -9,6 +9,7 @@ from entromap.validate import flag, integer, non_negative, number, one_of, posit
 PLANES = ("level", "sensor")
 PATHS = ("planned", "straight")
 FRONTIER_VIEWS = ("compete", "fallback")
+VISIBLE_REGIONS = ("cone", "frustum")
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,15 @@ class ExploreParams:
     occlusion_aware: bool = False
     """Beyond the paper: a voxel counts as visible only if the ray from the viewpoint
     reaches it without crossing a voxel that is probably covered."""
+
+    visible_region: str = "cone"
+    """What a view holds. ``"cone"``: eq. (12)'s V(r, α), the paper's, of half-angle α̂ (eq. 14) round
+    the gaze. ``"frustum"`` (beyond the paper): the camera's pinhole frustum within range r (its
+    horizontal and vertical half fields, :class:`entromap.body.RobotBody`) inside that cone. The cone
+    reaches higher and lower than the camera's vertical field, so a view counts the floor at the
+    robot's feet and the top of the room, which the camera never sees from there, and the last
+    unobserved voxels draw the robots to views that cannot show them. The view-scoring baselines
+    see the frustum (:func:`~entromap.explore.baselines.rebuilt`)."""
 
     occlusion_threshold: float | None = None
     """E[C] above which a voxel hides what lies behind it (occlusion-aware mode); None: the
@@ -140,6 +150,7 @@ class ExploreParams:
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
         integer("ExploreParams.obstacle_returns", self.obstacle_returns, 1)
         flag("ExploreParams.occlusion_aware", self.occlusion_aware)
+        one_of("ExploreParams.visible_region", self.visible_region, VISIBLE_REGIONS)
         if self.occlusion_threshold is not None:
             number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)
 

@@ -101,6 +101,6 @@ def sight(ctx: SelectionContext, position, gaze, r: float, alpha: float) -> np.n
     half-angle ``alpha``, over the context's region: a dense bool mask, ending at what hides the
     rest when the context is occlusion-aware (:attr:`SelectionContext.blocked`)."""
     table = cone_table(GazeRing(np.asarray(gaze, dtype=np.float64), np.zeros(3), np.zeros(3), 1),
-                       r / ctx.voxel_size, alpha, with_ancestors=True)
+                       r / ctx.voxel_size, alpha, with_ancestors=True, fields=ctx.fields)
     origin = ctx.grid.index(np.reshape(position, (1, 3)))[0] - ctx.lo
     return cone_mask(table, origin, 0, ctx.shape, ctx.blocked)

@@ -38,11 +38,12 @@ def check_team(teammates, team_terms) -> tuple[list[Teammate], frozenset]:
 
 
 class TeamRegion(Frozen):
-    """``teammates`` over ``region``, seen only by the terms of ``team_terms`` (:data:`TEAM_TERMS`)."""
+    """``teammates`` over ``region``, seen only by the terms of ``team_terms`` (:data:`TEAM_TERMS`); with
+    the camera's half ``fields`` (rad), their views are its frustum (:func:`~entromap.explore.cones.cone_table`)."""
 
-    def __init__(self, region: Region, teammates, team_terms=TEAM_TERMS):
+    def __init__(self, region: Region, teammates, team_terms=TEAM_TERMS, fields=None):
         teammates, team_terms = check_team(teammates, team_terms)
-        self._set(region=region, teammates=teammates, team_terms=team_terms, profiler=region.profiler)
+        self._set(region=region, teammates=teammates, team_terms=team_terms, fields=fields, profiler=region.profiler)
 
     @cached_property
     @timed
@@ -88,9 +89,9 @@ class TeamRegion(Frozen):
     def _teammate_view(self, mate: Teammate) -> np.ndarray:
         g = self.region
         heading = mate.pose.heading()
-        if g.blocked is None:
+        if g.blocked is None and self.fields is None:
             return visible_voxels(g.grid, g.lo, g.hi, mate.pose.position, heading, mate.r, mate.alpha)
         table = cone_table(GazeRing(heading, np.zeros(3), np.zeros(3), 1), mate.r / g.voxel_size,
-                           mate.alpha, with_ancestors=True)
+                           mate.alpha, with_ancestors=g.blocked is not None, fields=self.fields)
         origin = g.grid.index(mate.pose.position[None])[0] - g.lo
         return cone_mask(table, origin, 0, g.shape, g.blocked)

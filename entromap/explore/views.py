@@ -11,6 +11,14 @@ from entromap.explore.region import Region
 from entromap.geometry import pack_keys
 
 
+def camera_fields(body, params) -> tuple[float, float] | None:
+    """The (horizontal, vertical) half fields, rad, of ``body``'s camera when ``params`` (ExploreParams)
+    make views its frustum (``visible_region``); None for eq. (12)'s cone."""
+    if params.visible_region != "frustum":
+        return None
+    return body.horizontal_half_fov_rad, body.vertical_half_fov_rad
+
+
 def gaze_ring(pose, plane: str, p, q, n: int) -> GazeRing:
     """The candidates' ``n`` gaze axes: the sensor turned in Γ, level (at the sensor's pitch) or
     spanned by the plane's axes ``p``, ``q``."""
@@ -24,11 +32,13 @@ def gaze_ring(pose, plane: str, p, q, n: int) -> GazeRing:
 class Views(Frozen):
     """Visible regions of range ``r`` (m) and half-angle ``alpha`` (rad) at the candidates' voxels
     ``local`` (N, 3, indices into ``region``), on the axes of ``ring``; occlusion-aware views end at
-    the region's :attr:`~Region.blocked` voxels."""
+    the region's :attr:`~Region.blocked` voxels; with the camera's half ``fields`` (rad) they are its
+    frustum inside the cone (:func:`~entromap.explore.cones.cone_table`)."""
 
-    def __init__(self, region: Region, ring: GazeRing, local, r: float, alpha: float, occlusion_aware: bool):
+    def __init__(self, region: Region, ring: GazeRing, local, r: float, alpha: float, occlusion_aware: bool,
+                 fields=None):
         self._set(region=region, ring=ring, local=local, r=r, alpha=alpha, occlusion_aware=bool(occlusion_aware),
-                  profiler=region.profiler, _table=None, _table_axes=np.zeros(ring.n, dtype=bool))
+                  fields=fields, profiler=region.profiler, _table=None, _table_axes=np.zeros(ring.n, dtype=bool))
 
     @timed
     def cone_table(self, axes):
@@ -41,7 +51,7 @@ class Views(Frozen):
             dz = (-int(lz.max()), self.region.shape[2] - 1 - int(lz.min())) if len(lz) else None
             self._set(_table=cone_table(self.ring, self.r / self.region.voxel_size, self.alpha,
                                         with_ancestors=self.occlusion_aware, dz_range=dz,
-                                        axes=np.flatnonzero(self._table_axes)))
+                                        axes=np.flatnonzero(self._table_axes), fields=self.fields))
         return self._table
 
     @timed

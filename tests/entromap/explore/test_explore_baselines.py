@@ -8,7 +8,8 @@ from entromap.explore import STRATEGIES, ExploreParams, Pose, SelectionContext, 
 from entromap.explore.baselines import coverage_reduction, frontiers, reachable, rebuilt, scan_gain, score_views
 from entromap.explore.frontier import frontier_targets
 
-from entromap.geometry import pack_keys
+from entromap.body import RobotBody
+from entromap.geometry import pack_keys, unpack_keys
 from explore_maps import EPS, SENSOR_Z, context_through_teammates, corridor_map, explore_columns
 
 R, ALPHA = 1.5, 0.5
@@ -328,3 +329,23 @@ def test_a_teammate_in_view_hides_what_lies_behind_it_instead_of_eta():
     assert np.all(hidden.share <= plain.share) and np.any(hidden.share[seen] < plain.share[seen])
     assert np.any((plain.eta < 0.2) & (hidden.share > 0.5 * plain.share))      # η took far more than it hid
     assert np.array_equal(alone.share, baselines.score_fan(ctx, fan, scan_gain(ctx), coordinate=False).share)
+
+
+@pytest.mark.parametrize("strategy", ["information-rate", "coverage"])
+def test_a_baselines_view_aims_only_at_voxels_inside_the_cameras_fields(half_map, strategy):
+    """The view-scoring baselines see the camera's frustum (ExploreParams.visible_region), not the
+    wider cone of eq. (12): every voxel a view counts lies within the camera's horizontal and
+    vertical half fields of its gaze (the gaze ring's step, 2.5°, aside)."""
+    pose = Pose([1.05, 1.25, SENSOR_Z], yaw=np.pi)
+    vp = select_viewpoint(half_map, pose, R, 0.8, strategy=strategy)
+    body = RobotBody()
+    apex = half_map.grid.centre(half_map.grid.index(vp.position[None]))[0]
+    d = half_map.grid.centre(unpack_keys(vp.targets)) - apex
+    ahead = d @ vp.gaze
+    side = np.cross(vp.gaze, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(side, vp.gaze)
+    assert len(d) > 50 and np.all(ahead > 0)
+    assert np.all(np.abs(d @ side) <= np.tan(body.horizontal_half_fov_rad + np.radians(2.5)) * ahead + 1e-9)
+    assert np.all(np.abs(d @ up) <= np.tan(body.vertical_half_fov_rad + np.radians(2.5)) * ahead + 1e-9)
+    assert np.abs(d @ up).max() > np.tan(np.radians(15)) * ahead[np.argmax(np.abs(d @ up))]    # the field's edge

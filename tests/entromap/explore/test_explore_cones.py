@@ -33,6 +33,46 @@ def test_table_holds_exactly_the_offsets_of_eq_12(pitch, r_vox, alpha):
         assert _offsets(table, d) == _brute(axes[d], r_vox, alpha)
 
 
+def _brute_frustum(axis, r_vox, alpha, fields, normal=(0.0, 0.0, 1.0)):
+    """Eq. (12)'s offsets that a pinhole camera on ``axis`` (upright against ``normal``) sees too."""
+    side = np.cross(axis, normal)
+    side /= np.linalg.norm(side)
+    up = np.cross(side, axis)
+    tan_h, tan_v = np.tan(fields)
+    return {o for o in _brute(axis, r_vox, alpha) if o == (0, 0, 0) or (
+        np.dot(o, axis) > 0 and abs(np.dot(o, side)) <= tan_h * np.dot(o, axis) + 1e-6
+        and abs(np.dot(o, up)) <= tan_v * np.dot(o, axis) + 1e-6)}
+
+
+@pytest.mark.parametrize("pitch, r_vox, alpha, fields", [(0.21, 7.3, 0.63, (0.52, 0.41)), (0.0, 6.0, 0.5, (0.52, 0.41)),
+                                                         (-0.3, 5.5, 1.2, (0.2, 0.7))])
+@pytest.mark.parametrize("ancestors", [False, True])
+def test_a_table_with_the_cameras_fields_holds_the_offsets_of_its_frustum_inside_the_cone(pitch, r_vox, alpha, fields,
+                                                                                          ancestors):
+    ring = _level_ring(pitch, 16)
+    table = cone_table(ring, r_vox, alpha, with_ancestors=ancestors, fields=fields)
+    cone = cone_table(ring, r_vox, alpha, with_ancestors=ancestors)
+    axes = ring.axes()
+    for d in (0, 5, 11):
+        frustum = _brute_frustum(axes[d], r_vox, alpha, fields)
+        assert _offsets(table, d) == frustum
+        assert len(frustum) < len(_offsets(cone, d))          # the cone reaches beyond the camera's fields
+    # a teammate's single axis: its camera upright too
+    mate = cone_table(GazeRing(axes[3], np.zeros(3), np.zeros(3), 1), r_vox, alpha, fields=fields)
+    assert _offsets(mate, 0) == _brute_frustum(axes[3], r_vox, alpha, fields)
+
+
+def test_the_frustum_leaves_out_the_floor_at_the_cameras_feet():
+    """A camera 4 voxels up, pitched 12° down with a vertical half field of 23.4°, sees the floor
+    from about 4 / tan(35.4°) = 5.6 voxels ahead; the cone of half-angle 36° reaches it from 3."""
+    pitch, fields = 0.2094, (0.5236, 0.4084)
+    ring = _level_ring(pitch, 8)
+    cone, frustum = cone_table(ring, 10.0, 0.625, axes=[0]), cone_table(ring, 10.0, 0.625, axes=[0], fields=fields)
+    floor = {(x, 0, -4) for x in range(11)}
+    assert min(x for x, _, _ in floor & _offsets(cone, 0)) <= 4
+    assert min(x for x, _, _ in floor & _offsets(frustum, 0)) == 6
+
+
 def test_subset_of_axes_and_layer_limits():
     ring = _level_ring(0.0, 8)
     full = cone_table(ring, 6.0, 0.6)
