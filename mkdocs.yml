@@ -63,6 +63,7 @@ nav:
       - results/index.md
       - Cooperation where it counts (issue 25): results/cooperation.md
       - Cooperation, more seeds and η as occlusion: results/cooperation_occluded.md
+      - Cooperation with views of the camera's frustum: results/cooperation_frustum.md
       - Default strategy, three worlds: results/coordination_information_rate.md
       - Default strategy, four robots: results/coordination_lab_4r_rate.md
       - Default strategy without coordination: results/coordination_lab_rate_u.md
