@@ -23,6 +23,23 @@ def run() -> None:
         if interrupted and exc.code == 1:
             sys.exit(130)
         raise
+    except Exception as exc:
+        # Python wraps a Ctrl-C raised in some places (a class body's __set_name__ while a module imports)
+        if interrupted and _caused_by_ctrl_c(exc):
+            sys.stderr.write("interrupted\n")
+            sys.exit(130)
+        raise
+
+
+def _caused_by_ctrl_c(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt lies in ``exc``'s chain of causes."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":

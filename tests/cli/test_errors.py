@@ -128,3 +128,14 @@ def test_compare_into_a_folder_it_cannot_write_fails_before_any_run(tmp_path):
     assert result.returncode == 1 and "Traceback" not in result.stderr, result.stderr
     assert f"cannot write into output folder {out}: Permission denied" in result.stderr
     assert "1 runs" not in result.stderr and list(out.iterdir()) == []
+
+
+def test_a_ctrl_c_that_python_wraps_while_a_module_imports_is_a_quiet_exit_130():
+    """A Ctrl-C in a class body's __set_name__ reaches the entry point as a RuntimeError caused by it."""
+    code = ("import signal, sys; import click.core as c; make = c.Command.make_context\n"
+            "class Named:\n    def __set_name__(self, owner, name):\n        signal.raise_signal(signal.SIGINT)\n"
+            "def late(self, *a, **k):\n    type('Owner', (), {'x': Named()})\n    return make(self, *a, **k)\n"
+            "c.Command.make_context = late; sys.argv = ['entromap', 'info', 'no.npz']\n"
+            "from cli.__main__ import run; run()")
+    p = subprocess.run([sys.executable, "-c", code], cwd=CHECKOUT, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
