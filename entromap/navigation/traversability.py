@@ -342,10 +342,10 @@ def disc_maximum(values, radius_cells: float, background: float | None = None) -
     rows, cols = np.flatnonzero(other.any(axis=1)), np.flatnonzero(other.any(axis=0))
     shape = np.array(values.shape)
     out = np.full(values.shape, background)
-    for ha, hb in halves:          # the disc leaves the grid: 1
-        i, j = np.arange(shape[0]), np.arange(shape[1])
-        out[(i < ha) | (i >= shape[0] - ha), :] = 1.0
-        out[:, (j < hb) | (j >= shape[1] - hb)] = 1.0
+    reach_i, reach_j = (max(h[d] for h in halves) for d in range(2))      # the disc leaves the grid: 1
+    i, j = np.arange(shape[0]), np.arange(shape[1])
+    out[(i < reach_i) | (i >= shape[0] - reach_i), :] = 1.0
+    out[:, (j < reach_j) | (j >= shape[1] - reach_j)] = 1.0
     if len(rows):
         reach = max(max(h) for h in halves)
         lo, hi = np.array([rows[0], cols[0]]), np.array([rows[-1], cols[-1]]) + 1
