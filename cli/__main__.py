@@ -12,7 +12,14 @@ def run() -> None:
         interrupted.append(signum)
         raise KeyboardInterrupt
 
+    def on_unraisable(report, default=sys.unraisablehook):
+        # a Ctrl-C raised in a callback (an import lock's weakref, a finalizer) cannot propagate: Python
+        # would print it as "Exception ignored"; the command goes on, so the Ctrl-C is only noted
+        if not (interrupted and isinstance(report.exc_value, KeyboardInterrupt)):
+            default(report)
+
     signal.signal(signal.SIGINT, on_ctrl_c)
+    sys.unraisablehook = on_unraisable
     try:
         from .main import main
         main(prog_name="entromap")

@@ -139,3 +139,17 @@ def test_a_ctrl_c_that_python_wraps_while_a_module_imports_is_a_quiet_exit_130()
             "from cli.__main__ import run; run()")
     p = subprocess.run([sys.executable, "-c", code], cwd=CHECKOUT, capture_output=True, text=True, timeout=60)
     assert p.returncode == 130 and "Traceback" not in p.stderr, (p.returncode, p.stderr)
+
+
+def test_a_ctrl_c_in_a_callback_python_cannot_raise_through_prints_no_traceback():
+    """A Ctrl-C that lands in a weakref callback (an import lock's, say) is reported, not raised: the
+    command goes on and prints nothing of it."""
+    code = ("import signal, sys, weakref; import click.core as c; make = c.Command.make_context\n"
+            "class Thing:\n    pass\n"
+            "def late(self, *a, **k):\n    t = Thing(); ref = weakref.ref(t, lambda r: signal.raise_signal(signal.SIGINT))\n"
+            "    del t\n    return make(self, *a, **k)\n"
+            "c.Command.make_context = late; sys.argv = ['entromap', '--help']\n"
+            "from cli.__main__ import run; run()")
+    p = subprocess.run([sys.executable, "-c", code], cwd=CHECKOUT, capture_output=True, text=True, timeout=60)
+    assert p.returncode in (0, 130) and "Traceback" not in p.stderr and "Exception ignored" not in p.stderr, \
+        (p.returncode, p.stderr)
