@@ -4,9 +4,9 @@ Rocha, Dias & Carvalho, "Entropy Gradient-based Exploration with Cooperative
 Robots in 3-D Mapping Missions". This package is the robot software: it never
 imports pybullet or labsim, so a real rig can drive it.
 """
-from entromap.determinism import cap_numpy_kernels
+from entromap.determinism import warn_if_numpy_came_first
 
-cap_numpy_kernels()    # before anything imports NumPy
+warn_if_numpy_came_first()    # before anything imports NumPy
 
 from importlib.metadata import PackageNotFoundError, version
 

@@ -38,6 +38,7 @@ import numpy as np
 
 from entromap.agent import SurveyController
 from entromap.bus import SimulatedWireless, message_rate
+from entromap.determinism import numpy_kernels
 from entromap.explore import gradient_field
 from entromap.explore.trace import SelectionTrace
 from entromap.map import VoxelMap
@@ -511,6 +512,7 @@ class MissionRunner:
             "resumed_from_s": self.resumed_from_s,
             "wall_time_s": wall,
             "versions": package_versions(),
+            "numpy_kernels": numpy_kernels(),
         }, cfg.free_volume_fraction, REACHABLE_FRACTION)
 
 

@@ -101,6 +101,9 @@ SUMMARY = (
        wall_clock=True),
     _F("versions", "object", "", "Version of each package that produced the run (`absent` if not installed).",
        provenance=True),
+    _F("numpy_kernels", "string", "", "NumPy's kernels above x86-64-v3 the run used (empty: the x86-64-v3 ones "
+                                      "every machine runs; others when NumPy was imported before entromap).",
+       provenance=True),
 )
 WALL_CLOCK_FIELDS = tuple(f.name for f in SUMMARY if f.wall_clock)
 PROVENANCE_FIELDS = tuple(f.name for f in SUMMARY if f.provenance)

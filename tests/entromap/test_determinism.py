@@ -41,3 +41,28 @@ def test_the_switch_is_passed_on_as_an_environment(monkeypatch):
     assert numpy_kernel_env() == {"NPY_DISABLE_CPU_FEATURES": "X86_V4"}
     monkeypatch.delenv("NPY_DISABLE_CPU_FEATURES")
     assert numpy_kernel_env() == {}
+
+
+def _import_after_numpy(env=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-W", "always", "-c", "import numpy\nimport entromap"], env=env,
+                          capture_output=True, text=True, check=True)
+
+
+def test_a_program_that_imports_numpy_first_is_warned_its_missions_will_differ():
+    env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    v4, _ = _probe("numpy", env)
+    err = _import_after_numpy(env).stderr
+    if v4 == "True":                     # this CPU has kernels above x86-64-v3, so NumPy chose them
+        assert "RuntimeWarning" in err and "Import entromap" in err and "X86_V4" in err
+    else:
+        assert "RuntimeWarning" not in err
+
+
+def test_no_warning_when_the_kernels_were_capped_by_the_environment():
+    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": NUMPY_KERNELS_ABOVE_X86_64_V3}
+    assert "RuntimeWarning" not in _import_after_numpy(env).stderr
+
+
+def test_the_kernels_a_process_runs_are_named():
+    from entromap.determinism import numpy_kernels
+    assert numpy_kernels() == ""          # this test process imported entromap first (conftest)

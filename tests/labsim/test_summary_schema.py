@@ -15,7 +15,8 @@ CFG = MissionConfig()
 def _pinned_summary() -> dict:
     """A real two-robot mission's summary (the behaviour pin's), with the fields the pin leaves out."""
     summary = json.loads((ROOT / "tests" / "data" / "mission_pin.json").read_text())["summary"]
-    return {**summary, "path_planning_ms": {"0": 12.5, "1": None}, "wall_time_s": 8.0, "versions": {"numpy": "2"}}
+    return {**summary, "path_planning_ms": {"0": 12.5, "1": None}, "wall_time_s": 8.0, "versions": {"numpy": "2"},
+            "numpy_kernels": ""}
 
 
 def _problems(summary):
