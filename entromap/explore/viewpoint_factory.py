@@ -24,7 +24,9 @@ class ViewpointFactory(Frozen):
 
     def at(self, position, gaze, utility: float, terms: dict, index, targets=None) -> Viewpoint:
         """The Viewpoint with the sensor at ``position`` (3,) gazing along unit ``gaze`` (3,), in voxel ``index``."""
-        base = self.body.base_of(position, float(np.arctan2(gaze[1], gaze[0])))
+        # the base as the selection's goals put it (SelectionContext.base_goals), to the last bit: one
+        # rounded otherwise can fall in the next cell, where the way the selection found does not lead
+        base = self.body.base_from_sensor(np.reshape(position[:2], (1, 2)), np.reshape(gaze[:2], (1, 2)))[0]
         return self._viewpoint(position, gaze, utility, terms, index, base, targets)
 
     def from_base(self, base, gaze, utility: float, terms: dict, targets=None) -> Viewpoint:

@@ -93,3 +93,19 @@ def test_a_planner_for_other_navigation_parameters_is_refused(quadrant_map):
     with pytest.raises(TypeError, match="planner"):
         SelectionContext(quadrant_map, POSE, R, ALPHA, planner="planned")
     assert isinstance(robot_planner(quadrant_map, POSE, ExploreParams()), Planner)
+
+
+def test_a_views_base_is_the_goal_the_selection_found_a_way_to_bit_for_bit(quadrant_map):
+    # A base on a cell boundary (a gaze at 60 degrees puts it half a cell from a voxel centre) rounded
+    # another way lands in the next cell, where the way found may not lead: a view chosen, no path.
+    ctx = SelectionContext(quadrant_map, POSE, R, ALPHA)
+    angles = np.radians(np.arange(0, 360, 30))
+    fan = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+    which = np.repeat(np.arange(len(ctx.candidates.index)), len(fan))
+    gaze = np.tile(fan, (len(ctx.candidates.index), 1))
+    goals, travel = ctx.base_goals(which, gaze), ctx.travel(which, gaze)
+    for i, g, goal, way in zip(which, gaze, goals, travel):
+        vp = ctx.viewpoint(int(i), 0.0, {}, gaze=g)
+        assert (vp.path is not None) == np.isfinite(way)
+        if vp.path is not None:
+            assert vp.path.waypoints[-1].tobytes() == goal.tobytes()
