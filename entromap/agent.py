@@ -33,7 +33,7 @@ from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, 
 from entromap.geometry import cut_at_swept_bodies, distance_to_segment
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
-from entromap.messages import Message, ViewpointAnnouncement
+from entromap.messages import Message, ViewpointAnnouncement, WayRequest
 from entromap.pose import Pose
 from entromap.visibility_estimate import measured_visibility
 from entromap.validate import check_instance, integer, non_negative, positive
@@ -74,6 +74,9 @@ class AgentParams:
     """Visibility half-angle α before the first batch, rad."""
     teammate_margin_m: float = 0.05
     """Rays are cut where they come within a teammate's body radius plus this margin."""
+    make_way_s: float = 20.0
+    """For how long, simulated s, a robot keeps its base off the way a teammate asked it to keep clear
+    of (:meth:`SurveyController.way_blocked`); 0: it never asks, nor makes way."""
 
     def __post_init__(self):
         non_negative("AgentParams.useful_threshold_bits", self.useful_threshold_bits)
@@ -81,6 +84,7 @@ class AgentParams:
         for name in ("max_range_m", "initial_r_m", "initial_alpha_rad"):
             positive(f"AgentParams.{name}", getattr(self, name))
         non_negative("AgentParams.teammate_margin_m", self.teammate_margin_m)
+        non_negative("AgentParams.make_way_s", self.make_way_s)
 
 
 class SurveyController:
@@ -99,6 +103,8 @@ class SurveyController:
         self.r = self.params.initial_r_m
         self.alpha = self.params.initial_alpha_rad
         self.teammates: dict[int, Teammate] = {}
+        self.ways: dict[int, tuple[float, np.ndarray, float]] = {}
+        """The ways teammates asked this robot to keep clear of: sender -> (time, route (K, 2), body radius)."""
         self.obstacles: list[Obstacle] = []
         self._stops: list = []      # [x, y, stops]: how often the sonars stopped the platform at each echo, kept
         self.unseeable: set[int] = set()
@@ -118,7 +124,8 @@ class SurveyController:
                                m.body_radius, m.position.tolist()] for j, m in self.teammates.items()],
                 "obstacles": [[*o.xy, o.radius_m] for o in self.obstacles], "stops": self._stops,
                 "unseeable": sorted(self.unseeable), "tries": [[k, v] for k, v in self._tries.items()],
-                "aimed_at": self._aimed_at.tolist(), "route": [list(p) for p in self._route]}
+                "aimed_at": self._aimed_at.tolist(), "route": [list(p) for p in self._route],
+                "ways": [[j, t, route.tolist(), radius] for j, (t, route, radius) in self.ways.items()]}
 
     def load_state_dict(self, s: dict) -> None:
         """Take back a :meth:`state_dict`."""
@@ -131,6 +138,8 @@ class SurveyController:
         self._tries = {int(k): int(v) for k, v in s["tries"]}
         self._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
         self._route = [(float(x), float(y)) for x, y in s["route"]]
+        self.ways = {int(j): (float(t), np.array(route, dtype=np.float64).reshape(-1, 2), float(radius))
+                     for j, t, route, radius in s.get("ways", [])}
 
     # -- map updating ------------------------------------------------------------
     def integrate_batch(self, points: np.ndarray, sensor_pose: Pose) -> MeasurementBatch:
@@ -154,6 +163,9 @@ class SurveyController:
         if isinstance(content, ViewpointAnnouncement):
             self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius,
                                                       np.asarray(content.position))
+        elif isinstance(content, WayRequest):
+            if self.params.make_way_s > 0:
+                self.ways[message.sender] = (message.time, content.route, content.body_radius)
         elif len(content.points):
             ends, cut = self.cut_at_team_bodies(content.points, content.origin)
             self.map.integrate(ends, content.origin, max_range=self.params.max_range_m, cut=cut)
@@ -170,6 +182,22 @@ class SurveyController:
         legs = list(zip(self._route[:-1], self._route[1:])) or [(p, p) for p in self._route]
         sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
         return cut_at_swept_bodies(points, origin, sweeps)
+
+    def way_blocked(self) -> WayRequest | None:
+        """The request to send when a teammate's body stopped the platform before it moved: keep clear
+        of the route it is on (None when it asks nothing: ``make_way_s`` is 0). A teammate exploring
+        where it stands, in a doorway say, would otherwise hold it there, cycle after cycle."""
+        if self.params.make_way_s <= 0 or len(self._route) < 2:
+            return None
+        return WayRequest(np.array(self._route, dtype=np.float64), self.body.radius_m)
+
+    def _kept_clear(self, time_s: float | None) -> list:
+        """The teammates' ways still to keep clear of at ``time_s`` (all when None), as the planner's
+        ``keep_clear``: the base keeps both bodies and the planner's margin apart."""
+        if time_s is not None:
+            self.ways = {j: w for j, w in self.ways.items() if time_s - w[0] <= self.params.make_way_s}
+        return [(route, radius + self.body.radius_m + self.explore.standoff_m)
+                for _, route, radius in self.ways.values()]
 
     def note_obstacle(self, xy, stopped_at=None) -> None:
         """Remember where the platform's sonars stopped a drive: the planner avoids it from then on
@@ -264,22 +292,24 @@ class SurveyController:
         return obstacles, attempt.avoid_teammates and bool(self.teammates), attempt.explore
 
     def _select(self, sensor_pose: Pose, attempt: Attempt, team_terms=TEAM_TERMS,
-                trace: SelectionTrace | None = None) -> Viewpoint | None:
+                trace: SelectionTrace | None = None, keep_clear=()) -> Viewpoint | None:
         """One selection with the settings of ``attempt`` (a rung of :meth:`_retry_ladder`); the
         teammates seen only by ``team_terms`` (None: without teammates, as
-        :mod:`entromap.explore.counterfactual` replays it)."""
+        :mod:`entromap.explore.counterfactual` replays it); its base off the ways ``keep_clear``
+        (:meth:`_kept_clear`), with teammates or without, as it stays off its sonars' obstacles: making
+        way is the platform's courtesy, not a term of the view's score."""
         forget, avoid, explore = attempt
         teammates = [] if team_terms is None else list(self.teammates.values())
         team_terms = () if team_terms is None else team_terms
         planner = robot_planner(self.map, sensor_pose, explore, self.body, teammates,
-                                [] if forget else self.obstacles, avoid, team_terms)
+                                [] if forget else self.obstacles, avoid, team_terms, keep_clear=keep_clear)
         vp = select_viewpoint(self.map, sensor_pose, self.r, self.alpha, teammates, params=explore,
                               strategy=self.strategy, body=self.body, ignore=self.unseeable,
                               sensor_range=self.params.max_range_m, trace=trace, team_terms=team_terms, planner=planner)
         return vp if vp is not None and vp.path is not None else None
 
-    def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None, compare: bool = False
-                    ) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
+    def select_next(self, sensor_pose: Pose, trace: SelectionTrace | None = None, compare: bool = False,
+                    time_s: float | None = None) -> tuple[Viewpoint | None, ViewpointAnnouncement | None]:
         """Select the next viewpoint (eq. 33, or a view of the frontier) with the path there, and the
         announcement to broadcast. When nothing is left to reach, :attr:`done`, no viewpoint, and (once,
         as it becomes done) an announcement of where it stays, for its teammates' planners.
@@ -291,9 +321,11 @@ class SurveyController:
         the last of those selections (:mod:`entromap.explore.trace`). With ``compare`` (or a
         ``trace``), a choice made knowing teammates is replayed without them (:attr:`coordination`;
         with a trace, the terms that changed it too, :mod:`entromap.explore.counterfactual`);
-        nothing else changes.
+        nothing else changes. The base stops on no way a teammate asked it to keep clear of within
+        ``make_way_s`` before ``time_s`` (simulated s; None: every way asked so far).
         """
         self._note_unseen()
+        keep_clear = self._kept_clear(time_s)
         here = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
         tried = set()
         for attempt in self._retry_ladder():
@@ -301,7 +333,7 @@ class SurveyController:
             if selection in tried:
                 continue        # the same selection as a rung that found nothing (no memory to forget, say)
             tried.add(selection)
-            vp = self._select(sensor_pose, attempt, trace=trace)
+            vp = self._select(sensor_pose, attempt, trace=trace, keep_clear=keep_clear)
             if vp is not None:
                 if not (forget and self._refused(here, vp)):
                     if forget:
@@ -313,7 +345,8 @@ class SurveyController:
         was_done, self.done = self.done, vp is None
         self.coordination = None
         if (compare or trace is not None) and not self.done and self.teammates:
-            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, attempt, terms), self.map.voxel_size,
+            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, attempt, terms, keep_clear=keep_clear),
+                                              self.map.voxel_size,
                                               self.explore.gaze_directions, attribute=trace is not None)
             if trace is not None:
                 trace.compare(self.coordination)

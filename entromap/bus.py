@@ -13,8 +13,8 @@ exploring on its own map; its messages for a teammate it cannot reach wait in
 that link's buffer and are forwarded, oldest first, the next time it sends
 with the link up (store and forward, as delay-tolerant networks do). The
 buffer is bounded: past ``ChannelParams.buffer_messages`` the oldest message
-is dropped, and a held viewpoint announcement gives way to a newer one (only
-the last pose a teammate announced matters to its planner).
+is dropped, and a held viewpoint announcement or way request gives way to a
+newer one of its kind (only the last a teammate sent matters to its planner).
 """
 from __future__ import annotations
 
@@ -30,6 +30,8 @@ from entromap.messages import Message, decode, kind_of
 from entromap.validate import integer, non_negative, number, positive
 
 LINK_STATES = ("in_range", "out_of_range", "forwarded")
+SUPERSEDED = ("viewpoint", "way")
+"""Kinds of message of which a link's buffer holds only the newest."""
 """What became of a message on one link: sent with the link up, held while it was down, sent on from
 the buffer once it was up again."""
 Link = Callable[[int, Sequence[int], float], Sequence[bool]]
@@ -106,7 +108,7 @@ class SimulatedWireless(Bus):
         self.overflow = 0
         """Held messages dropped because their link's buffer was full."""
         self.superseded = 0
-        """Held viewpoint announcements replaced by a newer one on the same link."""
+        """Held viewpoint announcements and way requests replaced by a newer one on the same link."""
 
     def state_dict(self) -> dict:
         """The channel's state between two sends (:meth:`load_state_dict`): counters and the messages
@@ -168,8 +170,9 @@ class SimulatedWireless(Bus):
         stats["count"] += 1
         stats["bytes"] += len(data)
         held = self.held[sender, robot]
-        if kind_of(data) == "viewpoint":
-            older = [d for d in held if kind_of(d) == "viewpoint"]
+        kind = kind_of(data)
+        if kind in SUPERSEDED:
+            older = [d for d in held if kind_of(d) == kind]
             for d in older:
                 held.remove(d)
             self.superseded += len(older)

@@ -1,4 +1,5 @@
-"""What robots say to each other (paper §IV): viewpoint announcements and measurement batches.
+"""What robots say to each other (paper §IV): viewpoint announcements and measurement batches, and
+(beyond the paper) a request to keep clear of a robot's way.
 
 Every message crosses the bus as bytes, so the bytes counted are the bytes a
 radio would carry: a 16-byte envelope (magic, version, kind, sender, time)
@@ -17,8 +18,8 @@ from entromap.pose import Pose
 _MAGIC = b"EM"
 _VERSION = 2
 _ENVELOPE = struct.Struct("<2sBBHxxd")          # magic, version, kind, sender, pad, time (s)
-VIEWPOINT, MEASUREMENTS = 1, 2
-KIND_NAMES = {VIEWPOINT: "viewpoint", MEASUREMENTS: "measurements"}
+VIEWPOINT, MEASUREMENTS, WAY = 1, 2, 3
+KIND_NAMES = {VIEWPOINT: "viewpoint", MEASUREMENTS: "measurements", WAY: "way"}
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,31 @@ class ViewpointAnnouncement:
         return cls(Pose(np.array([x, y, z]), yaw, pitch, roll), r, alpha, body, (bx, by))
 
 
-_PAYLOADS = {VIEWPOINT: ViewpointAnnouncement, MEASUREMENTS: MeasurementBatch}
+@dataclass(frozen=True)
+class WayRequest:
+    """What a robot whose drive a teammate's body stopped asks of its teammates: to keep their bases
+    off its ``route`` (K, 2), the base positions it drives through, m, as wide as its ``body_radius``."""
+
+    route: np.ndarray
+    body_radius: float
+
+    _HEAD = struct.Struct("<Hd")
+
+    def to_bytes(self) -> bytes:
+        route = np.ascontiguousarray(self.route, dtype="<f8").reshape(-1, 2)
+        return self._HEAD.pack(len(route), self.body_radius) + route.tobytes()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "WayRequest":
+        if len(data) < cls._HEAD.size:
+            raise ValueError(f"way payload of {len(data)} bytes is shorter than its head")
+        n, radius = cls._HEAD.unpack_from(data)
+        if len(data) != cls._HEAD.size + 16 * n:
+            raise ValueError(f"way payload of {len(data)} bytes, expected {cls._HEAD.size + 16 * n} for {n} points")
+        return cls(np.frombuffer(data, dtype="<f8", offset=cls._HEAD.size).reshape(n, 2).copy(), radius)
+
+
+_PAYLOADS = {VIEWPOINT: ViewpointAnnouncement, MEASUREMENTS: MeasurementBatch, WAY: WayRequest}
 
 
 @dataclass(frozen=True)
@@ -56,13 +81,13 @@ class Message:
 
     sender: int
     time: float
-    content: ViewpointAnnouncement | MeasurementBatch
+    content: ViewpointAnnouncement | MeasurementBatch | WayRequest
 
 
 def encode(sender: int, time: float, content) -> bytes:
     """Serialise a message to the bytes that cross the network."""
-    kind = VIEWPOINT if isinstance(content, ViewpointAnnouncement) else MEASUREMENTS
-    if not isinstance(content, _PAYLOADS[kind]):
+    kind = next((k for k, payload in _PAYLOADS.items() if isinstance(content, payload)), None)
+    if kind is None:
         raise ValueError(f"cannot encode a {type(content).__name__} message")
     return _ENVELOPE.pack(_MAGIC, _VERSION, kind, sender, time) + content.to_bytes()
 

@@ -30,11 +30,12 @@ class Planner(Frozen):
     ``obstacles`` are those the robot knows of beyond its map (what its sonars stopped it at, say);
     ``team_discs`` the teammates' bodies, which the path field avoids too. ``region`` is the box of
     voxel columns planned over (None: the map's bounds; an unbounded map's context gives its own,
-    :meth:`over`).
+    :meth:`over`). ``keep_clear``: ways the base may cross but not stop on (:class:`PathField`'s),
+    the ways teammates asked it to keep clear of.
     """
 
     def __init__(self, m, body: RobotBody, params: ExploreParams, start, obstacles=(), team_discs=(), region=None,
-                 profiler: Profiler | None = None):
+                 profiler: Profiler | None = None, keep_clear=()):
         check_instance("body", body, RobotBody)
         check_instance("params", params, ExploreParams)
         obstacles, team_discs = list(obstacles), list(team_discs)
@@ -42,7 +43,7 @@ class Planner(Frozen):
             check_instance(f"obstacles[{j}]", o, Obstacle)
         self._set(map=m, body=body, params=params, start=np.asarray(start, dtype=np.float64),
                   obstacles=obstacles, team_discs=team_discs, region=region,
-                  profiler=Profiler() if profiler is None else profiler)
+                  profiler=Profiler() if profiler is None else profiler, keep_clear=list(keep_clear))
 
     def over(self, region) -> "Planner":
         """This planner over the box of voxel columns ``region`` (None: the bounds): itself when that is
@@ -51,7 +52,7 @@ class Planner(Frozen):
         if region is None or same:
             return self
         return Planner(self.map, self.body, self.params, self.start, self.obstacles, self.team_discs, region,
-                       self.profiler)
+                       self.profiler, self.keep_clear)
 
     def plans_with(self, params) -> bool:
         """Whether ``params`` (ExploreParams) have the navigation fields this planner was built with."""
@@ -61,7 +62,7 @@ class Planner(Frozen):
     @timed
     def path_field(self) -> PathField:
         """Geodesic distances from the robot's base, keeping out of :attr:`obstacles` and :attr:`team_discs`."""
-        return self.field_from(self.start, self.traversability(self.team_discs + self.obstacles))
+        return self.field_from(self.start, self.traversability(self.team_discs + self.obstacles), self.keep_clear)
 
     def traversability(self, obstacles) -> Traversability:
         """The robot's traversability grid over its own map with ``obstacles``."""
@@ -71,12 +72,12 @@ class Planner(Frozen):
                               min_returns=p.obstacle_returns)
 
     @staticmethod
-    def field_from(start, grid: Traversability) -> PathField:
-        """Geodesic distances over ``grid`` from a base at ``start``; a base beyond the grid plans from
-        the nearest cell."""
+    def field_from(start, grid: Traversability, keep_clear=()) -> PathField:
+        """Geodesic distances over ``grid`` from a base at ``start``, with no goals on the ways
+        ``keep_clear``; a base beyond the grid plans from the nearest cell."""
         if not grid.cells(start)[1][0]:
             start = np.clip(start, (grid.lo + 0.5) * grid.cell_m, (grid.lo + np.array(grid.shape) - 0.5) * grid.cell_m)
-        return PathField(grid, start)
+        return PathField(grid, start, keep_clear)
 
 
 def teammate_discs(body: RobotBody, teammates) -> list[Obstacle]:
@@ -90,12 +91,15 @@ def teammate_discs(body: RobotBody, teammates) -> list[Obstacle]:
 
 
 def robot_planner(m, pose: Pose, params: ExploreParams, body: RobotBody | None = None, teammates=(), obstacles=(),
-                  avoid_teammates: bool = True, team_terms=TEAM_TERMS, profiler: Profiler | None = None) -> Planner:
+                  avoid_teammates: bool = True, team_terms=TEAM_TERMS, profiler: Profiler | None = None,
+                  keep_clear=()) -> Planner:
     """The planner of a robot whose sensor is at ``pose``: from its base, round ``obstacles`` and, when
-    ``avoid_teammates`` and ρ sees the teammates (``team_terms``), round the teammates' bodies."""
+    ``avoid_teammates`` and ρ sees the teammates (``team_terms``), round the teammates' bodies; its
+    base stops on none of the ways ``keep_clear`` (:class:`~entromap.navigation.PathField`'s)."""
     check_instance("pose", pose, Pose)
     teammates, team_terms = check_team(teammates, team_terms)
     body = RobotBody() if body is None else body
     check_instance("body", body, RobotBody)
     discs = teammate_discs(body, teammates) if avoid_teammates and "rho" in team_terms else []
-    return Planner(m, body, params, body.base_of(pose.position, pose.yaw), obstacles, discs, profiler=profiler)
+    return Planner(m, body, params, body.base_of(pose.position, pose.yaw), obstacles, discs, profiler=profiler,
+                   keep_clear=keep_clear)

@@ -2,8 +2,10 @@
 
 Dijkstra's search from the robot's cell (compiled, on the grid itself) gives the path length
 to the cells (8-connected moves, diagonals √2 long, each weighed by the mean cost of the two
-cells it joins), settled only as far as the goals asked for so far; a path is traced back from
-its goal along the predecessors and shortened by line of sight to a few waypoints.
+cells it joins), settled only as far as the goals asked for so far (a goal the start's component
+of passable cells does not hold is known unreachable at once, not after every cell that is has
+settled); a path is traced back from its goal along the predecessors and shortened by line of
+sight to a few waypoints.
 """
 from __future__ import annotations
 
@@ -12,12 +14,14 @@ from functools import cached_property
 
 import numba
 import numpy as np
+from scipy import ndimage
 
-from entromap.geometry import as_xy
+from entromap.geometry import as_xy, distance_to_segment
 from entromap.navigation.traversability import Traversability
 
 _LOS_STEP = 0.25    # line-of-sight samples per cell
 _DIAGONAL = np.sqrt(2.0)
+_EIGHT = np.ones((3, 3), dtype=bool)    # the search's moves: to the 8 neighbours, diagonals too
 
 
 @dataclass(frozen=True)
@@ -42,9 +46,13 @@ class PathField:
     grid : Traversability
     start : (2,) array
         The robot's base position, m; it must lie on the grid.
+    keep_clear : sequence of ((K, 2) array, float)
+        Ways the base may cross but not stop on: polylines of base positions, m, each with the
+        distance, m, the base's centre keeps from it (teammates' requested ways, :class:`WayRequest`).
+        Their cells are no goals, the start's included.
     """
 
-    def __init__(self, grid: Traversability, start):
+    def __init__(self, grid: Traversability, start, keep_clear=()):
         start = as_xy(start, "start")
         cell, inside = grid.cells(start)
         if not inside[0]:
@@ -58,6 +66,8 @@ class PathField:
             cost = cost.copy()
             cost[source] = 1.0      # a robot standing where it does not fit may still leave
         self._search = _Search(cost, grid.shape, source)
+        self._source = source
+        self._kept_clear = kept_clear(grid, keep_clear) if keep_clear else None
         self._bottleneck = None                     # swept coverage's path maxima, for settled cells
         self._maxima_done = 0                       # how many settled cells have theirs
 
@@ -67,6 +77,14 @@ class PathField:
         exists (the whole search, settled on first use)."""
         self._search.settle(None)
         return (self._search.distance * self.grid.cell_m).reshape(self.grid.shape)
+
+    @cached_property
+    def _reachable(self) -> np.ndarray:
+        """(X·Y,) bool: the cells of the start's 8-connected component of passable cells, the ones the
+        search can reach: a goal outside it is known unreachable without settling every cell that is."""
+        labels, _ = ndimage.label(np.isfinite(self._search.cost).reshape(self.grid.shape), structure=_EIGHT)
+        labels = labels.ravel()
+        return labels == labels[self._source]
 
     @property
     def settled_cells(self) -> int:
@@ -84,7 +102,12 @@ class PathField:
         out = np.full(len(idx), np.inf)
         i, j = idx[inside, 0], idx[inside, 1]
         goal = (self.grid.cost[i, j] == 1.0) | ((i == self._start_cell[0]) & (j == self._start_cell[1]))
-        flat = (i * self.grid.shape[1] + j)[goal]
+        if self._kept_clear is not None:
+            goal &= ~self._kept_clear[i, j]
+        flat = i * self.grid.shape[1] + j
+        if not np.all(self._search.where[flat[goal]] == -2):     # some goal not settled yet
+            goal &= self._reachable[flat]
+        flat = flat[goal]
         self._search.settle(flat)
         out[np.flatnonzero(inside)[goal]] = self._search.distance[flat] * self.grid.cell_m
         return idx, out
@@ -120,6 +143,26 @@ class PathField:
         centres[0], centres[-1] = self.start, goal
         waypoints = shorten(centres, self.grid)
         return Path(waypoints, float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum()))
+
+
+def kept_clear(grid: Traversability, ways) -> np.ndarray:
+    """(X, Y) bool: the cells of ``grid`` whose centres lie within each way's distance of its polyline
+    (``ways`` as :class:`PathField`'s ``keep_clear``)."""
+    out = np.zeros(grid.shape, dtype=bool)
+    for points, reach in ways:
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        legs = zip(points[:-1], points[1:]) if len(points) > 1 else [(points[0], points[0])]
+        for a, b in legs:
+            lo = np.floor((np.minimum(a, b) - reach) / grid.cell_m).astype(np.int64) - grid.lo
+            hi = np.ceil((np.maximum(a, b) + reach) / grid.cell_m).astype(np.int64) - grid.lo
+            lo, hi = np.clip(lo, 0, grid.shape), np.clip(hi, 0, grid.shape)
+            if np.any(hi <= lo):
+                continue
+            ci, cj = np.meshgrid(np.arange(lo[0], hi[0]), np.arange(lo[1], hi[1]), indexing="ij")
+            centres = (np.stack([ci.ravel(), cj.ravel()], axis=1) + grid.lo + 0.5) * grid.cell_m
+            near = distance_to_segment(centres, a, b) < reach
+            out[lo[0]:hi[0], lo[1]:hi[1]] |= near.reshape(ci.shape)
+    return out
 
 
 class _Search:

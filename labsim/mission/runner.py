@@ -336,7 +336,7 @@ class MissionRunner:
         was_done = agent.done
         trace = None if run.selections is None else SelectionTrace()
         sampled = len(log.viewpoints) % COMPARE_EVERY == 0
-        vp, announcement = agent.select_next(believed, trace, compare=sampled)
+        vp, announcement = agent.select_next(believed, trace, compare=sampled, time_s=t_select)
         if trace is not None:
             run.selections.append(trace.row(t_select, i))
         if vp is not None and sampled:
@@ -361,13 +361,24 @@ class MissionRunner:
         start = robot.trajectory.end_pose
         move = robot.follow(waypoints, vp.yaw, t_select)
         run.odometry[i] = (base, start, move.final_pose)
-        if move.blocked_at is not None:
-            agent.note_obstacle(move.blocked_at, move.final_pose[:2])
+        self._note_stop(run, i, move, t_select)
         log.distance_m += move.distance_m
         log.viewpoints.append((t_select, vp.position.copy(), vp.gaze.copy()))
         if not move.reached and move.distance_m < MIN_MOTION_M:
             log.idle_s += t_select - now + move.time_s
         return t_select, t_select - now + move.time_s
+
+    @staticmethod
+    def _note_stop(run: _Run, i: int, move, t_select: float) -> None:
+        """What robot ``i``'s software learns from a drive its platform stopped: where the sonars met an
+        obstacle, or that a teammate's body held it where it stood (it then asks to be let by)."""
+        agent = run.agents[i]
+        if move.blocked_at is not None:
+            agent.note_obstacle(move.blocked_at, move.final_pose[:2])
+        if move.reason == "robot" and move.distance_m < MIN_MOTION_M:
+            request = agent.way_blocked()
+            if request is not None:
+                run.bus.broadcast(i, encode(i, t_select + move.time_s, request), t_select + move.time_s)
 
     def _account(self, run: _Run, t: float) -> str | None:
         """Entropy, fractions reached, snapshots and progress after a cycle; why to stop, if so."""
@@ -473,7 +484,7 @@ class MissionRunner:
         messages = {}
         for i in range(cfg.robots):
             per = stats.get(i, {})
-            messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements")}
+            messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements", "way")}
         logs = run.logs
         return ordered({
             "robots": cfg.robots,

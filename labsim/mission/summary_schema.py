@@ -67,7 +67,7 @@ SUMMARY = (
     _F("robot_final_entropy_bits", "number", "bits", "Entropy of each robot's own map at the end.", by="robot"),
     _F("failed_at_s", "number", "s", "When each robot failed by a scheduled fault (others are not listed).",
        by="robot"),
-    _F("messages", "object", "", "Per robot, per kind (`viewpoint`, `measurements`): the `count` and `bytes` it "
+    _F("messages", "object", "", "Per robot, per kind (`viewpoint`, `measurements`, `way`): the `count` and `bytes` it "
                                  "sent."),
     _F("messages_dropped", "integer", "", "Messages the bus dropped."),
     _F("message_rate", "object", "1/min, bytes/min",

@@ -11,7 +11,7 @@ from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Pose, select_viewpoint
 from entromap.explore.useful import MeasurementBatch
 from entromap.geometry import unpack_keys
-from entromap.messages import Message, ViewpointAnnouncement
+from entromap.messages import Message, ViewpointAnnouncement, WayRequest
 
 from explore_maps import EPS, SENSOR_Z, corridor_map, explore_columns
 
@@ -313,3 +313,37 @@ def test_a_robot_with_nowhere_to_go_tries_each_distinct_rung_once(memory, teamma
     vp, _ = agent.select_next(HERE)
     assert vp is None and agent.done
     assert len(made) == selections and len(set(map(agent._selection_of, made))) == selections
+
+
+def _off_the_way(vp, route, reach) -> float:
+    """How far the viewpoint's base stands from the polyline ``route``, m."""
+    from entromap.geometry import distance_to_segment
+    base = vp.path.waypoints[-1:]
+    return min(float(distance_to_segment(base, a, b)[0]) for a, b in zip(route[:-1], route[1:]))
+
+
+def test_a_robot_keeps_its_base_off_the_way_a_teammate_asked_for_until_the_request_expires():
+    m = corridor_map(explored_to=30)
+    route = np.array([[0.2, 0.65], [1.8, 0.65]])                # a teammate's way past the robot
+    reach = 0.2 + RobotBody().radius_m + ExploreParams().standoff_m
+    alone = SurveyController(0, m, RobotBody()).select_next(HERE, time_s=10.0)[0]
+    assert _off_the_way(alone, route, reach) < reach              # unasked, it would stand on that way
+    agent = SurveyController(0, m, RobotBody())
+    agent.receive(Message(1, 10.0, WayRequest(route, 0.2)))
+    vp, _ = agent.select_next(HERE, time_s=12.0)
+    assert _off_the_way(vp, route, reach) >= reach - 1e-9         # it leaves the way, exploring on
+    later, _ = agent.select_next(HERE, time_s=10.0 + AgentParams().make_way_s + 1.0)
+    assert not agent.ways and later.position == pytest.approx(alone.position)
+
+
+def test_a_robot_stopped_by_a_teammate_asks_to_keep_clear_of_the_route_it_is_on():
+    agent = SurveyController(0, corridor_map(explored_to=30), RobotBody())
+    assert agent.way_blocked() is None                            # no route yet
+    agent.receive(Message(1, 0.0, WayRequest(np.array([[0.2, 0.65], [1.8, 0.65]]), 0.2)))
+    vp, _ = agent.select_next(HERE)                               # off that way: a drive
+    request = agent.way_blocked()
+    assert np.allclose(request.route[1:], vp.path.waypoints[1:]) and request.body_radius == RobotBody().radius_m
+    quiet = SurveyController(0, corridor_map(explored_to=30), RobotBody(), params=AgentParams(make_way_s=0.0))
+    quiet.select_next(HERE)
+    quiet.receive(Message(1, 0.0, request))
+    assert quiet.way_blocked() is None and not quiet.ways

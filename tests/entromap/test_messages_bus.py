@@ -3,7 +3,7 @@ import pytest
 
 from entromap.bus import ChannelParams, SimulatedWireless, message_rate
 from entromap.explore.useful import MeasurementBatch
-from entromap.messages import ViewpointAnnouncement, decode, encode, kind_of
+from entromap.messages import ViewpointAnnouncement, WayRequest, decode, encode, kind_of
 from entromap.pose import Pose
 
 
@@ -18,6 +18,16 @@ def test_viewpoint_round_trip_is_exact():
     assert msg.sender == 3 and msg.time == 12.5 and kind_of(data) == "viewpoint"
     assert msg.content == announcement()
     assert len(data) == 16 + 88
+
+
+def test_way_request_round_trip_is_exact_and_a_truncated_one_is_named():
+    route = np.array([[0.5, 0.25], [1.5, 2.0], [3.0, 2.0]])
+    data = encode(2, 40.0, WayRequest(route, 0.205))
+    msg = decode(data)
+    assert kind_of(data) == "way" and msg.sender == 2 and len(data) == 16 + 10 + 48
+    assert np.array_equal(msg.content.route, route) and msg.content.body_radius == 0.205
+    with pytest.raises(ValueError, match="way payload of 57 bytes, expected 58 for 3 points"):
+        decode(data[:-1])
 
 
 def test_measurement_batch_round_trip():

@@ -76,6 +76,30 @@ def test_no_path_is_a_result_not_an_error():
     assert field.swept_coverage([(3.5, 0.5)])[0] == 1.0
 
 
+def test_a_goal_the_start_cannot_reach_is_answered_without_searching_all_it_can():
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    for _ in range(3):      # a closed wall across the whole room
+        for z in np.arange(0.05, 0.7, 0.1):
+            ys = np.arange(0.05, 4.0, 0.1)
+            m.integrate(np.column_stack([np.full(len(ys), 2.05), ys, np.full(len(ys), z)]), [0.5, 2.0, z])
+    field = PathField(grid(m), (0.5, 0.5))
+    assert np.isinf(field.distance_to([(3.5, 0.5)])[0]) and field.settled_cells == 0
+    assert np.isfinite(field.distance_to([(1.5, 3.5)])[0])        # its own side, searched as far as needed
+    assert field.settled_cells < np.isfinite(field.distance).sum()
+
+
+def test_a_way_kept_clear_may_be_crossed_but_holds_no_goal_not_even_the_start():
+    g = grid(wall_map(), position=(0.5, 0.5))
+    plain = PathField(g, (0.5, 0.5))
+    way = (np.array([[0.5, 0.5], [0.5, 2.5]]), 0.3)                 # up through where the robot stands
+    clear = PathField(g, (0.5, 0.5), keep_clear=[way])
+    on, beside, across = (0.5, 1.5), (1.2, 1.5), (1.2, 0.5)
+    assert np.isinf(clear.distance_to([on, (0.5, 0.5)])).all()
+    assert np.isfinite(plain.distance_to([on, (0.5, 0.5)])).all()
+    assert clear.distance_to([beside, across]).tolist() == plain.distance_to([beside, across]).tolist()
+    assert clear.path_to(on) is None and clear.path_to(across) is not None
+
+
 @pytest.mark.parametrize("start, goal", [((np.nan, 0.5), (1.0, 1.0)), ((0.5, 0.5), (np.inf, 1.0)),
                                          ((0.5,), (1.0, 1.0))])
 def test_bad_positions_raise_a_clear_error(start, goal):
