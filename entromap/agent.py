@@ -183,6 +183,14 @@ class SurveyController:
         sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
         return cut_at_swept_bodies(points, origin, sweeps)
 
+    def standing(self, sensor_pose: Pose) -> ViewpointAnnouncement:
+        """The announcement of a robot staying where it stands, its sensor at ``sensor_pose``: as it
+        becomes done, and as the mission starts, before its first selection (robots waiting their
+        turn at an entrance are bodies their teammates' scans and planners must know of)."""
+        base = self.body.base_of(sensor_pose.position, sensor_pose.yaw)[:2]
+        return ViewpointAnnouncement(sensor_pose, self.r, self.alpha, self.body.radius_m,
+                                     (float(base[0]), float(base[1])))
+
     def way_blocked(self) -> WayRequest | None:
         """The request to send when a teammate's body stopped the platform before it moved: keep clear
         of the route it is on (None when it asks nothing: ``make_way_s`` is 0). A teammate exploring
@@ -353,8 +361,7 @@ class SurveyController:
         at = (float(here[0]), float(here[1]))
         self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]
         if self.done:
-            return None, (None if was_done else ViewpointAnnouncement(sensor_pose, self.r, self.alpha,
-                                                                      self.body.radius_m, at))
+            return None, (None if was_done else self.standing(sensor_pose))
         if vp.targets is not None:
             self._aimed_at = vp.targets
         return vp, ViewpointAnnouncement(vp.pose, self.r, self.alpha, self.body.radius_m, at)

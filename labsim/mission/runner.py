@@ -219,6 +219,8 @@ class MissionRunner:
                 events = restore(run, self._resume, self._new_map, Snapshot)
                 next_checkpoint = self._resume["next_checkpoint_s"]
                 wall0 -= self._resume["wall_s"]       # wall_time_s counts the time before the checkpoint too
+            else:
+                self._deployed(run)
             heapq.heapify(events)
             if self.on_loaded:
                 self.on_loaded(events[0][0] if events else 0.0)
@@ -306,6 +308,15 @@ class MissionRunner:
             run.range_cameras = [self._range_camera(sim, r) for r in sim.robots]
         run.rows.append(self._entropy_row(0.0, run))
         return run
+
+    @staticmethod
+    def _deployed(run: _Run) -> None:
+        """Each robot announces where it was deployed, before anyone scans: robots waiting their turn at
+        an entrance are bodies their teammates' scans must not map as obstacles, nor their planners
+        drive through."""
+        for i, robot in enumerate(run.sim.robots):
+            pose = robot.sensor_pose_from_base(*robot.base_pose())
+            run.bus.broadcast(i, encode(i, 0.0, run.agents[i].standing(pose)), 0.0)
 
     # -- one robot cycle (Fig. 5) ---------------------------------------------------------
     def _cycle(self, run: _Run, i: int, now: float) -> tuple[float, float]:

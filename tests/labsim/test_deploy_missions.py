@@ -31,3 +31,17 @@ def test_eight_robots_enter_the_floor_and_explore_it():
     assert summary["stop_reason"] == "time_limit" and summary["world"] == "floor"
     assert all(n >= 1 for n in summary["acquisitions"].values())    # the last leaves at 42 s and acquires
     assert summary["final_entropy_fraction"] < 1.0
+
+
+@pytest.mark.slow   # the floor's ground truth and half a minute of five robots (about 20 s)
+def test_no_robot_maps_an_obstacle_where_its_teammates_wait_their_turn():
+    # Robots 5-7 stand at the entrance until 30, 36 and 42 s. Announced as the mission starts, their
+    # bodies cut the rays of the robots that leave before them: no phantom obstacles for the planners.
+    cfg = MissionConfig(world="floor", robots=8, sensor="raycast", max_time_s=29.0, deploy=DeployConfig(mode="entrance"))
+    result = MissionRunner(cfg).run()
+    ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    for log in result.logs[5:]:
+        x, y = log.path[0][1:3]
+        body = np.column_stack([x + 0.15 * np.cos(ring), y + 0.15 * np.sin(ring), np.full(16, 0.2)])
+        for k, m in enumerate(result.robot_maps[:5]):
+            assert m.expected_coverage(body).max() <= 0.5, (k, x, y)
