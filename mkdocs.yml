@@ -64,6 +64,7 @@ nav:
       - Cooperation where it counts (issue 25): results/cooperation.md
       - Cooperation, more seeds and η as occlusion: results/cooperation_occluded.md
       - Cooperation with views of the camera's frustum: results/cooperation_frustum.md
+      - Cooperation with a team that lets itself through the door: results/cooperation_way.md
       - Default strategy, three worlds: results/coordination_information_rate.md
       - Default strategy, four robots: results/coordination_lab_4r_rate.md
       - Default strategy without coordination: results/coordination_lab_rate_u.md
