@@ -27,9 +27,9 @@ def test_coordination_changes_the_choices_and_lowers_the_duplicated_work(pair):
     coordinated, twin = pair
     views = [[np.round(p, 3).tolist() for _, p, _ in log.viewpoints] for log in coordinated.logs]
     twins = [[np.round(p, 3).tolist() for _, p, _ in log.viewpoints] for log in twin.logs]
-    # the first choices are made before either robot heard of the other: the same
-    assert [v[0] for v in views] == [v[0] for v in twins]
-    # from then on the teammate's announced view moves them
+    # each robot heard where the other was deployed before its first choice: the teammate's announced
+    # view moves even the first views, and the later ones
+    assert any(a[0] != b[0] for a, b in zip(views, twins))
     assert any(a[1:4] != b[1:4] for a, b in zip(views, twins))
     assert coordinated.summary["coordination_changed_share"] > 0.3
     assert twin.summary["coordination_changed_share"] < coordinated.summary["coordination_changed_share"]
