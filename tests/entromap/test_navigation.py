@@ -62,12 +62,18 @@ def test_a_door_narrower_than_the_body_is_closed_and_a_wider_one_open():
     assert narrow.distance_to([(3.5, 1.5)])[0] > 5.0
 
 
-def test_no_path_is_a_result_not_an_error():
+def closed_wall_map():
+    """4 x 4 x 0.7 m with a closed wall across the whole room at x = 2."""
     m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
-    for _ in range(3):      # a closed wall across the whole room
+    for _ in range(3):
         for z in np.arange(0.05, 0.7, 0.1):
             ys = np.arange(0.05, 4.0, 0.1)
             m.integrate(np.column_stack([np.full(len(ys), 2.05), ys, np.full(len(ys), z)]), [0.5, 2.0, z])
+    return m
+
+
+def test_no_path_is_a_result_not_an_error():
+    m = closed_wall_map()
     field = PathField(grid(m), (0.5, 0.5))
     assert field.path_to((3.5, 0.5)) is None
     assert np.isinf(field.distance_to([(3.5, 0.5)])[0])
@@ -77,11 +83,7 @@ def test_no_path_is_a_result_not_an_error():
 
 
 def test_a_goal_the_start_cannot_reach_is_answered_without_searching_all_it_can():
-    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
-    for _ in range(3):      # a closed wall across the whole room
-        for z in np.arange(0.05, 0.7, 0.1):
-            ys = np.arange(0.05, 4.0, 0.1)
-            m.integrate(np.column_stack([np.full(len(ys), 2.05), ys, np.full(len(ys), z)]), [0.5, 2.0, z])
+    m = closed_wall_map()
     field = PathField(grid(m), (0.5, 0.5))
     assert np.isinf(field.distance_to([(3.5, 0.5)])[0]) and field.settled_cells == 0
     assert np.isfinite(field.distance_to([(1.5, 3.5)])[0])        # its own side, searched as far as needed
