@@ -298,21 +298,27 @@ def test_with_no_margin_a_robot_goes_round_a_remembered_echo_before_it_forgets_t
 
 @pytest.mark.parametrize("memory, teammate, selections", [(False, False, 3), (True, False, 5), (False, True, 4),
                                                           (True, True, 6)])
-def test_a_robot_with_nowhere_to_go_tries_each_distinct_rung_once(memory, teammate, selections):
+def test_a_robot_with_nowhere_to_go_tries_each_distinct_rung_once(memory, teammate, selections, monkeypatch):
     # Rungs alike in what they plan round choose alike: with no sonar memory to forget, forgetting it
     # is the same selection, and so is avoiding teammates when there are none.
+    import entromap.agent
     from entromap.navigation import Obstacle
     agent = SurveyController(0, corridor_map(explored_to=60), RobotBody(), strategy="coordinated")
     if memory:
         agent.obstacles = [Obstacle((4.0, 0.6), 0.1)]
     if teammate:
         agent.receive(Message(1, 0.0, ViewpointAnnouncement(Pose([5.0, 0.6, SENSOR_Z]), 1.0, 0.5, 0.2, (5.0, 0.6))))
-    made = []
-    select = agent._select
-    agent._select = lambda *a, **k: made.append(a[1]) or select(*a, **k)
+    made = []                        # what each selection planned round, and with which parameters
+    select = entromap.agent.select_viewpoint
+
+    def counted(*a, **k):
+        planner = k["planner"]
+        made.append((tuple(planner.obstacles), tuple(planner.team_discs), k["params"]))
+        return select(*a, **k)
+    monkeypatch.setattr(entromap.agent, "select_viewpoint", counted)
     vp, _ = agent.select_next(HERE)
     assert vp is None and agent.done
-    assert len(made) == selections and len(set(map(agent._selection_of, made))) == selections
+    assert len(made) == selections and len(set(made)) == selections
 
 
 def _off_the_way(vp, route, reach) -> float:
