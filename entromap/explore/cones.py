@@ -289,7 +289,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d] and (s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)):
+                if wanted[d] and (_framed(s, dirs, frames[d], fields, tan_h, tan_v)):
                     sizes[d] += 1
         starts = np.zeros(n_dirs + 1, dtype=np.int64)
         for d in range(n_dirs):
@@ -299,7 +299,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):                       # ascending s keeps each list ordered outwards
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d] and (s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)):
+                if wanted[d] and (_framed(s, dirs, frames[d], fields, tan_h, tan_v)):
                     members[cursor[d]] = s
                     cursor[d] += 1
         return starts, members, np.full(len(members), -1, dtype=np.int64), np.ones(len(members), dtype=np.bool_)
@@ -309,7 +309,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
     for s in range(n_s):
         for t in range(count[s]):
             d = (first[s] + t) % n_dirs
-            inside[d, s] = s == 0 or not fields or _in_fields(dirs[s], frames[d], tan_h, tan_v)
+            inside[d, s] = _framed(s, dirs, frames[d], fields, tan_h, tan_v)
     need = np.zeros(n_s, dtype=np.bool_)
     pos = np.full(n_s, -1, dtype=np.int64)
     members_l, ppos_l, flag_l = [0], [0], [True]      # numba types a list by its first item
@@ -329,6 +329,13 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
                     flag_l.append(inside[d, s])
         starts[d + 1] = len(members_l)
     return starts, np.array(members_l, dtype=np.int64), np.array(ppos_l, dtype=np.int64), np.array(flag_l)
+
+
+@numba.njit(cache=True, inline="always")
+def _framed(s, dirs, frame, fields, tan_h, tan_v):
+    """Whether offset ``s`` of a cone's axis stays in its region: the apex (s = 0) always, any offset of
+    the cone, and of a frustum those in the camera's fields."""
+    return s == 0 or not fields or _in_fields(dirs[s], frame, tan_h, tan_v)
 
 
 @numba.njit(cache=True, inline="always")
