@@ -33,10 +33,12 @@ from labsim.mission.preflight import check_mission
 PER_RUN = ("strategy", "robots", "seed")
 """The settings a sweep varies; every other one is the folder's."""
 RUN_WALL_S = {"raycast": 5.0, "stereo": 15.0}
-"""A run's typical wall time by sensor, s, for the estimate before a sweep whose folder holds no
+"""A lab run's typical wall time by sensor, s, for the estimate before a sweep whose folder holds no
 finished runs yet: 100 lab ray-cast runs to 0.5 H0 took 3.8-6.2 s each, two at a time on two cores
-(benchmarks/results/sweep_lab_100.csv); the default stereo mission about 13 s alone. Larger worlds
-and teams take longer; the bar's ETA then follows the actual pace."""
+(benchmarks/results/sweep_lab_100.csv); the default stereo mission about 13 s alone. A larger world
+takes longer in proportion to its floor (:func:`_floor_scale`); the bar's ETA then follows the actual pace."""
+LAB_FLOOR_M2 = 4.1 * 4.4
+"""The lab's floor, the world of :data:`RUN_WALL_S`."""
 
 
 def default_grid(full: bool = False) -> Grid:
@@ -154,13 +156,25 @@ def estimate(runs, out_dir: Path, workers: int) -> tuple[int, float, str]:
         if _is_number(wall):
             walls.setdefault(rec["robots"], []).append(wall)
     every = [w for ws in walls.values() for w in ws]
-    total = 0.0
+    total, scales = 0.0, {}
     for key, cfg in todo:
         seen = walls.get(key.robots) or every
-        total += sum(seen) / len(seen) if seen else RUN_WALL_S.get(cfg["sensor"], max(RUN_WALL_S.values()))
+        total += sum(seen) / len(seen) if seen else \
+            RUN_WALL_S.get(cfg["sensor"], max(RUN_WALL_S.values())) * _floor_scale(cfg["world"], scales)
     source = f"the pace of the {len(every)} finished runs in {out_dir}" if every else \
-        "a typical run's pace (the bar's ETA then follows the actual one)"
+        "a typical run's pace for the world's floor (the bar's ETA then follows the actual one)"
     return len(todo), total / max(1, min(workers, len(todo))), source
+
+
+def _floor_scale(world: str, scales: dict) -> float:
+    """How many labs' floors ``world`` holds (at least one), remembered in ``scales``: the views a team
+    takes, and so a mission's cycles whatever the team's size, grow with the floor it explores."""
+    if world not in scales:
+        from labsim.world import load_world
+
+        (x0, y0, _), (x1, y1, _) = load_world(world).bounds
+        scales[world] = max(1.0, float((x1 - x0) * (y1 - y0)) / LAB_FLOOR_M2)
+    return scales[world]
 
 
 def _reusable(runs, stored: dict) -> dict:

@@ -70,3 +70,12 @@ def test_the_default_grid_takes_minutes_and_full_is_one_option_away(tmp_path):
     runs = plan(MissionConfig(world="box", sensor="raycast"), quick.strategies, quick.robots, quick.seeds)
     todo, wall_s, source = estimate(runs, tmp_path / "c", workers=2)
     assert todo == 24 and wall_s == pytest.approx(24 * RUN_WALL_S["raycast"] / 2) and "typical" in source
+
+
+def test_a_sweep_of_a_larger_world_is_estimated_to_take_longer_before_any_run_has_finished(tmp_path):
+    """Before a run finishes, a world's estimate grows with its floor: the floor (16 x 10 m) holds
+    about nine labs, and its missions take about nine times as long."""
+    def wall(world):
+        runs = plan(MissionConfig(world=world, sensor="raycast"), ("information-rate",), (2,), 2)
+        return estimate(runs, tmp_path / world, workers=2)[1]
+    assert wall("floor") == pytest.approx(wall("lab") * 16 * 10 / (4.1 * 4.4))
