@@ -17,6 +17,7 @@ as soon as a selection finds something to do.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
@@ -159,16 +160,25 @@ class SurveyController:
 
     def receive(self, message: Message) -> None:
         """Handle a teammate's message: integrate R_k, or note its announced viewpoint."""
-        content = message.content
-        if isinstance(content, ViewpointAnnouncement):
-            self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha, content.body_radius,
-                                                      np.asarray(content.position))
-        elif isinstance(content, WayRequest):
-            if self.params.make_way_s > 0:
-                self.ways[message.sender] = (message.time, content.route, content.body_radius)
-        elif len(content.points):
-            ends, cut = self.cut_at_team_bodies(content.points, content.origin)
-            self.map.integrate(ends, content.origin, max_range=self.params.max_range_m, cut=cut)
+        self.receive_all([message])
+
+    def receive_all(self, messages: Iterable[Message]) -> None:
+        """Handle teammates' messages in turn, as :meth:`receive` one after another would; their
+        batches R_k go into the map together, in one update (:meth:`VoxelMap.integrate_scans`)."""
+        scans = []
+        for message in messages:
+            content = message.content
+            if isinstance(content, ViewpointAnnouncement):
+                self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha,
+                                                          content.body_radius, np.asarray(content.position))
+            elif isinstance(content, WayRequest):
+                if self.params.make_way_s > 0:
+                    self.ways[message.sender] = (message.time, content.route, content.body_radius)
+            elif len(content.points):
+                # cut by the bodies known as it arrives: an announcement after it moves no cut of it
+                ends, cut = self.cut_at_team_bodies(content.points, content.origin)
+                scans.append(self.map.scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
+        self.map.integrate_scans(scans)
 
     def cut_at_team_bodies(self, points: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rays from ``origin`` cut where they meet the team's bodies, which would stay in the map as

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba
@@ -112,9 +113,23 @@ class VoxelMap:
 
     def integrate_scan(self, scan: "Scan") -> None:
         """Bayesian update with a scan made by :meth:`scan`: its counts add to the voxels'."""
-        if scan.layout != self._layout():
-            raise ValueError("the scan was made for another grid or sensor model")
-        self._keys, self._counts = _merge(self._keys, self._counts, scan.keys, scan.counts, self.model.count_cap)
+        self.integrate_scans([scan])
+
+    def integrate_scans(self, scans: Sequence["Scan"]) -> None:
+        """Bayesian updates with scans made by :meth:`scan`, one after another, in one pass over the
+        store: the map :meth:`integrate_scan` would leave, scan by scan (clamps included), at the cost
+        of one merge rather than one per scan (a robot hears a batch from every teammate a cycle)."""
+        for scan in scans:
+            if scan.layout != self._layout():
+                raise ValueError("the scan was made for another grid or sensor model")
+        if not scans:
+            return
+        keys, counts = scans[0].keys, scans[0].counts
+        if len(scans) > 1:
+            keys = np.concatenate([scan.keys for scan in scans])
+            order = np.argsort(keys, kind="stable")                 # a key the scans share: in their order
+            keys, counts = keys[order], np.concatenate([scan.counts for scan in scans])[order]
+        self._keys, self._counts = _merge(self._keys, self._counts, keys, counts, self.model.count_cap)
         self._entropy = None
 
     def _rays(self, points, origin, max_range):
@@ -372,7 +387,8 @@ def _count_box(keys, lo, mask):
 
 @numba.njit(cache=True, nogil=True)
 def _merge(keys, counts, skeys, scounts, cap):
-    """Merge a scan's sorted keys and count pairs into the sorted store, adding the counts."""
+    """Merge scans' sorted keys and count pairs into the sorted store, adding the counts; a key the
+    scans hold more than once takes its counts in their order, clamped after each (as scan by scan)."""
     n, m = len(keys), len(skeys)
     out_k = np.empty(n + m, dtype=np.int64)
     out_c = np.empty((n + m, 2), dtype=np.uint8)
@@ -386,19 +402,21 @@ def _merge(keys, counts, skeys, scounts, cap):
         else:
             h = 0
             f = 0
-            if i < n and keys[i] == skeys[j]:
+            key = skeys[j]
+            if i < n and keys[i] == key:
                 h = np.int64(counts[i, 0])
                 f = np.int64(counts[i, 1])
                 i += 1
-            h += np.int64(scounts[j, 0])
-            f += np.int64(scounts[j, 1])
-            while h > cap or f > cap:   # clamp: halve both, keeping their ratio
-                h = (h + 1) // 2
-                f = (f + 1) // 2
-            out_k[o] = skeys[j]
+            while j < m and skeys[j] == key:
+                h += np.int64(scounts[j, 0])
+                f += np.int64(scounts[j, 1])
+                while h > cap or f > cap:   # clamp: halve both, keeping their ratio
+                    h = (h + 1) // 2
+                    f = (f + 1) // 2
+                j += 1
+            out_k[o] = key
             out_c[o, 0] = h
             out_c[o, 1] = f
-            j += 1
         o += 1
     return out_k[:o].copy(), out_c[:o].copy()
 

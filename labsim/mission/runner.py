@@ -327,8 +327,7 @@ class MissionRunner:
         run.sim.place_at(now)
         base = self._locate(run, i, robot)
         believed = robot.sensor_pose_from_base(*base)
-        for message in run.bus.receive(i, now):
-            agent.receive(message)
+        agent.receive_all(run.bus.receive(i, now))
         t_select, sonar = now, None
         if not agent.done:
             t_select = now + cfg.acquisition_time_s
@@ -342,8 +341,7 @@ class MissionRunner:
                 log.acquisitions += 1
                 if len(batch.points):
                     run.bus.broadcast(i, encode(i, t_select, batch), t_select)
-            for message in run.bus.receive(i, t_select):
-                agent.receive(message)
+            agent.receive_all(run.bus.receive(i, t_select))
         was_done = agent.done
         trace = None if run.selections is None else SelectionTrace()
         sampled = len(log.viewpoints) % COMPARE_EVERY == 0

@@ -74,6 +74,26 @@ def test_counts_clamp_keeps_coverage_estimate():
     assert m.voxel_entropy(END)[0] > 0.0
 
 
+def test_scans_integrated_together_leave_the_map_scan_by_scan_would_clamps_included():
+    model = SensorModel(count_cap=20)
+    rng = np.random.default_rng(3)
+    one_by_one, together = (VoxelMap(0.1, 128, ((0, 0, 0), (1, 1, 1)), model=model) for _ in range(2))
+    for _ in range(3):           # the counts of the voxels every scan crosses pass the cap, and are halved
+        ends = rng.uniform(0.3, 0.95, (40, 3))
+        scans = [together.scan(ends[k::4], ORIGIN, cut=rng.random(10) < 0.3) for k in range(4)]
+        for scan in scans:
+            one_by_one.integrate_scan(scan)
+        together.integrate_scans(scans)
+    assert one_by_one.observed_counts().max() >= 10
+    np.testing.assert_array_equal(together.observed_keys(), one_by_one.observed_keys())
+    np.testing.assert_array_equal(together.observed_counts(), one_by_one.observed_counts())
+    assert together.entropy() == one_by_one.entropy()
+    other = VoxelMap(0.2, 128, ((0, 0, 0), (1, 1, 1)), model=model)
+    with pytest.raises(ValueError, match="another grid"):
+        other.integrate_scans(scans)
+    assert len(other) == 0
+
+
 def test_unbounded_entropy_counts_observed_voxels():
     m = VoxelMap(0.1)
     assert m.entropy() == 0.0
