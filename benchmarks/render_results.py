@@ -95,6 +95,8 @@ def kind(rows: list[dict]) -> str:
     columns = set(rows[0]) if rows else set()
     if {"ratio_99", "verdict"} <= columns:
         return "cooperation"
+    if {"t97_s", "low_t99_s"} <= columns:
+        return "tail"
     if "time_to_fraction_s" in columns:
         return "coordination"
     if "time_to_0.99_reachable_s" in columns:
@@ -225,6 +227,7 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         import bench_cooperation
         import bench_coordination
         import bench_navigation
+        import bench_tail
     finally:
         sys.path.remove(str(HERE))
     which = kind(rows)
@@ -234,6 +237,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return bench_coordination.tables(rows + paired, float(meta.get("fraction", 0.7)))
     if which == "navigation":
         return bench_navigation.table(rows + paired)
+    if which == "tail":
+        return bench_tail.table(rows + paired)
     if which == "scale":
         return scale_table(rows + paired)
     if which == "cli":

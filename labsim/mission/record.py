@@ -71,6 +71,9 @@ class MissionView:
     """``(t s, team map bits, robot 0 map bits, robot 1 map bits, ...)``, as in entropy.csv."""
     robots: list
     """A :class:`RobotView` per robot, by robot id."""
+    reachable_free: np.ndarray | None = None
+    """(X, Y, Z) bool over the team map's bounds: the free voxels the team can reach or see, the
+    volume the summary's ``reachable_free_share`` is a share of (:mod:`labsim.mission.reachable`)."""
 
 
 class MissionObserver(Protocol):

@@ -426,7 +426,8 @@ class MissionRunner:
                                     path=[w for w in robot.trajectory.waypoints() if w[0] <= t],
                                     viewpoint=log.viewpoints[-1] if log.viewpoints else None,
                                     r=agent.r, alpha=agent.alpha))
-        return MissionView(time_s=t, team_map=run.team.map, entropy_row=tuple(run.rows[-1]), robots=robots)
+        return MissionView(time_s=t, team_map=run.team.map, entropy_row=tuple(run.rows[-1]), robots=robots,
+                           reachable_free=run.reachable.voxels)
 
     def _fails(self, run: _Run, i: int, now: float) -> bool:
         """Whether robot ``i`` fails (a scheduled fault) before the batch of a cycle starting ``now``."""

@@ -1,25 +1,12 @@
 """bench_cooperation's cells, pairs and rows, on records made up for the purpose."""
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
 
 import pytest
+from benchmark_modules import load_benchmark
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-bc = _load("bench_cooperation")
-render_results = _load("render_results")
+bc = load_benchmark("bench_cooperation")
+render_results = load_benchmark("render_results")
 
 
 def _record(strategy, seed, t99, half=None, idle=0.0):

@@ -1,19 +1,13 @@
 """The paired statistics of bench_cooperation on numbers whose answer is known."""
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_modules import load_benchmark
 
-ROOT = Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("cooperation_stats", ROOT / "benchmarks" / "cooperation_stats.py")
-cs = importlib.util.module_from_spec(spec)
-sys.modules[spec.name] = cs          # dataclasses look their module up
-spec.loader.exec_module(cs)
+cs = load_benchmark("cooperation_stats")
 
 
 def test_paired_ratio_is_the_geometric_mean_of_per_seed_ratios_with_wins_and_losses():

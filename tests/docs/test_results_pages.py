@@ -1,19 +1,17 @@
 """The results pages are what the CSVs give: re-rendered, they match byte for byte."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
 
 import pytest
+from benchmark_modules import load_benchmark
 
 import labsim.experiments.report  # noqa: F401  (the tables' statistics: imported at collection, as other tests do)
 
 ROOT = Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("render_results", ROOT / "benchmarks" / "render_results.py")
-render_results = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(render_results)
+render_results = load_benchmark("render_results")
 
 
 def test_every_rendered_page_matches_its_csv():
