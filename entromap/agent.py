@@ -31,9 +31,10 @@ from entromap.explore.planner import robot_planner
 from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
-from entromap.geometry import cut_at_swept_bodies, distance_to_segment
+from entromap.geometry import cut_at_swept_bodies
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
+from entromap.navigation.echoes import EchoMemory
 from entromap.messages import Message, ViewpointAnnouncement, WayRequest
 from entromap.pose import Pose
 from entromap.visibility_estimate import measured_visibility
@@ -42,10 +43,6 @@ from entromap.validate import check_instance, integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
-APPROACH_TOLERANCE_M = 1e-6
-"""How much nearer a sonar echo than where the platform stopped a way may pass and not count as nearer."""
-ECHO_TRIES = 2
-"""Stops at one sonar echo after which no way past it is taken without the sonar memory."""
 
 
 class Attempt(NamedTuple):
@@ -106,8 +103,8 @@ class SurveyController:
         self.teammates: dict[int, Teammate] = {}
         self.ways: dict[int, tuple[float, np.ndarray, float]] = {}
         """The ways teammates asked this robot to keep clear of: sender -> (time, route (K, 2), body radius)."""
-        self.obstacles: list[Obstacle] = []
-        self._stops: list = []      # [x, y, stops]: how often the sonars stopped the platform at each echo, kept
+        self.echoes = EchoMemory(body.radius_m, voxel_map.voxel_size)
+        """Where the sonars stopped the platform (:mod:`entromap.navigation.echoes`)."""
         self.unseeable: set[int] = set()
         self._tries: dict[int, int] = {}
         self._aimed_at = np.empty(0, dtype=np.int64)
@@ -123,7 +120,7 @@ class SurveyController:
         return {"r": self.r, "alpha": self.alpha, "done": self.done,
                 "teammates": [[j, [*m.pose.position.tolist(), m.pose.yaw, m.pose.pitch, m.pose.roll], m.r, m.alpha,
                                m.body_radius, m.position.tolist()] for j, m in self.teammates.items()],
-                "obstacles": [[*o.xy, o.radius_m] for o in self.obstacles], "stops": self._stops,
+                "obstacles": [[*o.xy, o.radius_m] for o in self.obstacles], "stops": self.echoes.stops,
                 "unseeable": sorted(self.unseeable), "tries": [[k, v] for k, v in self._tries.items()],
                 "aimed_at": self._aimed_at.tolist(), "route": [list(p) for p in self._route],
                 "ways": [[j, t, route.tolist(), radius] for j, (t, route, radius) in self.ways.items()]}
@@ -134,7 +131,7 @@ class SurveyController:
         self.teammates = {int(j): Teammate(Pose(np.array(p[:3]), *p[3:]), r, alpha, radius, np.array(xy))
                           for j, p, r, alpha, radius, xy in s["teammates"]}
         self.obstacles = [Obstacle((float(x), float(y)), float(r)) for x, y, r in s["obstacles"]]
-        self._stops = [[float(x), float(y), int(n)] for x, y, n in s["stops"]]
+        self.echoes.stops = [[float(x), float(y), int(n)] for x, y, n in s["stops"]]
         self.unseeable = {int(k) for k in s["unseeable"]}
         self._tries = {int(k): int(v) for k, v in s["tries"]}
         self._aimed_at = np.array(s["aimed_at"], dtype=np.int64)
@@ -217,59 +214,26 @@ class SurveyController:
         return [(route, radius + self.body.radius_m + self.explore.standoff_m)
                 for _, route, radius in self.ways.values()]
 
-    def note_obstacle(self, xy, stopped_at=None) -> None:
-        """Remember where the platform's sonars stopped a drive: the planner avoids it from then on
-        (an obstacle the camera has not mapped, a table leg thinner than a voxel, say).
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The sonar memory's discs, which the planner keeps the base off."""
+        return self.echoes.obstacles
 
-        With ``stopped_at``, the base position (x, y) where the platform stopped, the disc grows to
-        reach the body's edge there: the sonars keep the body farther from what lies ahead than the
-        planner's margin does, so a smaller disc would let the planner choose, again and again, a
-        spot the platform refuses to drive to (squeezing, with no margin, still gets as near as it
-        stopped)."""
-        xy = np.asarray(xy, dtype=np.float64).reshape(2)
-        radius = 0.5 * self.map.voxel_size
-        if stopped_at is not None:
-            gap = float(np.hypot(*(xy - np.asarray(stopped_at, dtype=np.float64).reshape(2))))
-            radius = max(radius, gap - self.body.radius_m)
-        near = [k for k, o in enumerate(self.obstacles) if self._same_echo(xy, o.xy)]
-        seen = [e for e in self._stops if self._same_echo(xy, e[:2])]
-        if seen:
-            seen[0][2] += 1
-        else:
-            self._stops.append([float(xy[0]), float(xy[1]), 1])
-        if near:
-            k = near[0]
-            self.obstacles[k] = Obstacle(self.obstacles[k].xy, max(radius, self.obstacles[k].radius_m))
-        else:
-            self.obstacles.append(Obstacle((float(xy[0]), float(xy[1])), radius))
+    @obstacles.setter
+    def obstacles(self, discs: list[Obstacle]) -> None:
+        self.echoes.obstacles = discs
+
+    def note_obstacle(self, xy, stopped_at=None) -> None:
+        """Remember where the platform's sonars stopped a drive (:meth:`EchoMemory.note`): the planner
+        avoids it from then on (an obstacle the camera has not mapped, a table leg thinner than a voxel,
+        say); ``stopped_at``, where the base stopped, (x, y) m."""
+        self.echoes.note(xy, stopped_at)
 
     def _refused(self, here: np.ndarray, vp: Viewpoint) -> bool:
-        """Whether the way to ``vp`` takes the base nearer a sonar echo beside the robot than the platform
-        was stopped (than its memory of the echo lets the planner go with no margin, or than the base
-        stands now, if nearer): where the platform just stopped it short, and would again. Past an echo
-        that stopped the platform fewer than :data:`ECHO_TRIES` times only the goal counts: the memory
-        is a disc about the echo, wider than what stopped the platform head-on, so a way past it
-        sideways may well be clear. ``here``: where the base stands, (x, y) m."""
-        way = np.vstack([here, vp.path.waypoints[1:]])
+        """Whether the way to ``vp`` from ``here`` (the base, x, y m) goes where the sonars just stopped
+        the platform short, and would again (:meth:`EchoMemory.refused`, for echoes beside the body)."""
         beside = self.body.radius_m + self.explore.standoff_m + self.map.voxel_size
-        for o in self.obstacles:
-            now = float(np.hypot(*(here - o.xy)))
-            if now - o.radius_m > beside:
-                continue
-            legs = list(zip(way[:-1], way[1:])) if self._stops_at(o.xy) >= ECHO_TRIES else [(way[-1], way[-1])]
-            nearest = min((float(distance_to_segment(np.reshape(o.xy, (1, 2)), a, b)[0]) for a, b in legs),
-                          default=now)
-            if nearest < min(now, o.radius_m + self.body.radius_m) - APPROACH_TOLERANCE_M:
-                return True
-        return False
-
-    def _stops_at(self, xy) -> int:
-        """How often the sonars stopped the platform at the echo ``xy``."""
-        return max((int(n) for x, y, n in self._stops if self._same_echo(xy, (x, y))), default=0)
-
-    def _same_echo(self, a, b) -> bool:
-        """Whether two echo positions (x, y) lie within half a voxel: one echo, ranged twice."""
-        return bool(np.hypot(a[0] - b[0], a[1] - b[1]) <= 0.5 * self.map.voxel_size)
+        return self.echoes.refused(here, vp.path.waypoints[1:], beside)
 
     def _note_unseen(self) -> None:
         """Count the voxels the last fallback went to see that are still unobserved; give up on a

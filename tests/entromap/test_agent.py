@@ -242,31 +242,40 @@ def test_the_planner_keeps_as_far_from_a_sonar_echo_as_the_platform_stopped():
     assert len(agent.obstacles) == 1 and agent.obstacles[0].radius_m == pytest.approx(0.4 - agent.body.radius_m)
 
 
-def test_sonar_memory_is_forgotten_before_giving_up_but_not_for_the_spot_it_refused():
+def test_sonar_memory_is_forgotten_before_giving_up():
     # A remembered echo walls off the corridor short of the frontier (beyond the sensor's 4 m): rather
     # than give up, the robot forgets it and drives on.
-    import dataclasses
-    from entromap.navigation import Obstacle, Path
+    from entromap.navigation import Obstacle
     agent = SurveyController(0, corridor_map(explored_to=50), RobotBody(), strategy="coordinated")
     agent.obstacles = [Obstacle((1.5, 0.6), 0.6)]
     vp, _ = agent.select_next(HERE)
     assert vp is not None and not agent.done and agent.obstacles == []
-    # But a spot nearer an echo beside the robot than where its sonars just stopped it is refused; once
+
+
+def test_a_way_nearer_an_echo_than_the_platform_stopped_is_refused():
+    # A spot nearer an echo beside the robot than where its sonars just stopped it is refused; once
     # they stopped it there twice, so is any way nearer it (a way past it sideways may be clear, once).
     # A way round it or away from it never is.
-    start = agent.body.base_of(HERE.position, HERE.yaw)[:2]
+    from entromap.navigation import Obstacle
+    from entromap.navigation.echoes import EchoMemory
+    body = RobotBody()
+    memory = EchoMemory(body.radius_m, EPS)
+    start = np.array([0.5, 0.6])
     echo = (start[0] + 0.4, start[1])
-    agent.note_obstacle(echo, start)
-    assert agent.obstacles == [Obstacle(echo, 0.4 - agent.body.radius_m)]
-    def going(*legs):
-        return dataclasses.replace(vp, path=Path(start + np.array([(0.0, 0.0), *legs]), 1.0))
-    grazing, away = going((0.4, 0.15), (0.9, 0.0)), going((-0.5, 0.0))
-    round_it = going((0.0, 0.5), (0.9, 0.5), (0.9, 0.0))
-    assert agent._refused(start, going((0.1, 0.0)))
-    assert not agent._refused(start, grazing)
-    agent.note_obstacle(echo, start)
-    assert agent._refused(start, going((0.1, 0.0))) and agent._refused(start, grazing)
-    assert not agent._refused(start, round_it) and not agent._refused(start, away)
+    memory.note(echo, start)
+    assert memory.obstacles == [Obstacle(echo, 0.4 - body.radius_m)]
+    beside = body.radius_m + 0.1 + EPS
+
+    def refused(*legs):
+        return memory.refused(start, start + np.array(legs), beside)
+    grazing, away, round_it = [(0.4, 0.15), (0.9, 0.0)], [(-0.5, 0.0)], [(0.0, 0.5), (0.9, 0.5), (0.9, 0.0)]
+    assert refused((0.1, 0.0)) and not refused(*grazing)
+    memory.note(echo, start)
+    assert memory.stops_at(echo) == 2 and len(memory.obstacles) == 1
+    assert refused((0.1, 0.0)) and refused(*grazing)
+    assert not refused(*round_it) and not refused(*away)
+    memory.obstacles = []                                     # forgotten: nothing is refused, the stops stay
+    assert not refused((0.1, 0.0)) and memory.stops_at(echo) == 2
 
 
 def test_a_refused_choice_is_traced_as_refused_with_where_it_was():

@@ -144,7 +144,7 @@ def test_the_checkpoint_knows_every_piece_of_mission_state():
     from labsim.mission.runner import RobotLog, _Run
 
     agent = SurveyController(0, VoxelMap(0.1, 8, ((0, 0, 0), (1, 1, 1))), RobotBody())
-    stored = {"r", "alpha", "done", "teammates", "obstacles", "_stops", "unseeable", "_tries", "_aimed_at", "_route", "ways",
+    stored = {"r", "alpha", "done", "teammates", "echoes", "unseeable", "_tries", "_aimed_at", "_route", "ways",
               "map"}
     rebuilt = {"id", "body", "strategy", "explore", "params", "coordination"}   # the last: per selection
     assert set(vars(agent)) == stored | rebuilt
