@@ -30,6 +30,7 @@ from entromap.explore.counterfactual import Counterfactual, compare_alone
 from entromap.explore.planner import robot_planner
 from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
+from entromap.explore.viewpoint_factory import ViewpointFactory
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.geometry import cut_at_swept_bodies
 from entromap.map import VoxelMap
@@ -43,6 +44,8 @@ from entromap.validate import check_instance, integer, non_negative, positive
 
 FALLBACK_TRIES = 2
 """Visits after which a frontier voxel the robot went to see and did not is left out."""
+STEP_ASIDE_M = 3.0
+"""Farthest a robot with nothing left to see steps, m, to leave a way a teammate asked it to keep clear of."""
 
 
 class Attempt(NamedTuple):
@@ -229,6 +232,35 @@ class SurveyController:
         say); ``stopped_at``, where the base stopped, (x, y) m."""
         self.echoes.note(xy, stopped_at)
 
+    def _compare_alone(self, vp: Viewpoint, sensor_pose: Pose, attempt: Attempt, keep_clear, trace) -> None:
+        """:attr:`coordination`: ``vp``, chosen on rung ``attempt``, against the choice made there without
+        teammates (with a ``trace``, the terms that changed it too, recorded in it)."""
+        self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, attempt, terms, keep_clear=keep_clear),
+                                          self.map.voxel_size, self.explore.gaze_directions, attribute=trace is not None)
+        if trace is not None:
+            trace.compare(self.coordination)
+
+    def _step_aside(self, sensor_pose: Pose, here: np.ndarray, keep_clear) -> Viewpoint | None:
+        """Where a robot with nothing left to see goes when it stands on a way a teammate asked it to keep
+        clear of: the spot off every such way nearest along its own way there, within
+        :data:`STEP_ASIDE_M`, gazing as it does (None when it stands on none, or no such spot is in
+        reach). Standing there done, it would hold the teammate back until the request lapses, and
+        again at the next."""
+        planner = robot_planner(self.map, sensor_pose, self.explore, self.body, list(self.teammates.values()),
+                                self.obstacles, True, TEAM_TERMS, keep_clear=keep_clear)
+        field = planner.path_field
+        if np.isfinite(field.distance_to(np.reshape(here, (1, 2)))[0]):
+            return None                                             # its spot is on no way
+        grid = field.grid
+        spots = (np.argwhere(np.isfinite(grid.cost)) + grid.lo + 0.5) * grid.cell_m
+        spots = spots[np.hypot(*(spots - here).T) <= STEP_ASIDE_M]
+        distance = field.distance_to(spots)
+        if not np.isfinite(distance).any():
+            return None
+        make = ViewpointFactory(sensor_pose, here, self.body, self.explore.plane, "planned", planner, self.map.grid)
+        vp = make.from_base(spots[int(np.argmin(distance))], sensor_pose.heading(), 0.0, {"step_aside": 1.0})
+        return vp if vp.path is not None else None
+
     def _refused(self, here: np.ndarray, vp: Viewpoint) -> bool:
         """Whether the way to ``vp`` from ``here`` (the base, x, y m) goes where the sonars just stopped
         the platform short, and would again (:meth:`EchoMemory.refused`, for echoes beside the body)."""
@@ -324,14 +356,12 @@ class SurveyController:
                 if trace is not None:
                     trace.refuse()
             vp = None
-        was_done, self.done = self.done, vp is None
+        aside = self._step_aside(sensor_pose, here, keep_clear) if vp is None and keep_clear else None
+        was_done, self.done = self.done, vp is None and aside is None
         self.coordination = None
-        if (compare or trace is not None) and not self.done and self.teammates:
-            self.coordination = compare_alone(vp, lambda terms: self._select(sensor_pose, attempt, terms, keep_clear=keep_clear),
-                                              self.map.voxel_size,
-                                              self.explore.gaze_directions, attribute=trace is not None)
-            if trace is not None:
-                trace.compare(self.coordination)
+        if (compare or trace is not None) and vp is not None and self.teammates:
+            self._compare_alone(vp, sensor_pose, attempt, keep_clear, trace)
+        vp = vp or aside
         at = (float(here[0]), float(here[1]))
         self._route = [at] if self.done else [at, *map(tuple, vp.path.waypoints[1:].tolist())]
         if self.done:

@@ -351,6 +351,24 @@ def test_a_robot_keeps_its_base_off_the_way_a_teammate_asked_for_until_the_reque
     assert not agent.ways and later.position == pytest.approx(alone.position)
 
 
+def test_a_robot_with_nothing_left_to_see_steps_off_a_way_a_teammate_asked_for():
+    agent = SurveyController(0, corridor_map(explored_to=60), RobotBody(), strategy="nearest-frontier")
+    pose = Pose([1.05, 0.6, SENSOR_Z])
+    assert agent.select_next(pose, time_s=0.0)[0] is None and agent.done         # the corridor is mapped
+    route = np.array([[1.0, 0.2], [1.0, 1.0]])                   # a teammate's way across, through its spot
+    reach = 0.2 + RobotBody().radius_m + ExploreParams().standoff_m
+    agent.receive(Message(1, 1.0, WayRequest(route, 0.2)))
+    vp, announced = agent.select_next(pose, time_s=2.0)
+    assert not agent.done and vp.terms["step_aside"] == 1.0
+    assert reach <= _off_the_way(vp, route, reach) < reach + 2 * EPS              # just off the way
+    assert announced.pose.position == pytest.approx(vp.position)
+    again, standing = agent.select_next(vp.pose, time_s=3.0)                    # off it, it stays
+    assert again is None and agent.done and standing.position == pytest.approx(tuple(vp.path.waypoints[-1]))
+    far = SurveyController(0, corridor_map(explored_to=60), RobotBody(), strategy="nearest-frontier")
+    far.receive(Message(1, 1.0, WayRequest(np.array([[4.0, 0.2], [4.0, 1.0]]), 0.2)))
+    assert far.select_next(pose, time_s=2.0)[0] is None and far.done             # on no way: it stays
+
+
 def test_a_robot_stopped_by_a_teammate_asks_to_keep_clear_of_the_route_it_is_on():
     agent = SurveyController(0, corridor_map(explored_to=30), RobotBody())
     assert agent.way_blocked() is None                            # no route yet
