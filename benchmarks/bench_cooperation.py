@@ -75,12 +75,13 @@ class Cell:
 
 
 def issue_cells() -> list[Cell]:
-    """The cells of issue 25 in its order: entrance and the ideal radio, then the indoor radio and the
-    world's start poses on lab and offices with 4 robots."""
+    """The cells of issue 25 in its order: entrance and the ideal radio, then the indoor radio (lab and
+    offices with 4 robots, and the floor with 8, whose links do drop) and the world's start poses on lab
+    and offices with 4 robots."""
     cells = [Cell(w, n, 20) for w in ("lab", "tworooms") for n in (2, 4)]
     cells += [Cell(w, n, 10) for w in ("offices", "hall") for n in (4, 8)]
     cells += [Cell("floor", n, 10) for n in (8, 16)]
-    cells += [Cell(w, 4, 10, radio="indoor") for w in ("lab", "offices")]
+    cells += [Cell(w, 4, 10, radio="indoor") for w in ("lab", "offices")] + [Cell("floor", 8, 10, radio="indoor")]
     cells += [Cell(w, 4, 10, deploy="starts") for w in ("lab", "offices")]
     return cells
 

@@ -28,7 +28,7 @@ def test_cells_and_pairs_follow_the_issue():
     with pytest.raises(SystemExit, match="match no cell"):
         bc.select_cells("moon-*", bc.issue_cells())
     assert [c.name for c in bc.select_cells("*-indoor-*", bc.issue_cells())] == [
-        "lab-entrance-indoor-4r", "offices-entrance-indoor-4r"]
+        "lab-entrance-indoor-4r", "offices-entrance-indoor-4r", "floor-entrance-indoor-8r"]
 
 
 def test_a_row_pairs_by_seed_and_shares_against_one_robot_running_the_twin():
