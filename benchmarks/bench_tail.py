@@ -44,7 +44,7 @@ class ShareObserver:
         if self.keys is None:
             mask = view.reachable_free
             index = np.argwhere(mask) + view.team_map.grid.lo_index
-            self.keys, self.top = pack_keys(index), index[:, 2] >= index[:, 2].max() + 1 - TOP_LAYERS
+            self.keys, self.top = pack_keys(index), index[:, 2] >= view.team_map.grid.hi_index[2] - TOP_LAYERS
         seen = view.team_map.holds(self.keys)
         self.times.append(view.time_s)
         self.all.append(seen.mean())
