@@ -30,8 +30,8 @@ from entromap.explore.counterfactual import Counterfactual, compare_alone
 from entromap.explore.planner import robot_planner
 from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
-from entromap.explore.viewpoint_factory import ViewpointFactory
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
+from entromap.explore.viewpoint_factory import ViewpointFactory
 from entromap.geometry import cut_at_swept_bodies
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
@@ -175,7 +175,7 @@ class SurveyController:
                 if self.params.make_way_s > 0:
                     self.ways[message.sender] = (message.time, content.route, content.body_radius)
             elif len(content.points):
-                # cut by the bodies known as it arrives: an announcement after it moves no cut of it
+                # cut at the bodies known as it arrives, as one receive after another would
                 ends, cut = self.cut_at_team_bodies(content.points, content.origin)
                 scans.append(self.map.scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
         self.map.integrate_scans(scans)
