@@ -119,6 +119,27 @@ def hits_on(point, n=5):
     return np.repeat(np.asarray(point, dtype=float)[None], n, axis=0)
 
 
+def test_a_delivery_received_at_once_leaves_what_its_messages_one_by_one_would():
+    # A batch that sees robot 2, robot 2's announcement, then the same batch again: the first is
+    # mapped as an obstacle, the second is cut at the body announced before it, whether the robot
+    # takes the delivery message by message or all at once.
+    body = np.array([2.05, 0.65, 0.25])
+    origin = Pose([0.55, 0.65, 0.25])
+    batch = Message(1, 0.0, MeasurementBatch(origin.position, hits_on(body)))
+    mate = Pose([body[0] + 0.1, body[1], SENSOR_Z])
+    delivery = [batch, Message(2, 0.0, ViewpointAnnouncement(mate, 1.5, 0.5, 0.2, tuple(body[:2]))), batch]
+    agents = [SurveyController(0, VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 1.2, 0.7))), RobotBody()) for _ in range(2)]
+    for message in delivery:
+        agents[0].receive(message)
+    agents[1].receive_all(delivery)
+    one, all_ = (a.map.arrays() for a in agents)
+    assert one.keys() == all_.keys() and all(np.array_equal(one[k], all_[k]) for k in one)
+    assert agents[1].teammates.keys() == {2}
+    once = SurveyController(0, VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 1.2, 0.7))), RobotBody())
+    once.receive_all([batch])
+    assert agents[1].map.expected_coverage(body[None])[0] == once.map.expected_coverage(body[None])[0] > 0.5
+
+
 @pytest.mark.parametrize("via", ["own batch", "teammate's batch"])
 def test_a_teammate_seen_in_a_batch_does_not_become_an_obstacle_in_the_map(via):
     body = np.array([2.05, 0.65, 0.25])
