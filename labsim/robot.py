@@ -400,11 +400,11 @@ class Robot:
         c, s = math.cos(heading), math.sin(heading)
         while True:
             self._put(x0 + travel * c, y0 + travel * s, heading)
-            if not self._in_contact(static_only=True) or travel <= 0.0:
+            if not self.in_contact(static_only=True) or travel <= 0.0:
                 return travel
             travel = max(0.0, travel - params.step_m)
 
-    def _in_contact(self, tolerance_m: float = 1e-3, static_only: bool = False) -> bool:
+    def in_contact(self, tolerance_m: float = 1e-3, static_only: bool = False) -> bool:
         """Whether PyBullet finds the body penetrating another (the world's only, with ``static_only``:
         teammates are where their trajectories have them, which the drive checks itself)."""
         client = self.sim.client

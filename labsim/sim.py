@@ -70,7 +70,7 @@ class Simulation:
                                   physicsClientId=self.client)
                 self.robots.append(Robot(self, i, body, start, params))
             for robot in self.robots:
-                if robot._in_contact():
+                if robot.in_contact():
                     raise ValueError(f"{spec.path}: starts[{robot.id}]: robot {robot.id} at "
                                      f"{robot.base_pose()} touches another body in PyBullet")
         except BaseException:

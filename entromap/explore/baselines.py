@@ -210,14 +210,14 @@ def coverage(ctx: SelectionContext) -> Viewpoint | None:
     (outside its real field, say) are not counted again
     (:attr:`SelectionContext.ignore`), as for the views of the frontier.
     """
-    return _near_then_anywhere(ctx, _unobserved_gain)
+    return near_then_anywhere(ctx, unobserved_gain)
 
 
 def coverage_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``coverage`` without its coordination: λ_c = η = 1, the teammates' announced views ignored (their
     bodies still obstacles on the way, ρ), as ``uncoordinated`` is the paper's method without it. Beside
     ``coverage`` it tells what the choice of views gains from what coordinating them does."""
-    return _near_then_anywhere(ctx, _unobserved_gain, coordinate=False)
+    return near_then_anywhere(ctx, unobserved_gain, coordinate=False)
 
 
 def information_gain(ctx: SelectionContext) -> Viewpoint | None:
@@ -235,13 +235,13 @@ def information_gain(ctx: SelectionContext) -> Viewpoint | None:
     where ``coverage`` has nothing left to look at. Otherwise as ``coverage`` (views, gazes,
     reachability, the least share, N_Γ(x, r) then all Γ).
     """
-    return _near_then_anywhere(ctx, scan_gain)
+    return near_then_anywhere(ctx, scan_gain)
 
 
 def information_gain_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
     """``information-gain`` without its coordination (λ_g = η = 1, the teammates' announced views
     ignored, their bodies still obstacles)."""
-    return _near_then_anywhere(ctx, scan_gain, coordinate=False)
+    return near_then_anywhere(ctx, scan_gain, coordinate=False)
 
 
 def information_rate(ctx: SelectionContext) -> Viewpoint | None:
@@ -290,7 +290,7 @@ def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) 
     """``information-rate``'s choice (with or without its coordination): the best view per second of
     the cycle, else eq. (33) over views of the camera's frustum; the views' gain is ``view_gain(ctx)``
     (:func:`scan_gain` by default)."""
-    return (_near_then_anywhere(ctx, scan_gain if view_gain is None else view_gain, coordinate, rate=True)
+    return (near_then_anywhere(ctx, scan_gain if view_gain is None else view_gain, coordinate, rate=True)
             or eq33_choice(framed(ctx), coordinate=coordinate))
 
 
@@ -316,7 +316,7 @@ class ViewGain(NamedTuple):
     occluded: bool = False
 
 
-def _unobserved_gain(ctx: SelectionContext) -> ViewGain:
+def unobserved_gain(ctx: SelectionContext) -> ViewGain:
     """Coverage's: 1 for each voxel still unobserved (and not ignored), sharing its entropy, log2 b."""
     unobserved = (~ctx.observed & ~ctx.ignored).astype(np.float64)
     return ViewGain(unobserved, np.log2(ctx.map.bins) * unobserved, 1.0, "coverage")
@@ -330,13 +330,13 @@ def scan_gain(ctx: SelectionContext) -> ViewGain:
                     float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
 
 
-def _near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
-                        ) -> Viewpoint | None:
-    """The best view in N_Γ(x, r) or, when none of those is worth it, in the rest of Γ (:func:`_best_view`;
+def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
+                       ) -> Viewpoint | None:
+    """The best view in N_Γ(x, r) or, when none of those is worth it, in the rest of Γ (:func:`best_view`;
     a traced choice's runner-up is then the best of the rest)."""
     near = rebuilt(ctx)
-    return (_best_view(near, view_gain, coordinate, rate)
-            or _best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
+    return (best_view(near, view_gain, coordinate, rate)
+            or best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
 
 
 class ViewScores(NamedTuple):
@@ -428,8 +428,8 @@ def view_values(ctx: SelectionContext, views: ViewScores, rate: bool) -> np.ndar
     return u
 
 
-def _best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
-               ) -> Viewpoint | None:
+def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
+              ) -> Viewpoint | None:
     """The best view of :func:`view_fan`, by rate or by eq. (33)'s utility (:func:`view_values`); not at
     the candidates ``weighed``, whose views were weighed and found wanting already (in N_Γ: their
     regions hold their whole cones, so their utilities are the same here). Views are scored best

@@ -49,11 +49,11 @@ class TeamRegion(Frozen):
     @timed
     def team_visible(self) -> np.ndarray:
         """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
-        masks = [self._teammate_view(t) for t in self.teammates if self._in_reach(t)] \
+        masks = [self.teammate_view(t) for t in self.teammates if self.in_reach(t)] \
             if "lambda" in self.team_terms else []
         return team_visible_voxels(masks, self.region.shape)
 
-    def _in_reach(self, mate: Teammate) -> bool:
+    def in_reach(self, mate: Teammate) -> bool:
         """Whether the teammate's view (range r) can reach the region's box: a far teammate's cannot."""
         g = self.region
         x = mate.pose.position
@@ -86,7 +86,9 @@ class TeamRegion(Frozen):
                 bits[box] |= t.body_voxels(g.grid, lo, hi, g.floor).astype(np.int64) << j
         return bits
 
-    def _teammate_view(self, mate: Teammate) -> np.ndarray:
+    def teammate_view(self, mate: Teammate) -> np.ndarray:
+        """The voxels of the region ``mate`` sees from its announced pose (dense bool): its cone, or the
+        camera's frustum with ``fields``, occluded by the region's covered voxels when occlusion-aware."""
         g = self.region
         heading = mate.pose.heading()
         if g.blocked is None and self.fields is None:

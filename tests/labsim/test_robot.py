@@ -164,7 +164,7 @@ def test_robots_cannot_drive_through_each_other(empty_world):
         assert not result.reached and result.reason == "robot"
         gap = math.dist(result.final_pose[:2], b.base_pose()[:2]) - 2 * a.body_radius
         assert QUIET.sonar_stop_m <= gap <= QUIET.sonar_stop_m + 0.06
-        assert not a._in_contact()
+        assert not a.in_contact()
         # A path that passes beside the teammate is free.
         assert a.move_to(2.0, 3.0, 0.0).reached and a.move_to(3.5, 3.0, 0.0).reached
 

@@ -220,17 +220,17 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
     explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
     ctx = SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA)   # N_Γ sees only the band
-    gain, rate = (baselines._unobserved_gain, False) if strategy == "coverage" else (baselines.scan_gain, True)
+    gain, rate = (baselines.unobserved_gain, False) if strategy == "coverage" else (baselines.scan_gain, True)
     weighed = []           # the candidates (packed global indices) whose views each search weighs
     real = SelectionContext.cone_sums
     monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None, blocked=None:
                         weighed.append((id(c), set(pack_keys(c.candidates.index[which]).tolist())))
                         or real(c, w, which, gaze, blocked))
     near = rebuilt(ctx)
-    assert baselines._best_view(near, gain, rate=rate) is None
-    everywhere = baselines._best_view(rebuilt(ctx, whole_map=True), gain, rate=rate)
+    assert baselines.best_view(near, gain, rate=rate) is None
+    everywhere = baselines.best_view(rebuilt(ctx, whole_map=True), gain, rate=rate)
     del weighed[:]
-    chosen = baselines._near_then_anywhere(ctx, gain, rate=rate)
+    chosen = baselines.near_then_anywhere(ctx, gain, rate=rate)
     assert np.array_equal(chosen.position, everywhere.position) and np.array_equal(chosen.gaze, everywhere.gaze)
     assert chosen.utility == everywhere.utility and np.hypot(*(chosen.position[:2] - [2.05, 1.25])) > 0.5
     searches = {}          # each search's context, and what it weighed (best bound first: in parts)

@@ -99,12 +99,12 @@ def test_the_pruned_search_chooses_as_scoring_every_view_does_on_random_maps(see
     mates = [Teammate(Pose([*rng.uniform(0.3, 2.7, 2), 0.35], rng.uniform(-np.pi, np.pi)), R, ALPHA)
              for _ in range(int(rng.integers(0, 3)))]
     pose = Pose([*rng.uniform(0.3, 2.7, 2), 0.35], rng.uniform(-np.pi, np.pi))
-    gain, rate = [(baselines._unobserved_gain, False), (baselines.scan_gain, True)][seed % 2]
+    gain, rate = [(baselines.unobserved_gain, False), (baselines.scan_gain, True)][seed % 2]
     coordinate, traced = seed % 3 != 0, seed % 4 < 2
     trace = SelectionTrace() if traced else None
     ctx = baselines.rebuilt(SelectionContext(m, pose, R, ALPHA, mates, trace=trace), whole_map=seed % 3 == 1)
     want = exhaustive(ctx, gain, coordinate, rate)
-    got = baselines._best_view(ctx, gain, coordinate, rate)
+    got = baselines.best_view(ctx, gain, coordinate, rate)
     assert (got is None) == (want is None)
     if got is not None:
         assert got.utility == want[0]

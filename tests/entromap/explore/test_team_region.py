@@ -19,11 +19,11 @@ def test_only_teammates_out_of_reach_are_left_out_and_their_views_are_empty(occl
     mates = [Teammate(Pose([x, rng.uniform(0.5, 3.5), 0.35], float(rng.uniform(-np.pi, np.pi))), R, ALPHA)
              for x in np.linspace(0.5, 11.5, 40)]
     team = TeamRegion(region, mates)
-    reach = [team._in_reach(t) for t in mates]
+    reach = [team.in_reach(t) for t in mates]
     assert 0 < sum(reach) < len(mates)
     for t, near in zip(mates, reach):
         if not near:
-            assert not team._teammate_view(t).any()
+            assert not team.teammate_view(t).any()
     assert team.team_visible.any()
 
 
