@@ -69,10 +69,10 @@ def test_map_equals_explicit_bayes_update(model):
     np.testing.assert_allclose(m.histogram(centres), ref, atol=1e-10)
     np.testing.assert_allclose(m.voxel_entropy(centres), voxel_entropy(ref), atol=1e-9)
     np.testing.assert_allclose(m.expected_coverage(centres), ref @ bin_centres(BINS), atol=1e-12)
-    assert m._counts.max() < model.count_cap        # no clamp: the counts are exact
+    assert m.observed_counts().max() < model.count_cap        # no clamp: the counts are exact
     # the cap bites: some voxel got more rays in one scan than it counted
     if model.evidence == "per-ray" and model.max_rays_per_voxel < 30:
-        assert m._counts.max() > model.max_rays_per_voxel
+        assert m.observed_counts().max() > model.max_rays_per_voxel
 
 
 def test_per_ray_evidence_is_stronger_than_per_scan():
@@ -86,7 +86,7 @@ def test_per_ray_evidence_is_stronger_than_per_scan():
     np.testing.assert_array_equal(maps["per-ray"]._keys, maps["per-scan"]._keys)
     assert maps["per-ray"].entropy() < maps["per-scan"].entropy() - 100
     # per-scan counts at most one per voxel per scan
-    assert maps["per-scan"]._counts.sum(axis=1).max() <= 3
+    assert maps["per-scan"].observed_counts().sum(axis=1).max() <= 3
 
 
 def test_rays_per_scan():
@@ -114,7 +114,7 @@ def test_a_ray_ending_on_a_far_face_is_a_hit_there_not_also_free(monkeypatch, ha
     m = VoxelMap(0.125, 16, model=SensorModel(evidence="per-ray"))
     # from +x to x = 0: the ray crosses voxel 0 whole and ends on its face, inside it by floor()
     m.integrate(np.array([[0.0, 0.0625, 0.0625], [0.0, 0.0625, 0.0625]]), [0.3, 0.0625, 0.0625])
-    counts = dict(zip(map(tuple, m.observed_indices()), m._counts.tolist()))
+    counts = dict(zip(map(tuple, m.observed_indices()), m.observed_counts().tolist()))
     assert counts == {(0, 0, 0): [2, 0], (1, 0, 0): [0, 2], (2, 0, 0): [0, 2]}
 
 
@@ -150,5 +150,5 @@ def test_per_ray_counts_clamp_by_halving_and_keep_the_estimate():
     ends = np.repeat([[0.55, 0.05, 0.05]], 4, axis=0)       # four rays a scan: 4 counts a voxel
     for _ in range(30):
         m.integrate(ends, origin)
-        assert m._counts.max() <= 20
+        assert m.observed_counts().max() <= 20
     assert m.expected_coverage(ends[:1])[0] > 0.9 and m.expected_coverage(np.array([[0.25, 0.05, 0.05]]))[0] < 0.1
