@@ -251,8 +251,10 @@ class SurveyController:
         field = planner.path_field
         if np.isfinite(field.distance_to(np.reshape(here, (1, 2)))[0]):
             return None                                             # its spot is on no way
-        grid = field.grid
-        spots = (np.argwhere(np.isfinite(grid.cost)) + grid.lo + 0.5) * grid.cell_m
+        grid = field.grid        # its passable cells within STEP_ASIDE_M, from the window round it, not the floor
+        lo = np.maximum(np.floor((here - STEP_ASIDE_M) / grid.cell_m).astype(np.int64) - grid.lo, 0)
+        hi = np.minimum(np.ceil((here + STEP_ASIDE_M) / grid.cell_m).astype(np.int64) - grid.lo + 1, grid.shape)
+        spots = (np.argwhere(np.isfinite(grid.cost[lo[0]:hi[0], lo[1]:hi[1]])) + lo + grid.lo + 0.5) * grid.cell_m
         spots = spots[np.hypot(*(spots - here).T) <= STEP_ASIDE_M]
         distance = field.distance_to(spots)
         if not np.isfinite(distance).any():

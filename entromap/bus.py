@@ -30,10 +30,10 @@ from entromap.messages import Message, decode, kind_of
 from entromap.validate import integer, non_negative, number, positive
 
 LINK_STATES = ("in_range", "out_of_range", "forwarded")
-SUPERSEDED = ("viewpoint", "way")
-"""Kinds of message of which a link's buffer holds only the newest."""
 """What became of a message on one link: sent with the link up, held while it was down, sent on from
 the buffer once it was up again."""
+SUPERSEDED = ("viewpoint", "way")
+"""Kinds of message of which a link's buffer holds only the newest."""
 Link = Callable[[int, Sequence[int], float], Sequence[bool]]
 """``link(sender, recipients, time)``: for each recipient, whether a message sent at ``time`` reaches it."""
 

@@ -289,7 +289,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d] and (_framed(s, dirs, frames[d], fields, tan_h, tan_v)):
+                if wanted[d] and _framed(s, dirs, frames[d], fields, tan_h, tan_v):
                     sizes[d] += 1
         starts = np.zeros(n_dirs + 1, dtype=np.int64)
         for d in range(n_dirs):
@@ -299,7 +299,7 @@ def _build(dirs, norm, parent, dz, r_max, base, u, v, n_dirs, wanted, cos_a, anc
         for s in range(n_s):                       # ascending s keeps each list ordered outwards
             for t in range(count[s]):
                 d = (first[s] + t) % n_dirs
-                if wanted[d] and (_framed(s, dirs, frames[d], fields, tan_h, tan_v)):
+                if wanted[d] and _framed(s, dirs, frames[d], fields, tan_h, tan_v):
                     members[cursor[d]] = s
                     cursor[d] += 1
         return starts, members, np.full(len(members), -1, dtype=np.int64), np.ones(len(members), dtype=np.bool_)

@@ -42,7 +42,7 @@ from entromap.determinism import numpy_kernels
 from entromap.explore import gradient_field
 from entromap.explore.trace import SelectionTrace
 from entromap.map import VoxelMap
-from entromap.messages import encode
+from entromap.messages import KIND_NAMES, encode
 from labsim.localization import LocalizationError, LocalizationServer, dead_reckon
 from labsim.rangecam import RangeCamera, RangeNoise
 from entromap.body import CAMERA_HEIGHT, CAMERA_HFOV_DEG, CAMERA_WIDTH
@@ -494,7 +494,7 @@ class MissionRunner:
         messages = {}
         for i in range(cfg.robots):
             per = stats.get(i, {})
-            messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in ("viewpoint", "measurements", "way")}
+            messages[str(i)] = {kind: per.get(kind, {"count": 0, "bytes": 0}) for kind in KIND_NAMES.values()}
         logs = run.logs
         return ordered({
             "robots": cfg.robots,
