@@ -1,6 +1,6 @@
 """The map's evidence modes on the default stereo mission, against the paper's entropy curve.
 
-Runs the default mission (the lab, 2 robots, coordinated, stereo) for several
+Runs the default mission (the lab, 2 robots, the default strategy, stereo) for several
 seeds with each evidence mode of the sensor model (``per-ray``, ``per-scan``),
 to ``--max-time`` (default 5 844 s, the paper's Fig. 6 mission) with a stop
 fraction low enough never to stop it early.
@@ -17,18 +17,24 @@ Each mode runs with the cost sensitivity κ derived for it (``ExploreParams.kapp
   observed surface and free voxels, calibration error, occupied precision and
   recall within one voxel and strict), and the calibration table pooled over seeds.
 
-Run: ``.venv/bin/python benchmarks/bench_evidence.py [--seeds 5] [--workers 2] [--quick]``
-(``--quick``: 2 seeds). Missions run in a process pool of at most 2 workers.
+Run: ``.venv/bin/python benchmarks/bench_evidence.py [--seeds 5] [--workers 2] [--quick]
+[--count-cap N] [--out benchmarks/results/evidence.csv]`` (``--quick``: 2 seeds). Missions run in a
+process pool of at most 2 workers. With ``--out`` a row per mission goes to the CSV (rows already there
+are kept and not run again) for the results page, whose table is :func:`table`.
 """
 from __future__ import annotations
 
 import entromap  # noqa: F401  (first: it keeps NumPy to the kernels missions are pinned with)
 import argparse
+import csv
+import json
 import os
+import subprocess
 import sys
 import time
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -36,14 +42,18 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from entromap.cores import shared_among  # noqa: E402
 from entromap.explore import ExploreParams  # noqa: E402
+from entromap.explore.registry import DEFAULT_STRATEGY  # noqa: E402
 from entromap.sensor_model import EVIDENCE_MODES, SensorModel  # noqa: E402
 from labsim.mission.config import MissionConfig  # noqa: E402
 from labsim.mission.runner import MissionRunner  # noqa: E402
+from labsim.provenance import package_versions  # noqa: E402
 
 PAPER_TIMES_S = (149.0, 521.0, 885.0, 1149.0, 5844.0)
 PAPER_FRACTIONS = (0.886, 0.644, 0.589, 0.489, 0.240)
 """The paper's Fig. 6 mission: 114 674 / 83 307 / 76 167 / 63 299 / 31 000 of 129 360 bits."""
 MAX_WORKERS = 2
+COLUMNS = ("mode", "count_cap", "kappa", "seed", "max_time_s", *(f"h_{t:.0f}" for t in PAPER_TIMES_S),
+           "end_s", "stop_reason", "unobserved_share", "commit", "versions")
 KAPPA_FOR_MODE = {"per-ray": 0.025, "per-scan": 0.005}
 """κ (eq. 33) as ``ExploreParams.kappa``'s docstring derives it for each mode's per-scan information;
 each mode runs with its own (``--kappa`` overrides both)."""
@@ -57,16 +67,40 @@ def entropy_at(rows, initial: float, times) -> list[float]:
 
 
 def run_one(job) -> dict:
-    mode, seed, max_time, fraction, kappa = job
+    mode, seed, max_time, fraction, kappa, count_cap = job
+    model = SensorModel(evidence=mode, **({} if count_cap is None else {"count_cap": count_cap}))
     cfg = MissionConfig(world="lab", robots=2, sensor="stereo", seed=seed, max_time_s=max_time,
-                        stop_entropy_fraction=fraction, sensor_model=SensorModel(evidence=mode),
+                        stop_entropy_fraction=fraction, sensor_model=model,
                         explore=ExploreParams(kappa=KAPPA_FOR_MODE[mode] if kappa is None else kappa))
     t0 = time.perf_counter()
     result = MissionRunner(cfg).run()
     s = result.summary
-    return {"mode": mode, "seed": seed, "wall_s": time.perf_counter() - t0,
+    return {"mode": mode, "seed": seed, "count_cap": model.count_cap, "kappa": cfg.explore.kappa,
+            "wall_s": time.perf_counter() - t0,
             "fractions": entropy_at(result.entropy_rows, s["initial_entropy_bits"], PAPER_TIMES_S),
             "final_fraction": s["final_entropy_fraction"], "mission_time_s": s["mission_time_s"], "stop_reason": s["stop_reason"], "accuracy": s["accuracy"]}
+
+
+def csv_row(run: dict, max_time: float, commit: str | None) -> dict:
+    """A mission's line of the results CSV (:data:`COLUMNS`)."""
+    return {"mode": run["mode"], "count_cap": run["count_cap"], "kappa": run["kappa"], "seed": run["seed"],
+            "max_time_s": max_time, **{f"h_{t:.0f}": f"{f:.4f}" for t, f in zip(PAPER_TIMES_S, run["fractions"])},
+            "end_s": f"{run['mission_time_s']:.1f}", "stop_reason": run["stop_reason"],
+            "unobserved_share": f"{1.0 - run['accuracy']['observed_share']:.4f}", "commit": commit or "",
+            "versions": json.dumps(package_versions(), sort_keys=True)}
+
+
+def table(rows: list[dict]) -> str:
+    """The team map's H/H0 at the paper's Fig. 6 instants, mean ± sd over seeds, a line per evidence mode
+    and count cap, under the paper's own line."""
+    head = ("| evidence | count cap | κ | seeds | " + " | ".join(f"t = {t:.0f} s" for t in PAPER_TIMES_S)
+            + " |\n|---|---|---|---|" + "---|" * len(PAPER_TIMES_S) + "\n")
+    lines = ["| the paper (Fig. 6) | | | | " + " | ".join(f"{f:.3f}" for f in PAPER_FRACTIONS) + " |"]
+    for mode, cap, kappa in sorted({(r["mode"], int(r["count_cap"]), r["kappa"]) for r in rows}):
+        here = [r for r in rows if (r["mode"], int(r["count_cap"]), r["kappa"]) == (mode, cap, kappa)]
+        cells = [_mean_sd(float(r[f"h_{t:.0f}"]) for r in here) for t in PAPER_TIMES_S]
+        lines.append(f"| {mode} | {cap} | {float(kappa):g} | {len(here)} | " + " | ".join(cells) + " |")
+    return head + "\n".join(lines) + "\n"
 
 
 def _mean_sd(values) -> str:
@@ -135,6 +169,9 @@ def main(argv=None) -> int:
     ap.add_argument("--modes", default=",".join(EVIDENCE_MODES), help="evidence modes, comma-separated")
     ap.add_argument("--kappa", type=float, default=None,
                     help="κ for every mode instead of each mode's derived one (0.025 per-ray, 0.005 per-scan)")
+    ap.add_argument("--count-cap", type=int, default=None,
+                    help=f"SensorModel.count_cap (default {SensorModel().count_cap})")
+    ap.add_argument("--out", type=Path, default=None, help="results CSV to add a row per mission to")
     args = ap.parse_args(argv)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     bad = [m for m in modes if m not in EVIDENCE_MODES]
@@ -143,20 +180,44 @@ def main(argv=None) -> int:
     if not 1 <= args.workers <= MAX_WORKERS:
         ap.error(f"--workers must be 1..{MAX_WORKERS}")
     seeds = range(2 if args.quick else args.seeds)
-    jobs = [(mode, seed, args.max_time, args.fraction, args.kappa) for seed in seeds for mode in modes]
+    try:
+        cap = SensorModel(count_cap=SensorModel().count_cap if args.count_cap is None else args.count_cap).count_cap
+    except ValueError as exc:
+        ap.error(f"--count-cap: {exc}")
+    kept = list(csv.DictReader(open(args.out, newline=""))) if args.out and args.out.exists() else []
+    done = {(r["mode"], int(r["count_cap"]), float(r["kappa"]), int(r["seed"]), float(r["max_time_s"])) for r in kept}
+    jobs = [(mode, seed, args.max_time, args.fraction, args.kappa, cap) for seed in seeds for mode in modes
+            if (mode, cap, KAPPA_FOR_MODE[mode] if args.kappa is None else args.kappa, seed, args.max_time) not in done]
     t0 = time.perf_counter()
     kappas = {m: KAPPA_FOR_MODE[m] if args.kappa is None else args.kappa for m in modes}
-    print(f"{len(jobs)} missions: lab, 2 robots, coordinated, stereo, seeds {list(seeds)}, to {args.max_time:g} s "
+    print(f"{len(jobs)} missions: lab, 2 robots, {DEFAULT_STRATEGY}, stereo, seeds {list(seeds)}, to {args.max_time:g} s "
           f"(stop at H = {args.fraction:g} H0), kappa {kappas}, {args.workers} worker(s)", flush=True)
     runs = []
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=os.path.dirname(os.path.abspath(__file__)),
+                            capture_output=True, text=True).stdout.strip() or None
     with ProcessPoolExecutor(args.workers, **shared_among(args.workers)) as pool:
         for r in pool.map(run_one, jobs):
             runs.append(r)
+            if args.out:
+                _append(args.out, csv_row(r, args.max_time, commit))
             print(f"  {r['mode']:<9} seed {r['seed']}: H/H0 {' '.join(f'{f:.3f}' for f in r['fractions'])}, "
                   f"ended {r['mission_time_s']:.0f} s ({r['stop_reason']}), {r['wall_s']:.0f} s wall", flush=True)
-    report(runs, modes)
+    if runs:
+        report(runs, sorted({r["mode"] for r in runs}, key=modes.index))
+    if args.out:
+        print(table(list(csv.DictReader(open(args.out, newline="")))))
     print(f"\ntotal wall time {time.perf_counter() - t0:.0f} s")
     return 0
+
+
+def _append(path: Path, row: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    new = not path.exists()
+    with open(path, "a", newline="") as fh:
+        writer = csv.DictWriter(fh, COLUMNS)
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
 
 
 if __name__ == "__main__":

@@ -97,6 +97,8 @@ def kind(rows: list[dict]) -> str:
         return "cooperation"
     if {"t97_s", "low_t99_s"} <= columns:
         return "tail"
+    if {"h_5844", "count_cap"} <= columns:
+        return "evidence"
     if "time_to_fraction_s" in columns:
         return "coordination"
     if "time_to_0.99_reachable_s" in columns:
@@ -226,6 +228,7 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
     try:
         import bench_cooperation
         import bench_coordination
+        import bench_evidence
         import bench_navigation
         import bench_tail
     finally:
@@ -239,6 +242,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return bench_navigation.table(rows + paired)
     if which == "tail":
         return bench_tail.table(rows + paired)
+    if which == "evidence":
+        return bench_evidence.table(rows + paired)
     if which == "scale":
         return scale_table(rows + paired)
     if which == "cli":

@@ -13,14 +13,14 @@ from entromap.cores import deal
 from entromap.entropy import map_entropy
 from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_keys, x_slab
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
-from entromap.sensor_model import SensorModel
+from entromap.sensor_model import COUNT_DTYPE, SensorModel
 from entromap.validate import integer, number, positive
 
 
 @dataclass(frozen=True)
 class Scan:
     """One batch's voxels (sorted keys) and its observations of each, ``(n_hit, n_free)`` uint8
-    per voxel under the sensor model's evidence mode, for a given grid layout."""
+    (a scan's counts are at most the sensor model's rays per scan) per voxel under the sensor model's evidence mode, for a given grid layout."""
 
     keys: np.ndarray
     counts: np.ndarray
@@ -31,7 +31,7 @@ MAX_BINS = 1024
 """Most coverage bins a map may have: entropy tables grow with bins x count_cap**2."""
 
 DENSE_LOOKUP_LIMIT = 1 << 22
-"""Bounded maps up to this many voxels look counts up in a dense copy (2 bytes a voxel) when tracing."""
+"""Bounded maps up to this many voxels look counts up in a dense copy (4 bytes a voxel) when tracing."""
 
 KEY_LIMIT = (1 << (3 * KEY_BITS)) - 1
 """Largest packed voxel key (:func:`entromap.geometry.pack_keys`)."""
@@ -42,7 +42,7 @@ class VoxelMap:
 
     Observed voxels are stored sparsely as sorted 64-bit keys with per-class
     counts ``(n_hit, n_free)``, the sufficient statistics of the sensor model
-    (see :mod:`entromap.sensor_model`): 10 bytes per voxel. Unobserved voxels
+    (see :mod:`entromap.sensor_model`): 12 bytes per voxel. Unobserved voxels
     hold the uniform prior (H = log2 b bits, E[C] = 0.5) without being stored.
 
     Parameters
@@ -64,7 +64,7 @@ class VoxelMap:
         self.bins = int(bins)
         self.model = model or SensorModel()
         self._keys = np.empty(0, dtype=np.int64)
-        self._counts = np.empty((0, 2), dtype=np.uint8)    # columns: n_hit, n_free
+        self._counts = np.empty((0, 2), dtype=COUNT_DTYPE)    # columns: n_hit, n_free
         self._entropy = None                                 # H(C | M_k) of the store as it is, once read
 
     # -- geometry -----------------------------------------------------------------
@@ -155,8 +155,8 @@ class VoxelMap:
     def _dense_counts(self) -> np.ndarray:
         """Counts over the whole bounds in C order, for direct look-up; empty when too large or unbounded."""
         if self.grid.bounds is None or self.grid.n_voxels > DENSE_LOOKUP_LIMIT:
-            return np.zeros((0, 2), dtype=np.uint8)
-        dense = np.zeros((*self.grid.shape, 2), dtype=np.uint8)
+            return np.zeros((0, 2), dtype=COUNT_DTYPE)
+        dense = np.zeros((*self.grid.shape, 2), dtype=COUNT_DTYPE)
         for c in range(2):
             _scatter_box(self._keys, self.grid.lo_index, self._counts[:, c], dense[..., c])
         return dense.reshape(self.grid.n_voxels, 2)
@@ -297,7 +297,7 @@ class VoxelMap:
         -------
         dict
             ``"keys"``: (K,) int64, the observed voxels' keys (:func:`entromap.geometry.pack_keys`
-            of their indices), sorted and unique. ``"counts"``: (K, 2) uint8, each voxel's
+            of their indices), sorted and unique. ``"counts"``: (K, 2) uint16, each voxel's
             observations ``(n_hit, n_free)``, at most ``model.count_cap``.
         """
         keys = self._keys.view()
@@ -329,7 +329,7 @@ class VoxelMap:
             raise ValueError("voxel keys lie outside the map's bounds")
         if len(counts) and (counts.min() < 0 or counts.max() > m.model.count_cap):
             raise ValueError(f"counts are negative or exceed the sensor model's count_cap {m.model.count_cap}")
-        m._keys, m._counts = keys, counts.astype(np.uint8)
+        m._keys, m._counts = keys, counts.astype(COUNT_DTYPE)
         return m
 
     def save(self, path: str | os.PathLike) -> None:
@@ -391,7 +391,7 @@ def _merge(keys, counts, skeys, scounts, cap):
     scans hold more than once takes its counts in their order, clamped after each (as scan by scan)."""
     n, m = len(keys), len(skeys)
     out_k = np.empty(n + m, dtype=np.int64)
-    out_c = np.empty((n + m, 2), dtype=np.uint8)
+    out_c = np.empty((n + m, 2), dtype=COUNT_DTYPE)
     i = j = o = 0
     while i < n or j < m:
         if j >= m or (i < n and keys[i] < skeys[j]):

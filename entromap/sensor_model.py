@@ -51,6 +51,10 @@ PER_SCAN_COVERED_ABOVE = 0.5
 """Per-scan evidence: E[C] above which a voxel with a return is believed covered."""
 PER_RAY_COVERED_ABOVE = 0.25
 """Per-ray evidence: E[C] above which a voxel with a return is believed covered."""
+COUNT_DTYPE = np.uint16
+"""Storage of a map's counts: :attr:`SensorModel.count_cap` may reach its largest value."""
+MAX_COUNT_CAP = 4095
+"""Largest :attr:`SensorModel.count_cap`: its entropy tables hold (cap + 1)² entries each (134 MB at this cap)."""
 
 
 @dataclass(frozen=True)
@@ -65,8 +69,14 @@ class SensorModel:
     """Standard deviation of the range noise at the end point, in metres."""
     free_margin_sigmas: float = 2.0
     """Free evidence is withheld within this many σ in front of the end point."""
-    count_cap: int = 255
-    """Largest stored count per class (uint8 storage); beyond it both counts halve."""
+    count_cap: int = 1023
+    """Largest stored count per class; beyond it both counts halve.
+
+    The paper's pdfs sharpen without bound. The cap bounds them, as OctoMap's clamping does, so that
+    a map's beliefs stay revisable and its tables small (1 024² entries, built in about half a second).
+    At 255 (one byte) the lab's surfaces kept a third of the start entropy however long the robots
+    looked: a voxel of the default mission's walls is observed about 4 times a scan, so it met the cap
+    after some 60 scans and halved (``benchmarks/bench_evidence.py``)."""
     evidence: str = "per-ray"
     """``"per-ray"``: each ray is an observation of every voxel it meets; ``"per-scan"``: each
     voxel is observed once per scan, hit winning (see the module docstring).
@@ -93,7 +103,7 @@ class SensorModel:
             number(f"SensorModel.{name}", getattr(self, name), 0.0, 1.0, lo_open=True, hi_open=True)
         for name in ("range_sigma_m", "free_margin_sigmas"):
             non_negative(f"SensorModel.{name}", getattr(self, name))
-        integer("SensorModel.count_cap", self.count_cap, 1, 255)
+        integer("SensorModel.count_cap", self.count_cap, 1, MAX_COUNT_CAP)
         one_of("SensorModel.evidence", self.evidence, EVIDENCE_MODES)
         integer("SensorModel.max_rays_per_voxel", self.max_rays_per_voxel, 1, 255)
 
@@ -199,11 +209,16 @@ def _tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]:
     entropy = np.empty((n, n))
     coverage = np.empty((n, n))
     c = bin_centres(bins)
-    free = np.arange(n)
+    log_hit, log_free = np.log(model.likelihood(HIT, bins)), np.log(model.likelihood(FREE, bins))
+    free_part = np.arange(n)[:, None] * log_free
     for h in range(n):   # one row at a time keeps the temporary at n x bins
-        p = model.histogram(np.full(n, h), free, bins)
-        entropy[h] = voxel_entropy(p)
-        coverage[h] = p @ c
+        logp = free_part + h * log_hit     # log p(c | M) up to a constant: the module docstring's product
+        logp -= logp.max(axis=1, keepdims=True)
+        p = np.exp(logp)
+        z = p.sum(axis=1)
+        # H = log Z − Σ p·log p / Z, in bits, from the log-terms already at hand (no second logarithm)
+        entropy[h] = (np.log(z) - np.einsum("ij,ij->i", p, logp) / z) / np.log(2.0)
+        coverage[h] = p @ c / z
     entropy.setflags(write=False)
     coverage.setflags(write=False)
     return entropy, coverage

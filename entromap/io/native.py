@@ -20,7 +20,9 @@ if TYPE_CHECKING:
     from entromap.map import VoxelMap
 
 FORMAT = "entromap-voxelmap"
-VERSION = 1
+VERSION = 2
+COUNTS_DTYPE = {1: np.uint8, 2: np.uint16}
+"""The counts' storage by format version: version 1 (counts of at most 255) stays readable."""
 
 
 def save_map(m: VoxelMap, path: str | os.PathLike) -> None:
@@ -56,7 +58,7 @@ MAX_LOAD_VOXELS = 1 << 27
 """Most voxels a map file may hold (1.3 GB of keys and counts): a file declaring more is refused
 before anything is read, so a damaged or hostile file never costs more than that."""
 MAX_HEADER_BYTES = 1 << 16
-_MEMBERS = {"header": (np.uint8, 1), "keys": (np.int64, 1), "counts": (np.uint8, 2), "": (np.uint8, 1)}
+_MEMBERS = {"header": (np.uint8, 1), "keys": (np.int64, 1), "counts": (COUNTS_DTYPE[VERSION], 2), "": (np.uint8, 1)}
 _ZIP_ERRORS = (OSError, EOFError, ValueError, RuntimeError, NotImplementedError, zipfile.BadZipFile,
                zipfile.LargeZipFile, zlib.error, struct.error)
 
@@ -85,7 +87,7 @@ def load_map(path: str | os.PathLike, prefix: str = "") -> VoxelMap:
                 raise _Corrupt(f"{path} is corrupt: bad header ({type(exc).__name__}: {exc})") from None
             limit = MAX_LOAD_VOXELS if m.bounds is None else min(MAX_LOAD_VOXELS, m.grid.n_voxels)
             keys = _read_member(path, archive, "keys", limit, prefix)
-            counts = _read_member(path, archive, "counts", limit, prefix)
+            counts = _read_member(path, archive, "counts", limit, prefix, COUNTS_DTYPE[header["version"]])
     except _Corrupt:
         raise
     except _ZIP_ERRORS as exc:
@@ -118,15 +120,19 @@ def _read_header(path: Path, archive: zipfile.ZipFile, prefix: str) -> dict:
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         fmt = header.get("format") if isinstance(header, dict) else None
         raise _Corrupt(f"{path} is not an entromap map file (format {fmt!r})")
-    if header.get("version") != VERSION:
-        raise _Corrupt(f"{path} has map format version {header.get('version')!r}, this entromap reads {VERSION}")
+    version = header.get("version")
+    if type(version) is not int or version not in COUNTS_DTYPE:
+        raise _Corrupt(f"{path} has map format version {header.get('version')!r}, this entromap reads "
+                       f"{' and '.join(map(str, COUNTS_DTYPE))}")
     return header
 
 
-def _read_member(path: Path, archive: zipfile.ZipFile, kind: str, max_rows: int, prefix: str = "") -> np.ndarray:
-    """One ``.npy`` member ``prefix + kind``, after checking its dtype and shape (those of ``kind``) against
-    the limit and its declared size."""
-    dtype, ndim = _MEMBERS[kind]
+def _read_member(path: Path, archive: zipfile.ZipFile, kind: str, max_rows: int, prefix: str = "",
+                 dtype=None) -> np.ndarray:
+    """One ``.npy`` member ``prefix + kind``, after checking its dtype (``dtype``, else that of ``kind``) and
+    shape against the limit and its declared size."""
+    default, ndim = _MEMBERS[kind]
+    dtype = default if dtype is None else dtype
     name = prefix + kind
     try:
         info = archive.getinfo(f"{name}.npy")
@@ -141,8 +147,8 @@ def _read_member(path: Path, archive: zipfile.ZipFile, kind: str, max_rows: int,
             raise _Corrupt(f"{path} is corrupt: {name!r} has a bad .npy header ({type(exc).__name__}: {exc})") from None
         want = (2,) if ndim == 2 else ()
         if found != np.dtype(dtype).newbyteorder("<") or fortran or len(shape) != ndim or tuple(shape[1:]) != want:
-            raise _Corrupt(f"{path} is corrupt: {name!r} is {found} of shape {shape}, "
-                             f"expected {np.dtype(dtype)} of shape (n{', 2' if ndim == 2 else ''})")
+            raise _Corrupt(f"{path} is corrupt: {name!r} is {found} of shape {shape}{' in Fortran order' * fortran}, "
+                             f"expected {np.dtype(dtype)} of shape (n{', 2' if ndim == 2 else ''}) in C order")
         if shape[0] > max_rows:
             raise _Corrupt(f"{path} is corrupt: {name!r} declares {shape[0]} rows, more than the "
                              f"{max_rows} the map can hold")

@@ -42,6 +42,7 @@ import numpy as np
 from entromap.geometry import pack_keys
 from entromap.io.atomic import WriteError, atomic_path
 from entromap.io.mesh import voxel_colors
+from entromap.sensor_model import COUNT_DTYPE
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -167,7 +168,7 @@ def _leaf_voxels(tree, res: float):
 
 
 def counts_for_coverage(model, bins: int, p) -> np.ndarray:
-    """Count pairs ``(n_hit, n_free)`` (K, 2) uint8 for occupancy probabilities ``p`` (K,).
+    """Count pairs ``(n_hit, n_free)`` (K, 2) for occupancy probabilities ``p`` (K,).
 
     The pair with the fewest observations whose E[C] is within ``COVERAGE_TOLERANCE``
     of p on the same side of 0.5, else the nearest pair on that side.
@@ -198,9 +199,20 @@ def counts_for_coverage(model, bins: int, p) -> np.ndarray:
             pick = todo[side[todo] == s]
             pool = np.flatnonzero(real & ((e_flat > OCCUPANCY_THRESHOLD) == s))
             if len(pick) and len(pool):
-                near = pool[np.argmin(np.abs(e_flat[pool][None, :] - values[pick][:, None]), axis=1)]
-                best[pick, 0], best[pick, 1] = h_flat[near], f_flat[near]
-    return best[inverse].astype(np.uint8)
+                best[pick, 0], best[pick, 1] = _nearest_pair(pool, e_flat, values[pick], h_flat, f_flat)
+    return best[inverse].astype(COUNT_DTYPE)
+
+
+def _nearest_pair(pool, e_flat, values, h_flat, f_flat):
+    """(n_hit, n_free) of the pair of ``pool`` whose E[C] is nearest each value, the first in ``pool``'s
+    order among equals: a sorted search, not a values x pool matrix (the pool has (cap + 1)² pairs)."""
+    order = pool[np.lexsort((pool, e_flat[pool]))]      # by E[C], then in the pool's order
+    e = e_flat[order]
+    right = np.clip(np.searchsorted(e, values), 0, len(e) - 1)
+    left = np.maximum(right - 1, 0)
+    near = np.where(np.abs(e[left] - values) <= np.abs(e[right] - values), left, right)
+    chosen = order[np.searchsorted(e, e[near], side="left")]
+    return h_flat[chosen], f_flat[chosen]
 
 
 # -- checks before the C++ reader ------------------------------------------------------

@@ -28,9 +28,9 @@ mask they come from and the bool rasters of the floor the team can reach (the fe
 made a band of rows at a time)."""
 BYTES_PER_ROBOT = 10_000_000
 """Per robot, whatever the world: its PyBullet body and range camera, its controller and planner."""
-BYTES_PER_ROBOT_VOXEL = 30
-"""Per robot and voxel it may observe (at most the bounds' voxels): its map (keys and counts, 10 bytes),
-the host's record of what it measured (10 bytes) and the copy an update merges into."""
+BYTES_PER_ROBOT_VOXEL = 36
+"""Per robot and voxel it may observe (at most the bounds' voxels): its map (keys and counts, 12 bytes),
+the host's record of what it measured (12 bytes) and the copy an update merges into."""
 
 
 def mission_bytes(n_voxels: int, clearance_cells: int, robots: int) -> int:

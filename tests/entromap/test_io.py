@@ -37,6 +37,19 @@ def test_save_load_round_trip_is_lossless(wall_map, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["map.npz"]      # no temporary left behind
 
 
+def test_a_version_1_file_with_byte_counts_still_loads(wall_map, tmp_path):
+    wall_map.save(tmp_path / "map.npz")
+    old = dataclasses.replace(wall_map.model, count_cap=255)
+    _rewrite(tmp_path / "map.npz", tmp_path / "v1.npz", header=_header(wall_map, version=1, model=dataclasses.asdict(old)),
+             counts=_npy(wall_map.observed_counts().astype(np.uint8)))
+    back = VoxelMap.load(tmp_path / "v1.npz")
+    assert back.model.count_cap == 255
+    np.testing.assert_array_equal(back.observed_counts(), wall_map.observed_counts())
+    _rewrite(tmp_path / "map.npz", tmp_path / "v3.npz", header=_header(wall_map, version=3))
+    with pytest.raises(ValueError, match="map format version 3, this entromap reads 1 and 2"):
+        VoxelMap.load(tmp_path / "v3.npz")
+
+
 def test_load_rejects_foreign_and_corrupt_files(tmp_path):
     foreign = tmp_path / "foreign.npz"
     np.savez(foreign, a=np.arange(3))
@@ -134,7 +147,7 @@ DAMAGED = {
         lambda m: {"keys": _npy(np.concatenate([m.arrays()["keys"], [m.arrays()["keys"][-1] + 10 ** 9]])),
                    "counts": _npy(np.vstack([m.observed_counts(), np.uint8([[1, 0]])]))},
         "outside the map's bounds"),
-    "negative counts": (lambda m: {"counts": _npy(m.observed_counts().astype(np.int64) - 16)}, "expected uint8"),
+    "negative counts": (lambda m: {"counts": _npy(m.observed_counts().astype(np.int64) - 16)}, "expected uint16"),
     "counts above count_cap": (lambda m: {"header": _header(m, model={**dataclasses.asdict(m.model), "count_cap": 3}),
                                           "counts": _npy(np.full_like(m.observed_counts(), 9))}, "count_cap"),
     "declared shape of 1e12": (lambda m: {"keys": _npy(dtype=np.int64, shape=(10 ** 12,), data=b"\0" * 64)},
@@ -145,7 +158,7 @@ DAMAGED = {
     "bins = 1e9": (lambda m: {"header": _header(m, bins=10 ** 9)}, "bins must be an integer in"),
     "voxel size a string": (lambda m: {"header": _header(m, voxel_size="big")}, "bad header"),
     "object array": (lambda m: {"keys": _npy(np.array([1, "x"], dtype=object))}, "expected int64"),
-    "fortran counts": (lambda m: {"counts": _npy(np.asfortranarray(m.observed_counts()))}, "expected uint8"),
+    "fortran counts": (lambda m: {"counts": _npy(np.asfortranarray(m.observed_counts()))}, "expected uint16"),
     "no counts": (lambda m: {"counts": None}, "no 'counts' array"),
     "header not JSON": (lambda m: {"header": _npy(np.frombuffer(b"{nope", dtype=np.uint8))}, "header"),
 }

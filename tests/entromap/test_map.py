@@ -229,7 +229,7 @@ def test_arrays_round_trip_through_from_arrays_and_are_read_only():
     m = bounded_map()
     m.integrate(np.array([[0.55, 0.05, 0.05], [0.55, 0.55, 0.35]]), ORIGIN)
     store = m.arrays()
-    assert store["keys"].dtype == np.int64 and store["counts"].dtype == np.uint8
+    assert store["keys"].dtype == np.int64 and store["counts"].dtype == np.uint16
     assert store["counts"].shape == (len(m), 2) and np.all(np.diff(store["keys"]) > 0)
     with pytest.raises(ValueError):
         store["counts"][0, 0] = 9

@@ -11,6 +11,7 @@ import entromap.io
 from cli.main import main
 from entromap import VoxelMap
 from entromap.io.octomap import COVERAGE_TOLERANCE, EXTRA_HINT, counts_for_coverage
+from entromap.sensor_model import SensorModel
 from room_maps import wall_and_floor_map
 
 octomap = pytest.importorskip("octomap", reason="the octomap extra (octomap-python) is not installed")
@@ -90,15 +91,19 @@ def test_pruned_leaves_are_expanded_to_their_voxels(tmp_path):
     assert back.expected_coverage([[1.05, 0.05, 0.05]])[0] > 0.9
 
 
-def test_counts_for_coverage_is_the_broadest_pdf_with_that_mean():
-    m = VoxelMap(0.1)
+@pytest.mark.parametrize("cap", [255, SensorModel().count_cap])
+def test_counts_for_coverage_is_the_broadest_pdf_with_that_mean(cap):
+    m = VoxelMap(0.1, model=SensorModel(count_cap=cap))
     table = m.model.tables(m.bins)[1]
     p = np.array([0.2, 0.4999, 0.5001, 0.65, 0.971, 0.1192, 0.9999])
     counts = counts_for_coverage(m.model, m.bins, p).astype(int)
     e = table[counts[:, 0], counts[:, 1]]
     np.testing.assert_array_equal(e > 0.5, p > 0.5)
     assert np.all(np.abs(e[:-1] - p[:-1]) <= COVERAGE_TOLERANCE)
-    assert e[-1] == table[m.model.count_cap, 0]            # 0.9999 is beyond reach: the nearest pair
+    if table[cap, 0] < 0.9999 - COVERAGE_TOLERANCE:        # beyond reach: the nearest pair
+        assert e[-1] == table[cap, 0]
+    else:
+        assert abs(e[-1] - 0.9999) <= COVERAGE_TOLERANCE
     for (h, f), target in zip(counts[:-1], p[:-1]):        # no pair with fewer observations is as close
         for n in range(1, h + f):
             hh = np.arange(n + 1)

@@ -8,7 +8,7 @@ from entromap import VoxelMap
 from entromap.explore import ExploreParams
 from entromap.entropy import voxel_entropy
 from entromap.raytrace import ray_voxels
-from entromap.sensor_model import FREE, HIT, SensorModel, bin_centres
+from entromap.sensor_model import FREE, HIT, MAX_COUNT_CAP, SensorModel, bin_centres
 
 EPS, BINS = 0.1, 128
 
@@ -98,7 +98,7 @@ def test_rays_per_scan():
     (dict(evidence="per-voxel"), "evidence"), (dict(max_rays_per_voxel=0), "max_rays_per_voxel"),
     (dict(max_rays_per_voxel=256), "max_rays_per_voxel"), (dict(max_rays_per_voxel=2.5), "max_rays_per_voxel"),
     (dict(max_rays_per_voxel=True), "max_rays_per_voxel"), (dict(p_false_alarm=1.0), "p_false_alarm"),
-    (dict(count_cap=0), "count_cap"),
+    (dict(count_cap=0), "count_cap"), (dict(count_cap=MAX_COUNT_CAP + 1), "count_cap"),
 ])
 def test_bad_parameters_name_the_field(kwargs, field):
     with pytest.raises(ValueError, match=f"SensorModel.{field}"):
@@ -132,16 +132,29 @@ def test_one_scan_is_worth_what_the_explore_defaults_assume():
     assert 0.4 * 0.5 * gradient < ExploreParams().kappa < 0.5 * 0.5 * gradient
 
 
-def test_per_ray_map_keeps_ten_bytes_a_voxel_and_its_scans_stay_with_their_model():
+def test_per_ray_map_keeps_twelve_bytes_a_voxel_and_its_scans_stay_with_their_model():
     rng = np.random.default_rng(4)
     (origin, ends), = fan_scans(rng, n_scans=1)
     per_ray = VoxelMap(EPS, BINS, model=SensorModel(evidence="per-ray"))
     scan = per_ray.scan(ends, origin)
     assert scan.counts.dtype == np.uint8 and scan.counts.shape == (len(scan.keys), 2)
     per_ray.integrate_scan(scan)
-    assert per_ray.nbytes == 10 * len(per_ray)
+    assert per_ray.nbytes == 12 * len(per_ray)
     with pytest.raises(ValueError, match="another grid or sensor model"):
         VoxelMap(EPS, BINS, model=SensorModel(evidence="per-scan")).integrate_scan(scan)
+
+
+def test_default_counts_pass_a_byte_and_the_pdf_keeps_sharpening():
+    m = VoxelMap(EPS, BINS)
+    origin = np.array([0.05, 0.05, 0.05])
+    ends = np.repeat([[0.55, 0.05, 0.05]], 4, axis=0)
+    free_voxel = np.array([[0.25, 0.05, 0.05]])
+    entropies = []
+    for _ in range(100):                                  # 400 free counts, past the 255 a byte holds
+        m.integrate(ends, origin)
+        entropies.append(m.voxel_entropy(free_voxel)[0])
+    assert m.observed_counts()[:, 1].max() == 400
+    assert np.all(np.diff(entropies) < 0)                 # every scan sharpens it: no halving yet
 
 
 def test_per_ray_counts_clamp_by_halving_and_keep_the_estimate():
