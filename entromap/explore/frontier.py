@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from entromap.explore.context import SelectionContext
@@ -202,7 +203,8 @@ MAX_TARGETS = 2000
 """Frontier voxels tried at most (evenly thinned in key order beyond): views of a large unexplored
 hall see hundreds of them, and the choice needs only whether a place sees some."""
 
-_FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
+FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64)
+"""The six face neighbours of a voxel, as index offsets."""
 
 
 class Frontier3D(NamedTuple):
@@ -215,15 +217,43 @@ class Frontier3D(NamedTuple):
 def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
     """Unobserved voxels with an observed, probably free face neighbour n, and their gradient
     ‖∇H‖_N = (H(l) − H(n)) / (√2 log2 b) (eq. 27 along one axis, the largest over such n)."""
-    n = np.array(ctx.shape)
-    free = np.pad(ctx.observed & ~ctx.covered, 1, constant_values=False)
-    entropy = np.pad(ctx.entropy, 1, constant_values=np.inf)
-    drop = np.full(ctx.shape, -np.inf)
-    for d in _FACES:
-        at = tuple(slice(1 + d[a], 1 + d[a] + n[a]) for a in range(3))
-        drop = np.where(free[at], np.maximum(drop, ctx.entropy - entropy[at]), drop)
-    local = np.argwhere(np.isfinite(drop) & ~ctx.observed)
-    return Frontier3D(local, drop[tuple(local.T)] / (np.sqrt(2.0) * np.log2(ctx.map.bins)))
+    local, drop = frontier_drops(ctx.observed, ctx.observed & ~ctx.covered, ctx.entropy, FACES)
+    return Frontier3D(local, drop / (np.sqrt(2.0) * np.log2(ctx.map.bins)))
+
+
+@numba.njit(cache=True, nogil=True)
+def frontier_drops(observed, free, entropy, faces):
+    """The unobserved voxels (indices (T, 3), C order) with a ``free`` face neighbour n, and their largest
+    H(l) − H(n) over such n: two passes over the region (counting, then filling), where whole-array
+    shifts moved the region's bytes for every face (a whole-map fallback's region is the floor's)."""
+    found = 0
+    for _ in range(2):
+        local = np.empty((found, 3), dtype=np.int64)
+        drops = np.empty(found)
+        n = 0
+        for i in range(observed.shape[0]):
+            for j in range(observed.shape[1]):
+                for k in range(observed.shape[2]):
+                    if not observed[i, j, k]:
+                        best = _largest_drop(free, entropy, faces, i, j, k)
+                        if best > -np.inf:
+                            if n < found:
+                                local[n, 0], local[n, 1], local[n, 2] = i, j, k
+                                drops[n] = best
+                            n += 1
+        found = n
+    return local, drops
+
+
+@numba.njit(cache=True, inline="always")
+def _largest_drop(free, entropy, faces, i, j, k):
+    """max of H(l) − H(n) over the ``free`` face neighbours n of voxel l = (i, j, k); −inf without one."""
+    best = -np.inf
+    for f in range(faces.shape[0]):
+        a, b, c = i + faces[f, 0], j + faces[f, 1], k + faces[f, 2]
+        if 0 <= a < free.shape[0] and 0 <= b < free.shape[1] and 0 <= c < free.shape[2] and free[a, b, c]:
+            best = max(best, entropy[i, j, k] - entropy[a, b, c])
+    return best
 
 
 def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float | None = None) -> Viewpoint | None:

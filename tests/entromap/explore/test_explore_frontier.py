@@ -5,7 +5,7 @@ import pytest
 from entromap.agent import FALLBACK_TRIES, SurveyController
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Pose, SelectionContext, select_viewpoint
-from entromap.explore.frontier import frontier_voxels, view_frontier
+from entromap.explore.frontier import FACES, frontier_drops, frontier_voxels, view_frontier
 from entromap.geometry import pack_keys, unpack_keys
 
 from explore_maps import corridor_map
@@ -20,6 +20,22 @@ def test_the_3d_frontier_is_the_unobserved_voxels_beside_known_free_ones():
     x = ctx.grid.centre(found.local + ctx.lo)[:, 0]
     assert len(x) > 0 and np.allclose(x, 3.05)                 # the first unexplored column
     assert np.all(found.gradient > 0) and np.all(found.gradient <= 1)
+
+
+@pytest.mark.parametrize("shape", [(1, 1, 1), (2, 1, 3), (9, 7, 5)])
+def test_each_frontier_voxel_takes_the_largest_drop_to_a_free_face_neighbour(shape):
+    rng = np.random.default_rng(len(shape) + shape[0])
+    observed = rng.random(shape) < 0.5
+    free = observed & (rng.random(shape) < 0.7)
+    entropy = np.where(observed, rng.random(shape) * 7.0, 7.0)
+    local, drop = frontier_drops(observed, free, entropy, FACES)
+    expected = {}
+    for l in np.argwhere(~observed):             # the definition, voxel by voxel
+        near = [l + d for d in FACES if np.all(0 <= l + d) and np.all(l + d < shape) and free[tuple(l + d)]]
+        if near:
+            expected[tuple(l)] = max(entropy[tuple(l)] - entropy[tuple(n)] for n in near)
+    assert [tuple(v) for v in local] == sorted(expected)           # in C order, as np.argwhere gives
+    assert drop.tolist() == [expected[tuple(v)] for v in local]
 
 
 def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
