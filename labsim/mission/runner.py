@@ -21,7 +21,7 @@ entropy fraction, when every robot is done, at the time limit, or on Ctrl-C
 (checked between cycles, so the outputs are still written).
 
 Besides what it measures of the map, the summary tells whether coordination did anything:
-``coordination_changed_share``, the share of (sampled, :data:`COMPARE_EVERY`) selections whose choice
+``coordination_changed_share``, the share of (sampled, :func:`compare_every`) selections whose choice
 differs from the one the same strategy makes without teammates, and ``redundant_entropy_bits``
 (:mod:`labsim.mission.redundancy`), the work a robot duplicated within a minute of a teammate.
 """
@@ -66,11 +66,18 @@ from labsim.sim import Simulation
 
 
 COMPARE_EVERY = 4
-"""``coordination_changed_share`` replays one selection in this many without teammates (each robot's
-first, fifth, ... viewpoint): replaying every one made the short lab mission of the behaviour pin
-some 70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission
-replays every selection for its rows, but its summary counts the same sample, so tracing changes
-no summary field."""
+"""``coordination_changed_share`` replays one selection in this many without teammates in a team of
+two (each robot's first, fifth, ... viewpoint), one in ``COMPARE_EVERY · n/2`` in a team of n
+(:func:`compare_every`): replaying every one made the short lab mission of the behaviour pin some
+70 % slower, one in four some 15 % (the replay is a whole selection). A traced mission replays every
+selection for its rows, but its summary counts the same sample, so tracing changes no summary field."""
+
+
+def compare_every(robots: int) -> int:
+    """Each robot's selections per one replayed without teammates (:data:`COMPARE_EVERY`): a team replays
+    about as many a second whatever its size, so the sample does not cost a large team more per robot
+    (16 robots replaying one in four spent an eighth of their selection time on it)."""
+    return COMPARE_EVERY * max(1, robots // 2)
 
 
 @dataclass
@@ -156,7 +163,7 @@ class _Run:
     range_cameras: list = field(default_factory=list)
     selections: list | None = None
     coordination: list = field(default_factory=lambda: [0, 0])
-    """[sampled selections that chose a viewpoint (:data:`COMPARE_EVERY`), of them those whose choice
+    """[sampled selections that chose a viewpoint (:func:`compare_every`), of them those whose choice
     differs from the one made without teammates]"""
     # the host integrates a batch into the team map while the robot selects (its kernels free the GIL)
     host: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, thread_name_prefix="entromap-host"))
@@ -344,7 +351,7 @@ class MissionRunner:
             agent.receive_all(run.bus.receive(i, t_select))
         was_done = agent.done
         trace = None if run.selections is None else SelectionTrace()
-        sampled = len(log.viewpoints) % COMPARE_EVERY == 0
+        sampled = len(log.viewpoints) % compare_every(len(run.agents)) == 0
         vp, announcement = agent.select_next(believed, trace, compare=sampled, time_s=t_select)
         if trace is not None:
             run.selections.append(trace.row(t_select, i))

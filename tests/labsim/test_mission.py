@@ -5,7 +5,7 @@ import pytest
 
 from entromap.bus import ChannelParams
 from labsim.mission.config import Fault, MissionConfig
-from labsim.mission.runner import WALL_CLOCK_FIELDS, MissionRunner
+from labsim.mission.runner import COMPARE_EVERY, WALL_CLOCK_FIELDS, MissionRunner, compare_every
 
 pytestmark = pytest.mark.slow     # whole missions
 
@@ -186,3 +186,9 @@ def test_on_loaded_comes_once_before_the_first_cycle_and_callbacks_change_nothin
         for key in WALL_CLOCK_FIELDS:
             s.pop(key)
     assert watched == plain and shown == plain
+
+
+def test_a_larger_team_replays_a_smaller_share_of_each_robots_selections():
+    assert compare_every(1) == compare_every(2) == COMPARE_EVERY         # the pin's team of two as before
+    assert [compare_every(n) // COMPARE_EVERY for n in (3, 4, 8, 16)] == [1, 2, 4, 8]
+
