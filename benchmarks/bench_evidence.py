@@ -199,7 +199,7 @@ def main(argv=None) -> int:
         for r in pool.map(run_one, jobs):
             runs.append(r)
             if args.out:
-                _append(args.out, csv_row(r, args.max_time, commit))
+                append_row(args.out, csv_row(r, args.max_time, commit))
             print(f"  {r['mode']:<9} seed {r['seed']}: H/H0 {' '.join(f'{f:.3f}' for f in r['fractions'])}, "
                   f"ended {r['mission_time_s']:.0f} s ({r['stop_reason']}), {r['wall_s']:.0f} s wall", flush=True)
     if runs:
@@ -210,7 +210,8 @@ def main(argv=None) -> int:
     return 0
 
 
-def _append(path: Path, row: dict) -> None:
+def append_row(path: Path, row: dict) -> None:
+    """Add ``row`` to the results CSV at ``path``, with the header when the file is new."""
     path.parent.mkdir(parents=True, exist_ok=True)
     new = not path.exists()
     with open(path, "a", newline="") as fh:

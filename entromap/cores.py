@@ -30,6 +30,11 @@ def set_threads(n: int) -> None:
     _threads = n
 
 
+def threads() -> int:
+    """The threads kernels are dealt to now (:func:`set_threads`)."""
+    return _threads
+
+
 def shared_among(workers: int) -> dict:
     """The ``initializer`` and ``initargs`` of a pool of ``workers`` processes run side by side, each
     dealing kernels to its share of the cores, so that together they fill them once:

@@ -142,7 +142,7 @@ def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bo
 def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, n_axes, fields) -> ConeTable:
     """:func:`cone_table` of the ring (base, u, v, n_axes) for ``axes`` (a tuple), its arrays read only:
     a robot's ring, range and gazes change seldom, so its selections share their tables."""
-    off, dirs, norm, parent = _cube(int(np.floor(r_voxels + _TOL)))
+    off, dirs, norm, parent = offset_cube(int(np.floor(r_voxels + _TOL)))
     wanted = np.zeros(n_axes, dtype=np.bool_)
     wanted[list(axes)] = True
     ring = GazeRing(*(np.array(x, dtype=np.float64) for x in (base, u, v)), int(n_axes))
@@ -219,7 +219,7 @@ _largest_cube: list = []
 """(n, cube) of the largest n tabulated so far: a smaller cube is its prefix."""
 
 
-def _cube(n: int):
+def offset_cube(n: int):
     """Offsets of Chebyshev norm <= n ordered by Chebyshev then Euclidean norm: unit directions,
     norms and parents. Parents are strictly closer than their children, so every ball
     around the apex is closed under parent.
@@ -228,13 +228,13 @@ def _cube(n: int):
     <= n first for any larger cube, parents included, so one cube of the largest range serves every
     range (the teammates' ranges differ, and a cube of 4 m at 0.1 m takes milliseconds to sort)."""
     if not _largest_cube or _largest_cube[0][0] < n:
-        _largest_cube[:] = [(n, _sorted_cube(n))]
+        _largest_cube[:] = [(n, sorted_cube(n))]
     size = (2 * n + 1) ** 3
     return tuple(a[:size] for a in _largest_cube[0][1])
 
 
-def _sorted_cube(n: int):
-    """:func:`_cube` of range ``n``, built."""
+def sorted_cube(n: int):
+    """:func:`offset_cube` of range ``n``, built."""
     ax = np.arange(-n, n + 1)
     off = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
     norm = np.linalg.norm(off, axis=1)

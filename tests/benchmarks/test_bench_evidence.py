@@ -19,8 +19,8 @@ def test_a_short_mission_is_a_csv_row_the_table_reads_back(tmp_path):
     run = be.run_one(("per-ray", 0, 12.0, 0.05, None, 300))
     assert run["count_cap"] == 300 and run["kappa"] == be.KAPPA_FOR_MODE["per-ray"]
     path = tmp_path / "evidence.csv"
-    be._append(path, be.csv_row(run, 12.0, "abc1234"))
-    be._append(path, be.csv_row({**run, "seed": 1, "fractions": [1.0, 0.5, 0.5, 0.5, 0.5]}, 12.0, "abc1234"))
+    be.append_row(path, be.csv_row(run, 12.0, "abc1234"))
+    be.append_row(path, be.csv_row({**run, "seed": 1, "fractions": [1.0, 0.5, 0.5, 0.5, 0.5]}, 12.0, "abc1234"))
     rows = list(csv.DictReader(open(path, newline="")))
     assert [r["seed"] for r in rows] == ["0", "1"] and set(rows[0]) == set(be.COLUMNS)
     first = float(rows[0]["h_149"])

@@ -14,7 +14,7 @@ ORIGIN = np.array([1.0, 1.0, 0.3])
 @pytest.fixture
 def threads():
     """Set the threads for a test, and restore the machine's count after it."""
-    before = cores._threads
+    before = cores.threads()
     yield cores.set_threads
     cores.set_threads(before)
 

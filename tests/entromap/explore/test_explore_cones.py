@@ -143,10 +143,10 @@ def test_ray_tree_parents_follow_the_line_of_sight():
 def test_a_cube_cut_from_a_larger_ranges_cube_is_the_cube_built_for_its_own_range():
     # one cube of the largest range serves every smaller one (teammates' ranges differ)
     from entromap.explore import cones
-    alone = {n: cones._sorted_cube(n) for n in (3, 7)}
-    cones._cube(12)
+    alone = {n: cones.sorted_cube(n) for n in (3, 7)}
+    cones.offset_cube(12)
     for n, built in alone.items():
-        cut = cones._cube(n)
+        cut = cones.offset_cube(n)
         assert len(cut[0]) == (2 * n + 1) ** 3
         for a, b in zip(cut, built):
             assert np.array_equal(a, b) and not a.flags.writeable
