@@ -9,8 +9,8 @@ script's own entry point, run from the checkout):
 * ``entromap info MAP`` and ``entromap export MAP OUT.ply`` of the default mission's map
   (target ≤ 1.5 s each).
 
-Each command runs ``--repeat`` times after one warm-up (which fills the OS file cache and numba's
-kernel cache); the median wall time is printed with the median CPU time (user + system) of the
+Each command runs ``--repeat`` times after one warm-up (which fills the OS file cache, Python's
+bytecode cache, numba's kernel cache and entromap's table cache, :mod:`entromap.cache`); the median wall time is printed with the median CPU time (user + system) of the
 child: on a machine shared with other jobs the wall time grows while the CPU time stays near what
 an idle machine gives.
 
@@ -45,9 +45,11 @@ def entromap(*args, check: bool = True) -> tuple[float, float]:
     """Run ``entromap ARGS`` from the checkout; (wall s, child CPU s)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
+    # as a user's shell runs it: Python keeps its bytecode (a CI shell's PYTHONDONTWRITEBYTECODE would have
+    # every run compile some 500 modules again, 0.8 s of `entromap export`)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     subprocess.run([sys.executable, "-c", ENTRY, *map(str, args)], cwd=ROOT, check=check,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   env={**os.environ, "PYTHONPATH": str(ROOT)})
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env={**env, "PYTHONPATH": str(ROOT)})
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)

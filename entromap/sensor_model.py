@@ -39,7 +39,8 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from entromap.entropy import voxel_entropy
+from entromap.cache import cached_arrays
+from entromap.determinism import numpy_kernels
 from entromap.validate import integer, non_negative, number, one_of
 
 FREE = 1     # measurement class codes of SensorModel.likelihood
@@ -53,6 +54,8 @@ PER_RAY_COVERED_ABOVE = 0.25
 """Per-ray evidence: E[C] above which a voxel with a return is believed covered."""
 COUNT_DTYPE = np.uint16
 """Storage of a map's counts: :attr:`SensorModel.count_cap` may reach its largest value."""
+TABLES_VERSION = 1
+"""Of :func:`built_tables`' arithmetic: a change to it must bump this, or cached tables would be read."""
 MAX_COUNT_CAP = 4095
 """Largest :attr:`SensorModel.count_cap`: its entropy tables hold (cap + 1)² entries each (134 MB at this cap)."""
 
@@ -206,6 +209,19 @@ def bin_centres(bins: int) -> np.ndarray:
 @lru_cache(maxsize=8)
 def _tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]:
     n = model.count_cap + 1
+    # what the tables depend on: the likelihoods, the cap, the bins, and NumPy's exp and log (its version
+    # and the CPU kernels it runs, which a program importing NumPy before entromap leaves unpinned)
+    key = {"tables": TABLES_VERSION, "p_false_alarm": model.p_false_alarm, "p_pass_covered": model.p_pass_covered,
+           "count_cap": model.count_cap, "bins": bins, "numpy": np.__version__, "kernels": numpy_kernels()}
+    entropy, coverage = cached_arrays("tables", key, lambda: built_tables(model, bins), ((n, n), (n, n)))
+    entropy.setflags(write=False)
+    coverage.setflags(write=False)
+    return entropy, coverage
+
+
+def built_tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`SensorModel.tables`, computed (about a second at the default cap; :func:`_tables` caches them)."""
+    n = model.count_cap + 1
     entropy = np.empty((n, n))
     coverage = np.empty((n, n))
     c = bin_centres(bins)
@@ -219,6 +235,4 @@ def _tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]:
         # H = log Z − Σ p·log p / Z, in bits, from the log-terms already at hand (no second logarithm)
         entropy[h] = (np.log(z) - np.einsum("ij,ij->i", p, logp) / z) / np.log(2.0)
         coverage[h] = p @ c / z
-    entropy.setflags(write=False)
-    coverage.setflags(write=False)
     return entropy, coverage
