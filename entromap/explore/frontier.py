@@ -224,36 +224,33 @@ def frontier_voxels(ctx: SelectionContext) -> Frontier3D:
 @numba.njit(cache=True, nogil=True)
 def frontier_drops(observed, free, entropy, faces):
     """The unobserved voxels (indices (T, 3), C order) with a ``free`` face neighbour n, and their largest
-    H(l) − H(n) over such n: two passes over the region (counting, then filling), where whole-array
-    shifts moved the region's bytes for every face (a whole-map fallback's region is the floor's)."""
+    H(l) − H(n) over such n. Each free voxel hands its drop to its unobserved neighbours, then one pass
+    gathers them: the work is the free voxels' and one sweep of the region, where whole-array shifts
+    moved the region's bytes for every face (a whole-map fallback's region is the floor's)."""
+    nx, ny, nz = observed.shape
+    drop = np.full(observed.shape, -np.inf)
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                if free[i, j, k]:
+                    for f in range(faces.shape[0]):
+                        a, b, c = i - faces[f, 0], j - faces[f, 1], k - faces[f, 2]
+                        if 0 <= a < nx and 0 <= b < ny and 0 <= c < nz and not observed[a, b, c]:
+                            drop[a, b, c] = max(drop[a, b, c], entropy[a, b, c] - entropy[i, j, k])
     found = 0
-    for _ in range(2):
-        local = np.empty((found, 3), dtype=np.int64)
-        drops = np.empty(found)
-        n = 0
-        for i in range(observed.shape[0]):
-            for j in range(observed.shape[1]):
-                for k in range(observed.shape[2]):
-                    if not observed[i, j, k]:
-                        best = _largest_drop(free, entropy, faces, i, j, k)
-                        if best > -np.inf:
-                            if n < found:
-                                local[n, 0], local[n, 1], local[n, 2] = i, j, k
-                                drops[n] = best
-                            n += 1
-        found = n
+    for value in drop.ravel():
+        found += value > -np.inf
+    local = np.empty((found, 3), dtype=np.int64)
+    drops = np.empty(found)
+    n = 0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                if drop[i, j, k] > -np.inf:
+                    local[n, 0], local[n, 1], local[n, 2] = i, j, k
+                    drops[n] = drop[i, j, k]
+                    n += 1
     return local, drops
-
-
-@numba.njit(cache=True, inline="always")
-def _largest_drop(free, entropy, faces, i, j, k):
-    """max of H(l) − H(n) over the ``free`` face neighbours n of voxel l = (i, j, k); −inf without one."""
-    best = -np.inf
-    for f in range(faces.shape[0]):
-        a, b, c = i + faces[f, 0], j + faces[f, 1], k + faces[f, 2]
-        if 0 <= a < free.shape[0] and 0 <= b < free.shape[1] and 0 <= c < free.shape[2] and free[a, b, c]:
-            best = max(best, entropy[i, j, k] - entropy[a, b, c])
-    return best
 
 
 def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float | None = None) -> Viewpoint | None:
