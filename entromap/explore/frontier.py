@@ -283,8 +283,10 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
         return None
     places = standing_places(whole.path_field, ctx.pose.position[2], ctx.r)
     reach = ctx.r if sensor_range is None else float(sensor_range)
-    scorer = PlaceScorer(whole.grid.centre(local + whole.lo), grad, blocking_distance(whole.covered),
-                         whole.lo * whole.voxel_size, whole.voxel_size, reach, ctx.body.elevation_range(),
+    lo, hi = sight_box(local, reach / whole.voxel_size, whole.shape)
+    scorer = PlaceScorer(whole.grid.centre(local + whole.lo), grad,
+                         blocking_distance(whole.covered[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]),
+                         (whole.lo + lo) * whole.voxel_size, whole.voxel_size, reach, ctx.body.elevation_range(),
                          ctx.r, ctx.alpha, ctx.params.kappa)
     best = scorer.best(places)
     if best is None:
@@ -296,6 +298,17 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     terms = {"gradient": chosen_gradient, "share": share, "rho": float(places.rho[k]), "cost": float(places.cost[k]),
              "distance_m": float(places.distance[k]), "frontier_voxels": float(seen.sum()), "fallback": 1.0}
     return whole.viewpoint_from(spot[:2], gaze, value, terms, pack_keys(local[seen] + whole.lo))
+
+
+def sight_box(targets, reach_voxels: float, shape) -> tuple[np.ndarray, np.ndarray]:
+    """The index box (lo, hi) of the region holding every line of sight to ``targets`` (T, 3) from within
+    ``reach_voxels``: their bounding box grown by the reach. A line between two points of a box stays in
+    it, and a blocking voxel outside it can lie on none, so the blocking distances need only this box
+    (a whole-map fallback's region is the floor's; its frontier, the part seen so far)."""
+    grow = int(np.ceil(reach_voxels)) + 2
+    lo = np.maximum(targets.min(axis=0) - grow, 0)
+    hi = np.minimum(targets.max(axis=0) + grow + 1, shape)
+    return lo, hi
 
 
 def frontier_search(whole: SelectionContext, coordinate: bool) -> Frontier3D:

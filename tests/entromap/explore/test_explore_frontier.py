@@ -5,12 +5,15 @@ import pytest
 from entromap.agent import FALLBACK_TRIES, SurveyController
 from entromap.body import RobotBody
 from entromap.explore import ExploreParams, Pose, SelectionContext, select_viewpoint
-from entromap.explore.frontier import FACES, frontier_drops, frontier_voxels, view_frontier
+from entromap.explore.frontier import FACES, frontier_drops, frontier_voxels, sight_box, view_frontier
+from entromap.explore.places import PlaceScorer
+from entromap.explore.sight import blocking_distance
 from entromap.geometry import pack_keys, unpack_keys
 
-from explore_maps import corridor_map
+from explore_maps import corridor_map, walled_room
 
 R, ALPHA = 2.0, 0.5
+EPS = 0.1
 
 
 def test_the_3d_frontier_is_the_unobserved_voxels_beside_known_free_ones():
@@ -36,6 +39,29 @@ def test_each_frontier_voxel_takes_the_largest_drop_to_a_free_face_neighbour(sha
             expected[tuple(l)] = max(entropy[tuple(l)] - entropy[tuple(n)] for n in near)
     assert [tuple(v) for v in local] == sorted(expected)           # in C order, as np.argwhere gives
     assert drop.tolist() == [expected[tuple(v)] for v in local]
+
+
+def test_lines_of_sight_within_reach_need_only_the_blocking_distances_of_the_sight_box():
+    m = walled_room()
+    ctx = SelectionContext(m, Pose([0.55, 0.65, 0.35]), 1.0, ALPHA, search_radius=7.0)
+    rng = np.random.default_rng(3)
+    targets = np.argwhere(~ctx.covered)[rng.choice(int((~ctx.covered).sum()), 30, replace=False)]
+    targets = targets[targets[:, 0] < 25]                # a part of the room: the box is smaller than it
+    reach = 1.2
+    lo, hi = sight_box(targets, reach / EPS, ctx.shape)
+    assert np.all(hi - lo <= ctx.shape) and np.any(hi - lo < ctx.shape)
+    args = (EPS, reach, RobotBody().elevation_range(), 1.0, ALPHA, 0.0)
+    whole = PlaceScorer(ctx.grid.centre(targets + ctx.lo), np.ones(len(targets)), blocking_distance(ctx.covered),
+                        ctx.lo * EPS, *args)
+    boxed = PlaceScorer(ctx.grid.centre(targets + ctx.lo), np.ones(len(targets)),
+                        blocking_distance(ctx.covered[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]), (ctx.lo + lo) * EPS, *args)
+    spots = np.column_stack([rng.uniform(0, 4, 200), rng.uniform(0, 2.4, 200), np.full(200, 0.35)])
+    seen = [whole.seen_from(s) for s in spots]
+    unblocked = PlaceScorer(ctx.grid.centre(targets + ctx.lo), np.ones(len(targets)),
+                            blocking_distance(np.zeros_like(ctx.covered)), ctx.lo * EPS, *args)
+    assert any(v.any() for v in seen)
+    assert any(unblocked.seen_from(s).sum() > v.sum() for v, s in zip(seen, spots))   # the wall blocks some lines
+    assert all(np.array_equal(a, boxed.seen_from(s)) for a, s in zip(seen, spots))
 
 
 def test_a_robot_far_from_the_frontier_drives_to_where_it_sees_it():
