@@ -19,8 +19,8 @@ from entromap.validate import integer, number, positive
 
 @dataclass(frozen=True)
 class Scan:
-    """One batch's voxels (sorted keys) and its observations of each, ``(n_hit, n_free)`` uint8
-    (a scan's counts are at most the sensor model's rays per scan) per voxel under the sensor model's evidence mode, for a given grid layout."""
+    """One batch's voxels (sorted keys) and its observations of each, ``(n_hit, n_free)`` uint8 per voxel
+    (a scan adds at most the sensor model's rays per scan) under its evidence mode, for a grid layout."""
 
     keys: np.ndarray
     counts: np.ndarray

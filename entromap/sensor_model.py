@@ -76,7 +76,8 @@ class SensorModel:
     """Largest stored count per class; beyond it both counts halve.
 
     The paper's pdfs sharpen without bound. The cap bounds them, as OctoMap's clamping does, so that
-    a map's beliefs stay revisable and its tables small (1 024² entries, built in about half a second).
+    a map's beliefs stay revisable and its tables small (1 024² entries, built in about a second the first
+    time a machine needs them, then read back: :mod:`entromap.cache`).
     At 255 (one byte) the lab's surfaces kept a third of the start entropy however long the robots
     looked: a voxel of the default mission's walls is observed about 4 times a scan, so it met the cap
     after some 60 scans and halved (``benchmarks/bench_evidence.py``)."""
@@ -232,7 +233,7 @@ def built_tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]
         logp -= logp.max(axis=1, keepdims=True)
         p = np.exp(logp)
         z = p.sum(axis=1)
-        # H = log Z − Σ p·log p / Z, in bits, from the log-terms already at hand (no second logarithm)
+        # eq. (10) of the normalised pdf p / Z: H = log Z − Σ p·log p / Z, in bits, from the log-terms at hand
         entropy[h] = (np.log(z) - np.einsum("ij,ij->i", p, logp) / z) / np.log(2.0)
         coverage[h] = p @ c / z
     return entropy, coverage

@@ -15,13 +15,14 @@ import numpy as np
 
 from entromap.io.atomic import WriteError, atomic_path
 from entromap.io.files import regular_file
+from entromap.sensor_model import COUNT_DTYPE
 
 if TYPE_CHECKING:
     from entromap.map import VoxelMap
 
 FORMAT = "entromap-voxelmap"
 VERSION = 2
-COUNTS_DTYPE = {1: np.uint8, 2: np.uint16}
+COUNTS_DTYPE = {1: np.uint8, 2: COUNT_DTYPE}
 """The counts' storage by format version: version 1 (counts of at most 255) stays readable."""
 
 
