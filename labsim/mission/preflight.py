@@ -37,7 +37,7 @@ def mission_bytes(n_voxels: int, clearance_cells: int, robots: int) -> int:
     """The peak resident memory a mission is budgeted: :data:`BASE_BYTES` and the per-voxel, per-cell
     and per-robot terms above: an upper bound (measured with benchmarks/bench_scale.py, a generated
     50 x 30 x 3 m floor at 0.1 m, 4.5 M voxels and 15 M clearance cells, peaked at 0.82 GB with 8
-    robots in 600 s, budgeted 2.0 GB)."""
+    robots in 600 s with byte counts, budgeted 2.2 GB)."""
     return BASE_BYTES + n_voxels * (BYTES_PER_VOXEL + robots * BYTES_PER_ROBOT_VOXEL) \
         + clearance_cells * BYTES_PER_CLEARANCE_CELL + robots * BYTES_PER_ROBOT
 
