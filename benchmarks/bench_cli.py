@@ -89,14 +89,13 @@ def main() -> None:
 def write_results(rows: list[dict], args, load: float) -> None:
     """``cli.csv`` and its sidecar, for the results pages."""
     sys.path.insert(0, str(ROOT))
-    from labsim.provenance import package_versions
+    from labsim.provenance import package_versions, source_commit
 
     with open(RESULTS / "cli.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip() or None
+    commit = source_commit()
     map_note = "the default mission's map (lab, 2 robots, stereo, seed 0)"
     meta = {"title": "Command-line start-up times",
             "command": ".venv/bin/python benchmarks/bench_cli.py"

@@ -309,12 +309,12 @@ def table(rows: list[dict]) -> str:
 
 def write_sidecar(rows: list[dict], csv_path: Path, command: str) -> None:
     """``X.meta.json`` beside the CSV: title, command, commit and versions; its notes are kept."""
+    from labsim.provenance import source_commit
     path = csv_path.with_suffix(".meta.json")
     old = json.loads(path.read_text()) if path.exists() else {}
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
     versions = dict(p.split("=", 1) for r in rows for p in r["versions"].split(";") if p)
     meta = {"title": "Cooperation where it counts: coordinated methods against their uncoordinated twins",
-            "command": command, "commit": commit.stdout.strip() or None, "versions": versions or None,
+            "command": command, "commit": source_commit(), "versions": versions or None,
             "notes": old.get("notes", "")}
     tmp = path.with_suffix(".partial")
     tmp.write_text(json.dumps(meta, indent=2, ensure_ascii=False) + "\n")

@@ -21,7 +21,6 @@ import argparse
 import csv
 import json
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -33,7 +32,7 @@ from cli.progress import MissionProgress, eta_s  # noqa: E402
 from labsim.mission.config import MissionConfig  # noqa: E402
 from labsim.mission.outputs import write_outputs  # noqa: E402
 from labsim.mission.runner import MissionRunner  # noqa: E402
-from labsim.provenance import package_versions  # noqa: E402
+from labsim.provenance import package_versions, source_commit  # noqa: E402
 
 SHARES = (0.25, 0.5, 0.75)
 RESULTS = ROOT / "benchmarks" / "results"
@@ -91,8 +90,7 @@ def main() -> None:
         writer.writeheader()
         writer.writerows(rows)
     s = result.summary
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip() or None
+    commit = source_commit()
     meta = {"title": "Progress: the ETA against the time left",
             "command": ".venv/bin/python benchmarks/bench_eta.py", "commit": commit,
             "versions": package_versions(),

@@ -29,7 +29,6 @@ import argparse
 import csv
 import json
 import os
-import subprocess
 import sys
 import time
 from collections import Counter
@@ -46,7 +45,7 @@ from entromap.explore.registry import DEFAULT_STRATEGY  # noqa: E402
 from entromap.sensor_model import EVIDENCE_MODES, SensorModel  # noqa: E402
 from labsim.mission.config import MissionConfig  # noqa: E402
 from labsim.mission.runner import MissionRunner  # noqa: E402
-from labsim.provenance import package_versions  # noqa: E402
+from labsim.provenance import package_versions, source_commit  # noqa: E402
 
 PAPER_TIMES_S = (149.0, 521.0, 885.0, 1149.0, 5844.0)
 PAPER_FRACTIONS = (0.886, 0.644, 0.589, 0.489, 0.240)
@@ -193,8 +192,7 @@ def main(argv=None) -> int:
     print(f"{len(jobs)} missions: lab, 2 robots, {DEFAULT_STRATEGY}, stereo, seeds {list(seeds)}, to {args.max_time:g} s "
           f"(stop at H = {args.fraction:g} H0), kappa {kappas}, {args.workers} worker(s)", flush=True)
     runs = []
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=os.path.dirname(os.path.abspath(__file__)),
-                            capture_output=True, text=True).stdout.strip() or None
+    commit = source_commit()
     with ProcessPoolExecutor(args.workers, **shared_among(args.workers)) as pool:
         for r in pool.map(run_one, jobs):
             runs.append(r)

@@ -20,7 +20,6 @@ import argparse
 import csv
 import os
 import pickle
-import subprocess
 import sys
 import tempfile
 import time
@@ -78,8 +77,8 @@ def replay(path: Path) -> tuple[np.ndarray, np.ndarray, list]:
 
 
 def commit() -> str:
-    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=HERE)
-    return out.stdout.strip() or "not recorded"
+    from labsim.provenance import source_commit
+    return source_commit() or "not recorded"
 
 
 def append_row(path: Path, row: dict) -> None:

@@ -158,12 +158,16 @@ class SensorModel:
 
     def histogram(self, n_hit, n_free, bins: int) -> np.ndarray:
         """The posterior coverage pdf p(c_l | M_k) as a (..., bins) histogram from counts."""
+        p = np.exp(self.log_posterior(n_hit, n_free, bins))
+        return p / p.sum(axis=-1, keepdims=True)
+
+    def log_posterior(self, n_hit, n_free, bins: int) -> np.ndarray:
+        """log p(c_l | M_k) at the bins' centres (..., bins), up to its normaliser, the largest entry 0:
+        n_hit · log L_hit(c) + n_free · log L_free(c) (the module docstring's product)."""
         n_hit = np.asarray(n_hit, dtype=np.float64)[..., None]
         n_free = np.asarray(n_free, dtype=np.float64)[..., None]
         logp = n_hit * np.log(self.likelihood(HIT, bins)) + n_free * np.log(self.likelihood(FREE, bins))
-        logp -= logp.max(axis=-1, keepdims=True)
-        p = np.exp(logp)
-        return p / p.sum(axis=-1, keepdims=True)
+        return logp - logp.max(axis=-1, keepdims=True)
 
     def tables(self, bins: int) -> tuple[np.ndarray, np.ndarray]:
         """(entropy bits, E[C]) for every count pair, arrays of shape (cap+1, cap+1)."""
@@ -226,11 +230,9 @@ def built_tables(model: SensorModel, bins: int) -> tuple[np.ndarray, np.ndarray]
     entropy = np.empty((n, n))
     coverage = np.empty((n, n))
     c = bin_centres(bins)
-    log_hit, log_free = np.log(model.likelihood(HIT, bins)), np.log(model.likelihood(FREE, bins))
-    free_part = np.arange(n)[:, None] * log_free
+    free = np.arange(n)
     for h in range(n):   # one row at a time keeps the temporary at n x bins
-        logp = free_part + h * log_hit     # log p(c | M) up to a constant: the module docstring's product
-        logp -= logp.max(axis=1, keepdims=True)
+        logp = model.log_posterior(np.full(n, h), free, bins)
         p = np.exp(logp)
         z = p.sum(axis=1)
         # eq. (10) of the normalised pdf p / Z: H = log Z − Σ p·log p / Z, in bits, from the log-terms at hand
