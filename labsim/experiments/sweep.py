@@ -134,9 +134,11 @@ def run_sweep(runs, out_dir: Path, workers: int = 1, ray_address: str | None = N
             for fut in as_completed(futures):
                 keep(futures[fut], fut.result())
         except BaseException:         # Ctrl-C, or a record that could not be stored (a full disk)
-            pool.shutdown(wait=False, cancel_futures=True)
             for child in multiprocessing.active_children():   # the pool's workers: their runs are lost anyway
                 child.terminate()
+            # then wait for the pool's manager thread, which sees its workers gone and ends at once: left
+            # running, it races Python's exit hook for its wake-up pipe (an OSError printed at exit)
+            pool.shutdown(wait=True, cancel_futures=True)
             raise
         pool.shutdown()
     return [done[key] for key, _ in runs]
