@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 
 from entromap.cores import deal
 from entromap.entropy import map_entropy
-from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_keys, x_slab
+from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_key, unpack_keys, x_slab
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
 from entromap.sensor_model import COUNT_DTYPE, SensorModel
 from entromap.validate import integer, number, positive
@@ -223,6 +223,15 @@ class VoxelMap:
         """Integer indices (K, 3) of the stored voxels, in key order. Not kept: 24 bytes a voxel, where
         the map holds 10; the kernels that pass over the stored voxels read their keys."""
         return unpack_keys(self._keys)
+
+    def observed_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The index box ``(lo, hi)`` (``hi`` exclusive) of the stored voxels, or None when there are none."""
+        if len(self._keys) == 0:
+            return None
+        _, y, z = unpack_key(self._keys)
+        x0, x1 = unpack_key(self._keys[[0, -1]])[0]          # keys are x-major
+        return (np.array([x0, y.min(), z.min()], dtype=np.int64),
+                np.array([x1 + 1, y.max() + 1, z.max() + 1], dtype=np.int64))
 
     def count_within(self, mask: np.ndarray, lo: ArrayLike) -> int:
         """How many stored voxels the bool ``mask`` (a box from voxel index ``lo``) holds."""

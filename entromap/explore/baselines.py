@@ -58,7 +58,7 @@ import numpy as np
 from entromap.explore.bound import best_first, cone_bounds, summed_volume
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
-from entromap.explore.frontier import (cone_voxels, frontier_targets, frontiers, map_radius,  # noqa: F401
+from entromap.explore.frontier import (cone_voxels, frontier_targets, frontiers, map_box, map_radius,  # noqa: F401
                                        reachable, reachable_ways)
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.nonredundancy import non_redundancy
@@ -75,13 +75,13 @@ def rebuilt(ctx: SelectionContext, whole_map: bool = False) -> SelectionContext:
       covered one (the inside of a box, which no view ever observes) or outside
       the camera's fields must not count, whatever the paper's method is
       configured with.
-    - With ``whole_map``, candidates are sought in all of Γ (:func:`map_radius`),
-      as the frontier methods [1]_, [2]_ take frontiers anywhere in the map.
+    - With ``whole_map``, candidates are sought in all of Γ (:func:`map_radius`) within r of what is
+      observed (:func:`map_box`), as the frontier methods [1]_, [2]_ take frontiers anywhere in the map.
     """
-    params = ctx.params
-    radius = max(ctx.r, map_radius(ctx.map, ctx.pose.position)) if whole_map else ctx.search_radius
-    params = replace(params, occlusion_aware=True, visible_region="frustum")
-    return ctx.widened(radius, params)
+    params = replace(ctx.params, occlusion_aware=True, visible_region="frustum")
+    if not whole_map:
+        return ctx.widened(ctx.search_radius, params)
+    return ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)), params, map_box(ctx.map, ctx.r))
 
 
 def nearest_frontier(ctx: SelectionContext) -> Viewpoint | None:
@@ -393,8 +393,10 @@ def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: b
     which, gaze = fan.which[part], fan.gaze[part]
     team = ctx.team_visible if gain.team is None else gain.team
     occluded = coordinate and gain.occluded
-    sums, flags, _ = ctx.cone_sums(np.stack([gain.voxels, np.where(team, gain.shared, 0.0)]),
-                                   which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
+    weights = np.zeros((2, *ctx.shape))                 # filled in place: a whole map's are large
+    weights[0] = gain.voxels
+    np.copyto(weights[1], gain.shared, where=team)
+    sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
         eta = np.ones(len(which)) if occluded else ctx.interference(flags, which, gaze=gaze)

@@ -33,20 +33,22 @@ class Gradient(NamedTuple):
 
 class Neighbourhood(Frozen):
     """The voxels of Γ (spanned by ``p``, ``q`` through the sensor at ``pose``) within ``search_radius``
-    (m) of the sensor, inside ``region``, and the entropy gradient at them."""
+    (m) of the sensor, inside ``region`` (and the index box ``box``, ``(lo, hi)``, when one is given), and
+    the entropy gradient at them."""
 
-    def __init__(self, region: Region, pose: Pose, search_radius: float, p, q):
-        self._set(region=region, pose=pose, search_radius=search_radius, p=p, q=q, profiler=region.profiler)
+    def __init__(self, region: Region, pose: Pose, search_radius: float, p, q, box=None):
+        self._set(region=region, pose=pose, search_radius=search_radius, p=p, q=q, box=box, profiler=region.profiler)
 
     @cached_property
     @timed
     def candidates(self) -> Candidates:
         """N_Γ(x, r), eq. (24) (within :attr:`search_radius` instead of r when that is given)."""
         g = self.region
-        if g.empty:
+        lo, hi = (g.lo, g.hi) if self.box is None else (np.maximum(g.lo, self.box[0]), np.minimum(g.hi, self.box[1]))
+        if g.empty or np.any(hi <= lo):
             idx = np.empty((0, 3), dtype=np.int64)
         else:
-            idx = neighbourhood(g.grid, self.pose.position, self.search_radius, self.p, self.q, g.lo, g.hi)
+            idx = neighbourhood(g.grid, self.pose.position, self.search_radius, self.p, self.q, lo, hi)
         centres = g.grid.centre(idx)
         return Candidates(idx, idx - g.lo, centres, np.linalg.norm(centres - self.pose.position, axis=1))
 

@@ -28,7 +28,7 @@ from entromap.explore.plane import plane_axes
 from entromap.explore.planner import NAVIGATION_PARAMS, Planner, robot_planner
 from entromap.explore.profile import timed
 from entromap.explore.reachability import reachability, swept_maxima
-from entromap.explore.region import Region
+from entromap.explore.region import Region, grown_box
 from entromap.explore.team import body_centre, body_layers
 from entromap.explore.team_region import TEAM_TERMS, TeamRegion, check_team
 from entromap.explore.trace import SelectionTrace
@@ -59,6 +59,9 @@ class SelectionContext(Frozen):
         Radius of the candidate neighbourhood, m: r by default (eq. 24), more
         for strategies that look for targets beyond the range (the frontier
         baselines). Views, the cost (eq. 32) and η (eq. 31) keep using r.
+    search_box : (lo, hi) int arrays, optional
+        An index box (``hi`` exclusive) the candidates must lie in besides; the region then spans only
+        that box grown by r (:func:`~entromap.explore.frontier.map_box`, a whole-map search's).
     body : RobotBody, optional
         The robot's body (the platform's description), for the straight path's sweep and where its
         base stands; the planner's by default, else a Scout's (:class:`RobotBody`'s defaults).
@@ -79,7 +82,7 @@ class SelectionContext(Frozen):
 
     def __init__(self, m, pose: Pose, r: float, alpha: float, teammates=(), params: ExploreParams | None = None,
                  search_radius: float | None = None, body: RobotBody | None = None, planner: Planner | None = None,
-                 trace: SelectionTrace | None = None, ignore=(), team_terms=TEAM_TERMS):
+                 trace: SelectionTrace | None = None, ignore=(), team_terms=TEAM_TERMS, search_box=None):
         check_instance("pose", pose, Pose)
         r, alpha = check_visibility(r, alpha)
         search_radius = r if search_radius is None else positive("search_radius", search_radius)
@@ -100,15 +103,18 @@ class SelectionContext(Frozen):
         if not planner.plans_with(params):
             raise ValueError("planner must be built with these params' navigation parameters "
                              f"({', '.join(NAVIGATION_PARAMS)}), got other ones")
+        if search_box is not None:
+            search_box = tuple(np.asarray(b, dtype=np.int64).reshape(3) for b in search_box)
         region = Region(m, pose.position, search_radius + r, params.occlusion_aware, params.occlusion_threshold,
-                        planner.profiler)
+                        planner.profiler, within=None if search_box is None else grown_box(search_box, r / m.voxel_size))
         p, q = plane_axes(pose, params.plane)
         planner = planner.over(region.planning_region)
         base = body.base_of(pose.position, pose.yaw)
         self._set(map=m, pose=pose, r=r, alpha=alpha, search_radius=search_radius, params=params, body=body,
                   trace=trace, ignore=np.fromiter(ignore, dtype=np.int64), region=region, planner=planner,
+                  search_box=search_box,
                   team=TeamRegion(region, teammates, team_terms, camera_fields(body, params)), p=p, q=q, base=base,
-                  neighbourhood=Neighbourhood(region, pose, search_radius, p, q),
+                  neighbourhood=Neighbourhood(region, pose, search_radius, p, q, search_box),
                   profiler=planner.profiler,
                   make=ViewpointFactory(pose, base, body, params.plane, params.path, planner, m.grid))
 
@@ -130,13 +136,14 @@ class SelectionContext(Frozen):
         """Which voxels of the region are in :attr:`ignore`."""
         return self.region.mask(self.ignore)
 
-    def widened(self, search_radius: float, params: ExploreParams | None = None) -> "SelectionContext":
-        """The same robot, map, team, planner and trace, with candidates within ``search_radius``
-        (and other ``params``, if given: the planner's navigation fields must stay)."""
+    def widened(self, search_radius: float, params: ExploreParams | None = None, search_box=None
+                ) -> "SelectionContext":
+        """The same robot, map, team, planner and trace, with candidates within ``search_radius`` (and
+        ``search_box``, if given), and other ``params``, if given: the planner's navigation fields must stay."""
         return SelectionContext(self.map, self.pose, self.r, self.alpha, self.teammates,
                                 self.params if params is None else params, search_radius=search_radius,
                                 body=self.body, planner=self.planner, trace=self.trace, ignore=self.ignore,
-                                team_terms=self.team_terms)
+                                team_terms=self.team_terms, search_box=search_box)
 
     # -- the way to the candidates (eqs. 23, 32) ------------------------------------------
     @cached_property

@@ -20,6 +20,7 @@ from entromap.explore.context import SelectionContext
 from entromap.explore.gradient import gaze_direction
 from entromap.explore.plane import project_on_plane
 from entromap.explore.places import PlaceScorer, best_heading, standing_places
+from entromap.explore.region import grown_box
 from entromap.explore.sight import blocking_distance
 from entromap.explore.team import body_mask
 from entromap.explore.viewpoint import Viewpoint
@@ -189,6 +190,15 @@ def map_radius(m, position) -> float:
     return float(np.linalg.norm(corners - x, axis=1).max(initial=0.0)) + m.voxel_size
 
 
+def map_box(m, r: float):
+    """The candidates' box of a search over the whole map: its observed voxels' box grown by range ``r``
+    (m), or None (all of Γ) while none is observed. A view from farther out sees only unobserved voxels,
+    as one on the box's edge does, by a longer way through unobserved space (ρ ≤ ½, eq. 30, on both);
+    and the region the search reads spans only this box grown by r, not the whole floor."""
+    box = m.observed_box()
+    return None if box is None else grown_box(box, r / m.voxel_size)
+
+
 def cone_voxels(ctx: SelectionContext) -> float:
     """|V(r, α)| / ε³: the number of voxels of a whole visible cone (eq. 12), (2π/3)(1 − cos α)(r/ε)³.
 
@@ -277,12 +287,13 @@ def view_frontier(ctx: SelectionContext, coordinate: bool, sensor_range: float |
     the teammates' bodies stand on (:func:`standing_bodies`). None when no
     place sees any.
     """
-    whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)))   # the same planner on bounds
+    reach = ctx.r if sensor_range is None else float(sensor_range)
+    # the same planner on bounds; the region holds every line of sight within reach of the frontier
+    whole = ctx.widened(max(ctx.r, map_radius(ctx.map, ctx.pose.position)), search_box=map_box(ctx.map, reach))
     local, grad = frontier_search(whole, coordinate)
     if len(local) == 0:
         return None
     places = standing_places(whole.path_field, ctx.pose.position[2], ctx.r)
-    reach = ctx.r if sensor_range is None else float(sensor_range)
     lo, hi = sight_box(local, reach / whole.voxel_size, whole.shape)
     scorer = PlaceScorer(whole.grid.centre(local + whole.lo), grad,
                          blocking_distance(whole.covered[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]),

@@ -21,19 +21,25 @@ def team_visible_voxels(masks, shape=None) -> np.ndarray:
 
     Parameters
     ----------
-    masks : sequence of bool arrays
-        Each teammate's Z_j over the same box.
+    masks : iterable of bool arrays
+        Each teammate's Z_j over the same box, taken one at a time (a whole map's are large).
     shape : tuple, optional
         Shape of the box, needed when there are no teammates (W_i is then empty).
     """
-    masks = [np.asarray(m, dtype=bool) for m in masks]
-    if not masks:
+    union = None
+    for m in masks:
+        m = np.asarray(m, dtype=bool)
+        if union is None:
+            union = m.copy()
+        elif m.shape != union.shape:
+            raise ValueError(f"masks must share one shape, got {union.shape} and {m.shape}")
+        else:
+            union |= m
+    if union is None:
         if shape is None:
             raise ValueError("shape is needed to build W_i without teammates")
         return np.zeros(shape, dtype=bool)
-    if any(m.shape != masks[0].shape for m in masks):
-        raise ValueError(f"masks must share one shape, got {[m.shape for m in masks]}")
-    return np.logical_or.reduce(masks)
+    return union
 
 
 def team_entropy(entropy, team_visible) -> float:

@@ -15,21 +15,30 @@ from entromap.explore.profile import Profiler, timed
 from entromap.geometry import unpack_keys
 
 
+def grown_box(box, voxels: float) -> tuple[np.ndarray, np.ndarray]:
+    """The index box ``box`` (``(lo, hi)``) grown by ``voxels`` (rounded up, and one more) on every side."""
+    grow = int(np.ceil(voxels)) + 1
+    return np.asarray(box[0]) - grow, np.asarray(box[1]) + grow
+
+
 class Region(Frozen):
-    """Dense arrays of map ``m`` over the box of half-size ``half`` (m) around ``position``.
+    """Dense arrays of map ``m`` over the box of half-size ``half`` (m) around ``position``, within the
+    index box ``within`` (``(lo, hi)``, ``hi`` exclusive) when one is given.
 
     ``occlusion_aware`` and ``occlusion_threshold`` (:class:`~entromap.explore.params.ExploreParams`)
     decide :attr:`blocked`.
     """
 
     def __init__(self, m, position, half: float, occlusion_aware: bool = False,
-                 occlusion_threshold: float | None = None, profiler: Profiler | None = None):
+                 occlusion_threshold: float | None = None, profiler: Profiler | None = None, within=None):
         grid = m.grid
         bounded = grid.bounds is not None
         lo = grid.index(position[None] - half)[0] - 1
         hi = grid.index(position[None] + half)[0] + 2
         if bounded:
             lo, hi = np.maximum(lo, grid.lo_index), np.minimum(hi, grid.hi_index)
+        if within is not None:
+            lo, hi = np.maximum(lo, within[0]), np.minimum(hi, within[1])
         hi_ = np.maximum(hi, lo + 1)
         self._set(map=m, grid=grid, voxel_size=m.voxel_size, floor=float(grid.bounds[0, 2]) if bounded else 0.0,
                   empty=bool(np.any(hi <= lo)),          # the robot is far outside the bounds

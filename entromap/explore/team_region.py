@@ -49,8 +49,8 @@ class TeamRegion(Frozen):
     @timed
     def team_visible(self) -> np.ndarray:
         """W_i, eq. (18): voxels of the region the teammates see from their selected poses."""
-        masks = [self.teammate_view(t) for t in self.teammates if self.in_reach(t)] \
-            if "lambda" in self.team_terms else []
+        masks = (self.teammate_view(t) for t in self.teammates if self.in_reach(t)) \
+            if "lambda" in self.team_terms else ()
         return team_visible_voxels(masks, self.region.shape)
 
     def in_reach(self, mate: Teammate) -> bool:

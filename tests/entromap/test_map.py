@@ -211,6 +211,16 @@ def test_points_beyond_the_keys_reach_are_rejected_and_the_map_is_unchanged(boun
             m.expected_coverage(points)
 
 
+def test_the_observed_box_bounds_the_stored_voxels_tightly():
+    m = VoxelMap(0.1, 32)
+    assert m.observed_box() is None
+    m.integrate([[1.05, -0.35, 0.25], [-0.45, 0.85, -0.15]], [0.35, 0.25, 0.05])
+    lo, hi = m.observed_box()
+    idx = m.observed_indices()
+    assert np.array_equal(lo, idx.min(axis=0)) and np.array_equal(hi, idx.max(axis=0) + 1)
+    assert np.array_equal(lo, [-5, -4, -2]) and np.array_equal(hi, [11, 9, 3])
+
+
 def test_points_just_inside_the_reach_are_mapped_where_they_are():
     m = VoxelMap(0.1, 32)
     far = REACH - 0.05

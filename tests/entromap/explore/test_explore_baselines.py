@@ -240,6 +240,24 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     assert near_keys and not near_keys & far_keys                                # none weighed twice
 
 
+def test_a_whole_map_search_reads_the_observed_box_grown_by_the_range_and_chooses_as_over_the_floor():
+    from entromap.explore.baselines import best_view, unobserved_gain
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (12.0, 2.4, 0.7)))    # a long floor, explored where 1 < x < 3
+    explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)])
+    ctx = SelectionContext(m, Pose([2.05, 1.25, 0.35]), R, ALPHA)
+    whole = rebuilt(ctx, whole_map=True)
+    lo, hi = m.observed_box()
+    reach = R / EPS + 2
+    x = whole.candidates.index[:, 0]
+    assert lo[0] - reach <= x.min() and x.max() < hi[0] + reach
+    assert whole.shape[0] <= hi[0] - lo[0] + 4 * reach < m.grid.hi_index[0]     # not the floor's 120 columns
+    floor = ctx.widened(whole.search_radius, whole.params)                    # candidates in all of Γ
+    assert floor.shape[0] == 120 and len(floor.candidates.index) > 2 * len(whole.candidates.index)
+    for gain, rate in ((unobserved_gain, False), (scan_gain, True)):
+        a, b = best_view(whole, gain, rate=rate), best_view(floor, gain, rate=rate)
+        assert np.array_equal(a.position, b.position) and np.array_equal(a.gaze, b.gaze) and a.utility == b.utility
+
+
 def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_it():
     m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
     explore_columns(m, [(i, j) for i in range(20) for j in range(20)], times=10)
