@@ -461,7 +461,7 @@ def view_bounds(ctx: SelectionContext, fan: ViewFan, gain: ViewGain) -> ViewScor
     each cone, :func:`~entromap.explore.bound.cone_bounds`) and λ = η = 1: their values bound those of
     :func:`score_fan`, as λ, η <= 1 and the gain is never negative."""
     table = ctx.cone_table(fan.which, fan.gaze)          # the one table every view's walk uses
-    ubound = cone_bounds(table, summed_volume(np.maximum(gain.voxels, 0.0)), ctx.candidates.local[fan.which],
+    ubound = cone_bounds(table, summed_volume(gain.voxels), ctx.candidates.local[fan.which],
                          ctx.view_axes(fan.which, fan.gaze))
     ones = np.ones(len(fan.which))
     return ViewScores(fan.which, fan.gaze, ubound / (cone_voxels(ctx) * gain.unit), ones, fan.rho, ones,

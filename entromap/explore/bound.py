@@ -28,10 +28,11 @@ _SLACK = 1e-9
 
 
 def summed_volume(weights: np.ndarray) -> np.ndarray:
-    """S of shape (X + 1, Y + 1, Z + 1): S[i, j, k] = Σ weights[:i, :j, :k] (float64)."""
+    """S of shape (X + 1, Y + 1, Z + 1): S[i, j, k] = Σ max(weights, 0)[:i, :j, :k] (float64); negative
+    weights (a gain's rounding) count as nothing, so that box sums bound cone sums."""
     table = np.zeros(tuple(n + 1 for n in np.shape(weights)))
     inner = table[1:, 1:, 1:]
-    inner[...] = weights
+    np.maximum(weights, 0.0, out=inner)
     for axis in range(3):                    # in place: a whole map's table holds no copies of itself
         np.cumsum(inner, axis=axis, out=inner)
     return table

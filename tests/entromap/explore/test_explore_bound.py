@@ -24,6 +24,12 @@ def test_box_sums_are_the_sums_over_the_boxes_clipped_to_the_volume():
     assert np.allclose(got, want)
 
 
+def test_negative_weights_count_as_nothing_in_the_summed_volume():
+    w = np.array([[[1.0, -2.0], [-1e-17, 3.0]]])
+    assert box_sums(summed_volume(w), np.zeros((1, 3), int), np.array([[1, 2, 2]]))[0] == 4.0
+    assert w[0, 0, 1] == -2.0                                   # the weights themselves are left as they are
+
+
 @pytest.mark.parametrize("occlusion", [False, True])
 def test_cone_bounds_bound_every_cone_sum(occlusion):
     rng = np.random.default_rng(1)
