@@ -15,7 +15,7 @@ case "${1:-}" in
     *) echo "usage: bash scripts/bootstrap.sh [--dev]" >&2; exit 2 ;;
 esac
 
-log=$(mktemp); trap 'rm -f "$log"' EXIT
+log=$(mktemp); warm=""; trap 'rm -rf "$log" ${warm:+"$warm"}' EXIT
 step() {  # step "what" command...: run quietly, show the output only on failure
     if ! "${@:2}" >"$log" 2>&1; then
         echo "bootstrap: $1 failed:" >&2; cat "$log" >&2; exit 1
@@ -49,5 +49,14 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stam
     export VIRTUAL_ENV="$PWD/.venv"
     step "installing $lock" .venv/bin/uv pip install -q -r "$lock"
     step "installing entromap" .venv/bin/uv pip install -q --no-deps -e .
+    # numba compiles a kernel at its first call and caches it beside its source: two short missions
+    # compile the mission's kernels now, once, not in the first command or test run of the checkout
+    echo "bootstrap: compiling entromap's kernels (two short missions, about half a minute)"
+    warm=$(mktemp -d)
+    step "compiling the kernels (a ray-cast mission)" \
+        .venv/bin/entromap mission --world lab --robots 2 --sensor raycast --max-time 20 --out "$warm/raycast"
+    step "compiling the kernels (a stereo mission)" \
+        .venv/bin/entromap mission --world lab --robots 1 --max-time 5 --out "$warm/stereo"
+    rm -rf "$warm"
     echo "$mode" > "$stamp"
 fi
