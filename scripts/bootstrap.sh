@@ -55,8 +55,8 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stam
     warm=$(mktemp -d)
     step "compiling the kernels (a ray-cast mission)" \
         .venv/bin/entromap mission --world lab --robots 2 --sensor raycast --max-time 20 --out "$warm/raycast"
-    step "compiling the kernels (a stereo mission)" \
-        .venv/bin/entromap mission --world lab --robots 1 --max-time 5 --out "$warm/stereo"
+    step "compiling the kernels (a stereo mission of the paper's method)" \
+        .venv/bin/entromap mission --world lab --robots 1 --max-time 5 --strategy coordinated --out "$warm/stereo"
     rm -rf "$warm"
     echo "$mode" > "$stamp"
 fi
