@@ -221,7 +221,7 @@ class VoxelMap:
 
     def observed_indices(self) -> np.ndarray:
         """Integer indices (K, 3) of the stored voxels, in key order. Not kept: 24 bytes a voxel, where
-        the map holds 10; the kernels that pass over the stored voxels read their keys."""
+        the map holds 12; the kernels that pass over the stored voxels read their keys."""
         return unpack_keys(self._keys)
 
     def observed_box(self) -> tuple[np.ndarray, np.ndarray] | None:

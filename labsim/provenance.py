@@ -35,4 +35,3 @@ def source_commit() -> str | None:
     except OSError:                  # no git on this machine
         return None
     return out.stdout.strip() or None
-

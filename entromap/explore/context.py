@@ -112,7 +112,6 @@ class SelectionContext(Frozen):
         base = body.base_of(pose.position, pose.yaw)
         self._set(map=m, pose=pose, r=r, alpha=alpha, search_radius=search_radius, params=params, body=body,
                   trace=trace, ignore=np.fromiter(ignore, dtype=np.int64), region=region, planner=planner,
-                  search_box=search_box,
                   team=TeamRegion(region, teammates, team_terms, camera_fields(body, params)), p=p, q=q, base=base,
                   neighbourhood=Neighbourhood(region, pose, search_radius, p, q, search_box),
                   profiler=planner.profiler,

@@ -316,10 +316,8 @@ def sight_box(targets, reach_voxels: float, shape) -> tuple[np.ndarray, np.ndarr
     ``reach_voxels``: their bounding box grown by the reach. A line between two points of a box stays in
     it, and a blocking voxel outside it can lie on none, so the blocking distances need only this box
     (a whole-map fallback's region is the floor's; its frontier, the part seen so far)."""
-    grow = int(np.ceil(reach_voxels)) + 2
-    lo = np.maximum(targets.min(axis=0) - grow, 0)
-    hi = np.minimum(targets.max(axis=0) + grow + 1, shape)
-    return lo, hi
+    lo, hi = grown_box((targets.min(axis=0), targets.max(axis=0) + 1), reach_voxels + 1)
+    return np.maximum(lo, 0), np.minimum(hi, shape)
 
 
 def frontier_search(whole: SelectionContext, coordinate: bool) -> Frontier3D:
