@@ -47,8 +47,11 @@ lock=requirements/$mode.lock
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     echo "bootstrap: installing entromap and its locked dependencies ($lock) into .venv"
     export VIRTUAL_ENV="$PWD/.venv"
-    step "installing $lock" .venv/bin/uv pip install -q -r "$lock"
+    # bytecode compiled now: a shell with PYTHONDONTWRITEBYTECODE (CI's) would otherwise recompile
+    # every imported module from source in every process, seconds per command and per test worker
+    step "installing $lock" .venv/bin/uv pip install -q --compile-bytecode -r "$lock"
     step "installing entromap" .venv/bin/uv pip install -q --no-deps -e .
+    step "compiling entromap's bytecode" .venv/bin/python -m compileall -q entromap labsim cli benchmarks
     # numba compiles a kernel at its first call and caches it beside its source: two short missions
     # compile the mission's kernels now, once, not in the first command or test run of the checkout
     echo "bootstrap: compiling entromap's kernels (two short missions, about half a minute)"
