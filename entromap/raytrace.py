@@ -405,6 +405,8 @@ def scan_voxels(grid: VoxelGrid, origin: np.ndarray, points: np.ndarray,
         ``(n_hit, n_free)`` of each voxel in this scan.
     """
     a = ray_args(grid, max_range, free_margin)
+    # one layout and type for every caller: one compiled kernel each
+    origin, points = (np.ascontiguousarray(x, dtype=np.float64) for x in (origin, points))
     empty = np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.uint8)
     if len(points) == 0:
         return empty
@@ -468,5 +470,9 @@ def ray_voxels(origin, end, voxel_size: float) -> np.ndarray:
     if length == 0.0:
         return np.floor(o / voxel_size).astype(np.int64)[None]
     buf = np.empty((int(length / voxel_size * 1.7321) + 4, 3), dtype=np.int64)
-    n, _ = _walk(o, d / length, 0.0, length, float(voxel_size), length, buf)
+    # every argument given, typed as the scans' own call: numba's cache cannot key the array defaults,
+    # so a call leaving them out would recompile in every process
+    d = tuple((d / length).tolist())
+    n, _ = _walk(o, d, 0.0, length, float(voxel_size), length, buf, _NO_DENSE, _NO_BOX, _NO_BOX, np.uint8(0),
+                 (0, 0, 0))
     return buf[:n].copy()
