@@ -147,7 +147,7 @@ def _tabulated(base, u, v, r_voxels, alpha, with_ancestors, dz_lo, dz_hi, axes, 
     wanted[list(axes)] = True
     ring = GazeRing(*(np.array(x, dtype=np.float64) for x in (base, u, v)), int(n_axes))
     tangents = np.tan(fields) if fields is not None else np.full(2, np.inf)
-    starts, members, ppos, flag = _build(dirs, norm, parent, np.ascontiguousarray(off[:, 2]), r_voxels * (1 + _TOL), ring.base, ring.u,
+    starts, members, ppos, flag = _build(dirs, norm, parent, off[:, 2].copy(), r_voxels * (1 + _TOL), ring.base, ring.u,
                                          ring.v, int(n_axes), wanted, np.cos(alpha), with_ancestors, dz_lo, dz_hi,
                                          camera_frames(ring), fields is not None, *tangents)
     table = ConeTable(starts, _gather(off, members), ppos, flag, with_ancestors)
