@@ -24,10 +24,10 @@ from dataclasses import dataclass, field, fields
 
 import cv2
 import numpy as np
-import open3d as o3d
 
 from entromap.frames import as_rigid_transform
 from entromap.geometry import as_points, pack_keys
+from entromap.io.o3d import open3d
 from entromap.validate import integer, non_negative, number, positive
 
 
@@ -225,6 +225,7 @@ class StereoRig:
         if len(count) <= k:
             return pts
         centroids = np.column_stack([np.bincount(which, pts[:, i], len(count)) for i in range(3)]) / count[:, None]
+        o3d = open3d()
         cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(centroids))
         _, keep = cloud.remove_statistical_outlier(nb_neighbors=k, std_ratio=self.outlier_std_ratio)
         kept = np.zeros(len(count), dtype=bool)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from entromap.io.o3d import open3d
 from entromap.validate import one_of
 
 SHAPES = ("box", "cylinder", "sphere", "mesh")
@@ -92,7 +93,7 @@ class Solid:
         return np.stack([t - half, t + half])
 
     def _mesh_contains(self, local: np.ndarray) -> np.ndarray:
-        import open3d as o3d      # only worlds with meshes pay for importing Open3D
+        o3d = open3d()      # only worlds with meshes pay for importing Open3D
         if self._scene is None:
             mesh = o3d.t.geometry.TriangleMesh()
             mesh.vertex.positions = o3d.core.Tensor(self.vertices.astype(np.float32))

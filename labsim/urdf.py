@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from entromap.io.o3d import open3d
 from labsim.assets import resolve_reference
 from labsim.solids import Solid
 from labsim.transforms import transform
@@ -107,8 +108,7 @@ def _geometry_solid(geometry, T: np.ndarray, path: Path, scale: float, name: str
 
 
 def _read_mesh(mesh_path: Path, urdf_path: Path) -> tuple[np.ndarray, np.ndarray]:
-    import open3d as o3d
-    mesh = o3d.io.read_triangle_mesh(str(mesh_path))
+    mesh = open3d().io.read_triangle_mesh(str(mesh_path))
     vertices, triangles = np.asarray(mesh.vertices), np.asarray(mesh.triangles)
     if len(triangles) == 0:
         raise ValueError(f"{urdf_path}: mesh file {mesh_path} holds no triangles")
