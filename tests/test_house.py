@@ -1,4 +1,5 @@
-"""House rules checked over the source: functions small enough to read at a glance."""
+"""House rules checked over the source: functions small enough to read at a glance, NumPy loaded after
+entromap, Open3D through its stand-in."""
 import ast
 from pathlib import Path
 
@@ -55,3 +56,24 @@ def test_benchmarks_import_entromap_before_numpy(tmp_path):
     assert not late, f"benchmarks importing NumPy before entromap: {late}"
     (tmp_path / "m.py").write_text("import argparse\nimport numpy as np\nimport entromap\n")
     assert numpy_before_entromap(tmp_path / "m.py")
+
+
+def imports_of(path: Path, module: str) -> list[int]:
+    """Lines of ``path`` that import ``module`` (or one of its submodules) directly, at any depth."""
+    lines = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+            [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+        if any(n == module or n.startswith(module + ".") for n in names):
+            lines.append(node.lineno)
+    return lines
+
+
+def test_the_packages_import_open3d_only_through_its_stand_in(tmp_path):
+    # a direct import loads Open3D's Plotly viewer and Dash with it (entromap.io.o3d)
+    stand_in = ROOT / "entromap" / "io" / "o3d.py"
+    direct = [f"{p.relative_to(ROOT)}:{n}" for package in ("entromap", "labsim", "cli")
+              for p in sorted((ROOT / package).rglob("*.py")) if p != stand_in for n in imports_of(p, "open3d")]
+    assert not direct, f"open3d imported directly (use entromap.io.o3d.open3d): {direct}"
+    (tmp_path / "m.py").write_text("def f():\n    import open3d.core as c\n    return c\n")
+    assert imports_of(tmp_path / "m.py", "open3d") == [2]
