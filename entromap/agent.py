@@ -165,18 +165,20 @@ class SurveyController:
     def receive_all(self, messages: Iterable[Message]) -> None:
         """Handle teammates' messages in turn, as :meth:`receive` one after another would; their
         batches R_k go into the map together, in one update (:meth:`VoxelMap.integrate_scans`)."""
-        scans = []
+        scans, sweeps = [], None
         for message in messages:
             content = message.content
             if isinstance(content, ViewpointAnnouncement):
                 self.teammates[message.sender] = Teammate(content.pose, content.r, content.alpha,
                                                           content.body_radius, np.asarray(content.position))
+                sweeps = None
             elif isinstance(content, WayRequest):
                 if self.params.make_way_s > 0:
                     self.ways[message.sender] = (message.time, content.route, content.body_radius)
             elif len(content.points):
                 # cut at the bodies known as it arrives, as one receive after another would
-                ends, cut = self.cut_at_team_bodies(content.points, content.origin)
+                sweeps = self.team_sweeps() if sweeps is None else sweeps
+                ends, cut = cut_at_swept_bodies(content.points, content.origin, sweeps)
                 scans.append(self.map.scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
         self.map.integrate_scans(scans)
 
@@ -186,12 +188,15 @@ class SurveyController:
         The bodies: a teammate's anywhere from where it stood as it announced to where its announced
         viewpoint puts its base (up to its sensor), and the robot's own along the path it is driving
         (a teammate's scan of it). Returns the rays' ends and which were cut."""
+        return cut_at_swept_bodies(points, origin, self.team_sweeps())
+
+    def team_sweeps(self) -> list:
+        """The bodies of :meth:`cut_at_team_bodies`, as :func:`~entromap.geometry.cut_at_swept_bodies` takes them."""
         margin = self.params.teammate_margin_m
         sweeps = [(m.position, self.body.base_of(m.pose.position, m.pose.yaw), m.body_radius + margin,
                    m.pose.position[2] + margin) for m in self.teammates.values()]
         legs = list(zip(self._route[:-1], self._route[1:])) or [(p, p) for p in self._route]
-        sweeps += [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
-        return cut_at_swept_bodies(points, origin, sweeps)
+        return sweeps + [(a, b, self.body.radius_m + margin, self.body.height_m + margin) for a, b in legs]
 
     def standing(self, sensor_pose: Pose) -> ViewpointAnnouncement:
         """The announcement of a robot staying where it stands, its sensor at ``sensor_pose``: as it

@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike
 from entromap.cores import deal
 from entromap.entropy import map_entropy
 from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_key, unpack_keys, x_slab
+from entromap.recent_scans import RECENT, rays_digest
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
 from entromap.sensor_model import COUNT_DTYPE, SensorModel
 from entromap.validate import integer, number, positive
@@ -107,9 +108,13 @@ class VoxelMap:
             cut = np.asarray(cut)
             if cut.shape != (len(pts),) or cut.dtype != np.bool_:
                 raise ValueError(f"cut must be {len(pts)} bools, one per point, got {cut.dtype} of shape {cut.shape}")
-        keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
-                                   self.model.evidence == "per-scan", cut)
-        return Scan(keys, counts, self._layout())
+        layout = self._layout()
+
+        def trace():
+            keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
+                                       self.model.evidence == "per-scan", cut)
+            return Scan(keys, counts, layout)
+        return RECENT.get((layout, rays_digest(org, pts, mr, cut)), trace)
 
     def integrate_scan(self, scan: "Scan") -> None:
         """Bayesian update with a scan made by :meth:`scan`: its counts add to the voxels'."""

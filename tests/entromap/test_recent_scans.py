@@ -1,0 +1,61 @@
+import numpy as np
+
+from entromap import VoxelMap
+from entromap.map import Scan
+from entromap.recent_scans import RecentScans
+from entromap.sensor_model import SensorModel
+
+BOUNDS = ((0, 0, 0), (2, 2, 1))
+ORIGIN = np.array([0.05, 1.05, 0.35])
+ENDS = np.array([[1.95, y, 0.35] for y in np.linspace(0.05, 1.95, 20)])
+
+
+def test_a_batch_two_robots_receive_is_traced_once_and_integrates_alike():
+    mine, theirs = VoxelMap(0.1, 128, BOUNDS), VoxelMap(0.1, 128, BOUNDS)
+    mine.integrate(ENDS[:3], ORIGIN)                      # the maps differ: the scan does not depend on them
+    a = mine.scan(ENDS.copy(), ORIGIN.copy())
+    b = theirs.scan(ENDS.copy(), ORIGIN.copy())
+    assert b is a
+    alone = VoxelMap(0.1, 128, BOUNDS)
+    alone.integrate(ENDS, ORIGIN)
+    theirs.integrate_scan(b)
+    assert np.array_equal(theirs.observed_keys(), alone.observed_keys())
+    assert np.array_equal(theirs.observed_counts(), alone.observed_counts())
+
+
+def test_other_rays_a_cut_another_range_grid_or_model_trace_afresh():
+    m = VoxelMap(0.1, 128, BOUNDS)
+    a = m.scan(ENDS, ORIGIN)
+    cut = np.zeros(len(ENDS), dtype=bool)
+    cut[0] = True
+    others = [m.scan(ENDS[1:], ORIGIN), m.scan(ENDS, ORIGIN + 0.01), m.scan(ENDS, ORIGIN, cut=cut),
+              m.scan(ENDS, ORIGIN, max_range=1.0), VoxelMap(0.1, 128, ((0, 0, 0), (2, 2, 2))).scan(ENDS, ORIGIN),
+              VoxelMap(0.1, 128, BOUNDS, SensorModel(evidence="per-scan")).scan(ENDS, ORIGIN)]
+    assert all(s is not a for s in others)
+    assert not np.array_equal(m.scan(ENDS, ORIGIN, cut=cut).counts, a.counts)       # the cut ray has no hit
+
+
+def scan_of(n: int) -> Scan:
+    return Scan(np.arange(n, dtype=np.int64), np.zeros((n, 2), dtype=np.uint8), ())
+
+
+def test_the_least_recently_used_scans_go_first_and_a_scan_beyond_the_budget_is_not_kept():
+    recent = RecentScans(budget=3 * 10 * 10)                 # three scans of 10 voxels (10 bytes each)
+    traced = []
+
+    def get(key, n=10):
+        return recent.get(key, lambda: traced.append(key) or scan_of(n))
+
+    for key in "abc":
+        get(key)
+    get("a")                                                 # b is now the least recently used
+    get("d")
+    assert traced == ["a", "b", "c", "d"] and len(recent) == 3 and recent.held == 300
+    get("a"), get("c"), get("d")
+    assert traced == ["a", "b", "c", "d"]
+    get("b")
+    assert traced[-1] == "b" and len(recent) == 3
+    big = get("e", n=31)                                     # 310 bytes: traced, not kept
+    assert len(big.keys) == 31 and len(recent) == 3 and recent.held == 300
+    get("e", n=31)
+    assert traced.count("e") == 2
