@@ -12,8 +12,8 @@ from numpy.typing import ArrayLike
 from entromap.cores import deal
 from entromap.entropy import map_entropy
 from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_key, unpack_keys, x_slab
-from entromap.recent_scans import RECENT, rays_digest
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
+from entromap.recent_scans import RECENT, rays_digest
 from entromap.sensor_model import COUNT_DTYPE, SensorModel
 from entromap.validate import integer, number, positive
 
