@@ -1,7 +1,7 @@
 """How a mission's cost grows with the world's area and the team's size (ray cast, short missions).
 
     .venv/bin/python benchmarks/bench_scale.py [--worlds lab,hall,floor,floor50x30] [--teams 1,2,4,8,16]
-        [--time 120] [--voxel 0.1] [--out benchmarks/results/scale.csv] [--plot-only]
+        [--time 120] [--voxel 0.1] [--repeat 1] [--out benchmarks/results/scale.csv] [--plot-only]
 
 Each (world, team) runs in a process of its own, so its peak resident memory is its own. A row of
 ``scale.csv`` per run: the world's voxels of bounds, the voxels the team observed, peak RSS and the
@@ -13,6 +13,9 @@ time to its first cycle
 (world, simulation, ground truth) and the wall time per simulated second after it,
 the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
 bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
+With ``--repeat K`` the sweep runs every cell K times, round after round (``round`` 0 .. K − 1), so a
+change in the machine's speed during the sweep falls on every team size alike; the plot and the fits
+take each cell's median.
 ``floorWxD`` is a generated building floor of W × D × 3 m (:mod:`labsim.floorplan`, seed 0).
 Teams larger than a world's start poses are deployed from its entrance (``deploy``). ``scale.png`` plots cost against voxels of
 bounds and against team size on log-log axes, with the exponents of straight-line fits.
@@ -38,7 +41,9 @@ RESULTS = Path(__file__).resolve().parent / "results"
 COLUMNS = ("world", "robots", "deploy", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
            "own_observed_voxels",
            "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_rss_mb", "end_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
-           "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason")
+           "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason", "round")
+MEASURES = COLUMNS[COLUMNS.index("bounds_voxels"):COLUMNS.index("stop_reason")]
+"""The numeric columns: a cell's rounds are pooled by their medians."""
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
 WARM_UP_S = 20.0
 """Simulated seconds of the lab mission that loads the kernels before the base is read."""
@@ -162,13 +167,35 @@ def fit_exponent(x, y) -> float | None:
     return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
 
 
+def cell(row: dict) -> tuple:
+    """The (world, robots, simulated s, voxel size) a row ran."""
+    return row["world"], int(row["robots"]), float(row["sim_s"]), float(row["voxel_size_m"])
+
+
+def cell_medians(rows: list[dict]) -> list[dict]:
+    """One row per cell: its rounds' median of every numeric column (a round's other columns as they are)."""
+    cells: dict[tuple, list[dict]] = {}
+    for r in rows:
+        cells.setdefault(cell(r), []).append(r)
+    out = []
+    for runs in cells.values():
+        row = dict(runs[0])
+        for key in MEASURES:
+            values = [float(r[key]) for r in runs if r.get(key) not in ("", None)]
+            row[key] = float(np.median(values)) if values else ""
+        out.append(row)
+    return out
+
+
 def plot(rows: list[dict], path: Path) -> list[str]:
-    """scale.png: costs against bounds voxels (one line per team) and team size (one per world); the fits."""
+    """scale.png: costs against bounds voxels (one line per team) and team size (one per world), each
+    cell's median over its rounds; the fits."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     costs = (("wall_per_sim_s", "wall s per simulated s"), ("extra_rss_mb", "peak RSS beyond base, MB"),
              ("selection_ms_median", "selection ms (median)"))
+    rows = cell_medians(rows)
     for r in rows:
         r["extra_rss_mb"] = float(r["peak_rss_mb"]) - float(r["base_rss_mb"])
     fig, axes = plt.subplots(2, len(costs), figsize=(5 * len(costs), 8))
@@ -205,26 +232,14 @@ def plot(rows: list[dict], path: Path) -> list[str]:
     return notes
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--worlds", default="lab,hall,floor,floor50x30")
-    ap.add_argument("--teams", default="1,2,4,8,16")
-    ap.add_argument("--time", type=float, default=120.0, help="simulated seconds a mission runs at most")
-    ap.add_argument("--voxel", type=float, default=0.1)
-    ap.add_argument("--out", type=Path, default=RESULTS / "scale.csv")
-    ap.add_argument("--plot-only", action="store_true")
-    ap.add_argument("--one", nargs=4, metavar=("WORLD", "ROBOTS", "TIME", "VOXEL"), help=argparse.SUPPRESS)
-    args = ap.parse_args()
-    if args.one:
-        print(json.dumps(run_one(args.one[0], int(args.one[1]), float(args.one[2]), float(args.one[3]))))
-        return
-    rows = read_rows(args.out)
-    if not args.plot_only:
-        from labsim.sim import MAX_ROBOTS
-        done = {(r["world"], int(r["robots"]), float(r["sim_s"]), float(r["voxel_size_m"])) for r in rows}
+def sweep(rows: list[dict], args) -> None:
+    """Run the cells of ``args`` not yet in ``rows``, round after round, appending and writing each row."""
+    from labsim.sim import MAX_ROBOTS
+    done = {(*cell(r), int(r.get("round") or 0)) for r in rows}
+    for round_ in range(args.repeat):
         for world in args.worlds.split(","):
             for robots in (int(t) for t in args.teams.split(",")):
-                if (world, robots, args.time, args.voxel) in done:
+                if (world, robots, args.time, args.voxel, round_) in done:
                     continue
                 if robots > MAX_ROBOTS:
                     print(f"{world} {robots} robots: skipped (at most {MAX_ROBOTS})", flush=True)
@@ -234,10 +249,29 @@ def main():
                 if out.returncode:
                     print(f"{world} {robots} robots: failed\n{out.stderr[-2000:]}", flush=True)
                     continue
-                row = json.loads(out.stdout.strip().splitlines()[-1])
+                row = {**json.loads(out.stdout.strip().splitlines()[-1]), "round": round_}
                 print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
                 rows.append(row)
                 write_rows(args.out, rows)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--worlds", default="lab,hall,floor,floor50x30")
+    ap.add_argument("--teams", default="1,2,4,8,16")
+    ap.add_argument("--time", type=float, default=120.0, help="simulated seconds a mission runs at most")
+    ap.add_argument("--voxel", type=float, default=0.1)
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of the sweep: each cell runs this many times")
+    ap.add_argument("--out", type=Path, default=RESULTS / "scale.csv")
+    ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--one", nargs=4, metavar=("WORLD", "ROBOTS", "TIME", "VOXEL"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        print(json.dumps(run_one(args.one[0], int(args.one[1]), float(args.one[2]), float(args.one[3]))))
+        return
+    rows = read_rows(args.out)
+    if not args.plot_only:
+        sweep(rows, args)
     if rows:
         for note in plot(rows, args.out.with_suffix(".png")):
             print(note)

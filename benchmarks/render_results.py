@@ -162,13 +162,17 @@ def compare_tables(rows: list[dict]) -> str:
 
 
 def scale_table(rows: list[dict]) -> str:
-    """``benchmarks/bench_scale.py`` rows: one per world and team, as measured."""
-    lines = ["| world | robots | voxels of bounds | observed | peak RSS, MB | wall s per simulated s | "
-             "selection ms (median / p95) | planning ms (median / p95) | bus, MB |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    """``benchmarks/bench_scale.py`` rows: one per world and team, the median of its rounds."""
+    import bench_scale
+    rounds = {}
     for r in rows:
-        lines.append(f"| {r['world']} | {r['robots']} | {int(r['bounds_voxels']):,} | {int(r['observed_voxels']):,} | "
-                     f"{float(r['peak_rss_mb']):.0f} | {float(r['wall_per_sim_s']):.2f} | "
+        rounds[bench_scale.cell(r)] = rounds.get(bench_scale.cell(r), 0) + 1
+    lines = ["| world | robots | rounds | voxels of bounds | observed | peak RSS, MB | wall s per simulated s | "
+             "selection ms (median / p95) | planning ms (median / p95) | bus, MB |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in bench_scale.cell_medians(rows):
+        lines.append(f"| {r['world']} | {r['robots']} | {rounds[bench_scale.cell(r)]} | {int(r['bounds_voxels']):,} | "
+                     f"{int(r['observed_voxels']):,} | {float(r['peak_rss_mb']):.0f} | {float(r['wall_per_sim_s']):.3g} | "
                      f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | "
                      f"{float(r['planning_ms_median']):.1f} / {float(r['planning_ms_p95']):.1f} | "
                      f"{int(r['bus_bytes']) / 1e6:.1f} |")
