@@ -4,6 +4,7 @@ sensor model alone), so a team simulated in one process traces it once rather th
 from __future__ import annotations
 
 import hashlib
+import threading
 from collections import OrderedDict
 from collections.abc import Callable
 
@@ -30,23 +31,27 @@ class RecentScans:
     def __init__(self, budget: int = RECENT_SCAN_BYTES):
         self.budget = budget
         self._scans: OrderedDict = OrderedDict()
+        self._lock = threading.Lock()
         self.held = 0
         """Bytes of the scans kept."""
 
     def get(self, key, trace: Callable):
         """The scan kept under ``key``, or ``trace()``'s, kept from now on if it fits the budget (the
-        least recently used are dropped to make room)."""
-        scan = self._scans.get(key)
-        if scan is not None:
-            self._scans.move_to_end(key)
-            return scan
+        least recently used are dropped to make room). Safe from several threads (a mission's host
+        integrates its map beside the robots): ``trace`` runs outside the lock."""
+        with self._lock:
+            scan = self._scans.get(key)
+            if scan is not None:
+                self._scans.move_to_end(key)
+                return scan
         scan = trace()
         size = _size(scan)
-        if size <= self.budget:
-            while self.held + size > self.budget:
-                self.held -= _size(self._scans.popitem(last=False)[1])
-            self._scans[key] = scan
-            self.held += size
+        with self._lock:
+            if size <= self.budget and key not in self._scans:
+                while self.held + size > self.budget:
+                    self.held -= _size(self._scans.popitem(last=False)[1])
+                self._scans[key] = scan
+                self.held += size
         return scan
 
     def __len__(self) -> int:

@@ -1,3 +1,6 @@
+import threading
+import time
+
 import numpy as np
 
 from entromap import VoxelMap
@@ -59,3 +62,20 @@ def test_the_least_recently_used_scans_go_first_and_a_scan_beyond_the_budget_is_
     assert len(big.keys) == 31 and len(recent) == 3 and recent.held == 300
     get("e", n=31)
     assert traced.count("e") == 2
+
+
+def test_threads_getting_at_once_keep_the_budget_and_the_count_of_bytes_held():
+    recent = RecentScans(budget=40 * 10 * 10)
+
+    def work(first):
+        for i in range(2000):
+            key = (first + i) % 97
+            scan = recent.get(key, lambda: time.sleep(0) or scan_of(10 + key % 3))
+            assert len(scan.keys) == 10 + key % 3
+
+    threads = [threading.Thread(target=work, args=(7 * t,)) for t in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert 10 * 10 * len(recent) <= recent.held <= 12 * 10 * len(recent) and recent.held <= recent.budget
