@@ -234,6 +234,7 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         import bench_coordination
         import bench_evidence
         import bench_navigation
+        import bench_scale  # noqa: F401  (scale_table pools a cell's rounds with it)
         import bench_tail
     finally:
         sys.path.remove(str(HERE))
