@@ -4,6 +4,7 @@ sensor model alone), so a team simulated in one process traces it once rather th
 from __future__ import annotations
 
 import hashlib
+import os
 import threading
 from collections import OrderedDict
 from collections.abc import Callable
@@ -57,6 +58,10 @@ class RecentScans:
     def __len__(self) -> int:
         return len(self._scans)
 
+    def _forked(self) -> None:
+        # a forked child has none of its parent's threads: a lock one of them held would never be released
+        self._lock = threading.Lock()
+
 
 def _size(scan) -> int:
     return scan.keys.nbytes + scan.counts.nbytes
@@ -64,3 +69,4 @@ def _size(scan) -> int:
 
 RECENT = RecentScans()
 """The process's scans, shared by every map in it."""
+os.register_at_fork(after_in_child=RECENT._forked)

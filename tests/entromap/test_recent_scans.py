@@ -79,3 +79,4 @@ def test_threads_getting_at_once_keep_the_budget_and_the_count_of_bytes_held():
     for t in threads:
         t.join()
     assert 10 * 10 * len(recent) <= recent.held <= 12 * 10 * len(recent) and recent.held <= recent.budget
+
