@@ -171,8 +171,9 @@ def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None)
         Gaze axis of each viewpoint (an index into the table's ring).
     weights : (K, X, Y, Z) float array
         Per-voxel quantities to sum (e.g. H(C_l), or H(C_l)·[l ∈ W_i]).
-    bits : (X, Y, Z) int64 array, optional
-        Per-voxel bit flags to OR over each region (e.g. which teammates' bodies).
+    bits : (X, Y, Z) integer array, optional
+        Per-voxel bit flags to OR over each region (e.g. which teammates' bodies, as
+        :func:`~entromap.explore.team_region.flag_dtype` types them).
     blocked : (X, Y, Z) bool array, optional
         Voxels that hide what lies behind them; given, regions are occlusion-aware.
 
@@ -188,7 +189,9 @@ def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None)
     occlusion = blocked is not None
     if occlusion and not table.with_ancestors:
         raise ValueError("occlusion-aware sums need a ConeTable built with_ancestors=True")
-    bits = np.zeros(shape, dtype=np.int64) if bits is None else np.ascontiguousarray(bits, dtype=np.int64)
+    bits = np.zeros(shape, dtype=np.uint8) if bits is None else np.ascontiguousarray(bits)
+    if bits.dtype.kind not in "iu":
+        raise TypeError(f"bits must be integer flags, got {bits.dtype}")
     origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
     sums = np.zeros((len(origins), len(weights)))
     flags, counts = np.zeros(len(origins), dtype=np.int64), np.zeros(len(origins), dtype=np.int64)

@@ -36,7 +36,7 @@ def swept_maxima(coverage, team_bits, start, ends, top_layers, radius, low_layer
     ----------
     coverage : (X, Y, Z) array
         E[C] over the box.
-    team_bits : (X, Y, Z) int64 array
+    team_bits : (X, Y, Z) integer array
         Bit j set where teammate j's body is.
     start : (2,) array
         Path start (x, y) in box voxel units (voxel i spans [i, i + 1)).

@@ -21,6 +21,15 @@ TEAM_TERMS = ("lambda", "eta", "rho")
 their bodies in view) and ρ (eq. 30, their bodies in the way, and the planner's detours round them)."""
 
 
+def flag_dtype(teammates: int) -> np.dtype:
+    """The narrowest integer with a bit for each of ``teammates`` (at most :data:`MAX_TEAMMATES`): the
+    body flags span a selection's region, 8 bytes a voxel as int64, where a team of 8 needs one."""
+    for dtype in (np.uint8, np.uint16, np.uint32):
+        if teammates <= np.iinfo(dtype).bits:
+            return np.dtype(dtype)
+    return np.dtype(np.int64)
+
+
 def check_team(teammates, team_terms) -> tuple[list[Teammate], frozenset]:
     """``teammates`` as a list of at most :data:`MAX_TEAMMATES` Teammate, and ``team_terms`` as a set
     of :data:`TEAM_TERMS`."""
@@ -75,15 +84,16 @@ class TeamRegion(Frozen):
     @cached_property
     @timed
     def team_bodies(self) -> np.ndarray:
-        """O_F\\i: int64 flags over the region, bit j where teammate j's body is."""
+        """O_F\\i: flags over the region (:func:`flag_dtype`), bit j where teammate j's body is."""
         g = self.region
-        bits = np.zeros(g.shape, dtype=np.int64)
+        dtype = flag_dtype(len(self.teammates))
+        bits = np.zeros(g.shape, dtype=dtype)
         for j, t in enumerate(self.teammates):
             # over the box of its body only: a whole region's mask per teammate would cost the region
             lo, hi = body_box(g.grid, t.pose.position, t.body_radius, g.lo, g.hi)
             if np.all(hi > lo):
                 box = tuple(slice(a, b) for a, b in zip(lo - g.lo, hi - g.lo))
-                bits[box] |= t.body_voxels(g.grid, lo, hi, g.floor).astype(np.int64) << j
+                bits[box] |= t.body_voxels(g.grid, lo, hi, g.floor).astype(dtype) << dtype.type(j)
         return bits
 
     def teammate_view(self, mate: Teammate) -> np.ndarray:

@@ -87,13 +87,15 @@ def test_nearest_axis_by_angle_in_the_plane():
     assert ring.nearest(np.stack([np.cos(yaw), np.sin(yaw), np.zeros(4)], 1)).tolist() == [0, 1, 6, 4]
 
 
-def test_sums_match_dense_masks_and_flags_or_the_bits():
+@pytest.mark.parametrize("dtype, bit", [(np.int64, 61), (np.uint8, 7), (np.uint16, 15), (np.uint32, 31)])
+def test_sums_match_dense_masks_and_flags_or_the_bits(dtype, bit):
     ring = _level_ring(0.1, 12)
     table = cone_table(ring, 5.0, 0.5)
     rng = np.random.default_rng(0)
     weights = rng.random((2, 12, 11, 7))
-    bits = np.zeros((12, 11, 7), dtype=np.int64)
+    bits = np.zeros((12, 11, 7), dtype=dtype)
     bits[7, 5, 3] = 0b10                          # 4 voxels ahead of the first viewpoint
+    bits[8, 5, 3] = 1 << bit                      # the flag word's top bit, one voxel further
     origins = np.array([[3, 5, 3], [0, 0, 0], [11, 10, 6]])
     axes = np.array([0, 2, 7])
     sums, flags, counts = cone_sums(table, origins, axes, weights, bits)
@@ -101,8 +103,10 @@ def test_sums_match_dense_masks_and_flags_or_the_bits():
         mask = cone_mask(table, origins[n], axes[n], weights.shape[1:])
         assert counts[n] == mask.sum()
         assert np.allclose(sums[n], [w[mask].sum() for w in weights])
-        assert flags[n] == (0b10 if mask[7, 5, 3] else 0)
-    assert flags[0] == 0b10
+        assert flags[n] == (0b10 if mask[7, 5, 3] else 0) | ((1 << bit) if mask[8, 5, 3] else 0)
+    assert flags[0] == 0b10 | (1 << bit)
+    with pytest.raises(TypeError, match="integer flags"):
+        cone_sums(table, origins, axes, weights, bits.astype(float))
 
 
 def test_occlusion_with_nothing_blocked_changes_nothing():

@@ -5,7 +5,7 @@ import pytest
 from entromap import VoxelMap
 from entromap.explore import ExploreParams, Pose, Teammate
 from entromap.explore.region import Region
-from entromap.explore.team_region import TeamRegion
+from entromap.explore.team_region import MAX_TEAMMATES, TeamRegion, flag_dtype
 
 R, ALPHA = 1.5, 0.5
 
@@ -25,6 +25,20 @@ def test_only_teammates_out_of_reach_are_left_out_and_their_views_are_empty(occl
         if not near:
             assert not team.teammate_view(t).any()
     assert team.team_visible.any()
+
+
+def test_the_body_flags_take_the_narrowest_integer_with_a_bit_a_teammate():
+    assert [flag_dtype(n) for n in (0, 8, 9, 16, 17, 32, 33, MAX_TEAMMATES)] == \
+        [np.uint8, np.uint8, np.uint16, np.uint16, np.uint32, np.uint32, np.int64, np.int64]
+    m = VoxelMap(0.1, 128, ((0, 0, 0), (4.0, 4.0, 0.7)))
+    region = Region(m, np.array([2.0, 2.0, 0.35]), 1.5, False, 0.5)
+    mates = [Teammate(Pose([1.0 + 0.5 * (j % 4), 1.2 + 0.8 * (j // 4), 0.35]), R, ALPHA) for j in range(12)]
+    bodies = TeamRegion(region, mates).team_bodies
+    assert bodies.dtype == np.uint16
+    for j, t in enumerate(mates):                 # each teammate's bit where its body stands, and only there
+        at = tuple(m.grid.index(np.array([[t.pose.position[0], t.pose.position[1], 0.25]]))[0] - region.lo)
+        assert bodies[at] & (1 << j)
+    assert np.bitwise_or.reduce(bodies, axis=None) == (1 << 12) - 1
 
 
 
