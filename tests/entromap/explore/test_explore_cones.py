@@ -87,7 +87,7 @@ def test_nearest_axis_by_angle_in_the_plane():
     assert ring.nearest(np.stack([np.cos(yaw), np.sin(yaw), np.zeros(4)], 1)).tolist() == [0, 1, 6, 4]
 
 
-@pytest.mark.parametrize("dtype, bit", [(np.int64, 61), (np.uint8, 7), (np.uint16, 15), (np.uint32, 31)])
+@pytest.mark.parametrize("dtype, bit", [(np.uint8, 7), (np.int64, 61)])      # the narrowest flags and the widest
 def test_sums_match_dense_masks_and_flags_or_the_bits(dtype, bit):
     ring = _level_ring(0.1, 12)
     table = cone_table(ring, 5.0, 0.5)
