@@ -266,6 +266,8 @@ def main():
     ap.add_argument("--plot-only", action="store_true")
     ap.add_argument("--one", nargs=4, metavar=("WORLD", "ROBOTS", "TIME", "VOXEL"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat must be at least 1, got {args.repeat}")
     if args.one:
         print(json.dumps(run_one(args.one[0], int(args.one[1]), float(args.one[2]), float(args.one[3]))))
         return
