@@ -55,12 +55,14 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stam
     # numba compiles a kernel at its first call and caches it beside its source: two short missions
     # (from one door, so the robots see each other) and a scan too wide for a dense count compile
     # the kernels now, once, not in the first command or test run of the checkout
-    echo "bootstrap: compiling entromap's kernels (two short missions and a scan, about half a minute)"
+    echo "bootstrap: compiling entromap's kernels (two short missions and a scan, under a minute)"
     warm=$(mktemp -d)
     step "compiling the kernels (a ray-cast mission)" .venv/bin/entromap mission --world lab --robots 2 \
         --sensor raycast --max-time 20 --deploy entrance --out "$warm/raycast"
-    step "compiling the kernels (a stereo mission of the paper's method)" \
-        .venv/bin/entromap mission --world lab --robots 1 --max-time 5 --strategy coordinated --out "$warm/stereo"
+    # the paper's method on the paper's straight paths (eq. 30): the planned ones compile above
+    printf '[explore]\npath = "straight"\n' > "$warm/straight.toml"
+    step "compiling the kernels (a stereo mission of the paper's method)" .venv/bin/entromap mission \
+        --config "$warm/straight.toml" --world lab --robots 1 --max-time 5 --strategy coordinated --out "$warm/stereo"
     printf 'NODE 0 0 0 0 0 0\n60 0 0\n0 60 0\n0 0 60\n' > "$warm/wide.graph"
     step "compiling the kernels (a scan's integration)" \
         .venv/bin/entromap integrate "$warm/wide.graph" --out "$warm/wide.npz" --quiet
