@@ -179,7 +179,7 @@ class SurveyController:
                 # cut at the bodies known as it arrives, as one receive after another would
                 sweeps = self.team_sweeps() if sweeps is None else sweeps
                 ends, cut = cut_at_swept_bodies(content.points, content.origin, sweeps)
-                scans.append(self.map.scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
+                scans.append(self.map.shared_scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
         self.map.integrate_scans(scans)
 
     def cut_at_team_bodies(self, points: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -103,18 +103,28 @@ class VoxelMap:
              cut: ArrayLike | None = None) -> "Scan":
         """The voxels one batch touches and their class, without updating: integrate it with
         :meth:`integrate_scan`, into this map or any map of the same grid and sensor model."""
+        return self._traced(*self._scan_rays(points, origin, max_range, cut))
+
+    def shared_scan(self, points: ArrayLike, origin: ArrayLike, max_range: float | None = None,
+                    cut: ArrayLike | None = None) -> "Scan":
+        """:meth:`scan` of a batch a teammate shared: every receiver that cuts it alike traces it into
+        the same voxels, so the process keeps it (:mod:`entromap.recent_scans`) and traces it once."""
+        pts, org, mr, cut = self._scan_rays(points, origin, max_range, cut)
+        return RECENT.get((self._layout(), rays_digest(org, pts, mr, cut)), lambda: self._traced(pts, org, mr, cut))
+
+    def _scan_rays(self, points, origin, max_range, cut):
+        """:meth:`_rays` and the validated ``cut`` flags."""
         pts, org, mr = self._rays(points, origin, max_range)
         if cut is not None:
             cut = np.asarray(cut)
             if cut.shape != (len(pts),) or cut.dtype != np.bool_:
                 raise ValueError(f"cut must be {len(pts)} bools, one per point, got {cut.dtype} of shape {cut.shape}")
-        layout = self._layout()
+        return pts, org, mr, cut
 
-        def trace():
-            keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
-                                       self.model.evidence == "per-scan", cut)
-            return Scan(keys, counts, layout)
-        return RECENT.get((layout, rays_digest(org, pts, mr, cut)), trace)
+    def _traced(self, pts, org, mr, cut) -> "Scan":
+        keys, counts = scan_voxels(self.grid, org, pts, mr, self.model.free_margin_m, self.model.rays_per_scan,
+                                   self.model.evidence == "per-scan", cut)
+        return Scan(keys, counts, self._layout())
 
     def integrate_scan(self, scan: "Scan") -> None:
         """Bayesian update with a scan made by :meth:`scan`: its counts add to the voxels'."""

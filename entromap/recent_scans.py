@@ -12,8 +12,8 @@ from collections.abc import Callable
 import numpy as np
 
 RECENT_SCAN_BYTES = 2 << 20
-"""Bytes of scans kept: a team's batch traces to some 20 kB, so about two cycles of the batches of a
-team of 16; a larger scan (a real one, say) is not kept."""
+"""Bytes of scans kept (:meth:`~entromap.map.VoxelMap.shared_scan`'s): a team's batch traces to some
+20 kB, so about two cycles of the batches of a team of 16; a larger scan is not kept."""
 
 
 def rays_digest(origin: np.ndarray, points: np.ndarray, max_range: float | None, cut: np.ndarray | None) -> bytes:

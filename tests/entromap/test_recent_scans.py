@@ -16,8 +16,8 @@ ENDS = np.array([[1.95, y, 0.35] for y in np.linspace(0.05, 1.95, 20)])
 def test_a_batch_two_robots_receive_is_traced_once_and_integrates_alike():
     mine, theirs = VoxelMap(0.1, 128, BOUNDS), VoxelMap(0.1, 128, BOUNDS)
     mine.integrate(ENDS[:3], ORIGIN)                      # the maps differ: the scan does not depend on them
-    a = mine.scan(ENDS.copy(), ORIGIN.copy())
-    b = theirs.scan(ENDS.copy(), ORIGIN.copy())
+    a = mine.shared_scan(ENDS.copy(), ORIGIN.copy())
+    b = theirs.shared_scan(ENDS.copy(), ORIGIN.copy())
     assert b is a
     alone = VoxelMap(0.1, 128, BOUNDS)
     alone.integrate(ENDS, ORIGIN)
@@ -28,14 +28,22 @@ def test_a_batch_two_robots_receive_is_traced_once_and_integrates_alike():
 
 def test_other_rays_a_cut_another_range_grid_or_model_trace_afresh():
     m = VoxelMap(0.1, 128, BOUNDS)
-    a = m.scan(ENDS, ORIGIN)
+    a = m.shared_scan(ENDS, ORIGIN)
     cut = np.zeros(len(ENDS), dtype=bool)
     cut[0] = True
-    others = [m.scan(ENDS[1:], ORIGIN), m.scan(ENDS, ORIGIN + 0.01), m.scan(ENDS, ORIGIN, cut=cut),
-              m.scan(ENDS, ORIGIN, max_range=1.0), VoxelMap(0.1, 128, ((0, 0, 0), (2, 2, 2))).scan(ENDS, ORIGIN),
-              VoxelMap(0.1, 128, BOUNDS, SensorModel(evidence="per-scan")).scan(ENDS, ORIGIN)]
+    others = [m.shared_scan(ENDS[1:], ORIGIN), m.shared_scan(ENDS, ORIGIN + 0.01), m.shared_scan(ENDS, ORIGIN, cut=cut),
+              m.shared_scan(ENDS, ORIGIN, max_range=1.0),
+              VoxelMap(0.1, 128, ((0, 0, 0), (2, 2, 2))).shared_scan(ENDS, ORIGIN),
+              VoxelMap(0.1, 128, BOUNDS, SensorModel(evidence="per-scan")).shared_scan(ENDS, ORIGIN)]
     assert all(s is not a for s in others)
-    assert not np.array_equal(m.scan(ENDS, ORIGIN, cut=cut).counts, a.counts)       # the cut ray has no hit
+    assert not np.array_equal(others[2].counts, a.counts)                  # the cut ray has no hit
+
+
+def test_a_robots_own_batch_is_traced_and_not_kept():
+    m = VoxelMap(0.1, 128, BOUNDS)
+    own = m.scan(ENDS, ORIGIN)
+    assert m.scan(ENDS, ORIGIN) is not own and m.shared_scan(ENDS, ORIGIN) is not own
+    assert np.array_equal(m.shared_scan(ENDS, ORIGIN).keys, own.keys)
 
 
 def scan_of(n: int) -> Scan:
