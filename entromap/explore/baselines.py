@@ -301,32 +301,48 @@ def framed(ctx: SelectionContext) -> SelectionContext:
 
 
 class ViewGain(NamedTuple):
-    """What a view-scoring strategy gains from each voxel of a view (dense arrays over the region):
-    ``voxels``, and ``shared``, the bits of mutual information (eq. 9) it has with a teammate's
-    view that holds it, for λ (eq. 29); ``unit``, the gain of one unobserved voxel, and the
-    ``name`` of the view's share in its terms; ``team``, the voxels the teammates will see (dense
-    bool), when λ weighs more than their announced views W_i (eq. 18); ``occluded``, whether the
-    teammates' bodies hide what lies behind them from a coordinated view (instead of η, eq. 31:
-    :attr:`~entromap.explore.context.SelectionContext.occluded_by_team`)."""
-    voxels: np.ndarray
-    shared: np.ndarray
+    """What a view-scoring strategy gains from each voxel of a view: ``weights`` (2, *shape), dense
+    float64 over the region, the voxel's gain and the bits of mutual information (eq. 9) it has with
+    a teammate's view that holds it, for λ (eq. 29), 0 where no teammate will see it
+    (:func:`team_weights`); ``unit``, the gain of one unobserved voxel, and the ``name`` of the view's
+    share in its terms; ``occluded``, whether the teammates' bodies hide what lies behind them from a
+    coordinated view (instead of η, eq. 31:
+    :attr:`~entromap.explore.context.SelectionContext.occluded_by_team`). One stack, summed over
+    every view as it is: a whole map's is large."""
+    weights: np.ndarray
     unit: float
     name: str
-    team: np.ndarray | None = None
     occluded: bool = False
+
+    @property
+    def voxels(self) -> np.ndarray:
+        """The gain of each voxel of the region."""
+        return self.weights[0]
+
+
+def team_weights(voxels: np.ndarray, shared: np.ndarray, team: np.ndarray) -> np.ndarray:
+    """A :class:`ViewGain`'s weights: ``voxels``, and ``shared`` where the teammates will see (``team``,
+    dense bool: W_i of eq. 18, or more when λ weighs more than their announced views)."""
+    weights = np.zeros((2, *voxels.shape))
+    weights[0] = voxels
+    np.copyto(weights[1], shared, where=team)
+    return weights
 
 
 def unobserved_gain(ctx: SelectionContext) -> ViewGain:
     """Coverage's: 1 for each voxel still unobserved (and not ignored), sharing its entropy, log2 b."""
-    unobserved = (~ctx.observed & ~ctx.ignored).astype(np.float64)
-    return ViewGain(unobserved, np.log2(ctx.map.bins) * unobserved, 1.0, "coverage")
+    unobserved = ~ctx.observed & ~ctx.ignored
+    return ViewGain(team_weights(unobserved, np.log2(ctx.map.bins) * unobserved, ctx.team_visible), 1.0, "coverage")
 
 
-def scan_gain(ctx: SelectionContext) -> ViewGain:
+def scan_gain(ctx: SelectionContext, team=None) -> ViewGain:
     """Information gain's: the entropy one more scan is expected to remove from each voxel, bits
-    (0 where ignored), sharing its entropy H(C_l), as eq. (9) does."""
-    drop = np.where(ctx.ignored, 0.0, ctx.map.dense_scan_information(ctx.lo, ctx.hi))
-    return ViewGain(drop, np.where(drop > 0, ctx.entropy, 0.0),
+    (0 where ignored), sharing its entropy H(C_l), as eq. (9) does, with the teammates' views W_i
+    (eq. 18), or with ``team`` (dense bool) when λ weighs more."""
+    drop = ctx.map.dense_scan_information(ctx.lo, ctx.hi)
+    drop[ctx.ignored] = 0.0
+    team = ctx.team_visible if team is None else team
+    return ViewGain(team_weights(drop, ctx.entropy, team & (drop > 0)),
                     float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
 
 
@@ -391,12 +407,8 @@ def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: b
     share of a whole view of unobserved voxels, with λ and η (ones without coordination)."""
     part = np.arange(len(fan.which)) if part is None else np.asarray(part, dtype=np.int64)
     which, gaze = fan.which[part], fan.gaze[part]
-    team = ctx.team_visible if gain.team is None else gain.team
     occluded = coordinate and gain.occluded
-    weights = np.zeros((2, *ctx.shape))                 # filled in place: a whole map's are large
-    weights[0] = gain.voxels
-    np.copyto(weights[1], gain.shared, where=team)
-    sums, flags, _ = ctx.cone_sums(weights, which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
+    sums, flags, _ = ctx.cone_sums(gain.weights, which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
     if coordinate:
         lam = non_redundancy(sums[:, 1], ctx.params.xi_bits)
         eta = np.ones(len(which)) if occluded else ctx.interference(flags, which, gaze=gaze)

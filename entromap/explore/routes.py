@@ -57,7 +57,7 @@ def information_rate_paths_uncoordinated(ctx: SelectionContext) -> Viewpoint | N
 
 def route_gain(ctx: SelectionContext) -> ViewGain:
     """``information-rate``'s gain (:func:`scan_gain`) with λ's team map W_i⁺ (:func:`route_visible`)."""
-    return scan_gain(ctx)._replace(team=route_visible(ctx))
+    return scan_gain(ctx, team=route_visible(ctx))
 
 
 def route_visible(ctx: SelectionContext) -> np.ndarray:
