@@ -377,11 +377,18 @@ FAN_VIEWS = 1 << 16
 
 class ViewFan(NamedTuple):
     """The reachable views of a fan of gazes (:func:`view_fan`), before their cones are walked:
-    candidate ``which`` gazing along ``gaze``, its ρ and the length of the way there (``travel``, m)."""
+    candidate ``which`` gazing along ``gazes[look]`` (the fan's few gazes (k, 3), and an index into
+    them a view: a whole map's fan is large), its ρ and the length of the way there (``travel``, m)."""
     which: np.ndarray
-    gaze: np.ndarray
+    look: np.ndarray
     rho: np.ndarray
     travel: np.ndarray
+    gazes: np.ndarray
+
+    @property
+    def gaze(self) -> np.ndarray:
+        """The gaze (n, 3) of each view."""
+        return self.gazes[self.look]
 
 
 def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
@@ -394,19 +401,19 @@ def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
     parts, step = [], max(1, FAN_VIEWS // len(fan))
     for start in range(0, len(fresh), step):            # a part at a time: a fan may span all of Γ
         which = np.repeat(fresh[start:start + step], len(fan))
-        gaze = np.tile(fan, (len(which) // len(fan), 1))
-        keep, rho, travel = reachable_ways(ctx, which, gaze)
-        parts.append(ViewFan(which[keep], gaze[keep], rho[keep], travel[keep]))
-    if not any(len(p.which) for p in parts):
+        look = np.tile(np.arange(len(fan), dtype=np.uint16), len(which) // len(fan))
+        keep, rho, travel = reachable_ways(ctx, which, fan[look])
+        parts.append((which[keep], look[keep], rho[keep], travel[keep]))
+    if not any(len(p[0]) for p in parts):
         return None
-    return ViewFan(*(np.concatenate(column) for column in zip(*parts)))
+    return ViewFan(*(np.concatenate(column) for column in zip(*parts)), gazes=fan)
 
 
 def score_fan(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, coordinate: bool = True, part=None) -> ViewScores:
     """The views ``part`` (indices into ``fan``; all by default) scored by the cone sum of ``gain`` as a
     share of a whole view of unobserved voxels, with λ and η (ones without coordination)."""
     part = np.arange(len(fan.which)) if part is None else np.asarray(part, dtype=np.int64)
-    which, gaze = fan.which[part], fan.gaze[part]
+    which, gaze = fan.which[part], fan.gazes[fan.look[part]]
     occluded = coordinate and gain.occluded
     sums, flags, _ = ctx.cone_sums(gain.weights, which, gaze=gaze, blocked=ctx.occluded_by_team if occluded else None)
     if coordinate:
@@ -462,7 +469,8 @@ def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: b
     k = int(np.argmax(u))
     if u[k] <= 0:
         return None
-    offer_runner_up(ctx, u, k, fan.which, fan.gaze)
+    if ctx.trace is not None:                        # the fan's gazes gathered only to trace
+        offer_runner_up(ctx, u, k, fan.which, fan.gaze)
     part, views = next((part, views) for part, views in scored if k in part)
     j = int(np.flatnonzero(part == k)[0])
     return view_of(ctx, views, j, float(u[k]), {"cost": float(cost_factor(views.travel[j], ctx.r))})
@@ -471,12 +479,12 @@ def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: b
 def view_bounds(ctx: SelectionContext, fan: ViewFan, gain: ViewGain) -> ViewScores:
     """The views of ``fan`` with upper bounds for their shares (the gain summed over the box that bounds
     each cone, :func:`~entromap.explore.bound.cone_bounds`) and λ = η = 1: their values bound those of
-    :func:`score_fan`, as λ, η <= 1 and the gain is never negative."""
-    table = ctx.cone_table(fan.which, fan.gaze)          # the one table every view's walk uses
-    ubound = cone_bounds(table, summed_volume(gain.voxels), ctx.candidates.local[fan.which],
-                         ctx.view_axes(fan.which, fan.gaze))
+    :func:`score_fan`, as λ, η <= 1 and the gain is never negative; without gazes (the fan holds them) or sums."""
+    axes = ctx.gaze_axes(fan.gazes)[fan.look]
+    table = ctx.views.cone_table(axes)                   # the one table every view's walk uses
+    ubound = cone_bounds(table, summed_volume(gain.voxels), ctx.candidates.local, axes, which=fan.which)
     ones = np.ones(len(fan.which))
-    return ViewScores(fan.which, fan.gaze, ubound / (cone_voxels(ctx) * gain.unit), ones, fan.rho, ones,
+    return ViewScores(fan.which, None, ubound / (cone_voxels(ctx) * gain.unit), ones, fan.rho, ones,
                       fan.travel, None, gain)
 
 

@@ -57,7 +57,7 @@ def cone_blocks(table: ConeTable, block: int = BLOCK) -> tuple[np.ndarray, np.nd
     fall in, and the least box holding each group: ``starts`` (D + 1,) (axis d owns groups
     ``starts[d]:starts[d + 1]``), and the groups' least and greatest offsets (G, 3). The groups are
     disjoint, so the sums over their boxes add up to a bound of the cone's sum."""
-    reach = int(np.abs(table.offsets).max(initial=0)) // block + 1
+    reach = max(int(table.offsets.max(initial=0)), -int(table.offsets.min(initial=0))) // block + 1
     return _blocks(table.starts, table.offsets, table.in_cone, block, reach)
 
 
@@ -65,7 +65,16 @@ def cone_blocks(table: ConeTable, block: int = BLOCK) -> tuple[np.ndarray, np.nd
 def _blocks(starts, offsets, in_cone, block, reach):
     side = 2 * reach + 1
     slot = np.full(side ** 3, -1, np.int64)            # the group of each cube of the axis at hand
-    lo, hi = np.empty((len(offsets), 3), np.int64), np.empty((len(offsets), 3), np.int64)
+    n_groups = 0
+    for d in range(len(starts) - 1):                   # counted first: a table's offsets far outnumber its groups
+        first = n_groups
+        for k in range(starts[d], starts[d + 1]):
+            c = _cube(offsets[k], block, reach, side)
+            if in_cone[k] and slot[c] < first:
+                slot[c] = n_groups
+                n_groups += 1
+    slot[:] = -1
+    lo, hi = np.empty((n_groups, 3), np.int64), np.empty((n_groups, 3), np.int64)
     out_starts = np.zeros(len(starts), np.int64)
     g = 0
     for d in range(len(starts) - 1):
@@ -73,9 +82,7 @@ def _blocks(starts, offsets, in_cone, block, reach):
         for k in range(starts[d], starts[d + 1]):
             if not in_cone[k]:
                 continue
-            c = 0
-            for i in range(3):
-                c = c * side + offsets[k, i] // block + reach
+            c = _cube(offsets[k], block, reach, side)
             if slot[c] < first:                         # a cube not met yet on this axis
                 slot[c] = g
                 lo[g], hi[g] = offsets[k], offsets[k]
@@ -85,30 +92,46 @@ def _blocks(starts, offsets, in_cone, block, reach):
                 lo[j, i] = min(lo[j, i], offsets[k, i])
                 hi[j, i] = max(hi[j, i], offsets[k, i])
         out_starts[d + 1] = g
-    return out_starts, lo[:g].copy(), hi[:g].copy()
+    return out_starts, lo, hi
 
 
-def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes) -> np.ndarray:
+@numba.njit(cache=True, inline="always")
+def _cube(offset, block, reach, side):
+    """The index of the cube of ``block``³ offsets that ``offset`` falls in."""
+    c = 0
+    for i in range(3):
+        c = c * side + offset[i] // block + reach
+    return c
+
+
+def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes, which=None) -> np.ndarray:
     """Upper bounds of :func:`~entromap.explore.cones.cone_sums` of the weights summed in ``sat``
     (:func:`summed_volume`) over the views at ``origins`` (n, 3) with gaze ``axes`` (n,), with or
-    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks`)."""
+    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks`). Given
+    ``which`` (m,), the views are at ``origins[which]`` with gaze ``axes`` (m,): a fan's many views
+    at few candidates need not gather their apexes."""
     starts, least, most = cone_blocks(table)
     origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
-    sums = np.zeros(len(origins))
-    deal(_block_sums, sat, starts, least, most, origins, np.ascontiguousarray(axes, dtype=np.int64), sums)
-    return sums + _SLACK * (sums + sat[-1, -1, -1] + 1.0)
+    which = np.arange(len(origins)) if which is None else np.ascontiguousarray(which, dtype=np.int64)
+    sums = np.zeros(len(which))
+    deal(_block_sums, sat, starts, least, most, origins, which, np.ascontiguousarray(axes, dtype=np.int64), sums)
+    slack = sums + sat[-1, -1, -1]                      # in place: a whole map's fan is large
+    slack += 1.0
+    slack *= _SLACK
+    return np.add(sums, slack, out=sums)
 
 
 @numba.njit(cache=True, nogil=True)
-def _block_sums(sat, starts, least, most, origins, axes, out, first, step):
+def _block_sums(sat, starts, least, most, origins, which, axes, out, first, step):
     """:func:`cone_bounds` of the views first, first + step, ... (:func:`entromap.cores.deal`)."""
     top = np.array(sat.shape) - 1
     lo, hi = np.zeros(3, np.int64), np.zeros(3, np.int64)
-    for n in range(first, len(origins), step):
+    for n in range(first, len(which), step):
+        o = origins[which[n]]
         for g in range(starts[axes[n]], starts[axes[n] + 1]):
             for d in range(3):
-                lo[d] = min(max(origins[n, d] + least[g, d], 0), top[d])
-                hi[d] = min(max(origins[n, d] + most[g, d] + 1, lo[d]), top[d])
+                lo[d] = min(max(o[d] + least[g, d], 0), top[d])
+                hi[d] = min(max(o[d] + most[g, d] + 1, lo[d]), top[d])
             out[n] += (sat[hi[0], hi[1], hi[2]] - sat[lo[0], hi[1], hi[2]] - sat[hi[0], lo[1], hi[2]]
                        - sat[hi[0], hi[1], lo[2]] + sat[lo[0], lo[1], hi[2]] + sat[lo[0], hi[1], lo[2]]
                        + sat[hi[0], lo[1], lo[2]] - sat[lo[0], lo[1], lo[2]])

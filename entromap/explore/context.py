@@ -41,6 +41,17 @@ from entromap.pose import Pose
 from entromap.validate import check_instance, positive
 
 
+def unit_gazes(gaze, n: int) -> np.ndarray:
+    """``gaze`` as ``n`` unit directions (n, 3); an error names a wrong shape, a non-finite or a zero one."""
+    gaze = np.asarray(gaze, dtype=np.float64)
+    if gaze.shape != (n, 3) or not np.all(np.isfinite(gaze)):
+        raise ValueError(f"gaze must be a finite ({n}, 3) array, one per candidate, got shape {gaze.shape}")
+    norm = np.linalg.norm(gaze, axis=1, keepdims=True)
+    if np.any(norm == 0):
+        raise ValueError("gaze directions must be non-zero")
+    return gaze / norm
+
+
 class SelectionContext(Frozen):
     """One robot's selection problem: map, pose, visibility, teammates and parameters.
 
@@ -300,15 +311,12 @@ class SelectionContext(Frozen):
 
     def _gazes(self, which, gaze) -> np.ndarray:
         """Unit gazes of candidates ``which``: :attr:`gaze`, or the ``gaze`` (n, 3) a strategy gives."""
-        if gaze is None:
-            return self.gaze[which]
-        gaze = np.asarray(gaze, dtype=np.float64)
-        if gaze.shape != (len(which), 3) or not np.all(np.isfinite(gaze)):
-            raise ValueError(f"gaze must be a finite ({len(which)}, 3) array, one per candidate, got shape {gaze.shape}")
-        norm = np.linalg.norm(gaze, axis=1, keepdims=True)
-        if np.any(norm == 0):
-            raise ValueError("gaze directions must be non-zero")
-        return gaze / norm
+        return self.gaze[which] if gaze is None else unit_gazes(gaze, len(which))
+
+    def gaze_axes(self, gaze) -> np.ndarray:
+        """The ring axis nearest each of the directions ``gaze`` (n, 3) in Γ, whatever the candidate:
+        a fan's few gazes found once for all its views."""
+        return self.ring.nearest(unit_gazes(gaze, len(gaze)))
 
     def view_axes(self, which=None, gaze=None) -> np.ndarray:
         """The ring axis (an index into :attr:`ring`) of the views of candidates ``which``; ``gaze`` as in

@@ -44,6 +44,9 @@ def test_cone_bounds_bound_every_cone_sum(occlusion):
     bounds = cone_bounds(table, summed_volume(w), origins, axes)
     assert np.all(bounds >= sums) and sums.max() > 0
     assert np.median(bounds[sums > 0] / sums[sums > 0]) < 6          # a bound, not the whole volume
+    which = rng.integers(0, 400, 900)                                 # views picked from the apexes
+    assert np.array_equal(cone_bounds(table, summed_volume(w), origins, np.tile(axes, 3)[:900], which=which),
+                          cone_bounds(table, summed_volume(w), origins[which], np.tile(axes, 3)[:900]))
 
 
 def test_best_first_finds_the_argmax_and_runner_up_of_all_the_values_ties_to_the_first():
