@@ -72,7 +72,7 @@ def _assigned_view(ctx: SelectionContext) -> Viewpoint | None:
     views = views._replace(rho=np.ones(len(views.which)))
     travel = team_travel(ctx, views)
     rates = view_rate(views, travel, ctx.params.rate_distance_m)                # (robots, views)
-    rates[:, views.share < ctx.params.coverage_min_share] = 0.0
+    rates[:, views.share < views.gain.least_share] = 0.0
     targets = distinct_views(ctx, views, rates.max(axis=0))
     if len(targets) == 0:
         return None

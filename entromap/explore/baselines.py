@@ -255,7 +255,7 @@ def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     cycle lasts t_a·(1 + ‖u‖/d), so the view with the most information per second wins. Eq.
     (33)'s κ·ϑ hardly weighs against a view's gain (κ = 0.025 for a whole range r): the robot
     drives as long as it scans to take a slightly better view. N_Γ(x, r) first, then all Γ, as
-    ``information-gain``; when no view anywhere shows ``coverage_min_share`` of a cone's worth,
+    ``information-gain``; when no view anywhere shows ``information_min_share`` of a cone's worth,
     the map is refined by the entropy gradient of eq. (33) (``coordinated``).
     """
     return rate_then_gradient(ctx, coordinate=True)
@@ -305,13 +305,14 @@ class ViewGain(NamedTuple):
     float64 over the region, the voxel's gain and the bits of mutual information (eq. 9) it has with
     a teammate's view that holds it, for λ (eq. 29), 0 where no teammate will see it
     (:func:`team_weights`); ``unit``, the gain of one unobserved voxel, and the ``name`` of the view's
-    share in its terms; ``occluded``, whether the teammates' bodies hide what lies behind them from a
-    coordinated view (instead of η, eq. 31:
-    :attr:`~entromap.explore.context.SelectionContext.occluded_by_team`). One stack, summed over
-    every view as it is: a whole map's is large."""
+    share in its terms; ``least_share``, the share below which a view is not worth it; ``occluded``,
+    whether the teammates' bodies hide what lies behind them from a coordinated view (instead of η,
+    eq. 31: :attr:`~entromap.explore.context.SelectionContext.occluded_by_team`). One stack, summed
+    over every view as it is: a whole map's is large."""
     weights: np.ndarray
     unit: float
     name: str
+    least_share: float
     occluded: bool = False
 
     @property
@@ -332,7 +333,8 @@ def team_weights(voxels: np.ndarray, shared: np.ndarray, team: np.ndarray) -> np
 def unobserved_gain(ctx: SelectionContext) -> ViewGain:
     """Coverage's: 1 for each voxel still unobserved (and not ignored), sharing its entropy, log2 b."""
     unobserved = ~ctx.observed & ~ctx.ignored
-    return ViewGain(team_weights(unobserved, np.log2(ctx.map.bins) * unobserved, ctx.team_visible), 1.0, "coverage")
+    return ViewGain(team_weights(unobserved, np.log2(ctx.map.bins) * unobserved, ctx.team_visible), 1.0, "coverage",
+                    ctx.params.coverage_min_share)
 
 
 def scan_gain(ctx: SelectionContext, team=None) -> ViewGain:
@@ -343,7 +345,8 @@ def scan_gain(ctx: SelectionContext, team=None) -> ViewGain:
     drop[ctx.ignored] = 0.0
     team = ctx.team_visible if team is None else team
     return ViewGain(team_weights(drop, ctx.entropy, team & (drop > 0)),
-                    float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information")
+                    float(ctx.map.model.scan_information(ctx.map.bins)[0, 0]), "information",
+                    ctx.params.information_min_share)
 
 
 def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
@@ -439,13 +442,14 @@ def view_rate(views: ViewScores, travel, rate_distance_m: float) -> np.ndarray:
 
 def view_values(ctx: SelectionContext, views: ViewScores, rate: bool) -> np.ndarray:
     """What a view-scoring strategy maximises: the rate of :func:`view_rate`, or eq. (33)'s utility
-    with the share for the gradient; −inf for views showing less than ``coverage_min_share``."""
+    with the share for the gradient; −inf for views showing less than their gain's least share
+    (``ExploreParams.coverage_min_share`` or ``information_min_share``)."""
     if rate:
         u = view_rate(views, views.travel, ctx.params.rate_distance_m)
     else:
         u = utility(views.share, views.lam, views.rho, views.eta, cost_factor(views.travel, ctx.r),
                     ctx.params.kappa)
-    u[views.share < ctx.params.coverage_min_share] = -np.inf
+    u[views.share < views.gain.least_share] = -np.inf
     return u
 
 

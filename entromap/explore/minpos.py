@@ -10,7 +10,7 @@ for a target a teammate will reach first. Here (:func:`view_ranks`)
 
 - the targets are ``information-rate``'s views (``score_views``: a fan of gazes at each reachable
   candidate, with λ, η and ρ), worth it when their rate (g·λ·ρ·η / (1 + ‖u‖/d)) is positive and
-  they show ``coverage_min_share`` of a cone;
+  they show ``information_min_share`` of a cone;
 - robot i reaches view t after V_t^i (``team_travel``: ways over this robot's traversability
   grid), this robot from where it stands; a teammate announced a viewpoint it is driving to, so
   it reaches t after the rest of that drive, its acquisition there (worth ``rate_distance_m`` of
@@ -82,7 +82,7 @@ def least_rank_view(ctx: SelectionContext, only_rank: int | None = None) -> View
     if views is None:
         return None
     rate = view_rate(views, views.travel, ctx.params.rate_distance_m)
-    worth = (rate > 0) & (views.share >= ctx.params.coverage_min_share)
+    worth = (rate > 0) & (views.share >= views.gain.least_share)
     if not worth.any():
         return None
     rank, own_travel = view_ranks(ctx, views)

@@ -102,6 +102,14 @@ class ExploreParams:
     (eq. 14), reaches higher and lower than the camera's vertical field, so the last few
     unobserved voxels near a viewpoint stay unseen however often it looks."""
 
+    information_min_share: float = 0.05
+    """The information strategies (``information-gain``, ``information-rate`` and the methods built on
+    them) ignore views whose expected entropy drop is less than this share of a whole cone's of
+    unobserved voxels: N_Γ's views then give way to all Γ's, and those to eq. (33)'s gradient. With
+    per-ray evidence a voxel observed a hundred times still drops a little with each scan, so below
+    the default the robots refine the map near where they stand rather than look farther: the
+    stereo lab's entropy falls faster, and a large world's last unobserved voxels are found later."""
+
     rate_distance_m: float = 0.9
     """The drive, m, that takes as long as one acquisition (the ``information-rate`` strategy):
     0.9 m for a platform at 0.3 m/s taking 3 s a batch."""
@@ -147,6 +155,7 @@ class ExploreParams:
         one_of("ExploreParams.plane", self.plane, PLANES)
         integer("ExploreParams.gaze_directions", self.gaze_directions, 8, 1440)
         number("ExploreParams.coverage_min_share", self.coverage_min_share, 0, 1, hi_open=True)
+        number("ExploreParams.information_min_share", self.information_min_share, 0, 1, hi_open=True)
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
         integer("ExploreParams.obstacle_returns", self.obstacle_returns, 1)
         flag("ExploreParams.occlusion_aware", self.occlusion_aware)

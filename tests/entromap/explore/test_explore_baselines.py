@@ -197,6 +197,10 @@ def test_information_gain_refines_where_coverage_has_nothing_left(explored_map, 
     once = drop[0, explored_map.model.rays_per_scan] / drop[0, 0]     # a voxel seen free by one scan
     assert vp is not None and 0.05 <= vp.terms["information"] <= once + 1e-9
     assert select_viewpoint(well_explored_map, pose, R, ALPHA, strategy="information-gain") is None
+    refine = ExploreParams(information_min_share=0.0)             # while a view lowers the entropy at all
+    vp = select_viewpoint(well_explored_map, pose, R, ALPHA, params=refine, strategy="information-gain")
+    assert vp is not None and 0 < vp.terms["information"] < 0.05
+    assert select_viewpoint(well_explored_map, pose, R, ALPHA, params=refine, strategy="coverage") is None
 
 
 def test_information_rate_weighs_a_views_gain_against_the_time_to_get_there(band_map):
@@ -313,7 +317,8 @@ def test_search_radius_widens_the_candidates_not_the_views(half_map):
 
 @pytest.mark.parametrize("field, value", [
     ("utility_cost_beta", -1.0), ("coverage_gazes", 0), ("coverage_gazes", 2.5), ("standoff_m", -0.1),
-    ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")), ("rate_distance_m", 0.0),
+    ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")), ("information_min_share", -0.1),
+    ("rate_distance_m", 0.0),
 ])
 def test_baseline_parameters_are_checked(field, value):
     with pytest.raises(ValueError, match=field):

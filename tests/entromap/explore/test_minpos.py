@@ -53,7 +53,7 @@ def test_the_robot_takes_a_view_of_least_rank(quadrant_map):
     vp = least_rank_view(ctx)
     views = score_views(ctx, scan_gain)
     rank, _ = view_ranks(ctx, views)
-    assert vp.terms["rank"] == rank[views.share >= ctx.params.coverage_min_share].min()
+    assert vp.terms["rank"] == rank[views.share >= views.gain.least_share].min()
     assert least_rank_view(ctx, only_rank=int(vp.terms["rank"]) + 1) is None
     # the choice in a mission: a view of that rank, the best rate among them
     chosen = select_viewpoint(quadrant_map, ME, R, ALPHA, mates, strategy="information-rate-minpos",
