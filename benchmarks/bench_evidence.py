@@ -51,7 +51,8 @@ PAPER_TIMES_S = (149.0, 521.0, 885.0, 1149.0, 5844.0)
 PAPER_FRACTIONS = (0.886, 0.644, 0.589, 0.489, 0.240)
 """The paper's Fig. 6 mission: 114 674 / 83 307 / 76 167 / 63 299 / 31 000 of 129 360 bits."""
 MAX_WORKERS = 2
-COLUMNS = ("mode", "count_cap", "kappa", "information_min_share", "seed", "max_time_s", *(f"h_{t:.0f}" for t in PAPER_TIMES_S),
+COLUMNS = ("mode", "count_cap", "kappa", "information_min_share", "seed", "max_time_s",
+           *(f"h_{t:.0f}" for t in PAPER_TIMES_S),
            "end_s", "stop_reason", "unobserved_share", "commit", "versions")
 KAPPA_FOR_MODE = {"per-ray": 0.025, "per-scan": 0.005}
 """κ (eq. 33) as ``ExploreParams.kappa``'s docstring derives it for each mode's per-scan information;
@@ -95,8 +96,8 @@ def table(rows: list[dict]) -> str:
     """The team map's H/H0 at the paper's Fig. 6 instants, mean ± sd over seeds, a line per evidence mode,
     count cap, κ and information floor (``ExploreParams.information_min_share``), under the paper's own line."""
     head = ("| evidence | count cap | κ | information floor | seeds | "
-            + " | ".join(f"t = {t:.0f} s" for t in PAPER_TIMES_S) + " |\n|---|---|---|---|---|" + "---|" * len(PAPER_TIMES_S)
-            + "\n")
+            + " | ".join(f"t = {t:.0f} s" for t in PAPER_TIMES_S) + " |\n|---|---|---|---|---|"
+            + "---|" * len(PAPER_TIMES_S) + "\n")
     lines = ["| the paper (Fig. 6) | | | | | " + " | ".join(f"{f:.3f}" for f in PAPER_FRACTIONS) + " |"]
 
     def cell(r):

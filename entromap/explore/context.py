@@ -318,11 +318,6 @@ class SelectionContext(Frozen):
         a fan's few gazes found once for all its views."""
         return self.ring.nearest(unit_gazes(gaze, len(gaze)))
 
-    def view_axes(self, which=None, gaze=None) -> np.ndarray:
-        """The ring axis (an index into :attr:`ring`) of the views of candidates ``which``; ``gaze`` as in
-        :meth:`cone_sums`."""
-        return self._axes(self._which(which), gaze)
-
     def _axes(self, which, gaze) -> np.ndarray:
         """The ring axis of each candidate's view: :attr:`gaze_axis`, or the axes nearest ``gaze``."""
         return self.gaze_axis[which] if gaze is None else self.ring.nearest(self._gazes(which, gaze))
