@@ -51,7 +51,7 @@ PAPER_TIMES_S = (149.0, 521.0, 885.0, 1149.0, 5844.0)
 PAPER_FRACTIONS = (0.886, 0.644, 0.589, 0.489, 0.240)
 """The paper's Fig. 6 mission: 114 674 / 83 307 / 76 167 / 63 299 / 31 000 of 129 360 bits."""
 MAX_WORKERS = 2
-COLUMNS = ("mode", "count_cap", "kappa", "information_min_share", "seed", "max_time_s",
+COLUMNS = ("mode", "count_cap", "kappa", "information_min_share", "refine_near", "seed", "max_time_s",
            *(f"h_{t:.0f}" for t in PAPER_TIMES_S),
            "end_s", "stop_reason", "unobserved_share", "commit", "versions")
 KAPPA_FOR_MODE = {"per-ray": 0.025, "per-scan": 0.005}
@@ -67,16 +67,16 @@ def entropy_at(rows, initial: float, times) -> list[float]:
 
 
 def run_one(job) -> dict:
-    mode, seed, max_time, fraction, kappa, count_cap, floor = job
+    mode, seed, max_time, fraction, kappa, count_cap, floor, refine = job
     model = SensorModel(evidence=mode, **({} if count_cap is None else {"count_cap": count_cap}))
     cfg = MissionConfig(world="lab", robots=2, sensor="stereo", seed=seed, max_time_s=max_time,
                         stop_entropy_fraction=fraction, sensor_model=model,
                         explore=ExploreParams(kappa=KAPPA_FOR_MODE[mode] if kappa is None else kappa,
-                                              information_min_share=floor))
+                                              information_min_share=floor, refine_near=refine))
     t0 = time.perf_counter()
     result = MissionRunner(cfg).run()
     s = result.summary
-    return {"mode": mode, "seed": seed, "count_cap": model.count_cap, "kappa": cfg.explore.kappa, "floor": floor,
+    return {"mode": mode, "seed": seed, "count_cap": model.count_cap, "kappa": cfg.explore.kappa, "floor": floor, "refine_near": refine,
             "wall_s": time.perf_counter() - t0,
             "fractions": entropy_at(result.entropy_rows, s["initial_entropy_bits"], PAPER_TIMES_S),
             "final_fraction": s["final_entropy_fraction"], "mission_time_s": s["mission_time_s"], "stop_reason": s["stop_reason"], "accuracy": s["accuracy"]}
@@ -85,7 +85,7 @@ def run_one(job) -> dict:
 def csv_row(run: dict, max_time: float, commit: str | None) -> dict:
     """A mission's line of the results CSV (:data:`COLUMNS`)."""
     return {"mode": run["mode"], "count_cap": run["count_cap"], "kappa": run["kappa"],
-            "information_min_share": run["floor"], "seed": run["seed"],
+            "information_min_share": run["floor"], "refine_near": run["refine_near"], "seed": run["seed"],
             "max_time_s": max_time, **{f"h_{t:.0f}": f"{f:.4f}" for t, f in zip(PAPER_TIMES_S, run["fractions"])},
             "end_s": f"{run['mission_time_s']:.1f}", "stop_reason": run["stop_reason"],
             "unobserved_share": f"{1.0 - run['accuracy']['observed_share']:.4f}", "commit": commit or "",
@@ -94,18 +94,21 @@ def csv_row(run: dict, max_time: float, commit: str | None) -> dict:
 
 def table(rows: list[dict]) -> str:
     """The team map's H/H0 at the paper's Fig. 6 instants, mean ± sd over seeds, a line per evidence mode,
-    count cap, κ and information floor (``ExploreParams.information_min_share``), under the paper's own line."""
-    head = ("| evidence | count cap | κ | information floor | seeds | "
-            + " | ".join(f"t = {t:.0f} s" for t in PAPER_TIMES_S) + " |\n|---|---|---|---|---|"
+    count cap, κ, information floor (``ExploreParams.information_min_share``) and ``refine_near``, under the
+    paper's own line."""
+    head = ("| evidence | count cap | κ | information floor | near refinement | seeds | "
+            + " | ".join(f"t = {t:.0f} s" for t in PAPER_TIMES_S) + " |\n|---|---|---|---|---|---|"
             + "---|" * len(PAPER_TIMES_S) + "\n")
-    lines = ["| the paper (Fig. 6) | | | | | " + " | ".join(f"{f:.3f}" for f in PAPER_FRACTIONS) + " |"]
+    lines = ["| the paper (Fig. 6) | | | | | | " + " | ".join(f"{f:.3f}" for f in PAPER_FRACTIONS) + " |"]
 
     def cell(r):
-        return r["mode"], int(r["count_cap"]), float(r["kappa"]), float(r["information_min_share"])
-    for key in sorted({cell(r) for r in rows}, key=lambda k: (k[0], k[1], k[2], -k[3])):
+        return (r["mode"], int(r["count_cap"]), float(r["kappa"]), float(r["information_min_share"]),
+                r["refine_near"] == "True")
+    for key in sorted({cell(r) for r in rows}, key=lambda k: (k[0], k[1], k[2], k[4], -k[3])):
         here = [r for r in rows if cell(r) == key]
         cells = [_mean_sd(float(r[f"h_{t:.0f}"]) for r in here) for t in PAPER_TIMES_S]
-        lines.append(f"| {key[0]} | {key[1]} | {key[2]:g} | {key[3]:g} | {len(here)} | " + " | ".join(cells) + " |")
+        lines.append(f"| {key[0]} | {key[1]} | {key[2]:g} | {key[3]:g} | {'on' if key[4] else 'off'} | {len(here)} | "
+                     + " | ".join(cells) + " |")
     return head + "\n".join(lines) + "\n"
 
 
@@ -180,6 +183,8 @@ def main(argv=None) -> int:
     ap.add_argument("--information-min-share", type=float, default=ExploreParams().information_min_share,
                     help="ExploreParams.information_min_share: the least share of a cone's expected entropy drop "
                          f"a view must show (default {ExploreParams().information_min_share})")
+    ap.add_argument("--refine-near", action=argparse.BooleanOptionalAction, default=ExploreParams().refine_near,
+                    help="ExploreParams.refine_near: refine near views before eq. (33) (default: on)")
     ap.add_argument("--out", type=Path, default=None, help="results CSV to add a row per mission to")
     args = ap.parse_args(argv)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
@@ -198,10 +203,11 @@ def main(argv=None) -> int:
     except ValueError as exc:
         ap.error(f"--information-min-share: {exc}")
     kept = list(csv.DictReader(open(args.out, newline=""))) if args.out and args.out.exists() else []
-    done = {(r["mode"], int(r["count_cap"]), float(r["kappa"]), float(r["information_min_share"]), int(r["seed"]),
-             float(r["max_time_s"])) for r in kept}
-    jobs = [(mode, seed, args.max_time, args.fraction, args.kappa, cap, floor) for seed in seeds for mode in modes
-            if (mode, cap, KAPPA_FOR_MODE[mode] if args.kappa is None else args.kappa, floor, seed,
+    done = {(r["mode"], int(r["count_cap"]), float(r["kappa"]), float(r["information_min_share"]),
+             r["refine_near"] == "True", int(r["seed"]), float(r["max_time_s"])) for r in kept}
+    jobs = [(mode, seed, args.max_time, args.fraction, args.kappa, cap, floor, args.refine_near)
+            for seed in seeds for mode in modes
+            if (mode, cap, KAPPA_FOR_MODE[mode] if args.kappa is None else args.kappa, floor, args.refine_near, seed,
                 args.max_time) not in done]
     t0 = time.perf_counter()
     kappas = {m: KAPPA_FOR_MODE[m] if args.kappa is None else args.kappa for m in modes}

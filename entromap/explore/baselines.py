@@ -256,7 +256,8 @@ def information_rate(ctx: SelectionContext) -> Viewpoint | None:
     (33)'s κ·ϑ hardly weighs against a view's gain (κ = 0.025 for a whole range r): the robot
     drives as long as it scans to take a slightly better view. N_Γ(x, r) first, then all Γ, as
     ``information-gain``; when no view anywhere shows ``information_min_share`` of a cone's worth,
-    the map is refined by the entropy gradient of eq. (33) (``coordinated``).
+    the map is refined from the best near view that lowers its entropy at all (``refine_near``),
+    and when none does, by the entropy gradient of eq. (33) (``coordinated``).
     """
     return rate_then_gradient(ctx, coordinate=True)
 
@@ -288,10 +289,22 @@ def occluded_scan_gain(ctx: SelectionContext) -> ViewGain:
 
 def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) -> Viewpoint | None:
     """``information-rate``'s choice (with or without its coordination): the best view per second of
-    the cycle, else eq. (33) over views of the camera's frustum; the views' gain is ``view_gain(ctx)``
+    the cycle, else the best near one that lowers the entropy at all (:func:`near_refinement`), else
+    eq. (33) over views of the camera's frustum; the views' gain is ``view_gain(ctx)``
     (:func:`scan_gain` by default)."""
-    return (near_then_anywhere(ctx, scan_gain if view_gain is None else view_gain, coordinate, rate=True)
+    gain = scan_gain if view_gain is None else view_gain
+    return (near_then_anywhere(ctx, gain, coordinate, rate=True) or near_refinement(ctx, gain, coordinate)
             or eq33_choice(framed(ctx), coordinate=coordinate))
+
+
+def near_refinement(ctx: SelectionContext, view_gain, coordinate: bool) -> Viewpoint | None:
+    """With ``ExploreParams.refine_near``, the best view in N_Γ(x, r) per second of the cycle among all
+    that are expected to lower the entropy, however little: once no view anywhere shows
+    ``information_min_share`` of a cone's worth, nothing unobserved is worth the drive, and the map
+    is refined where one more scan takes most from it; None without it, or when no near view would."""
+    if not ctx.params.refine_near:
+        return None
+    return best_view(rebuilt(ctx), lambda c: view_gain(c)._replace(least_share=0.0), coordinate, rate=True)
 
 
 def framed(ctx: SelectionContext) -> SelectionContext:

@@ -110,6 +110,13 @@ class ExploreParams:
     the default the robots refine the map near where they stand rather than look farther: the
     stereo lab's entropy falls faster, and a large world's last unobserved voxels are found later."""
 
+    refine_near: bool = True
+    """Beyond the paper: once no view anywhere shows ``information_min_share`` of a cone's worth,
+    ``information-rate`` (and the methods built on it) takes the best view in N_Γ(x, r) that lowers the
+    entropy at all, per second of its cycle, before eq. (33)'s gradient: per-ray evidence keeps
+    sharpening voxels observed hundreds of times, and the gradient in Γ no longer points to where a
+    scan takes most. False: eq. (33) at once, as before this parameter."""
+
     rate_distance_m: float = 0.9
     """The drive, m, that takes as long as one acquisition (the ``information-rate`` strategy):
     0.9 m for a platform at 0.3 m/s taking 3 s a batch."""
@@ -159,6 +166,7 @@ class ExploreParams:
         integer("ExploreParams.coverage_gazes", self.coverage_gazes, 1, self.gaze_directions)
         integer("ExploreParams.obstacle_returns", self.obstacle_returns, 1)
         flag("ExploreParams.occlusion_aware", self.occlusion_aware)
+        flag("ExploreParams.refine_near", self.refine_near)
         one_of("ExploreParams.visible_region", self.visible_region, VISIBLE_REGIONS)
         if self.occlusion_threshold is not None:
             number("ExploreParams.occlusion_threshold", self.occlusion_threshold, 0, 1, lo_open=True, hi_open=True)

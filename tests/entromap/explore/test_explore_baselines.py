@@ -269,14 +269,20 @@ def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_
     pose = Pose([1.05, 1.05, 0.35])
     assert select_viewpoint(m, pose, R, ALPHA, strategy="information-gain") is None
     paper = select_viewpoint(m, pose, R, ALPHA, strategy="coordinated")
-    rate = select_viewpoint(m, pose, R, ALPHA, strategy="information-rate")
+    at_once = ExploreParams(refine_near=False)
+    rate = select_viewpoint(m, pose, R, ALPHA, params=at_once, strategy="information-rate")
     assert paper is not None and np.allclose(rate.position, paper.position) and np.allclose(rate.gaze, paper.gaze)
     assert rate.terms["gradient"] > 0 and rate.utility == pytest.approx(paper.utility)
+    near = select_viewpoint(m, pose, R, ALPHA, strategy="information-rate")      # first, a near view's refinement
+    assert "gradient" not in near.terms and 0 < near.terms["information"] < 0.05
+    assert np.hypot(*(near.position[:2] - pose.position[:2])) <= R
 
 
 @pytest.mark.parametrize("strategy", BASELINES)
 def test_nothing_left_to_see_gives_none(well_explored_map, strategy):
-    assert select_viewpoint(well_explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
+    at_once = ExploreParams(refine_near=False)          # information-rate would still refine near views
+    assert select_viewpoint(well_explored_map, Pose([1.05, 1.05, 0.35]), R, ALPHA, params=at_once,
+                            strategy=strategy) is None
     blank = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))      # nothing known free: no frontier
     if not strategy.startswith(("coverage", "information")):
         assert select_viewpoint(blank, Pose([1.05, 1.05, 0.35]), R, ALPHA, strategy=strategy) is None
@@ -318,7 +324,7 @@ def test_search_radius_widens_the_candidates_not_the_views(half_map):
 @pytest.mark.parametrize("field, value", [
     ("utility_cost_beta", -1.0), ("coverage_gazes", 0), ("coverage_gazes", 2.5), ("standoff_m", -0.1),
     ("coverage_min_share", 1.0), ("coverage_min_share", float("nan")), ("information_min_share", -0.1),
-    ("rate_distance_m", 0.0),
+    ("rate_distance_m", 0.0), ("refine_near", 1),
 ])
 def test_baseline_parameters_are_checked(field, value):
     with pytest.raises(ValueError, match=field):
