@@ -167,7 +167,8 @@ def report(runs: list[dict], modes) -> None:
             print(f"    [{bins[0]['lo']:.1f}, {bins[0]['hi']:.1f})  {n:7d}  {e:.3f}  {c:.3f}")
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
+    """The command line: the missions to run and where their rows go."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 per mode (default 5)")
     ap.add_argument("--quick", action="store_true", help="2 seeds")
@@ -186,6 +187,11 @@ def main(argv=None) -> int:
     ap.add_argument("--refine-near", action=argparse.BooleanOptionalAction, default=ExploreParams().refine_near,
                     help="ExploreParams.refine_near: refine near views before eq. (33) (default: on)")
     ap.add_argument("--out", type=Path, default=None, help="results CSV to add a row per mission to")
+    return ap
+
+
+def main(argv=None) -> int:
+    ap = parser()
     args = ap.parse_args(argv)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     bad = [m for m in modes if m not in EVIDENCE_MODES]
