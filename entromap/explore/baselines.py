@@ -245,8 +245,8 @@ def information_gain_uncoordinated(ctx: SelectionContext) -> Viewpoint | None:
 
 
 def information_rate(ctx: SelectionContext) -> Viewpoint | None:
-    """``information-gain`` per second of the robot's cycle rather than less a cost [5]_, and the
-    paper's eq. (33) once no view is worth it.
+    """``information-gain`` per second of the robot's cycle rather than less a cost [5]_, then the near
+    views' refinement and the paper's eq. (33) once no view is worth it.
 
     Y_s = argmax_{l ∈ N_Γ, a ∈ A} g(l, a)·λ_g(l, a)·ρ(x, l)·η(l, a) / (1 + ‖u(x, l)‖ / d),
 
