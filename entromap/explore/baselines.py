@@ -293,18 +293,20 @@ def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) 
     eq. (33) over views of the camera's frustum; the views' gain is ``view_gain(ctx)``
     (:func:`scan_gain` by default)."""
     gain = scan_gain if view_gain is None else view_gain
-    return (near_then_anywhere(ctx, gain, coordinate, rate=True) or near_refinement(ctx, gain, coordinate)
+    near = rebuilt(ctx)                  # one N_Γ context for both searches: its region, candidates and views
+    return (near_then_anywhere(ctx, gain, coordinate, rate=True, near=near) or near_refinement(near, gain, coordinate)
             or eq33_choice(framed(ctx), coordinate=coordinate))
 
 
-def near_refinement(ctx: SelectionContext, view_gain, coordinate: bool) -> Viewpoint | None:
-    """With ``ExploreParams.refine_near``, the best view in N_Γ(x, r) per second of the cycle among all
-    that are expected to lower the entropy, however little: once no view anywhere shows
-    ``information_min_share`` of a cone's worth, nothing unobserved is worth the drive, and the map
-    is refined where one more scan takes most from it; None without it, or when no near view would."""
-    if not ctx.params.refine_near:
+def near_refinement(near: SelectionContext, view_gain, coordinate: bool) -> Viewpoint | None:
+    """With ``ExploreParams.refine_near``, the best view of ``near`` (N_Γ(x, r) as :func:`rebuilt` makes
+    it) per second of the cycle among all that are expected to lower the entropy, however little:
+    once no view anywhere shows ``information_min_share`` of a cone's worth, nothing unobserved is
+    worth the drive, and the map is refined where one more scan takes most from it; None without it,
+    or when no near view would."""
+    if not near.params.refine_near:
         return None
-    return best_view(rebuilt(ctx), lambda c: view_gain(c)._replace(least_share=0.0), coordinate, rate=True)
+    return best_view(near, lambda c: view_gain(c)._replace(least_share=0.0), coordinate, rate=True)
 
 
 def framed(ctx: SelectionContext) -> SelectionContext:
@@ -362,11 +364,12 @@ def scan_gain(ctx: SelectionContext, team=None) -> ViewGain:
                     ctx.params.information_min_share)
 
 
-def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False
-                       ) -> Viewpoint | None:
+def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False,
+                       near: SelectionContext | None = None) -> Viewpoint | None:
     """The best view in N_Γ(x, r) or, when none of those is worth it, in the rest of Γ (:func:`best_view`;
-    a traced choice's runner-up is then the best of the rest)."""
-    near = rebuilt(ctx)
+    a traced choice's runner-up is then the best of the rest); ``near`` is ``rebuilt(ctx)`` when the
+    caller has built it already."""
+    near = rebuilt(ctx) if near is None else near
     return (best_view(near, view_gain, coordinate, rate)
             or best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
 
