@@ -32,7 +32,7 @@ from entromap.explore.selection import DEFAULT_STRATEGY
 from entromap.explore.trace import SelectionTrace
 from entromap.explore.useful import DEFAULT_MAX_POINTS, DEFAULT_THRESHOLD_BITS, MeasurementBatch, select_useful
 from entromap.explore.viewpoint_factory import ViewpointFactory
-from entromap.geometry import cut_at_swept_bodies
+from entromap.geometry import cut_at_swept_bodies, sweep_table
 from entromap.map import VoxelMap
 from entromap.navigation import Obstacle
 from entromap.navigation.echoes import EchoMemory
@@ -177,7 +177,7 @@ class SurveyController:
                     self.ways[message.sender] = (message.time, content.route, content.body_radius)
             elif len(content.points):
                 # cut at the bodies known as it arrives, as one receive after another would
-                sweeps = self.team_sweeps() if sweeps is None else sweeps
+                sweeps = sweep_table(self.team_sweeps()) if sweeps is None else sweeps
                 ends, cut = cut_at_swept_bodies(content.points, content.origin, sweeps)
                 scans.append(self.map.shared_scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
         self.map.integrate_scans(scans)

@@ -112,26 +112,41 @@ def standing_sweeps(bodies) -> list:
 def outside_swept_bodies(points: np.ndarray, sweeps) -> np.ndarray:
     """Which points lie outside every body swept along a floor segment ``(xy start, xy end, radius, top z)``:
     farther than the radius from the segment, or above the top."""
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    return _outside_swept(points, _sweeps_near(_sweep_table(sweeps), points))
+    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    return _outside_swept(points, _sweeps_near(sweep_table(sweeps), points))
 
 
-def _sweep_table(sweeps) -> np.ndarray:
-    """The sweeps ``(xy start, xy end, radius, top z)`` as rows of six floats."""
+def sweep_table(sweeps) -> np.ndarray:
+    """The sweeps ``(xy start, xy end, radius, top z)`` as rows of six floats, as the functions that take
+    sweeps also take them (a receiver cutting many batches at the same bodies builds it once); a table
+    is returned as it is."""
+    if isinstance(sweeps, np.ndarray):
+        return sweeps
     return np.array([(*start, *end, radius, top) for start, end, radius, top in sweeps],
                     dtype=np.float64).reshape(-1, 6)
 
 
-def _sweeps_near(table: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """The rows of ``table`` whose bodies reach into the xy box of ``points``: one wholly beside it
-    cannot hold any of them."""
+def _sweeps_near(table: np.ndarray, points: np.ndarray, origin: np.ndarray | None = None) -> np.ndarray:
+    """The rows of ``table`` whose bodies reach into the xy box of ``points`` (and ``origin``): one wholly
+    beside it cannot hold any of them."""
     if len(points) == 0 or len(table) == 0:
         return table
-    lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+    lo, hi = _xy_box(points, points[0] if origin is None else origin)
     reach = table[:, 4:5]
     near = np.all((np.minimum(table[:, 0:2], table[:, 2:4]) - reach <= hi)
                   & (np.maximum(table[:, 0:2], table[:, 2:4]) + reach >= lo), axis=1)
     return table[near]
+
+
+@numba.njit(cache=True, nogil=True)
+def _xy_box(points, origin):
+    # compiled: numpy's reductions over a strided (N, 2) view cost more than the test they serve
+    lo, hi = origin[:2].copy(), origin[:2].copy()
+    for i in range(points.shape[0]):
+        for a in range(2):
+            lo[a] = min(lo[a], points[i, a])
+            hi[a] = max(hi[a], points[i, a])
+    return lo, hi
 
 
 @numba.njit(cache=True, nogil=True)
@@ -193,7 +208,7 @@ def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps) -> tuple
     ends = np.array(points, dtype=np.float64).reshape(-1, 3)
     o = np.asarray(origin, dtype=np.float64)
     # every point tested lies on a ray, so in the box of the origin and the ends
-    table = _sweeps_near(_sweep_table(sweeps), np.vstack([ends, o[None]]))
+    table = _sweeps_near(sweep_table(sweeps), ends, o)
     cut = ~_outside_swept(ends, table)
     if cut.any():
         d = ends[cut] - o

@@ -181,6 +181,20 @@ def test_bodies_beside_the_points_are_left_out_without_changing_which_points_the
         np.testing.assert_array_equal(outside_swept_bodies(pts, sweeps), _outside_swept(pts, table))
 
 
+def test_a_receiver_cuts_at_a_table_of_its_bodies_as_at_their_list():
+    from entromap.geometry import cut_at_swept_bodies, sweep_table
+    rng = np.random.default_rng(5)
+    sweeps = [(rng.uniform(0, 4, 2), rng.uniform(0, 4, 2), rng.uniform(0.1, 0.5), 0.4) for _ in range(12)]
+    table = sweep_table(sweeps)
+    assert sweep_table(table) is table
+    origin = np.array([2.0, 2.0, 0.3])
+    pts = origin + rng.normal(size=(300, 3)) * [1.5, 1.5, 0.2]
+    by_list, by_table = cut_at_swept_bodies(pts, origin, sweeps), cut_at_swept_bodies(pts, origin, table)
+    assert by_list[1].any() and not by_list[1].all()
+    for a, b in zip(by_list, by_table):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_a_ray_into_a_body_is_cut_where_it_enters():
     from entromap.geometry import cut_at_swept_bodies, standing_sweeps
     pts = np.array([[1.0, 0.0, 0.1], [1.0, 0.5, 0.1]])            # into the body; beside it
