@@ -65,6 +65,7 @@ nav:
       - Cooperation, more seeds and η as occlusion: results/cooperation_occluded.md
       - Cooperation with views of the camera's frustum: results/cooperation_frustum.md
       - Cooperation with a team that lets itself through the door: results/cooperation_way.md
+      - "Cooperation at the default with near refinement, and what η does": results/cooperation_refine.md
       - "Where a mission's last percent goes: the top of the mapped volume": results/tail.md
       - "The paper's Fig. 6 mission: entropy over time, and the count cap": results/evidence.md
       - Default strategy, three worlds: results/coordination_information_rate.md
@@ -91,6 +92,7 @@ nav:
       - Scale, area and team size: results/scale.md
       - Scale, eight robots on a 50 x 30 m floor: results/scale_600s.md
       - Selection time per world, before and after: results/selection.md
+      - Selection time over whole missions: results/selection_missions.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
       - Planning, one field for near and far goals: results/planning.md
