@@ -55,7 +55,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from entromap.explore.bound import best_first, cone_bounds, summed_volume
+from entromap.explore.bound import COARSE_BLOCK, best_first, cone_bounds, summed_volume
 from entromap.explore.context import SelectionContext
 from entromap.explore.cost import cost_factor
 from entromap.explore.frontier import (cone_voxels, frontier_targets, frontiers, map_box, map_radius,  # noqa: F401
@@ -410,10 +410,12 @@ class ViewFan(NamedTuple):
         return self.gazes[self.look]
 
 
-def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
+def view_fan(ctx: SelectionContext, weighed=None, worth=None) -> ViewFan | None:
     """Every view of a fan of gazes at each reachable candidate, or None when none is reachable; not at
-    the candidates ``weighed`` (global indices (n, 3))."""
+    the candidates ``weighed`` (global indices (n, 3)), nor where ``worth(which, axes)`` (the views'
+    candidates and ring axes -> bool) is False."""
     fan = gaze_fan(ctx, ctx.params.coverage_gazes)
+    axes = ctx.gaze_axes(fan)
     fresh = np.arange(len(ctx.candidates.index))
     if weighed is not None:
         fresh = fresh[~np.isin(pack_keys(ctx.candidates.index), pack_keys(weighed))]
@@ -421,6 +423,9 @@ def view_fan(ctx: SelectionContext, weighed=None) -> ViewFan | None:
     for start in range(0, len(fresh), step):            # a part at a time: a fan may span all of Γ
         which = np.repeat(fresh[start:start + step], len(fan))
         look = np.tile(np.arange(len(fan), dtype=np.uint16), len(which) // len(fan))
+        if worth is not None:
+            on = worth(which, axes[look])
+            which, look = which[on], look[on]
         keep, rho, travel = reachable_ways(ctx, which, fan[look])
         parts.append((which[keep], look[keep], rho[keep], travel[keep]))
     if not any(len(p[0]) for p in parts):
@@ -474,17 +479,19 @@ def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: b
     """The best view of :func:`view_fan`, by rate or by eq. (33)'s utility (:func:`view_values`); not at
     the candidates ``weighed``, whose views were weighed and found wanting already (in N_Γ: their
     regions hold their whole cones, so their utilities are the same here). Views are scored best
-    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all."""
-    fan = view_fan(ctx, weighed)
+    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all; views a
+    coarse bound puts below the gain's least share are left out before their ways are found."""
+    gain = view_gain(ctx)
+    sat = summed_volume(gain.voxels)
+    fan = view_fan(ctx, weighed, worth_walking(ctx, gain, sat))
     if fan is None:
         return None
-    gain = view_gain(ctx)
     scored = []                      # (views of `fan`, their scores), as evaluated
 
     def evaluate(part):
         scored.append((part, score_fan(ctx, fan, gain, coordinate, part)))
         return view_values(ctx, scored[-1][1], rate)
-    u = best_first(view_values(ctx, view_bounds(ctx, fan, gain), rate), evaluate,
+    u = best_first(view_values(ctx, view_bounds(ctx, fan, gain, sat), rate), evaluate,
                    places=1 if ctx.trace is None else 2)
     k = int(np.argmax(u))
     if u[k] <= 0:
@@ -496,13 +503,31 @@ def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: b
     return view_of(ctx, views, j, float(u[k]), {"cost": float(cost_factor(views.travel[j], ctx.r))})
 
 
-def view_bounds(ctx: SelectionContext, fan: ViewFan, gain: ViewGain) -> ViewScores:
+def worth_walking(ctx: SelectionContext, gain: ViewGain, sat: np.ndarray):
+    """For :func:`view_fan`: whether views (their candidates and ring axes) may show ``gain``'s least
+    share, by a coarse bound (:data:`~entromap.explore.bound.COARSE_BLOCK`) of their cone sums over
+    ``sat``, the gain's :func:`summed_volume`; None (all may) when the least share is 0. The views it
+    drops are worth −inf (:func:`view_values`), so the choice stays."""
+    if gain.least_share <= 0:
+        return None
+    unit = cone_voxels(ctx) * gain.unit
+
+    def worth(which, axes):                             # as shares, as view_values compares them
+        table = ctx.views.cone_table(np.unique(axes))
+        bound = cone_bounds(table, sat, ctx.candidates.local, axes, which=which, block=COARSE_BLOCK)
+        return bound / unit >= gain.least_share
+    return worth
+
+
+def view_bounds(ctx: SelectionContext, fan: ViewFan, gain: ViewGain, sat: np.ndarray | None = None) -> ViewScores:
     """The views of ``fan`` with upper bounds for their shares (the gain summed over the box that bounds
     each cone, :func:`~entromap.explore.bound.cone_bounds`) and λ = η = 1: their values bound those of
-    :func:`score_fan`, as λ, η <= 1 and the gain is never negative; without gazes (the fan holds them) or sums."""
+    :func:`score_fan`, as λ, η <= 1 and the gain is never negative; without gazes (the fan holds them) or
+    sums. ``sat``: the gain's :func:`summed_volume`, when the caller has it."""
     axes = ctx.gaze_axes(fan.gazes)[fan.look]
     table = ctx.views.cone_table(axes)                   # the one table every view's walk uses
-    ubound = cone_bounds(table, summed_volume(gain.voxels), ctx.candidates.local, axes, which=fan.which)
+    sat = summed_volume(gain.voxels) if sat is None else sat
+    ubound = cone_bounds(table, sat, ctx.candidates.local, axes, which=fan.which)
     ones = np.ones(len(fan.which))
     return ViewScores(fan.which, None, ubound / (cone_voxels(ctx) * gain.unit), ones, fan.rho, ones,
                       fan.travel, None, gain)

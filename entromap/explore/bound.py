@@ -23,6 +23,9 @@ CHUNK = 128
 """Views evaluated at a time, best bound first, between checks of the bounds."""
 BLOCK = 4
 """Side, in voxels, of the cubes of offsets a cone is bounded by, a box in each."""
+COARSE_BLOCK = 8
+"""The cubes' side of a first bound, about a third as dear: the views it puts below their gain's least
+share are dropped before their ways are found (late in a mission, most of a whole map's)."""
 _SLACK = 1e-9
 """Relative slack on a box sum, for the rounding of the summed-volume table's differences."""
 
@@ -104,13 +107,14 @@ def _cube(offset, block, reach, side):
     return c
 
 
-def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes, which=None) -> np.ndarray:
+def cone_bounds(table: ConeTable, sat: np.ndarray, origins, axes, which=None, block: int = BLOCK) -> np.ndarray:
     """Upper bounds of :func:`~entromap.explore.cones.cone_sums` of the weights summed in ``sat``
     (:func:`summed_volume`) over the views at ``origins`` (n, 3) with gaze ``axes`` (n,), with or
-    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks`). Given
-    ``which`` (m,), the views are at ``origins[which]`` with gaze ``axes`` (m,): a fan's many views
-    at few candidates need not gather their apexes."""
-    starts, least, most = cone_blocks(table)
+    without occlusion: the sums over the boxes of their cones' groups (:func:`cone_blocks` of
+    ``block``: larger blocks, fewer and looser boxes). Given ``which`` (m,), the views are at
+    ``origins[which]`` with gaze ``axes`` (m,): a fan's many views at few candidates need not gather
+    their apexes."""
+    starts, least, most = cone_blocks(table, block)
     origins = np.ascontiguousarray(origins, dtype=np.int64).reshape(-1, 3)
     which = np.arange(len(origins)) if which is None else np.ascontiguousarray(which, dtype=np.int64)
     sums = np.zeros(len(which))

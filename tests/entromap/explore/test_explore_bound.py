@@ -30,8 +30,8 @@ def test_negative_weights_count_as_nothing_in_the_summed_volume():
     assert w[0, 0, 1] == -2.0                                   # the weights themselves are left as they are
 
 
-@pytest.mark.parametrize("occlusion", [False, True])
-def test_cone_bounds_bound_every_cone_sum(occlusion):
+@pytest.mark.parametrize("occlusion,block", [(False, 4), (True, 4), (True, 8)])
+def test_cone_bounds_bound_every_cone_sum(occlusion, block):
     rng = np.random.default_rng(1)
     shape = (30, 30, 7)
     w = rng.random(shape) * (rng.random(shape) < 0.3)
@@ -41,7 +41,7 @@ def test_cone_bounds_bound_every_cone_sum(occlusion):
     origins = np.column_stack([rng.integers(-5, 35, 400), rng.integers(-5, 35, 400), rng.integers(0, 7, 400)])
     axes = rng.integers(0, 72, 400)
     sums = cone_sums(table, origins, axes, w[None], blocked=blocked)[0][:, 0]
-    bounds = cone_bounds(table, summed_volume(w), origins, axes)
+    bounds = cone_bounds(table, summed_volume(w), origins, axes, block=block)
     assert np.all(bounds >= sums) and sums.max() > 0
     assert np.median(bounds[sums > 0] / sums[sums > 0]) < 6          # a bound, not the whole volume
     which = rng.integers(0, 400, 900)                                 # views picked from the apexes
@@ -132,3 +132,21 @@ def test_a_fan_found_a_part_at_a_time_is_the_fan_found_at_once(monkeypatch):
     assert len(whole.which) > 10 * baselines.FAN_VIEWS
     for a, b in zip(whole, parts):
         assert np.array_equal(a, b)
+
+
+def test_the_coarse_bound_drops_only_views_below_the_least_share_before_their_ways_are_found():
+    from explore_maps import walled_room
+    ctx = baselines.rebuilt(SelectionContext(walled_room(), Pose([1.0, 1.2, 0.35], 0.0), R, ALPHA), whole_map=True)
+    gain = baselines.scan_gain(ctx)
+    every = baselines.view_fan(ctx)
+    kept = baselines.view_fan(ctx, worth=baselines.worth_walking(ctx, gain, summed_volume(gain.voxels)))
+    assert 0 < len(kept.which) < len(every.which)                      # some views of an observed room show little
+    share = baselines.score_fan(ctx, every, gain, coordinate=False).share
+    keys = set(zip(every.which.tolist(), every.look.tolist()))
+    kept_keys = set(zip(kept.which.tolist(), kept.look.tolist()))
+    assert kept_keys <= keys
+    dropped = np.array([(w, k) not in kept_keys for w, k in zip(every.which.tolist(), every.look.tolist())])
+    assert np.all(share[dropped] < gain.least_share) and np.any(share[~dropped] >= gain.least_share)
+    near = baselines.rebuilt(SelectionContext(walled_room(), Pose([1.0, 1.2, 0.35], 0.0), R, ALPHA))
+    refine = baselines.scan_gain(near)._replace(least_share=0.0)
+    assert baselines.worth_walking(near, refine, summed_volume(refine.voxels)) is None   # nothing is below 0
