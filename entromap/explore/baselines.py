@@ -371,7 +371,8 @@ def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True
     caller has built it already."""
     near = rebuilt(ctx) if near is None else near
     return (best_view(near, view_gain, coordinate, rate)
-            or best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index))
+            or best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index,
+                         coarse_first=True))
 
 
 class ViewScores(NamedTuple):
@@ -474,16 +475,17 @@ def view_values(ctx: SelectionContext, views: ViewScores, rate: bool) -> np.ndar
     return u
 
 
-def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None
-              ) -> Viewpoint | None:
+def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None,
+              coarse_first: bool = False) -> Viewpoint | None:
     """The best view of :func:`view_fan`, by rate or by eq. (33)'s utility (:func:`view_values`); not at
     the candidates ``weighed``, whose views were weighed and found wanting already (in N_Γ: their
     regions hold their whole cones, so their utilities are the same here). Views are scored best
-    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all; views a
-    coarse bound puts below the gain's least share are left out before their ways are found."""
+    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all. With
+    ``coarse_first`` (a whole map's search, where most views may show too little), views a coarse
+    bound puts below the gain's least share are left out before their ways are found."""
     gain = view_gain(ctx)
     sat = summed_volume(gain.voxels)
-    fan = view_fan(ctx, weighed, worth_walking(ctx, gain, sat))
+    fan = view_fan(ctx, weighed, worth_walking(ctx, gain, sat) if coarse_first else None)
     if fan is None:
         return None
     scored = []                      # (views of `fan`, their scores), as evaluated

@@ -23,7 +23,7 @@ one ray traversal.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numba
 import numpy as np
@@ -103,6 +103,13 @@ class ConeTable:
     def max_length(self) -> int:
         """Length of the longest list."""
         return int(np.diff(self.starts).max()) if len(self.starts) > 1 else 0
+
+    @cached_property
+    def ray_tree(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each list's entries in depth-first order of the parent tree (``order``, entries) and, at each
+        position of that order, the position just past its entry's subtree (``after``): an
+        occlusion-aware walk skips what a covered voxel hides (tables are cached, so built once)."""
+        return _ray_tree(self.starts, self.parent)
 
 
 def cone_table(ring: GazeRing, r_voxels: float, alpha: float, with_ancestors: bool = False,
@@ -197,7 +204,8 @@ def cone_sums(table: ConeTable, origins, axes, weights, bits=None, blocked=None)
     flags, counts = np.zeros(len(origins), dtype=np.int64), np.zeros(len(origins), dtype=np.int64)
     axes = np.ascontiguousarray(axes, dtype=np.int64).reshape(-1)
     if occlusion:
-        deal(_seen_sums, table.starts, table.offsets, table.parent, table.in_cone, origins, axes, weights, bits,
+        order, after = table.ray_tree
+        deal(_seen_sums, table.starts, table.offsets, order, after, table.in_cone, origins, axes, weights, bits,
              np.ascontiguousarray(blocked, dtype=np.bool_), max(table.max_length, 1), sums, flags, counts)
     else:
         deal(_cone_sums, table.starts, table.offsets, table.in_cone, origins, axes, weights, bits, sums, flags,
@@ -406,15 +414,78 @@ def _cone_sums(starts, offsets, flag, origins, axes, weights, bits, sums, flags,
 
 
 @numba.njit(cache=True, nogil=True)
-def _seen_sums(starts, offsets, ppos, flag, origins, axes, weights, bits, blocked, maxlen, sums, flags, counts,
+def _seen_sums(starts, offsets, order, after, flag, origins, axes, weights, bits, blocked, maxlen, sums, flags, counts,
                first, step):
-    """:func:`cone_sums` with occlusion: one walk lights each cone and sums what it sees (a kernel of its
-    own: in one kernel with :func:`_cone_sums` it made the sums without occlusion about a tenth slower)."""
-    use = np.empty(maxlen, dtype=np.int8)
+    """:func:`cone_sums` with occlusion: a depth-first walk of each cone's ray tree marks what it sees,
+    skipping the subtree of every covered voxel it meets (hidden, unread), then the seen entries are
+    summed in the list's order, as :func:`_light` sums them (a kernel of its own: in one kernel with
+    :func:`_cone_sums` it made the sums without occlusion about a tenth slower)."""
+    seen = np.zeros(maxlen, dtype=np.int64)            # the view (n + 1) that last saw each entry
+    nx, ny, nz = blocked.shape
     for n in range(first, origins.shape[0], step):
         s0, s1 = starts[axes[n]], starts[axes[n] + 1]
-        flags[n], counts[n] = _light(s0, s1, offsets, ppos, flag, origins[n, 0], origins[n, 1], origins[n, 2],
-                                     blocked, True, use, bits, weights, sums[n])
+        ox, oy, oz = origins[n, 0], origins[n, 1], origins[n, 2]
+        q = s0
+        while q < s1:
+            k = order[q]
+            seen[k - s0] = n + 1
+            i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+            inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
+            q = after[q] if (inside and q > s0 and blocked[i, j, l]) else q + 1   # the apex never blocks
+        acc, count = np.int64(0), 0
+        for k in range(s0, s1):
+            if seen[k - s0] == n + 1 and flag[k]:
+                i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
+                if 0 <= i < nx and 0 <= j < ny and 0 <= l < nz:
+                    acc |= bits[i, j, l]
+                    count += 1
+                    for w in range(weights.shape[0]):
+                        sums[n, w] += weights[w, i, j, l]
+        flags[n], counts[n] = acc, count
+
+
+@numba.njit(cache=True)
+def _ray_tree(starts, parent):
+    """:attr:`ConeTable.ray_tree`: parents precede their children in each list, so counting children
+    and a stack give the depth-first order."""
+    order, after = np.empty(len(parent), np.int64), np.empty(len(parent), np.int64)
+    n_children, first_child = np.zeros(len(parent), np.int64), np.zeros(len(parent) + 1, np.int64)
+    children = np.empty(len(parent), np.int64)
+    for k in range(len(parent)):
+        if parent[k] >= 0:
+            n_children[parent[k]] += 1
+    for k in range(len(parent)):
+        first_child[k + 1] = first_child[k] + n_children[k]
+    fill = first_child[:-1].copy()
+    for k in range(len(parent)):                        # ascending: each node's children in list order
+        if parent[k] >= 0:
+            children[fill[parent[k]]] = k
+            fill[parent[k]] += 1
+    stack = np.empty(len(parent), np.int64)
+    for d in range(len(starts) - 1):
+        q, top = starts[d], 0
+        for root in range(starts[d], starts[d + 1]):
+            if parent[root] >= 0:
+                continue
+            stack[0], top = root, 1
+            while top > 0:
+                top -= 1
+                k = stack[top]
+                order[q] = k
+                q += 1
+                for c in range(first_child[k + 1] - 1, first_child[k] - 1, -1):   # pushed last first
+                    stack[top] = children[c]
+                    top += 1
+    position = np.empty(len(parent), np.int64)
+    for q in range(len(parent)):
+        position[order[q]] = q
+    size = np.ones(len(parent), np.int64)
+    for k in range(len(parent) - 1, -1, -1):            # children after parents: sizes from the leaves
+        if parent[k] >= 0:
+            size[parent[k]] += size[k]
+    for q in range(len(parent)):
+        after[q] = q + size[order[q]]
+    return order, after
 
 
 # One pass per quantity keeps each accumulator in a register.

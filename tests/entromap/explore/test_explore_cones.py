@@ -154,3 +154,48 @@ def test_a_cube_cut_from_a_larger_ranges_cube_is_the_cube_built_for_its_own_rang
         assert len(cut[0]) == (2 * n + 1) ** 3
         for a, b in zip(cut, built):
             assert np.array_equal(a, b) and not a.flags.writeable
+
+
+def test_the_ray_tree_lists_each_subtree_in_one_stretch_after_its_root():
+    table = cone_table(_level_ring(0.1, 6), 6.0, 0.7, with_ancestors=True, axes=[0, 3])
+    order, after = table.ray_tree
+    for d in (0, 3):
+        s0, s1 = table.starts[d], table.starts[d + 1]
+        assert sorted(order[s0:s1].tolist()) == list(range(s0, s1)) and order[s0] == s0    # the apex first
+        position = {int(k): q for q, k in enumerate(order[s0:s1].tolist(), start=s0)}
+        for q in range(s0, s1):
+            inside = order[q + 1:after[q]]                     # exactly the descendants of order[q]
+            descendants = [k for k in range(s0, s1) if _ancestor(table.parent, order[q], k)]
+            assert sorted(inside.tolist()) == sorted(descendants)
+            assert all(position[int(table.parent[k])] < position[int(k)] for k in inside)
+
+
+def _ancestor(parent, a, k):
+    """Whether entry ``a`` is a strict ancestor of entry ``k``."""
+    k = parent[k]
+    while k >= 0:
+        if k == a:
+            return True
+        k = parent[k]
+    return False
+
+
+def test_occluded_sums_are_the_seen_voxels_summed_in_the_lists_order_bit_for_bit():
+    rng = np.random.default_rng(5)
+    table = cone_table(_level_ring(0.2, 12), 7.0, 0.6, with_ancestors=True)
+    shape = (18, 18, 9)
+    weights, blocked = rng.random((2, *shape)), rng.random(shape) < 0.15
+    bits = rng.integers(0, 4, shape).astype(np.uint8)
+    origins = np.column_stack([rng.integers(-2, 20, 40), rng.integers(-2, 20, 40), rng.integers(0, 9, 40)])
+    axes = rng.integers(0, 12, 40)
+    sums, flags, counts = cone_sums(table, origins, axes, weights, bits, blocked)
+    for n in range(40):
+        seen = cone_mask(table, origins[n], axes[n], shape, blocked)
+        want, flag = np.zeros(2), 0
+        for k in range(table.starts[axes[n]], table.starts[axes[n] + 1]):    # the list's order, one add at a time
+            v = tuple(origins[n] + table.offsets[k])
+            if table.in_cone[k] and all(0 <= v[i] < shape[i] for i in range(3)) and seen[v]:
+                want += weights[(slice(None), *v)]
+                flag |= int(bits[v])
+        assert np.array_equal(sums[n], want) and counts[n] == seen.sum() and flags[n] == flag
+    assert counts.min() < counts.max() and np.any(blocked)       # views the cover hides differently
