@@ -93,6 +93,7 @@ nav:
       - Scale, eight robots on a 50 x 30 m floor: results/scale_600s.md
       - Selection time per world, before and after: results/selection.md
       - Selection time over whole missions: results/selection_missions.md
+      - "Selection over whole missions: walks that skip what cover hides": results/selection_skip.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
       - Planning, one field for near and far goals: results/planning.md
