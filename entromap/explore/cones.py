@@ -370,7 +370,7 @@ def _gather(offsets, members):
 def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use):
     """Mark in ``use`` the entries of one viewpoint's list that are in the cone, in the box and seen."""
     nx, ny, nz = blocked.shape
-    _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, None, None, None)
+    _light(s0, s1, offsets, ppos, ox, oy, oz, blocked, occlusion, use)
     for k in range(s0, s1):
         i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
         inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
@@ -378,13 +378,11 @@ def _visibility(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use
 
 
 @numba.njit(cache=True, inline="always")
-def _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, bits, weights, out):
+def _light(s0, s1, offsets, ppos, ox, oy, oz, blocked, occlusion, use):
     """Follow the ray tree of one viewpoint's list: ``use`` 0 for an unseen entry, 1 for a seen one
     that blocks, 2 for a seen one that passes light. An entry is seen when its parent is seen and
-    does not block; the apex (the sensor's own voxel) never blocks. With ``bits`` given, the same
-    walk ORs them, counts, and sums ``weights`` into ``out`` over the seen entries of the cone in the box."""
+    does not block; the apex (the sensor's own voxel) never blocks."""
     nx, ny, nz = blocked.shape
-    acc, count = np.int64(0), 0
     for k in range(s0, s1):
         i, j, l = ox + offsets[k, 0], oy + offsets[k, 1], oz + offsets[k, 2]
         inside = 0 <= i < nx and 0 <= j < ny and 0 <= l < nz
@@ -393,12 +391,6 @@ def _light(s0, s1, offsets, ppos, flag, ox, oy, oz, blocked, occlusion, use, bit
             use[k - s0] = 0
             continue
         use[k - s0] = 1 if (occlusion and inside and p >= 0 and blocked[i, j, l]) else 2
-        if bits is not None and flag[k] and inside:
-            acc |= bits[i, j, l]
-            count += 1
-            for w in range(weights.shape[0]):
-                out[w] += weights[w, i, j, l]
-    return acc, count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -418,8 +410,9 @@ def _seen_sums(starts, offsets, order, after, flag, origins, axes, weights, bits
                first, step):
     """:func:`cone_sums` with occlusion: a depth-first walk of each cone's ray tree marks what it sees,
     skipping the subtree of every covered voxel it meets (hidden, unread), then the seen entries are
-    summed in the list's order, as :func:`_light` sums them (a kernel of its own: in one kernel with
-    :func:`_cone_sums` it made the sums without occlusion about a tenth slower)."""
+    summed in the list's order, outwards from the apex, so the sums do not depend on the walk's order
+    (a kernel of its own: in one kernel with :func:`_cone_sums` it made the sums without occlusion
+    about a tenth slower)."""
     seen = np.zeros(maxlen, dtype=np.int64)            # the view (n + 1) that last saw each entry
     nx, ny, nz = blocked.shape
     for n in range(first, origins.shape[0], step):
@@ -476,9 +469,6 @@ def _ray_tree(starts, parent):
                 for c in range(first_child[k + 1] - 1, first_child[k] - 1, -1):   # pushed last first
                     stack[top] = children[c]
                     top += 1
-    position = np.empty(len(parent), np.int64)
-    for q in range(len(parent)):
-        position[order[q]] = q
     size = np.ones(len(parent), np.int64)
     for k in range(len(parent) - 1, -1, -1):            # children after parents: sizes from the leaves
         if parent[k] >= 0:
