@@ -55,7 +55,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stam
     # numba compiles a kernel at its first call and caches it beside its source: two short missions
     # (from one door, so the robots see each other) and a scan too wide for a dense count compile
     # the kernels now, once, not in the first command or test run of the checkout
-    echo "bootstrap: compiling entromap's kernels (two short missions and a scan, under a minute)"
+    echo "bootstrap: compiling entromap's kernels (two short missions, a scan and the flag widths, under a minute)"
     warm=$(mktemp -d)
     step "compiling the kernels (a ray-cast mission)" .venv/bin/entromap mission --world lab --robots 2 \
         --sensor raycast --max-time 20 --deploy entrance --out "$warm/raycast"
@@ -66,6 +66,13 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$mode" ] || [ "$lock" -nt "$stam
     printf 'NODE 0 0 0 0 0 0\n60 0 0\n0 60 0\n0 0 60\n' > "$warm/wide.graph"
     step "compiling the kernels (a scan's integration)" \
         .venv/bin/entromap integrate "$warm/wide.graph" --out "$warm/wide.npz" --quiet
+    step "compiling the kernels (the body flags of larger teams)" .venv/bin/python scripts/warm_flags.py
     rm -rf "$warm"
+    if [ "$mode" = dev ]; then
+        # pytest rewrites each test module's asserts at import and caches the result as bytecode, which
+        # PYTHONDONTWRITEBYTECODE forbids: rewritten once now, not in every test run and every worker
+        step "caching the tests' rewritten bytecode" env -u PYTHONDONTWRITEBYTECODE \
+            .venv/bin/python -m pytest --collect-only -q -n 0 -p no:cacheprovider
+    fi
     echo "$mode" > "$stamp"
 fi

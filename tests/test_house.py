@@ -52,8 +52,9 @@ def numpy_before_entromap(path: Path) -> bool:
 
 
 def test_benchmarks_import_entromap_before_numpy(tmp_path):
-    late = [p.name for p in sorted((ROOT / "benchmarks").glob("*.py")) if numpy_before_entromap(p)]
-    assert not late, f"benchmarks importing NumPy before entromap: {late}"
+    scripts = sorted((ROOT / "benchmarks").glob("*.py")) + sorted((ROOT / "scripts").glob("*.py"))
+    late = [p.name for p in scripts if numpy_before_entromap(p)]
+    assert not late, f"benchmarks and scripts importing NumPy before entromap: {late}"
     (tmp_path / "m.py").write_text("import argparse\nimport numpy as np\nimport entromap\n")
     assert numpy_before_entromap(tmp_path / "m.py")
 
