@@ -251,6 +251,17 @@ def x_slab(keys, x0: int, x1: int) -> slice:
     return slice(int(np.searchsorted(keys, lo)), int(np.searchsorted(keys, hi)))
 
 
+def box_rows(keys, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The entries of sorted ``keys`` whose voxels lie in the (x, y) columns of the index box [lo, hi),
+    any z: for each x of the box one slice ``starts[r]:stops[r]`` (keys are x-major, then y), found
+    in O(width · log K) rather than by passing over the box's whole x slab."""
+    x = np.arange(int(lo[0]), int(hi[0]), dtype=np.int64) + KEY_OFFSET
+    y0, y1 = (np.int64(int(v) + KEY_OFFSET) << KEY_BITS for v in (lo[1], hi[1]))
+    starts = np.searchsorted(keys, (x << (2 * KEY_BITS)) | y0)
+    stops = np.searchsorted(keys, (x << (2 * KEY_BITS)) | y1)
+    return starts.astype(np.int64), stops.astype(np.int64)
+
+
 def _as_bounds(bounds) -> np.ndarray:
     try:
         arr = np.asarray(bounds, dtype=np.float64)

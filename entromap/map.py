@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numba
 import numpy as np
@@ -11,7 +12,8 @@ from numpy.typing import ArrayLike
 
 from entromap.cores import deal
 from entromap.entropy import map_entropy
-from entromap.geometry import KEY_BITS, VoxelGrid, as_point, as_points, pack_keys, unpack_key, unpack_keys, x_slab
+from entromap.geometry import (KEY_BITS, VoxelGrid, as_point, as_points, box_rows, pack_keys, unpack_key, unpack_keys,
+                               x_slab)
 from entromap.raytrace import key_of, ray_args, scan_voxels, traced_ray, voxel_of
 from entromap.recent_scans import RECENT, rays_digest
 from entromap.sensor_model import COUNT_DTYPE, SensorModel
@@ -216,11 +218,11 @@ class VoxelMap:
 
     def observed_entropies(self) -> np.ndarray:
         """Entropy in bits of each stored voxel, in key order."""
-        return self.model.tables(self.bins)[0][self._counts[:, 0], self._counts[:, 1]]
+        return _looked_up(self.model.tables(self.bins)[0], self._counts)
 
     def observed_coverage(self) -> np.ndarray:
         """E[C] of each stored voxel, in key order."""
-        return self.model.tables(self.bins)[1][self._counts[:, 0], self._counts[:, 1]]
+        return _looked_up(self.model.tables(self.bins)[1], self._counts)
 
     def observed_keys(self) -> np.ndarray:
         """Packed keys (K,) of the stored voxels, sorted (read-only view)."""
@@ -274,29 +276,31 @@ class VoxelMap:
         """Centres (K, 3) of the stored voxels :meth:`occupied` picks."""
         return self.grid.centre(self.observed_indices()[self.occupied(threshold)])
 
-    def _dense(self, lo, hi, values, fill, dtype):
+    def _dense(self, lo, hi, table, fill, dtype):
+        """``table[n_hit, n_free]`` (a table of every count pair) over the index box [lo, hi), ``fill`` at
+        unobserved voxels: read for the stored voxels of the box's (x, y) columns alone (:func:`box_rows`),
+        not for the whole store (a selection's box is a small part of a large team's map)."""
         lo = np.asarray(lo, dtype=np.int64)
         hi = np.asarray(hi, dtype=np.int64)
         if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
             raise ValueError(f"dense region needs lo < hi index 3-vectors, got {lo} and {hi}")
         out = np.full(tuple(hi - lo), fill, dtype=dtype)
-        part = x_slab(self._keys, lo[0], hi[0])
-        _scatter_box(self._keys[part], lo, np.asarray(values, dtype=dtype)[part], out)
+        _scatter_rows(self._keys, self._counts, *box_rows(self._keys, lo, hi), lo, table, out)
         return out
 
     def dense_entropy(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Voxel entropies (bits) over the index box [lo, hi), unobserved voxels at log2 b."""
-        return self._dense(lo, hi, self.observed_entropies(), np.log2(self.bins), np.float64)
+        return self._dense(lo, hi, self.model.tables(self.bins)[0], np.log2(self.bins), np.float64)
 
     def dense_expected_coverage(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """E[C] over the index box [lo, hi), unobserved voxels at 0.5."""
-        return self._dense(lo, hi, self.observed_coverage(), 0.5, np.float64)
+        return self._dense(lo, hi, self.model.tables(self.bins)[1], 0.5, np.float64)
 
     def dense_scan_information(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Expected entropy drop (bits) of one more scan over the index box [lo, hi)
         (:meth:`SensorModel.scan_information`; unobserved voxels at that of no counts)."""
         table = self.model.scan_information(self.bins)
-        return self._dense(lo, hi, table[self._counts[:, 0], self._counts[:, 1]], table[0, 0], np.float64)
+        return self._dense(lo, hi, table, table[0, 0], np.float64)
 
     def observed_covered(self) -> np.ndarray:
         """Whether each stored voxel is believed covered, in key order: a ray returned from it
@@ -307,11 +311,11 @@ class VoxelMap:
 
     def dense_covered(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) are believed covered (:meth:`observed_covered`)."""
-        return self._dense(lo, hi, self.observed_covered(), False, bool)
+        return self._dense(lo, hi, self.model.covered_table(self.bins), False, bool)
 
     def dense_observed(self, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
         """Which voxels of the index box [lo, hi) have been observed."""
-        return self._dense(lo, hi, np.ones(len(self), dtype=bool), False, bool)
+        return self._dense(lo, hi, _everywhere(self.model.count_cap + 1), False, bool)
 
     # -- persistence -----------------------------------------------------------------
     def arrays(self) -> dict[str, np.ndarray]:
@@ -394,6 +398,33 @@ def _scatter_box(keys, lo, values, out):
         i, j, k = x - lo[0], y - lo[1], z - lo[2]
         if 0 <= i < nx and 0 <= j < ny and 0 <= k < nz:
             out[i, j, k] = values[n]
+
+
+@lru_cache(maxsize=4)
+def _everywhere(n: int) -> np.ndarray:
+    """An (n, n) table of True: every count pair is of an observed voxel."""
+    table = np.ones((n, n), dtype=bool)
+    table.setflags(write=False)
+    return table
+
+
+def _looked_up(table: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """table[counts[:, 0], counts[:, 1]], by a flat index: a third of the time of the fancy index by two
+    columns of small integers, which a mission pays for every map after every cycle (its entropy). Not a
+    kernel: a first kernel call costs numba's typing, half a second of an export."""
+    return np.take(table.ravel(), counts[:, 0].astype(np.intp) * table.shape[1] + counts[:, 1])
+
+
+@numba.njit(cache=True, nogil=True)
+def _scatter_rows(keys, counts, starts, stops, lo, table, out):
+    """out[l − lo] = table[counts[n]] for every voxel l of keys[n], n in the rows starts[r]:stops[r]
+    (:func:`box_rows`: voxels of the box's (x, y) columns), whose z lies in the box ``out`` covers."""
+    nz = out.shape[2]
+    for r in range(starts.shape[0]):
+        for n in range(starts[r], stops[r]):
+            x, y, z = voxel_of(keys[n])
+            if 0 <= z - lo[2] < nz:
+                out[x - lo[0], y - lo[1], z - lo[2]] = table[counts[n, 0], counts[n, 1]]
 
 
 @numba.njit(cache=True, nogil=True)

@@ -185,6 +185,10 @@ class SensorModel:
         """
         return _scan_information(self, bins)
 
+    def covered_table(self, bins: int) -> np.ndarray:
+        """:meth:`covered` for every count pair, (cap+1, cap+1) bool: a look-up for dense queries."""
+        return _covered_table(self, bins)
+
 
 @lru_cache(maxsize=8)
 def _scan_information(model: SensorModel, bins: int) -> np.ndarray:
@@ -195,6 +199,14 @@ def _scan_information(model: SensorModel, bins: int) -> np.ndarray:
     drop = np.maximum(entropy - p_hit * entropy[more, :] - (1.0 - p_hit) * entropy[:, more], 0.0)
     drop.setflags(write=False)
     return drop
+
+
+@lru_cache(maxsize=8)
+def _covered_table(model: SensorModel, bins: int) -> np.ndarray:
+    n_hit = np.arange(model.count_cap + 1)[:, None]
+    table = np.ascontiguousarray(model.covered(n_hit, model.tables(bins)[1]))
+    table.setflags(write=False)
+    return table
 
 
 @numba.njit(cache=True)

@@ -7,6 +7,7 @@ stays there.
 """
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -18,6 +19,7 @@ class Trajectory:
     def __init__(self, t0: float, base_pose: tuple[float, float, float]):
         self._t = [float(t0)]
         self._xyz = [(float(base_pose[0]), float(base_pose[1]), float(base_pose[2]))]
+        self._arrays = self._waypoints = None    # what the keyframes give, kept until the next one
 
     @classmethod
     def from_keyframes(cls, keyframes) -> "Trajectory":
@@ -28,6 +30,7 @@ class Trajectory:
         out = cls(rows[0, 0], rows[0, 1:])
         out._t = rows[:, 0].tolist()
         out._xyz = [tuple(r) for r in rows[:, 1:].tolist()]
+        out._arrays = out._waypoints = None
         return out
 
     def keyframes(self) -> np.ndarray:
@@ -51,12 +54,14 @@ class Trajectory:
         last = self._xyz[-1][2]
         self._t.append(t)
         self._xyz.append((float(x), float(y), last + math.remainder(float(yaw) - last, 2 * math.pi)))
+        self._arrays = self._waypoints = None
 
     def poses_at(self, times) -> np.ndarray:
         """(x, y, yaw) (N, 3) at simulated ``times`` (N,), yaw wrapped to [-π, π]."""
         times = np.asarray(times, dtype=np.float64).reshape(-1)
-        t = np.asarray(self._t)
-        xyz = np.asarray(self._xyz)
+        if self._arrays is None:             # every robot is placed after every cycle: not rebuilt each time
+            self._arrays = np.asarray(self._t), np.asarray(self._xyz)
+        t, xyz = self._arrays
         out = np.stack([np.interp(times, t, xyz[:, k]) for k in range(3)], axis=1)
         out[:, 2] = np.remainder(out[:, 2] + np.pi, 2 * np.pi) - np.pi
         return out
@@ -73,8 +78,18 @@ class Trajectory:
 
     def waypoints(self) -> list[tuple[float, float, float]]:
         """(t, x, y) of every keyframe where the position changes, the first included."""
-        out = [(self._t[0], *self._xyz[0][:2])]
-        for t, (x, y, _) in zip(self._t[1:], self._xyz[1:]):
-            if (x, y) != out[-1][1:]:
-                out.append((t, x, y))
-        return out
+        return list(self._changes()[0])
+
+    def waypoints_until(self, time_s: float) -> list[tuple[float, float, float]]:
+        """:meth:`waypoints` up to ``time_s``, inclusive: the path so far (an observer's, after every cycle)."""
+        changes, times = self._changes()
+        return changes[:bisect.bisect_right(times, time_s)]
+
+    def _changes(self) -> tuple[list, list]:
+        if self._waypoints is None:
+            out = [(self._t[0], *self._xyz[0][:2])]
+            for t, (x, y, _) in zip(self._t[1:], self._xyz[1:]):
+                if (x, y) != out[-1][1:]:
+                    out.append((t, x, y))
+            self._waypoints = out, [w[0] for w in out]
+        return self._waypoints

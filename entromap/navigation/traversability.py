@@ -28,7 +28,7 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.body import RobotBody
-from entromap.geometry import as_xy, x_slab
+from entromap.geometry import as_xy, box_rows
 from entromap.raytrace import voxel_of
 from entromap.sensor_model import PRIOR_COVERAGE, believed_covered
 from entromap.validate import integer, one_of
@@ -290,30 +290,30 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
     shape = tuple(int(n) for n in hi - lo)
     table = m.model.tables(m.bins)[1]
     cell_i, cell_j = (np.arange(n * merge) // merge for n in shape)     # a voxel column's cell, looked up
-    part = x_slab(m.observed_keys(), lo[0] * merge, (lo[0] + shape[0]) * merge)
-    largest, any_covered, seen = _columns(m.observed_keys()[part], m.observed_counts()[part], table,
-                                          m.model.obstacle_coverage, lo[0] * merge, lo[1] * merge, k0, k1,
-                                          cell_i, cell_j, min_returns)
+    keys = m.observed_keys()
+    starts, stops = box_rows(keys, lo * merge, (lo + np.array(shape)) * merge)
+    largest, any_covered, seen = _columns(keys, m.observed_counts(), starts, stops, table, m.model.obstacle_coverage,
+                                          lo[0] * merge, lo[1] * merge, k0, k1, cell_i, cell_j, min_returns)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, PRIOR_COVERAGE), largest)
     return with_prior, any_covered, seen > 0
 
 
 @numba.njit(cache=True)
-def _columns(keys, counts, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, cell_i, cell_j, min_returns):
-    """One pass over the stored voxels ``keys`` (voxel columns from ``(lo0, lo1)``, in cells ``cell_i``,
-    ``cell_j``): per cell, the band's largest E[C], whether one is believed covered (with
-    ``min_returns`` returns), and how many are observed (E[C] from the model's table, as
-    VoxelMap.observed_coverage)."""
+def _columns(keys, counts, starts, stops, coverage_table, obstacle_coverage, lo0, lo1, k0, k1, cell_i, cell_j,
+             min_returns):
+    """One pass over the stored voxels ``keys`` of the rows ``starts[r]:stops[r]`` (:func:`box_rows`: the
+    voxel columns from ``(lo0, lo1)``, in cells ``cell_i``, ``cell_j``): per cell, the band's largest E[C],
+    whether one is believed covered (with ``min_returns`` returns), and how many are observed (E[C] from
+    the model's table, as VoxelMap.observed_coverage)."""
     largest = np.zeros((cell_i[-1] + 1, cell_j[-1] + 1))
     any_covered = np.zeros(largest.shape, dtype=np.bool_)
     seen = np.zeros(largest.shape, dtype=np.int64)
-    for v in range(keys.shape[0]):
-        x, y, z = voxel_of(keys[v])
-        if z < k0 or z > k1:
-            continue
-        a, b = x - lo0, y - lo1
-        if 0 <= a < len(cell_i) and 0 <= b < len(cell_j):
-            i, j = cell_i[a], cell_j[b]
+    for r in range(starts.shape[0]):
+        for v in range(starts[r], stops[r]):
+            x, y, z = voxel_of(keys[v])
+            if z < k0 or z > k1:
+                continue
+            i, j = cell_i[x - lo0], cell_j[y - lo1]
             c = coverage_table[counts[v, 0], counts[v, 1]]
             largest[i, j] = max(largest[i, j], c)
             any_covered[i, j] |= believed_covered(counts[v, 0], c, obstacle_coverage) and counts[v, 0] >= min_returns

@@ -243,7 +243,7 @@ class MissionRunner:
             end_time = min(max(r[0] for r in run.rows), cfg.max_time_s)
             run.snapshots.append(self._snapshot(run, end_time))
             for robot, log in zip(sim.robots, run.logs):
-                log.path = [w for w in robot.trajectory.waypoints() if w[0] <= end_time]
+                log.path = robot.trajectory.waypoints_until(end_time)
             summary = self._summary(run, end_time, time.perf_counter() - wall0)
             result = MissionResult(cfg, summary, run.rows, run.team.map, [a.map for a in run.agents], run.logs,
                                    run.snapshots, run.scorer.truth.occupied.any(axis=2), run.selections)
@@ -430,7 +430,7 @@ class MissionRunner:
         for robot, log, agent in zip(run.sim.robots, run.logs, run.agents):
             base = robot.trajectory.pose_at(t)
             robots.append(RobotView(base_pose=base, sensor_pose=robot.sensor_pose_from_base(*base),
-                                    path=[w for w in robot.trajectory.waypoints() if w[0] <= t],
+                                    path=robot.trajectory.waypoints_until(t),
                                     viewpoint=log.viewpoints[-1] if log.viewpoints else None,
                                     r=agent.r, alpha=agent.alpha))
         return MissionView(time_s=t, team_map=run.team.map, entropy_row=tuple(run.rows[-1]), robots=robots,
@@ -490,7 +490,7 @@ class MissionRunner:
         k = 0
         robots = run.sim.robots
         pose = robots[k].sensor_pose_from_base(*robots[k].trajectory.pose_at(t))
-        paths = [[w for w in r.trajectory.waypoints() if w[0] <= t] + [(t, *r.trajectory.pose_at(t)[:2])]
+        paths = [r.trajectory.waypoints_until(t) + [(t, *r.trajectory.pose_at(t)[:2])]
                  for r in robots]
         return Snapshot(t, run.team.map.entropy(), run.team.map.copy(), paths,
                         [list(l.viewpoints) for l in run.logs], k, gradient_field(run.agents[k].map, pose))

@@ -3,6 +3,7 @@ import pytest
 
 from entromap import VoxelMap
 from entromap.entropy import voxel_entropy
+from entromap.geometry import box_rows, pack_keys, unpack_keys
 from entromap.sensor_model import FREE, HIT, SensorModel, bin_centres
 
 ORIGIN = np.array([0.05, 0.05, 0.05])
@@ -122,12 +123,32 @@ def test_dense_boxes_and_counts_within_a_mask_read_the_stored_voxels_by_key():
         m.integrate(rng.uniform(0.01, 0.99, (200, 3)), rng.uniform(0.2, 0.8, 3))
     idx = m.observed_indices()
     lo, hi = np.array([3, 1, 2]), np.array([8, 9, 7])
-    want = np.full(tuple(hi - lo), 7.0)
     inside = np.all((idx >= lo) & (idx < hi), axis=1)
-    want[tuple((idx[inside] - lo).T)] = m.observed_entropies()[inside]
-    assert 0 < inside.sum() < len(m) and np.array_equal(m.dense_entropy(lo, hi), want)
+    information = m.model.scan_information(m.bins)[m.observed_counts()[:, 0], m.observed_counts()[:, 1]]
+    for dense, stored, fill in ((m.dense_entropy, m.observed_entropies(), np.log2(m.bins)),
+                                (m.dense_expected_coverage, m.observed_coverage(), 0.5),
+                                (m.dense_scan_information, information, m.model.scan_information(m.bins)[0, 0]),
+                                (m.dense_covered, m.observed_covered(), False),
+                                (m.dense_observed, np.ones(len(m), dtype=bool), False)):
+        want = np.full(tuple(hi - lo), fill, dtype=stored.dtype)
+        want[tuple((idx[inside] - lo).T)] = stored[inside]
+        assert np.array_equal(dense(lo, hi), want), dense.__name__
+    assert 0 < inside.sum() < len(m) and 0 < m.observed_covered()[inside].sum() < inside.sum()
     mask = rng.random(tuple(hi - lo)) < 0.5
     assert m.count_within(mask, lo) == int(mask[tuple((idx[inside] - lo).T)].sum())
+
+
+@pytest.mark.parametrize("lo, hi", [([-3, -2, 0], [4, 5, 2]), ([-9, -9, -9], [9, 9, 9]), ([5, 5, 0], [7, 6, 1]),
+                                     ([20, 0, 0], [22, 3, 3])])
+def test_box_rows_hold_exactly_the_stored_voxels_of_the_box_columns(lo, hi):
+    rng = np.random.default_rng(2)
+    idx = np.unique(rng.integers(-8, 8, (400, 3)), axis=0)
+    keys = np.sort(pack_keys(idx))
+    starts, stops = box_rows(keys, np.array(lo), np.array(hi))
+    picked = np.concatenate([np.arange(a, b) for a, b in zip(starts, stops)] + [np.zeros(0, dtype=np.int64)])
+    xy = unpack_keys(keys)[:, :2]
+    want = np.flatnonzero(np.all((xy >= lo[:2]) & (xy < hi[:2]), axis=1))
+    assert len(starts) == hi[0] - lo[0] and np.array_equal(np.sort(picked), want)
 
 
 def test_ray_information_matches_actual_entropy_drop():

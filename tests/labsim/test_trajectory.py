@@ -29,3 +29,16 @@ def test_keyframes_must_not_go_back_in_time():
     t = Trajectory(1.0, (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="precedes"):
         t.append(0.5, 1.0, 0.0, 0.0)
+
+
+def test_the_path_so_far_and_the_poses_follow_each_new_keyframe():
+    t = Trajectory(0.0, (0.0, 0.0, 0.0))
+    t.append(1.0, 1.0, 0.0, 0.0)
+    assert t.pose_at(2.0) == pytest.approx((1.0, 0.0, 0.0)) and t.waypoints_until(2.0) == t.waypoints()
+    t.append(3.0, 1.0, 2.0, 0.0)                # read before: what was kept must not stay
+    t.append(4.0, 1.0, 2.0, 1.0)                # a turn in place: no new waypoint
+    assert t.pose_at(2.0) == pytest.approx((1.0, 1.0, 0.0)) and t.pose_at(9.0) == pytest.approx((1.0, 2.0, 1.0))
+    for time_s in (-1.0, 0.0, 0.5, 1.0, 2.9, 3.0, 99.0):
+        assert t.waypoints_until(time_s) == [w for w in t.waypoints() if w[0] <= time_s]
+    t.waypoints_until(99.0).append((5.0, 0.0, 0.0))      # a copy: the trajectory's own stays
+    assert t.waypoints() == [(0.0, 0.0, 0.0), (1.0, 1.0, 0.0), (3.0, 1.0, 2.0)]
