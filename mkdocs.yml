@@ -91,6 +91,7 @@ nav:
       - Team assignment, offices: results/assignment_offices.md
       - Scale, area and team size: results/scale.md
       - Scale, eight robots on a 50 x 30 m floor: results/scale_600s.md
+      - Scale, dense look-ups by box columns: results/scale_columns.md
       - Selection time per world, before and after: results/selection.md
       - Selection time over whole missions: results/selection_missions.md
       - "Selection over whole missions: walks that skip what cover hides": results/selection_skip.md
