@@ -17,7 +17,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy.special import stdtr, stdtrit   # Student's t cdf and its inverse: scipy.stats's t, without its import
+
+from labsim.experiments.intervals import mean_ci
 
 EQUIVALENT, NOT_SHOWN, DIFFERENT = "equivalent within ±{m:g} %", "not shown equivalent", "different"
 TIE = 1e-9
@@ -73,12 +75,12 @@ def tost(log_ratios, margin: float = 0.05, alpha: float = 0.05) -> tuple[float |
     if se == 0:                       # every seed the same ratio: the test is the comparison itself
         inside = low < mean < high
         return (0.0, EQUIVALENT.format(m=100 * margin)) if inside else (1.0, DIFFERENT)
-    p_low = stats.t.sf((mean - low) / se, df)         # H0: mean <= low
-    p_high = stats.t.cdf((mean - high) / se, df)      # H0: mean >= high
+    p_low = stdtr(df, -(mean - low) / se)             # H0: mean <= low
+    p_high = stdtr(df, (mean - high) / se)            # H0: mean >= high
     p = float(max(p_low, p_high))
     if p < alpha:
         return p, EQUIVALENT.format(m=100 * margin)
-    p_diff = 2 * stats.t.sf(abs(mean) / se, df)
+    p_diff = 2 * stdtr(df, -abs(mean) / se)
     return p, DIFFERENT if p_diff < alpha else NOT_SHOWN
 
 
@@ -95,7 +97,7 @@ def paired_ratio(coordinated, twin, margin: float = 0.05, alpha: float = 0.05) -
     wins = int((ratios < 1 - TIE).sum())
     lo = hi = None
     if len(logs) > 1:
-        half = stats.t.ppf(1 - alpha / 2, len(logs) - 1) * logs.std(ddof=1) / math.sqrt(len(logs))
+        half = stdtrit(len(logs) - 1, 1 - alpha / 2) * logs.std(ddof=1) / math.sqrt(len(logs))
         lo, hi = float(math.exp(logs.mean() - half)), float(math.exp(logs.mean() + half))
     p, verdict = tost(logs, margin, alpha)
     return PairedRatio(len(logs), float(math.exp(logs.mean())), lo, hi, wins, len(logs) - wins - ties, ties,
@@ -105,13 +107,7 @@ def paired_ratio(coordinated, twin, margin: float = 0.05, alpha: float = 0.05) -
 def share_of_single(team, single) -> tuple[float | None, float | None, int]:
     """The team's time as % of one robot's, per seed: mean, 95 % t half-width (None below two), count."""
     a, b = paired(team, single)
-    if len(a) == 0:
-        return None, None, 0
-    pct = 100.0 * a / b
-    if len(pct) == 1:
-        return float(pct[0]), None, 1
-    return float(pct.mean()), float(stats.t.ppf(0.975, len(pct) - 1) * pct.std(ddof=1) / math.sqrt(len(pct))), \
-        len(pct)
+    return mean_ci(100.0 * a / b)
 
 
 def _finite(v) -> bool:

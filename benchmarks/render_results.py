@@ -123,7 +123,7 @@ def _number(v):
 
 
 def _ci(values) -> str:
-    from labsim.experiments.report import mean_ci
+    from labsim.experiments.intervals import mean_ci
     mean, half, n = mean_ci(values)
     if mean is None:
         return "—"

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import matplotlib
@@ -11,10 +10,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy import stats  # noqa: E402
 
 from entromap.bus import message_rate  # noqa: E402
 from entromap.io.atomic import atomic_path  # noqa: E402
+from labsim.experiments.intervals import mean_ci  # noqa: E402
 
 PAPER_TEAM_PERCENT = {"coordinated": 62.4, "uncoordinated": 72.1}
 """Two-robot mission time as % of one robot's, §VI-A of the paper."""
@@ -49,17 +48,6 @@ def flatten(record: dict, fractions) -> dict:
         "versions": " ".join(f"{name}=={v}" for name, v in s.get("versions", {}).items()),
     })
     return row
-
-
-def mean_ci(values) -> tuple[float | None, float | None, int]:
-    """Mean and half-width of its 95% t-interval over the finite values, and their count."""
-    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    if len(v) == 0:
-        return None, None, 0
-    if len(v) == 1:
-        return float(v[0]), None, 1
-    half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v))
-    return float(v.mean()), float(half), len(v)
 
 
 def team_percent(rows, fraction: float) -> dict:
