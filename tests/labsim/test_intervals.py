@@ -2,12 +2,13 @@
 import math
 
 import numpy as np
-from scipy import stats
 
 from labsim.experiments.intervals import mean_ci
 
 
 def test_the_half_width_is_scipy_stats_t_interval_to_the_bit():
+    from scipy import stats          # the reference; imported here, not in every worker's collection
+
     rng = np.random.default_rng(3)
     for n in (2, 3, 10, 40):
         v = rng.normal(5.0, 2.0, n)
