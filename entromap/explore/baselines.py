@@ -420,6 +420,7 @@ def view_fan(ctx: SelectionContext, weighed=None, worth=None) -> ViewFan | None:
     fresh = np.arange(len(ctx.candidates.index))
     if weighed is not None:
         fresh = fresh[~np.isin(pack_keys(ctx.candidates.index), pack_keys(weighed))]
+    fresh = fresh[ctx.may_reach(fresh)]                 # no way to any of their views: not bounded nor planned
     parts, step = [], max(1, FAN_VIEWS // len(fan))
     for start in range(0, len(fresh), step):            # a part at a time: a fan may span all of Γ
         which = np.repeat(fresh[start:start + step], len(fan))

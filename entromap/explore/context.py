@@ -178,6 +178,15 @@ class SelectionContext(Frozen):
         distance, swept = self.path_field.ways(self.base_goals(self._which(which), gaze))
         return reachability(swept, ~np.isfinite(distance)), distance
 
+    def may_reach(self, which=None) -> np.ndarray:
+        """Whether a view at candidates ``which`` may have a way there: on ``"planned"`` paths, only where
+        the path field's component holds a cell within the sensor's offset from the base (any gaze's
+        base goal lies that near its candidate); always on the straight path."""
+        which = self._which(which)
+        if self.params.path == "straight" or len(which) == 0:
+            return np.ones(len(which), dtype=bool)
+        return self.path_field.reachable_near(self.candidates.centres[which, :2], self.body.sensor_forward_m)
+
     def base_goals(self, which, gaze=None) -> np.ndarray:
         """Base positions (n, 2) that put the sensor on candidates ``which`` gazing at their gaze."""
         return self.body.base_from_sensor(self.candidates.centres[which, :2], self._gazes(which, gaze)[:, :2])

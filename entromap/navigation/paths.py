@@ -70,6 +70,7 @@ class PathField:
         self._kept_clear = kept_clear(grid, keep_clear) if keep_clear else None
         self._bottleneck = None                     # swept coverage's path maxima, for settled cells
         self._maxima_done = 0                       # how many settled cells have theirs
+        self._near = {}                             # reachable_near's grown components, by cells
 
     @cached_property
     def distance(self) -> np.ndarray:
@@ -85,6 +86,19 @@ class PathField:
         labels, _ = ndimage.label(np.isfinite(self._search.cost).reshape(self.grid.shape), structure=_EIGHT)
         labels = labels.ravel()
         return labels == labels[self._source]
+
+    def reachable_near(self, xy, radius_m: float) -> np.ndarray:
+        """(N,) bool: whether a cell of the start's component lies within about ``radius_m`` of each point
+        (N, 2), m (a superset: every point within ``radius_m`` of a reachable goal is True). A goal that
+        far from a point, a view's base behind its sensor say, can be reached only where this holds:
+        a robot boxed in by its teammates rules out a whole map's views at once."""
+        k = int(np.ceil(radius_m / self.grid.cell_m)) + 1
+        if k not in self._near:                          # the component grown by k cells each way
+            component = self._reachable.reshape(self.grid.shape)
+            self._near[k] = ndimage.maximum_filter(component, size=2 * k + 1, mode="constant", cval=False)
+        idx, _ = self.grid.cells(xy)
+        i, j = (np.clip(idx[:, d], 0, self.grid.shape[d] - 1) for d in range(2))   # off the grid: its edge
+        return self._near[k][i, j]
 
     @property
     def settled_cells(self) -> int:

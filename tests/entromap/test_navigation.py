@@ -90,6 +90,19 @@ def test_a_goal_the_start_cannot_reach_is_answered_without_searching_all_it_can(
     assert field.settled_cells < np.isfinite(field.distance).sum()
 
 
+@pytest.mark.parametrize("radius", [0.0, 0.17, 0.3])
+def test_points_near_a_reachable_goal_are_near_the_component_and_the_far_side_is_not(radius):
+    field = PathField(grid(closed_wall_map()), (0.5, 0.5))
+    rng = np.random.default_rng(4)
+    goals = rng.uniform(-0.3, 4.3, (3000, 2))
+    reached = goals[np.isfinite(field.distance_to(goals))]
+    angle = rng.uniform(0, 2 * np.pi, len(reached))
+    points = reached + radius * rng.uniform(0, 1, (len(reached), 1)) * np.column_stack([np.cos(angle), np.sin(angle)])
+    assert len(reached) > 500 and field.reachable_near(points, radius).all()
+    far = np.column_stack([rng.uniform(2.6, 4.5, 200), rng.uniform(-0.5, 4.5, 200)])   # beyond the closed wall
+    assert not field.reachable_near(far, radius).any()
+
+
 def test_a_way_kept_clear_may_be_crossed_but_holds_no_goal_not_even_the_start():
     g = grid(wall_map(), position=(0.5, 0.5))
     plain = PathField(g, (0.5, 0.5))

@@ -28,11 +28,11 @@ def corridor_map(explored_to: int = 30) -> VoxelMap:
     return explore_columns(m, [(i, j) for i in range(explored_to) for j in range(12)])
 
 
-def walled_room() -> VoxelMap:
+def walled_room(closed: bool = False) -> VoxelMap:
     """4 x 2.4 m, every column observed free, with a wall at x = 2.0-2.1 m from y = 0 to 1.8 m: the way
-    from one side to the other is round its end."""
+    from one side to the other is round its end (``closed``: the wall runs across, and there is none)."""
     m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
-    wall = [(20, j) for j in range(18)]
+    wall = [(20, j) for j in range(24 if closed else 18)]
     explore_columns(m, [(i, j) for i in range(40) for j in range(24) if (i, j) not in wall])
     z = (np.arange(1, 6) + 0.5) * EPS
     for i, j in wall:

@@ -244,6 +244,19 @@ def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(stra
     assert near_keys and not near_keys & far_keys                                # none weighed twice
 
 
+def test_a_fan_leaves_out_only_the_candidates_no_way_reaches(monkeypatch):
+    from entromap.explore import baselines
+    from explore_maps import walled_room
+    ctx = rebuilt(SelectionContext(walled_room(closed=True), Pose([0.55, 1.25, SENSOR_Z]), R, ALPHA), whole_map=True)
+    near = ctx.may_reach()
+    fan = baselines.view_fan(ctx)
+    monkeypatch.setattr(SelectionContext, "may_reach", lambda c, which=None: np.ones(len(c._which(which)), bool))
+    every = baselines.view_fan(ctx)
+    beyond = ctx.candidates.centres[:, 0] > 2.6                    # past the wall, farther than any base goes
+    assert beyond.any() and not near[beyond].any() and near[~beyond].any()
+    assert all(np.array_equal(a, b) for a, b in zip(fan, every)) and np.all(ctx.candidates.centres[fan.which, 0] < 2.0)
+
+
 def test_a_whole_map_search_reads_the_observed_box_grown_by_the_range_and_chooses_as_over_the_floor():
     from entromap.explore.baselines import best_view, unobserved_gain
     m = VoxelMap(EPS, 128, ((0, 0, 0), (12.0, 2.4, 0.7)))    # a long floor, explored where 1 < x < 3
