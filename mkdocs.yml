@@ -94,6 +94,7 @@ nav:
       - Scale, dense look-ups by box columns: results/scale_columns.md
       - Selection time per world, before and after: results/selection.md
       - Selection time over whole missions: results/selection_missions.md
+      - Selection once fans leave out unreachable candidates: results/selection_reach.md
       - "Selection over whole missions: walks that skip what cover hides": results/selection_skip.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
