@@ -185,7 +185,7 @@ class SelectionContext(Frozen):
         which = self._which(which)
         if self.params.path == "straight" or len(which) == 0:
             return np.ones(len(which), dtype=bool)
-        return self.path_field.reachable_near(self.candidates.centres[which, :2], self.body.sensor_forward_m)
+        return self.path_field.reachable_near(self.candidates.centres[which, :2], abs(self.body.sensor_forward_m))
 
     def base_goals(self, which, gaze=None) -> np.ndarray:
         """Base positions (n, 2) that put the sensor on candidates ``which`` gazing at their gaze."""
