@@ -291,7 +291,7 @@ def _band_columns(m, lo, hi, k0: int, k1: int, merge: int, min_returns: int
     table = m.model.tables(m.bins)[1]
     cell_i, cell_j = (np.arange(n * merge) // merge for n in shape)     # a voxel column's cell, looked up
     keys = m.observed_keys()
-    starts, stops = box_rows(keys, lo * merge, (lo + np.array(shape)) * merge)
+    starts, stops = box_rows(keys, lo * merge, hi * merge)
     largest, any_covered, seen = _columns(keys, m.observed_counts(), starts, stops, table, m.model.obstacle_coverage,
                                           lo[0] * merge, lo[1] * merge, k0, k1, cell_i, cell_j, min_returns)
     with_prior = np.where(seen < merge * merge * (k1 - k0 + 1), np.maximum(largest, PRIOR_COVERAGE), largest)
