@@ -18,7 +18,6 @@ from entromap.io.lock import LOCK, folder_lock
 from entromap.validate import shorten
 from labsim.mission.checkpoint import CHECKPOINT
 from labsim.mission.html_report import write_report
-from labsim.mission.plots import entropy_plot, mission_plot
 
 OUTPUT_FILES = ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl",
                 "entropy.png", "mission.png", "report.html")
@@ -131,6 +130,7 @@ def _write_all(result, d: Path, world_bounds, name: str) -> None:
     entromap.io.export(result.team_map, d / "map.wrl")
     for i, m in enumerate(result.robot_maps):
         m.save(d / f"robot{i}_map.npz")
+    from labsim.mission.plots import entropy_plot, mission_plot    # matplotlib only once figures are drawn
     entropy_plot(result.entropy_rows, cfg.robots, d / "entropy.png",
                  title=f"{cfg.robots} robot(s), {cfg.strategy}, {cfg.sensor}, seed {cfg.seed}",
                  stop_fraction=cfg.stop_entropy_fraction)

@@ -5,7 +5,6 @@ from pathlib import Path
 
 import click
 import numpy as np
-import open3d as o3d
 import pytest
 from click.testing import CliRunner
 
@@ -102,6 +101,7 @@ def test_outputs_load_back(mission_dir):
     m = VoxelMap.load(mission_dir / "map.npz")
     s = json.loads((mission_dir / "summary.json").read_text())
     assert m.entropy() == pytest.approx(s["final_entropy_bits"])
+    import open3d as o3d
     mesh = o3d.io.read_triangle_mesh(str(mission_dir / "map.ply"))
     assert len(mesh.triangles) == 12 * len(m.occupied_centres())
     rows = np.loadtxt(mission_dir / "entropy.csv", delimiter=",", skiprows=1)
@@ -280,4 +280,5 @@ def test_mission_whose_map_is_empty_writes_every_output(tmp_path, toml):
     for name in ("summary.json", "entropy.csv", "config.toml", "map.npz", "map.ply", "map.wrl", "entropy.png",
                  "mission.png", "robot0_map.npz"):
         assert (out / name).stat().st_size > 0, name
+    import open3d as o3d
     assert len(o3d.io.read_triangle_mesh(str(out / "map.ply")).vertices) == 0

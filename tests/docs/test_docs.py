@@ -2,6 +2,7 @@
 mkdocstrings cannot read fails the build."""
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -10,8 +11,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-pytest.importorskip("mkdocs", reason="the docs extra: pip install -e '.[docs]'")
-pytest.importorskip("mkdocstrings_handlers.python", reason="the docs extra: pip install -e '.[docs]'")
+# looked up, not imported: the fast loop collects this module but runs none of it
+pytestmark = pytest.mark.skipif(not all(importlib.util.find_spec(m) for m in ("mkdocs", "mkdocstrings_handlers.python")),
+                                reason="the docs extra: pip install -e '.[docs]'")
 
 
 @pytest.mark.slow

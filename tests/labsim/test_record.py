@@ -1,7 +1,6 @@
 """The rerun recorder, read back with rerun's own dataframe API (a local catalog server over the .rrd)."""
 from __future__ import annotations
 
-import inspect
 import json
 
 import numpy as np
@@ -10,18 +9,21 @@ from click.testing import CliRunner
 
 from cli.main import main
 from entromap import Pose, VoxelMap
-
-rr = pytest.importorskip("rerun", reason="the viz extra (rerun-sdk) is not installed")
-pytest.importorskip("datafusion", reason="rerun's dataframe API needs rerun-sdk[catalog]")
-
-from labsim.mission.record import MissionView, RerunRecorder, RobotView, find_recording  # noqa: E402
-from labsim.mission.runner import MissionRunner  # noqa: E402
+from labsim.mission.record import MissionView, RerunRecorder, RobotView, find_recording
 
 TIMES = [5.0 * (k + 1) for k in range(12)]
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _viz_extra():
+    """The viz extra, imported as the tests run: at collection every worker would pay for it."""
+    pytest.importorskip("rerun", reason="the viz extra (rerun-sdk) is not installed")
+    pytest.importorskip("datafusion", reason="rerun's dataframe API needs rerun-sdk[catalog]")
+
+
 def _read(path):
     """The recording as a pyarrow table on the sim_time index, through rerun's catalog server."""
+    import rerun as rr
     with rr.server.Server(datasets={"mission": [str(path)]}) as server:
         client = server.client()          # the query runs through the client: keep it alive until it has
         return client.get_dataset("mission").reader(index="sim_time").to_arrow_table()
@@ -129,20 +131,7 @@ def test_view_without_a_display_says_how_to_open_it(recording, monkeypatch):
     assert len(res.output.strip().splitlines()) == 1
 
 
-RUNNER_TAKES_OBSERVER = "observer" in inspect.signature(MissionRunner).parameters
-
-
-@pytest.mark.skipif(RUNNER_TAKES_OBSERVER, reason="the runner takes observer=: the slow test records a real mission")
-def test_record_option_says_the_runner_is_not_wired_yet(tmp_path):
-    res = CliRunner().invoke(main, ["mission", "--sensor", "raycast", "--max-time", "30", "--out", str(tmp_path / "o"),
-                                    "--record", "mission.rrd", "--quiet"])
-    assert res.exit_code == 1 and "observer" in res.output and not (tmp_path / "o").exists()
-    assert list(tmp_path.iterdir()) == []
-
-
 @pytest.mark.slow
-@pytest.mark.skipif(not RUNNER_TAKES_OBSERVER,
-                    reason="MissionRunner(config, progress, observer) is not wired in yet (labsim/mission/runner.py)")
 def test_default_mission_recording_reads_back_and_stays_under_50_mb(tmp_path):
     out = tmp_path / "run"
     res = CliRunner().invoke(main, ["mission", "--out", str(out), "--record", "mission.rrd", "--quiet"])
