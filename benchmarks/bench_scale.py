@@ -12,7 +12,9 @@ clearance and scorer grows from one to the other with what the robots observe), 
 time to its first cycle
 (world, simulation, ground truth) and the wall time per simulated second after it,
 the median and 95th percentile of one viewpoint selection and of one plan, and the bytes on the
-bus. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
+bus. A selection's time holds the mission's replay of some choices without teammates (for the
+summary's ``coordination_changed_share``); ``choice_ms`` is the selection without it, what the robot
+itself spends choosing. Rows already in the CSV are kept and not run again, so the sweep can be run in parts.
 With ``--repeat K`` the sweep runs every cell K times, round after round (``round`` 0 .. K − 1), so a
 change in the machine's speed during the sweep falls on every team size alike; the plot and the fits
 take each cell's median.
@@ -40,8 +42,9 @@ import numpy as np
 RESULTS = Path(__file__).resolve().parent / "results"
 COLUMNS = ("world", "robots", "deploy", "sim_s", "voxel_size_m", "bounds_voxels", "observed_voxels",
            "own_observed_voxels",
-           "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_rss_mb", "end_rss_mb", "start_s", "wall_s", "wall_per_sim_s", "selection_ms_median", "selection_ms_p95",
-           "selections", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason", "round")
+           "cold_base_rss_mb", "base_rss_mb", "peak_rss_mb", "start_rss_mb", "end_rss_mb", "start_s", "wall_s",
+           "wall_per_sim_s", "selection_ms_median", "selection_ms_p95", "selections", "choice_ms_median",
+           "choice_ms_p95", "planning_ms_median", "planning_ms_p95", "bus_bytes", "stop_reason", "round")
 MEASURES = COLUMNS[COLUMNS.index("bounds_voxels"):COLUMNS.index("stop_reason")]
 """The numeric columns: a cell's rounds are pooled by their medians."""
 _FLOOR = re.compile(r"floor(\d+)x(\d+)")
@@ -75,22 +78,31 @@ def deployment(spec, robots: int) -> str:
 
 def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
     """One mission, measured (in this process)."""
+    import entromap.agent as agent_module
     from entromap.agent import SurveyController
     from entromap.geometry import VoxelGrid
     from labsim.mission.config import MissionConfig
     from labsim.mission.runner import MissionRunner
     from labsim.world import load_world
 
-    selection_ms = []
-    select = SurveyController.select_next
+    selection_ms, choice_ms, replay_s = [], [], [0.0]
+    select, replay = SurveyController.select_next, agent_module.compare_alone
 
     def timed_select(self, *args, **kwargs):
-        t0 = time.perf_counter()
+        replay_s[0], t0 = 0.0, time.perf_counter()
         try:
             return select(self, *args, **kwargs)
         finally:
             selection_ms.append(1000 * (time.perf_counter() - t0))
-    SurveyController.select_next = timed_select
+            choice_ms.append(selection_ms[-1] - 1000 * replay_s[0])
+
+    def timed_replay(*args, **kwargs):          # the mission's replay without teammates: not the robot's
+        t0 = time.perf_counter()
+        try:
+            return replay(*args, **kwargs)
+        finally:
+            replay_s[0] += time.perf_counter() - t0
+    SurveyController.select_next, agent_module.compare_alone = timed_select, timed_replay
     with tempfile.TemporaryDirectory() as tmp:
         path = world_path(world, robots, Path(tmp))
         spec = load_world(path)
@@ -100,6 +112,7 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
         MissionRunner(MissionConfig(world="lab", robots=1, sensor="raycast", seed=0, max_time_s=WARM_UP_S,
                                     voxel_size_m=voxel)).run()
         selection_ms.clear()
+        choice_ms.clear()
         base = rss_mb()
         first = _FirstCycle()
         t0 = time.perf_counter()
@@ -116,7 +129,8 @@ def run_one(world: str, robots: int, sim_s: float, voxel: float) -> dict:
             "start_s": round(first.wall - t0, 2), "wall_s": round(wall, 2),
             "wall_per_sim_s": round((t0 + wall - first.wall) / max(s["mission_time_s"] - first.sim, 1e-9), 4),
             "selection_ms_median": _pct(selection_ms, 50), "selection_ms_p95": _pct(selection_ms, 95),
-            "selections": len(selection_ms), "planning_ms_median": _pct(planning, 50),
+            "selections": len(selection_ms), "choice_ms_median": _pct(choice_ms, 50),
+            "choice_ms_p95": _pct(choice_ms, 95), "planning_ms_median": _pct(planning, 50),
             "planning_ms_p95": _pct(planning, 95),
             "bus_bytes": sum(k["bytes"] for per in s["messages"].values() for k in per.values()),
             "stop_reason": s["stop_reason"]}

@@ -168,15 +168,23 @@ def scale_table(rows: list[dict]) -> str:
     for r in rows:
         rounds[bench_scale.cell(r)] = rounds.get(bench_scale.cell(r), 0) + 1
     lines = ["| world | robots | rounds | voxels of bounds | observed | peak RSS, MB | wall s per simulated s | "
-             "selection ms (median / p95) | planning ms (median / p95) | bus, MB |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "selection ms (median / p95) | the robot's choice, ms (median / p95) | planning ms (median / p95) | "
+             "bus, MB |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in bench_scale.cell_medians(rows):
         lines.append(f"| {r['world']} | {r['robots']} | {rounds[bench_scale.cell(r)]} | {int(r['bounds_voxels']):,} | "
                      f"{int(r['observed_voxels']):,} | {float(r['peak_rss_mb']):.0f} | {float(r['wall_per_sim_s']):.3g} | "
-                     f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | "
+                     f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | {_choice(r)} | "
                      f"{float(r['planning_ms_median']):.1f} / {float(r['planning_ms_p95']):.1f} | "
                      f"{int(r['bus_bytes']) / 1e6:.1f} |")
     return "\n".join(lines)
+
+
+def _choice(row: dict) -> str:
+    """The robot's choice (a selection less the mission's replay without teammates), median / p95 ms;
+    — in rows measured before it was."""
+    if row.get("choice_ms_median") in ("", None):
+        return "—"
+    return f"{float(row['choice_ms_median']):.0f} / {float(row['choice_ms_p95']):.0f}"
 
 
 def cli_table(rows: list[dict]) -> str:
