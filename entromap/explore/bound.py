@@ -21,6 +21,8 @@ from entromap.explore.cones import ConeTable
 
 CHUNK = 128
 """Views evaluated at a time, best bound first, between checks of the bounds."""
+MAX_CHUNK = 64 * CHUNK
+"""The most views evaluated at a time while none is worth anything yet (see :func:`best_first`)."""
 BLOCK = 4
 """Side, in voxels, of the cubes of offsets a cone is bounded by, a box in each."""
 COARSE_BLOCK = 8
@@ -149,18 +151,24 @@ def best_first(bounds: np.ndarray, evaluate: Callable[[np.ndarray], np.ndarray],
     ``bounds`` (upper bounds of their values, −inf for views that cannot count), until every
     remaining bound is below the ``places``-th best value found, or at most 0 with no value
     above 0 (then nothing positive is left to find). Every view left out is worth less than those
-    found, so the argmax of the result (and its runner-up) is that of all the values.
+    found, so the argmax of the result (and its runner-up) is that of all the values. While no
+    view evaluated is worth anything (−inf: below its gain's least share), no bound above 0 can be
+    cut, so the parts double, up to :data:`MAX_CHUNK`: a search that finds nothing, late in a
+    mission, evaluates the same views in a few calls.
     """
     bounds = np.asarray(bounds, dtype=np.float64)
     values = np.full(len(bounds), -np.inf)
     order = np.argsort(-bounds, kind="stable")
     order = order[np.isfinite(bounds[order])]
     top = np.full(places, -np.inf)                  # the best `places` values so far, best first
-    for start in range(0, len(order), chunk):
+    start, size = 0, chunk
+    while start < len(order):
         head = bounds[order[start]]
         if head < top[-1] or (head <= 0 and top[0] <= 0):
             break
-        part = order[start:start + chunk]
+        part = order[start:start + size]
         values[part] = evaluate(part)
         top = np.sort(np.concatenate([top, values[part]]))[::-1][:places]
+        start += size
+        size = min(2 * size, max(chunk, MAX_CHUNK)) if top[0] == -np.inf else chunk
     return values

@@ -69,6 +69,20 @@ def test_best_first_finds_the_argmax_and_runner_up_of_all_the_values_ties_to_the
     assert sum(seen) < n                                                  # the last one pruned some
 
 
+def test_a_search_that_finds_nothing_evaluates_every_view_of_a_positive_bound_in_doubling_parts():
+    rng = np.random.default_rng(5)
+    bounds = rng.uniform(-0.2, 1.0, 5000)
+    parts = []
+    got = best_first(bounds, lambda part: parts.append(len(part)) or np.full(len(part), -np.inf), chunk=100)
+    assert np.all(got == -np.inf)
+    assert sum(parts) >= np.sum(bounds > 0) and parts[:4] == [100, 200, 400, 800]
+    values = np.full(5000, -np.inf)
+    values[np.argsort(-bounds)[3000]] = 0.5 * bounds[np.argsort(-bounds)[3000]]   # one worth it, late
+    parts.clear()
+    got = best_first(bounds, lambda part: parts.append(len(part)) or values[part], chunk=100)
+    assert int(np.argmax(got)) == int(np.argmax(values)) and parts[-1] == 100   # found: back to small parts
+
+
 def random_map(rng) -> VoxelMap:
     """3 x 3 x 0.7 m seen by a few scans from random spots: rays of random lengths (their ends hit,
     covering voxels that hide what is behind them) and random boxes, seen a random number of times."""
