@@ -97,6 +97,7 @@ nav:
       - Selection once fans leave out unreachable candidates: results/selection_reach.md
       - "Selection over whole missions: walks that skip what cover hides": results/selection_skip.md
       - "Selection over whole missions: the robot's choice apart from the replay": results/selection_choice.md
+      - "Selection over whole missions: searches that find nothing, in fewer calls": results/selection_parts.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
       - Planning, one field for near and far goals: results/planning.md

@@ -21,7 +21,7 @@ from entromap.explore.cones import ConeTable
 
 CHUNK = 128
 """Views evaluated at a time, best bound first, between checks of the bounds."""
-MAX_CHUNK = 64 * CHUNK
+MAX_CHUNK = 16 * CHUNK
 """The most views evaluated at a time while none is worth anything yet (see :func:`best_first`)."""
 BLOCK = 4
 """Side, in voxels, of the cubes of offsets a cone is bounded by, a box in each."""
