@@ -173,7 +173,8 @@ def scale_table(rows: list[dict]) -> str:
     for r in bench_scale.cell_medians(rows):
         lines.append(f"| {r['world']} | {r['robots']} | {rounds[bench_scale.cell(r)]} | {int(r['bounds_voxels']):,} | "
                      f"{int(r['observed_voxels']):,} | {float(r['peak_rss_mb']):.0f} | {float(r['wall_per_sim_s']):.3g} | "
-                     f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | {_choice(r)} | "
+                     f"{float(r['selection_ms_median']):.0f} / {float(r['selection_ms_p95']):.0f} | "
+                     f"{_choice(r)} | "
                      f"{float(r['planning_ms_median']):.1f} / {float(r['planning_ms_p95']):.1f} | "
                      f"{int(r['bus_bytes']) / 1e6:.1f} |")
     return "\n".join(lines)
