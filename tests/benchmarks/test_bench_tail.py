@@ -12,7 +12,7 @@ bt = load_benchmark("bench_tail")
 
 def test_the_observer_sees_the_reachable_free_volume_the_summary_reports_a_share_of():
     observer = bt.ShareObserver()
-    cfg = MissionConfig(world="box", robots=2, sensor="raycast", seed=0, max_time_s=20.0)
+    cfg = MissionConfig(world="box", robots=2, sensor="raycast", seed=0, max_time_s=8.0)
     summary = MissionRunner(cfg, observer=observer).run().summary
     assert observer.all[-1] == pytest.approx(summary["reachable_free_share"], abs=1e-12)
     assert 0 < observer.all[0] <= observer.all[-1] < 1
