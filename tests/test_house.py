@@ -1,6 +1,7 @@
 """House rules checked over the source: functions small enough to read at a glance, NumPy loaded after
 entromap, Open3D through its stand-in."""
 import ast
+from functools import lru_cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -9,12 +10,18 @@ LONGEST_FUNCTION = 60
 """Lines from ``def`` to the function's last line, decorators excluded."""
 
 
+@lru_cache(maxsize=None)
+def parsed(path: Path) -> ast.Module:
+    """The syntax tree of a source file, parsed once for all the rules read from it."""
+    return ast.parse(path.read_text(encoding="utf-8"))
+
+
 def function_lengths(root: Path, packages=PACKAGES) -> dict[str, int]:
     """``path:line name`` → length in lines of every function and method under ``packages``."""
     out = {}
     for package in packages:
         for path in sorted((root / package).rglob("*.py")):
-            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            for node in ast.walk(parsed(path)):
                 if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                     out[f"{path.relative_to(root)}:{node.lineno} {node.name}"] = node.end_lineno - node.lineno + 1
     return out
@@ -62,7 +69,7 @@ def test_benchmarks_import_entromap_before_numpy(tmp_path):
 def imports_of(path: Path, module: str) -> list[int]:
     """Lines of ``path`` that import ``module`` (or one of its submodules) directly, at any depth."""
     lines = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(parsed(path)):
         names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
             [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
         if any(n == module or n.startswith(module + ".") for n in names):
