@@ -294,19 +294,23 @@ def rate_then_gradient(ctx: SelectionContext, coordinate: bool, view_gain=None) 
     (:func:`scan_gain` by default)."""
     gain = scan_gain if view_gain is None else view_gain
     near = rebuilt(ctx)                  # one N_Γ context for both searches: its region, candidates and views
-    return (near_then_anywhere(ctx, gain, coordinate, rate=True, near=near) or near_refinement(near, gain, coordinate)
+    searched = []                        # the near search's fan and scores, which its refinement reuses
+    return (near_then_anywhere(ctx, gain, coordinate, rate=True, near=near, keep=searched)
+            or near_refinement(near, searched, coordinate)
             or eq33_choice(framed(ctx), coordinate=coordinate))
 
 
-def near_refinement(near: SelectionContext, view_gain, coordinate: bool) -> Viewpoint | None:
+def near_refinement(near: SelectionContext, searched: list, coordinate: bool) -> Viewpoint | None:
     """With ``ExploreParams.refine_near``, the best view of ``near`` (N_Γ(x, r) as :func:`rebuilt` makes
     it) per second of the cycle among all that are expected to lower the entropy, however little:
     once no view anywhere shows ``information_min_share`` of a cone's worth, nothing unobserved is
     worth the drive, and the map is refined where one more scan takes most from it; None without it,
-    or when no near view would."""
-    if not near.params.refine_near:
+    or when no near view would. ``searched`` holds the :class:`FanSearch` of ``near`` that found no view
+    worth it (empty when no view was reachable): the same fan and weights, its views not scored again."""
+    if not near.params.refine_near or not searched:
         return None
-    return best_view(near, lambda c: view_gain(c)._replace(least_share=0.0), coordinate, rate=True)
+    search = searched[0]
+    return best_of_fan(near, search._replace(gain=search.gain._replace(least_share=0.0)), coordinate, rate=True)
 
 
 def framed(ctx: SelectionContext) -> SelectionContext:
@@ -365,12 +369,12 @@ def scan_gain(ctx: SelectionContext, team=None) -> ViewGain:
 
 
 def near_then_anywhere(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False,
-                       near: SelectionContext | None = None) -> Viewpoint | None:
+                       near: SelectionContext | None = None, keep=None) -> Viewpoint | None:
     """The best view in N_Γ(x, r) or, when none of those is worth it, in the rest of Γ (:func:`best_view`;
     a traced choice's runner-up is then the best of the rest); ``near`` is ``rebuilt(ctx)`` when the
-    caller has built it already."""
+    caller has built it already, and ``keep`` gets the near search's :class:`FanSearch`."""
     near = rebuilt(ctx) if near is None else near
-    return (best_view(near, view_gain, coordinate, rate)
+    return (best_view(near, view_gain, coordinate, rate, keep=keep)
             or best_view(rebuilt(ctx, whole_map=True), view_gain, coordinate, rate, weighed=near.candidates.index,
                          coarse_first=True))
 
@@ -476,26 +480,55 @@ def view_values(ctx: SelectionContext, views: ViewScores, rate: bool) -> np.ndar
     return u
 
 
+class FanSearch(NamedTuple):
+    """A search of a fan of views (:func:`best_view`): its ``gain``, the ``fan``, the views' ``bounds``
+    (:func:`view_bounds`) and the views ``scored``, as (indices into the fan, their :class:`ViewScores`).
+    None of these depends on the gain's least share, so a second search of the fan with another reuses
+    them all."""
+    gain: ViewGain
+    fan: ViewFan
+    bounds: ViewScores
+    scored: list
+
+
 def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: bool = False, weighed=None,
-              coarse_first: bool = False) -> Viewpoint | None:
+              coarse_first: bool = False, keep=None) -> Viewpoint | None:
     """The best view of :func:`view_fan`, by rate or by eq. (33)'s utility (:func:`view_values`); not at
     the candidates ``weighed``, whose views were weighed and found wanting already (in N_Γ: their
     regions hold their whole cones, so their utilities are the same here). Views are scored best
-    bound first (:func:`~entromap.explore.bound.best_first`): the choice of scoring them all. With
-    ``coarse_first`` (a whole map's search, where most views may show too little), views a coarse
-    bound puts below the gain's least share are left out before their ways are found."""
+    bound first (:func:`best_of_fan`). With ``coarse_first`` (a whole map's search, where most views
+    may show too little), views a coarse bound puts below the gain's least share are left out before
+    their ways are found. ``keep`` (a list) gets the search's :class:`FanSearch` when a view is reachable."""
     gain = view_gain(ctx)
     sat = summed_volume(gain.voxels)
     fan = view_fan(ctx, weighed, worth_walking(ctx, gain, sat) if coarse_first else None)
     if fan is None:
         return None
-    scored = []                      # (views of `fan`, their scores), as evaluated
+    search = FanSearch(gain, fan, view_bounds(ctx, fan, gain, sat), [])
+    if keep is not None:
+        keep.append(search)
+    return best_of_fan(ctx, search, coordinate, rate)
+
+
+def best_of_fan(ctx: SelectionContext, search: FanSearch, coordinate: bool, rate: bool) -> Viewpoint | None:
+    """The best view of ``search``'s fan by its gain, or None when none is worth it: views are scored best
+    bound first (:func:`~entromap.explore.bound.best_first`), the choice of scoring them all; those
+    ``search`` scored already are bounded by their exact values and not scored again. ``search.scored``
+    gets the views scored."""
+    fan, gain, scored = search.fan, search.gain, search.scored
+    bounds = view_values(ctx, search.bounds._replace(gain=gain), rate)
+    exact = np.zeros(len(bounds), dtype=bool)
+    for part, views in scored:                          # the same weights: the same scores
+        bounds[part], exact[part] = view_values(ctx, views._replace(gain=gain), rate), True
+    known = bounds.copy()
 
     def evaluate(part):
-        scored.append((part, score_fan(ctx, fan, gain, coordinate, part)))
-        return view_values(ctx, scored[-1][1], rate)
-    u = best_first(view_values(ctx, view_bounds(ctx, fan, gain, sat), rate), evaluate,
-                   places=1 if ctx.trace is None else 2)
+        values, fresh = known[part], part[~exact[part]]
+        if len(fresh):
+            scored.append((fresh, score_fan(ctx, fan, gain, coordinate, fresh)))
+            values[~exact[part]] = view_values(ctx, scored[-1][1], rate)
+        return values
+    u = best_first(bounds, evaluate, places=1 if ctx.trace is None else 2)
     k = int(np.argmax(u))
     if u[k] <= 0:
         return None
@@ -503,7 +536,7 @@ def best_view(ctx: SelectionContext, view_gain, coordinate: bool = True, rate: b
         offer_runner_up(ctx, u, k, fan.which, fan.gaze)
     part, views = next((part, views) for part, views in scored if k in part)
     j = int(np.flatnonzero(part == k)[0])
-    return view_of(ctx, views, j, float(u[k]), {"cost": float(cost_factor(views.travel[j], ctx.r))})
+    return view_of(ctx, views._replace(gain=gain), j, float(u[k]), {"cost": float(cost_factor(views.travel[j], ctx.r))})
 
 
 def worth_walking(ctx: SelectionContext, gain: ViewGain, sat: np.ndarray):

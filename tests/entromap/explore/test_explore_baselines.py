@@ -291,6 +291,29 @@ def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_
     assert np.hypot(*(near.position[:2] - pose.position[:2])) <= R
 
 
+def test_the_near_refinement_scores_none_of_the_views_the_near_search_scored(monkeypatch):
+    from entromap.explore import baselines
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
+    explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
+    near = rebuilt(SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA))   # sees only the band
+    scored = []            # the views (candidate, gaze) each cone walk scores
+    real = SelectionContext.cone_sums
+    monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None, blocked=None:
+                        scored.extend(zip(which.tolist(), map(tuple, gaze.tolist())))
+                        or real(c, w, which, gaze, blocked))
+    searched = []
+    assert baselines.best_view(near, scan_gain, rate=True, keep=searched) is None and len(searched) == 1
+    by_search, scored[:] = set(scored), []
+    reused = baselines.near_refinement(near, searched, True)
+    by_reuse, scored[:] = set(scored), []
+    afresh = baselines.best_view(near, lambda c: scan_gain(c)._replace(least_share=0.0), rate=True)   # from scratch
+    assert by_search and by_search & set(scored) and not by_search & by_reuse          # none scored twice
+    assert reused.position.tobytes() == afresh.position.tobytes() and reused.gaze.tobytes() == afresh.gaze.tobytes()
+    timeless = [{k: v for k, v in vp.terms.items() if k != "planning_ms"} for vp in (reused, afresh)]
+    assert reused.utility == afresh.utility and timeless[0] == timeless[1] and 0 < reused.terms["information"] < 0.05
+    assert baselines.near_refinement(near, [], True) is None       # the near search reached no view
+
+
 @pytest.mark.parametrize("strategy", BASELINES)
 def test_nothing_left_to_see_gives_none(well_explored_map, strategy):
     at_once = ExploreParams(refine_near=False)          # information-rate would still refine near views
