@@ -115,6 +115,8 @@ def kind(rows: list[dict]) -> str:
         return "selection"
     if {"query", "ms_median", "settled_share"} <= columns:
         return "planning"
+    if {"reachable_voxels", "free_voxels"} <= columns:
+        return "reachable"
     raise ValueError(f"unknown results columns {sorted(columns)}")
 
 
@@ -243,6 +245,7 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         import bench_coordination
         import bench_evidence
         import bench_navigation
+        import bench_reachable
         import bench_scale  # noqa: F401  (scale_table pools a cell's rounds with it)
         import bench_tail
     finally:
@@ -268,6 +271,8 @@ def table(rows: list[dict], paired: list[dict], meta: dict) -> str:
         return selection_table(rows + paired)
     if which == "planning":
         return planning_table(rows + paired)
+    if which == "reachable":
+        return bench_reachable.table(rows + paired)
     return compare_tables(rows + paired)
 
 

@@ -91,6 +91,30 @@ def compute_ground_truth(solids, bounds, voxel_size: float, occupied_share: floa
     return GroundTruth(grid, coverage, occupied_share)
 
 
+def grown_coverage(truth: GroundTruth, solids, lo_index, hi_index) -> np.ndarray:
+    """The coverage over an index box holding the truth's own: the truth's coverage inside, and the
+    shell around it sampled from ``solids`` (:func:`box_coverage`) in six slabs, so only the shell is new."""
+    lo, hi = np.asarray(lo_index, dtype=np.int64), np.asarray(hi_index, dtype=np.int64)
+    inner_lo, inner_hi = truth.grid.lo_index, truth.grid.hi_index
+    if np.any(lo > inner_lo) or np.any(hi < inner_hi):
+        raise ValueError(f"the box {lo.tolist()}..{hi.tolist()} must hold the truth's {inner_lo.tolist()}.."
+                         f"{inner_hi.tolist()}")
+    out = np.zeros(tuple(hi - lo))
+    out[tuple(slice(a, b) for a, b in zip(inner_lo - lo, inner_hi - lo))] = truth.coverage
+    for axis in range(3):          # a slab below and one above the truth's box, across what the axes before left
+        for below in (True, False):
+            s_lo, s_hi = lo.copy(), hi.copy()
+            s_lo[:axis], s_hi[:axis] = inner_lo[:axis], inner_hi[:axis]
+            if below:
+                s_hi[axis] = inner_lo[axis]
+            else:
+                s_lo[axis] = inner_hi[axis]
+            if np.all(s_hi > s_lo):
+                out[tuple(slice(a, b) for a, b in zip(s_lo - lo, s_hi - lo))] = box_coverage(
+                    solids, s_lo, s_hi, truth.grid.voxel_size)
+    return out
+
+
 def box_coverage(solids, lo_index, hi_index, voxel_size: float,
                  max_spacing_m: float = MAX_SAMPLE_SPACING_M) -> np.ndarray:
     """The coverage (float64, ``hi_index - lo_index``) of the voxels of an index box (see

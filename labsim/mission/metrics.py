@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from labsim.groundtruth import box_coverage
+from labsim.groundtruth import grown_coverage
 
 _CUBE = np.ones((3, 3, 3), dtype=bool)
 CALIBRATION_BINS = 10
@@ -165,27 +165,9 @@ def _mean(values: np.ndarray) -> float | None:
 
 def _grown(truth, solids) -> tuple[np.ndarray, np.ndarray]:
     """Coverage > 0 and coverage == 0 over the bounds grown by one voxel on every side: the
-    ground truth's inside, and the outer shell sampled face by face (only the shell is new)."""
-    grid = truth.grid
-    lo, hi = grid.lo_index - 1, grid.hi_index + 1
-    covered = np.zeros(tuple(hi - lo), dtype=bool)
-    free = np.zeros(covered.shape, dtype=bool)
-    inner = (slice(1, -1),) * 3
-    covered[inner] = truth.coverage > 0
-    free[inner] = truth.free
-    for axis in range(3):
-        for side in (0, -1):
-            face_lo, face_hi = lo.copy(), hi.copy()
-            if side == 0:
-                face_hi[axis] = lo[axis] + 1
-            else:
-                face_lo[axis] = hi[axis] - 1
-            c = box_coverage(solids, face_lo, face_hi, grid.voxel_size)
-            where = [slice(None)] * 3
-            where[axis] = slice(0, 1) if side == 0 else slice(-1, None)
-            covered[tuple(where)] = c > 0
-            free[tuple(where)] = c == 0.0
-    return covered, free
+    ground truth's inside, and the outer shell sampled (:func:`~labsim.groundtruth.grown_coverage`)."""
+    coverage = grown_coverage(truth, solids, truth.grid.lo_index - 1, truth.grid.hi_index + 1)
+    return coverage > 0, coverage == 0.0
 
 
 def _boundary_layer(covered_wide: np.ndarray) -> np.ndarray:

@@ -10,7 +10,10 @@ From the ground truth and the platform:
 2. the free voxels the body sweeps standing there, and those the camera sees
    from there: within range, inside the camera's vertical field of view at any
    heading (the platform turns in place), with a line of sight that crosses no
-   occupied voxel.
+   occupied voxel, on a ray that returns: one that meets a surface beyond the
+   voxel within range (the world's walls, floor and what stands above the
+   mapped volume count), as a ray with no return gives no depth and so observes
+   nothing.
 
 The sight test is per free voxel, against the standing places within its reach only: those
 whose horizontal distance lets the voxel lie inside range and the vertical field. They are
@@ -28,16 +31,20 @@ import numpy as np
 from scipy import ndimage
 
 from entromap.explore.sight import blocking_distance, in_view, line_clear
+from labsim.groundtruth import grown_coverage
 
 REACHABLE_FRACTION = 0.99
 """The summary reports when the team map first observed this share of the reachable free volume."""
 SIGHT_TESTS = 1024
 """Most lines of sight traced for one voxel before it counts as seen from nowhere."""
+BLIND_LINES = 64
+"""Most of those that may be clear but on a ray that returns nothing: a voxel in open space, clear to many
+places, whose rays meet no surface within range from any (lines blocked before it cost far less)."""
 STRIDES = (16, 8, 4, 2, 1)
 """Strides (columns) of the standing places tried in turn, coarse to fine."""
 
 
-def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.ndarray:
+def reachable_free(truth, clearance, body, starts, max_range_m: float, solids=()) -> np.ndarray:
     """The free voxels (bool, ``truth.grid.shape``) a robot of the team can reach or see.
 
     Parameters
@@ -51,6 +58,9 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
         The robots' start positions, m.
     max_range_m : float
         The sensor's range, m.
+    solids : sequence of labsim.solids.Solid
+        The world's solids, whose voxels just around the bounds and above them (:func:`surroundings`)
+        return rays as the truth's occupied voxels do; none by default.
     """
     grid = truth.grid
     eps = grid.voxel_size
@@ -76,10 +86,25 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float) -> np.nda
     # how far (m) each column lies from the nearest standing place: no place in reach, no test
     to_stand = ndimage.distance_transform_edt(~stands, sampling=eps) if stands.any() else np.full(stands.shape, np.inf)
     di, dj, rho, level_start = _offsets(int(math.ceil(max_range_m / eps)) + 1)
-    seen = _seen(truth.free & ~swept, stands, to_stand, blocking_distance(truth.occupied),
-                 grid.lo_index.astype(np.float64) * eps, eps, z0 + body.sensor_height_m, float(max_range_m),
-                 *np.tan(body.elevation_range()), di, dj, rho * eps, level_start, SIGHT_TESTS)
+    sensor_z = z0 + body.sensor_height_m
+    tan_low, tan_high = np.tan(body.elevation_range())
+    occupied, field_lo = surroundings(truth, solids, sensor_z + max_range_m * max(tan_high, 0.0))
+    seen = _seen(truth.free & ~swept, stands, to_stand, blocking_distance(occupied), grid.lo_index - field_lo,
+                 grid.lo_index.astype(np.float64) * eps, eps, sensor_z, float(max_range_m), tan_low, tan_high,
+                 di, dj, rho * eps, level_start, SIGHT_TESTS, max(1, SIGHT_TESTS // BLIND_LINES))
     return truth.free & (swept | seen)
+
+
+def surroundings(truth, solids, top_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """What may return a camera's ray: the occupied voxels (bool) of the bounds grown by one voxel on
+    every side (the walls and the floor just outside them) and above up to the top of the tallest of
+    ``solids`` or ``top_m`` (m: as high as a ray within range rises), whichever is lower; and the index
+    of its voxel [0, 0, 0]."""
+    grid, eps = truth.grid, truth.grid.voxel_size
+    lo, hi = grid.lo_index - 1, grid.hi_index + 1
+    tallest = max((float(solid.aabb()[1, 2]) for solid in solids), default=0.0)
+    hi[2] = max(hi[2], int(math.ceil(min(tallest, top_m) / eps - 1e-9)))
+    return grown_coverage(truth, solids, lo, hi) >= truth.occupied_share, lo
 
 
 def _disc(radius_cells: float) -> np.ndarray:
@@ -129,11 +154,14 @@ def _reach_window(dz, max_range, tan_low, tan_high):
 
 
 @numba.njit(cache=True)
-def _seen(targets, stands, to_stand, occupied_distance, origin, eps, sensor_z, max_range, tan_low, tan_high,
-          di, dj, rho_m, level_start, budget):
-    """Which target voxels a sensor over some standing column sees (:func:`entromap.explore.sight.sees`),
+def _seen(targets, stands, to_stand, occupied_distance, shift, origin, eps, sensor_z, max_range, tan_low, tan_high,
+          di, dj, rho_m, level_start, budget, blind_cost):
+    """Which target voxels (their voxel [0, 0, 0] at ``origin``) a sensor over some standing column sees
+    (:func:`entromap.explore.sight.sees`) on a ray that returns (:func:`returns`; ``occupied_distance``
+    the blocking distance of :func:`surroundings`, whose voxel ``shift`` is the targets' [0, 0, 0]),
     trying the columns of each stride of :func:`_offsets` within the voxel's reach window, at most
-    ``budget`` lines a voxel."""
+    ``budget`` lines a voxel, a clear line whose ray returns nothing counting ``blind_cost``."""
+    field_origin = origin - shift * eps
     nx, ny, nz = targets.shape
     out = np.zeros(targets.shape, dtype=np.bool_)
     point = np.zeros(3)
@@ -147,7 +175,11 @@ def _seen(targets, stands, to_stand, occupied_distance, origin, eps, sensor_z, m
             continue
         for i in range(nx):
             for j in range(ny):
-                if not targets[i, j, k] or to_stand[i, j] > hi + slack:
+                if not targets[i, j, k]:
+                    continue
+                # what returns a ray lies at least d - 1/2 voxels from the point: no farther sensor sees it
+                far = min(hi, max_range - (occupied_distance[i + shift[0], j + shift[1], k + shift[2]] - 0.5) * eps)
+                if far < lo or to_stand[i, j] > far + slack:
                     continue
                 point[0] = origin[0] + (i + 0.5) * eps
                 point[1] = origin[1] + (j + 0.5) * eps
@@ -156,7 +188,7 @@ def _seen(targets, stands, to_stand, occupied_distance, origin, eps, sensor_z, m
                     a = level_start[level] + np.searchsorted(rho_m[level_start[level]:level_start[level + 1]],
                                                              lo - slack)
                     for o in range(a, level_start[level + 1]):
-                        if rho_m[o] > hi + slack:
+                        if rho_m[o] > far + slack:
                             break
                         si, sj = i + di[o], j + dj[o]
                         if si < 0 or sj < 0 or si >= nx or sj >= ny or not stands[si, sj]:
@@ -168,11 +200,24 @@ def _seen(targets, stands, to_stand, occupied_distance, origin, eps, sensor_z, m
                             continue
                         tests += 1
                         if line_clear(sensor[0], sensor[1], sensor[2], point[0], point[1], point[2],
-                                      occupied_distance, origin, eps):
-                            out[i, j, k] = True
-                            break
+                                      occupied_distance, field_origin, eps):
+                            if returns(sensor, point, max_range, occupied_distance, field_origin, eps):
+                                out[i, j, k] = True
+                                break
+                            tests += blind_cost - 1
                         if tests >= budget:
                             break
                     if out[i, j, k] or tests >= budget:
                         break
     return out
+
+
+@numba.njit(cache=True)
+def returns(sensor, point, max_range, distance, origin, eps) -> bool:
+    """Whether the ray from ``sensor`` through ``point`` (3,) meets a blocking voxel of the
+    :func:`~entromap.explore.sight.blocking_distance` field ``distance`` beyond the point and within
+    ``max_range`` of the sensor: where it meets none, the camera measures no depth."""
+    d = point - sensor
+    scale = max_range / math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    return not line_clear(point[0], point[1], point[2], sensor[0] + d[0] * scale, sensor[1] + d[1] * scale,
+                          sensor[2] + d[2] * scale, distance, origin, eps)

@@ -296,7 +296,7 @@ class MissionRunner:
                               cfg.localization.noise_yaw_rad if yaw is None else yaw)
         scorer = MapScorer(self.spec, cfg.voxel_size_m)
         visible = reachable_free(scorer.truth, sim.clearance, sim.robots[0].body,
-                                 [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m)
+                                 [r.base_pose()[:2] for r in sim.robots], cfg.agent.max_range_m, self.spec.solids())
         model, team_map = cfg.channel.path_loss(), self._new_map()
         link = None if model is None else Radio(sim, model).link
         run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),

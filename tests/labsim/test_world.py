@@ -399,3 +399,16 @@ def test_ground_truth_sampled_in_slabs_is_the_same(monkeypatch):
     monkeypatch.setattr(groundtruth, "SLAB_SAMPLES", 1)        # one voxel layer a slab
     monkeypatch.setattr(groundtruth, "SOLID_SAMPLES", 20000)   # a solid a few rows at a time
     np.testing.assert_array_equal(compute_ground_truth(solids, bounds, 0.1).coverage, whole)
+
+
+def test_the_coverage_grown_round_the_truth_is_the_coverage_of_the_grown_box():
+    from labsim.groundtruth import box_coverage, grown_coverage
+    from labsim.solids import Solid
+    from labsim.transforms import transform
+    solids = [Solid("box", transform([0.5, 0.6, 0.2]), (1.4, 0.3, 0.4)),             # through the bounds' side
+              Solid("box", transform([0.8, 0.7, 0.75], [0.0, 0.0, 0.5]), (0.4, 0.6, 0.5))]   # above them
+    truth = compute_ground_truth(solids, [[0.0, 0.0, 0.0], [1.0, 1.4, 0.6]], 0.1)
+    lo, hi = truth.grid.lo_index - [2, 1, 1], truth.grid.hi_index + [1, 3, 5]
+    np.testing.assert_array_equal(grown_coverage(truth, solids, lo, hi), box_coverage(solids, lo, hi, 0.1))
+    with pytest.raises(ValueError, match="must hold the truth's"):
+        grown_coverage(truth, solids, lo + [3, 0, 0], hi)
