@@ -98,6 +98,7 @@ nav:
       - "Selection over whole missions: walks that skip what cover hides": results/selection_skip.md
       - "Selection over whole missions: the robot's choice apart from the replay": results/selection_choice.md
       - "Selection over whole missions: searches that find nothing, in fewer calls": results/selection_parts.md
+      - "The free volume a team can observe at all: rays that return": results/reachable.md
       - A sweep of 100 lab missions: results/sweep_lab_100.md
       - Sixteen robots on floor: results/floor_16r.md
       - Planning, one field for near and far goals: results/planning.md
