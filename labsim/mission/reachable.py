@@ -59,8 +59,8 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float, solids=()
     max_range_m : float
         The sensor's range, m.
     solids : sequence of labsim.solids.Solid
-        The world's solids, whose voxels just around the bounds and above them (:func:`surroundings`)
-        return rays as the truth's occupied voxels do; none by default.
+        The world's solids, whose voxels around the bounds and above them (:func:`surroundings`) return
+        rays as the truth's occupied voxels do; none by default.
     """
     grid = truth.grid
     eps = grid.voxel_size
@@ -88,22 +88,27 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float, solids=()
     di, dj, rho, level_start = _offsets(int(math.ceil(max_range_m / eps)) + 1)
     sensor_z = z0 + body.sensor_height_m
     tan_low, tan_high = np.tan(body.elevation_range())
-    occupied, field_lo = surroundings(truth, solids, sensor_z + max_range_m * max(tan_high, 0.0))
+    occupied, field_lo = surroundings(truth, solids, max_range_m, sensor_z + max_range_m * max(tan_high, 0.0))
     seen = _seen(truth.free & ~swept, stands, to_stand, blocking_distance(occupied), grid.lo_index - field_lo,
                  grid.lo_index.astype(np.float64) * eps, eps, sensor_z, float(max_range_m), tan_low, tan_high,
                  di, dj, rho * eps, level_start, SIGHT_TESTS, max(1, SIGHT_TESTS // BLIND_LINES))
     return truth.free & (swept | seen)
 
 
-def surroundings(truth, solids, top_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """What may return a camera's ray: the occupied voxels (bool) of the bounds grown by one voxel on
-    every side (the walls and the floor just outside them) and above up to the top of the tallest of
-    ``solids`` or ``top_m`` (m: as high as a ray within range rises), whichever is lower; and the index
-    of its voxel [0, 0, 0]."""
+def surroundings(truth, solids, max_range_m: float, top_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """What may return a camera's ray from within the bounds: the occupied voxels (bool) of the box that
+    holds the bounds grown by one voxel on every side (the walls and the floor just outside them) and
+    every one of ``solids`` as far as ``max_range_m`` beyond them, but no higher than ``top_m`` (m: as
+    high as a ray within range rises); and the index of its voxel [0, 0, 0]."""
     grid, eps = truth.grid, truth.grid.voxel_size
     lo, hi = grid.lo_index - 1, grid.hi_index + 1
-    tallest = max((float(solid.aabb()[1, 2]) for solid in solids), default=0.0)
-    hi[2] = max(hi[2], int(math.ceil(min(tallest, top_m) / eps - 1e-9)))
+    for solid in solids:
+        box = solid.aabb() / eps
+        lo, hi = np.minimum(lo, np.floor(box[0] + 1e-9).astype(np.int64)), \
+            np.maximum(hi, np.ceil(box[1] - 1e-9).astype(np.int64))
+    reach = int(math.ceil(max_range_m / eps))
+    lo, hi = np.maximum(lo, grid.lo_index - reach), np.minimum(hi, grid.hi_index + reach)
+    hi[2] = min(hi[2], max(grid.hi_index[2] + 1, int(math.ceil(top_m / eps - 1e-9))))
     return grown_coverage(truth, solids, lo, hi) >= truth.occupied_share, lo
 
 

@@ -63,7 +63,7 @@ def brute_force(truth, clearance, start, solids):
         & (centres[2] <= BODY.height_m)[None, None]
     sensors = np.array([[centres[0][i], centres[1][j], BODY.sensor_height_m] for i, j in np.argwhere(stands)])
     tan_low, tan_high = np.tan(BODY.elevation_range())
-    occupied, lo = reachable.surroundings(truth, solids, BODY.sensor_height_m + RANGE_M * tan_high)
+    occupied, lo = reachable.surroundings(truth, solids, RANGE_M, BODY.sensor_height_m + RANGE_M * tan_high)
     distance, origin = blocking_distance(occupied), lo * EPS
     out = truth.free & swept
     for i, j, k in np.argwhere(truth.free & ~swept):
@@ -108,7 +108,7 @@ def test_a_ray_returns_only_from_a_surface_beyond_the_point_within_range():
     bounds = np.array([[0.0, 0.0, 0.0], [3.0, 0.6, 0.8]])
     shell = room_shell(bounds)
     truth = compute_ground_truth([], bounds, EPS)
-    occupied, lo = reachable.surroundings(truth, shell, 5.0)
+    occupied, lo = reachable.surroundings(truth, shell, 2.0, 5.0)
     assert occupied.shape == (32, 8, 13)           # one voxel round the bounds, and up to the walls' 1.2 m
     assert occupied[0, 1:-1, :-1].all() and occupied[1:-1, 1:-1, 0].all() and not occupied[1:-1, 1:-1, 1:].any()
     distance, origin = blocking_distance(occupied), lo * EPS
@@ -116,3 +116,8 @@ def test_a_ray_returns_only_from_a_surface_beyond_the_point_within_range():
     assert reachable.returns(sensor, point, 2.8, distance, origin, EPS)
     assert not reachable.returns(sensor, point, 2.6, distance, origin, EPS)
     assert not reachable.returns(point, sensor, 0.2, distance, origin, EPS)        # before the x = 0 wall
+    apart = [Solid("box", transform([3.55, 0.3, 0.6]), [0.1, 0.8, 1.2], "wall_apart")]   # 0.5 m beyond the bounds
+    occupied, lo = reachable.surroundings(truth, apart, 2.0, 1.0)
+    assert occupied.shape == (37, 8, 11) and occupied[-1, 1:-1, 1:].all()     # held, but no higher than 1 m
+    assert reachable.returns(sensor, point, 3.3, blocking_distance(occupied), lo * EPS, EPS)
+    assert reachable.surroundings(truth, apart, 0.3, 1.0)[0].shape == (34, 8, 11)      # out of range: left out
