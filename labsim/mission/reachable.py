@@ -30,6 +30,7 @@ import numba
 import numpy as np
 from scipy import ndimage
 
+from entromap.cores import deal
 from entromap.explore.sight import blocking_distance, in_view, line_clear
 from labsim.groundtruth import grown_coverage
 
@@ -89,9 +90,10 @@ def reachable_free(truth, clearance, body, starts, max_range_m: float, solids=()
     sensor_z = z0 + body.sensor_height_m
     tan_low, tan_high = np.tan(body.elevation_range())
     occupied, field_lo = surroundings(truth, solids, max_range_m, sensor_z + max_range_m * max(tan_high, 0.0))
-    seen = _seen(truth.free & ~swept, stands, to_stand, blocking_distance(occupied), grid.lo_index - field_lo,
-                 grid.lo_index.astype(np.float64) * eps, eps, sensor_z, float(max_range_m), tan_low, tan_high,
-                 di, dj, rho * eps, level_start, SIGHT_TESTS, max(1, SIGHT_TESTS // BLIND_LINES))
+    seen = np.zeros(grid.shape, dtype=bool)
+    deal(_seen, truth.free & ~swept, stands, to_stand, blocking_distance(occupied), grid.lo_index - field_lo,
+         grid.lo_index.astype(np.float64) * eps, eps, sensor_z, float(max_range_m), tan_low, tan_high,
+         di, dj, rho * eps, level_start, SIGHT_TESTS, max(1, SIGHT_TESTS // BLIND_LINES), seen)
     return truth.free & (swept | seen)
 
 
@@ -158,17 +160,17 @@ def _reach_window(dz, max_range, tan_low, tan_high):
     return lo, hi
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _seen(targets, stands, to_stand, occupied_distance, shift, origin, eps, sensor_z, max_range, tan_low, tan_high,
-          di, dj, rho_m, level_start, budget, blind_cost):
+          di, dj, rho_m, level_start, budget, blind_cost, out, first, step):
     """Which target voxels (their voxel [0, 0, 0] at ``origin``) a sensor over some standing column sees
     (:func:`entromap.explore.sight.sees`) on a ray that returns (:func:`returns`; ``occupied_distance``
     the blocking distance of :func:`surroundings`, whose voxel ``shift`` is the targets' [0, 0, 0]),
     trying the columns of each stride of :func:`_offsets` within the voxel's reach window, at most
-    ``budget`` lines a voxel, a clear line whose ray returns nothing counting ``blind_cost``."""
+    ``budget`` lines a voxel, a clear line whose ray returns nothing counting ``blind_cost``; into ``out``,
+    the rows first, first + step, ... (:func:`entromap.cores.deal`)."""
     field_origin = origin - shift * eps
     nx, ny, nz = targets.shape
-    out = np.zeros(targets.shape, dtype=np.bool_)
     point = np.zeros(3)
     sensor = np.zeros(3)
     sensor[2] = sensor_z
@@ -178,7 +180,7 @@ def _seen(targets, stands, to_stand, occupied_distance, shift, origin, eps, sens
         lo, hi = _reach_window(point[2] - sensor_z, max_range, tan_low, tan_high)
         if lo > hi:
             continue
-        for i in range(nx):
+        for i in range(first, nx, step):
             for j in range(ny):
                 if not targets[i, j, k]:
                     continue
@@ -214,7 +216,6 @@ def _seen(targets, stands, to_stand, occupied_distance, shift, origin, eps, sens
                             break
                     if out[i, j, k] or tests >= budget:
                         break
-    return out
 
 
 @numba.njit(cache=True)
