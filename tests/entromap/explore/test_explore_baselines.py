@@ -25,6 +25,13 @@ def band_map():
 
 
 @pytest.fixture(scope="module")
+def known_band_map():
+    """The band map's band known ten times over, nothing else observed."""
+    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))
+    return explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
+
+
+@pytest.fixture(scope="module")
 def explored_map():
     m = VoxelMap(EPS, 128, ((0, 0, 0), (2.0, 2.0, 0.7)))
     return explore_columns(m, [(i, j) for i in range(20) for j in range(20)])
@@ -219,11 +226,9 @@ def test_information_rate_weighs_a_views_gain_against_the_time_to_get_there(band
 
 
 @pytest.mark.parametrize("strategy", ["coverage", "information-rate"])
-def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(strategy, monkeypatch):
+def test_the_whole_map_search_skips_the_views_already_found_wanting_near_by(strategy, known_band_map, monkeypatch):
     from entromap.explore import baselines
-    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
-    explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
-    ctx = SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA)   # N_Γ sees only the band
+    ctx = SelectionContext(known_band_map, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA)   # N_Γ sees only the band
     gain, rate = (baselines.unobserved_gain, False) if strategy == "coverage" else (baselines.scan_gain, True)
     weighed = []           # the candidates (packed global indices) whose views each search weighs
     real = SelectionContext.cone_sums
@@ -291,11 +296,9 @@ def test_information_rate_refines_by_the_entropy_gradient_once_no_view_is_worth_
     assert np.hypot(*(near.position[:2] - pose.position[:2])) <= R
 
 
-def test_the_near_refinement_scores_none_of_the_views_the_near_search_scored(monkeypatch):
+def test_the_near_refinement_scores_none_of_the_views_the_near_search_scored(known_band_map, monkeypatch):
     from entromap.explore import baselines
-    m = VoxelMap(EPS, 128, ((0, 0, 0), (4.0, 2.4, 0.7)))       # the band map's band, known ten times over
-    explore_columns(m, [(i, j) for i in range(10, 30) for j in range(24)], times=10)
-    near = rebuilt(SelectionContext(m, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA))   # sees only the band
+    near = rebuilt(SelectionContext(known_band_map, Pose([2.05, 1.25, 0.35]), 0.5, ALPHA))   # sees only the band
     scored = []            # the views (candidate, gaze) each cone walk scores
     real = SelectionContext.cone_sums
     monkeypatch.setattr(SelectionContext, "cone_sums", lambda c, w, which=None, gaze=None, blocked=None:
