@@ -55,10 +55,10 @@ def test_a_50_by_30_m_floor_starts_in_seconds(tmp_path):
     t0 = time.perf_counter()
     scorer = MapScorer(spec, 0.1)
     clearance = ClearanceMap(spec.solids(), spec.bounds, (0.005, ROBOT_HEIGHT_M), 0.02)
-    seen = reachable_free(scorer.truth, clearance, RobotBody(), [s[:2] for s in spec.starts], 4.0)
+    seen = reachable_free(scorer.truth, clearance, RobotBody(), [s[:2] for s in spec.starts], 4.0, spec.solids())
     assert time.perf_counter() - t0 < 120.0
     assert scorer.truth.grid.n_voxels == 500 * 300 * 30
-    # the camera sees up to about 1.2 m: some 40 % of the 3 m floor's free volume, none of it beyond
+    # the camera sees up to about 1.2 m, on rays that return: a third of the 3 m floor's free volume, none above
     share = seen.sum() / scorer.truth.free.sum()
     assert 0.3 < share < 0.5
     assert not seen[:, :, 14:].any()
