@@ -67,6 +67,7 @@ nav:
       - Cooperation with a team that lets itself through the door: results/cooperation_way.md
       - "Cooperation at the default with near refinement, and what η does": results/cooperation_refine.md
       - "Coverage from one door, against its uncoordinated twin": results/cooperation_coverage.md
+      - "The paper's measure from one door: half the start entropy": results/cooperation_entropy_lab.md
       - "Where a mission's last percent goes: the top of the mapped volume": results/tail.md
       - "The paper's Fig. 6 mission: entropy over time, and the count cap": results/evidence.md
       - Default strategy, three worlds: results/coordination_information_rate.md
