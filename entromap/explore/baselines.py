@@ -520,10 +520,9 @@ def best_of_fan(ctx: SelectionContext, search: FanSearch, coordinate: bool, rate
     exact = np.zeros(len(bounds), dtype=bool)
     for part, views in scored:                          # the same weights: the same scores
         bounds[part], exact[part] = view_values(ctx, views._replace(gain=gain), rate), True
-    known = bounds.copy()
 
-    def evaluate(part):
-        values, fresh = known[part], part[~exact[part]]
+    def evaluate(part):                                 # best_first only reads the bounds: a gather copies them
+        values, fresh = bounds[part], part[~exact[part]]
         if len(fresh):
             scored.append((fresh, score_fan(ctx, fan, gain, coordinate, fresh)))
             values[~exact[part]] = view_values(ctx, scored[-1][1], rate)
