@@ -75,6 +75,12 @@ class AgentParams:
     """Visibility half-angle α before the first batch, rad."""
     teammate_margin_m: float = 0.05
     """Rays are cut where they come within a teammate's body radius plus this margin."""
+    range_noise_per_m2: float = 0.02
+    """The sensor's range noise, σ(z) = this × z², m: the Scout's stereo head (fx 138.6 px, 0.09 m
+    baseline) erring by 0.25 px of disparity, σ_d / (fx·B)."""
+    teammate_margin_sigmas: float = 2.0
+    """A ray is cut at a teammate's body also when its end falls short of it by up to this many σ(z): a
+    return off the body's near side that the noise put in front of it."""
     make_way_s: float = 20.0
     """For how long, simulated s, a robot keeps its base off the way a teammate asked it to keep clear
     of (:meth:`SurveyController.way_blocked`); 0: it never asks, nor makes way."""
@@ -84,8 +90,15 @@ class AgentParams:
         integer("AgentParams.max_shared_points", self.max_shared_points, 1)
         for name in ("max_range_m", "initial_r_m", "initial_alpha_rad"):
             positive(f"AgentParams.{name}", getattr(self, name))
-        non_negative("AgentParams.teammate_margin_m", self.teammate_margin_m)
+        for name in ("teammate_margin_m", "range_noise_per_m2", "teammate_margin_sigmas"):
+            non_negative(f"AgentParams.{name}", getattr(self, name))
         non_negative("AgentParams.make_way_s", self.make_way_s)
+
+    @property
+    def teammate_slack_per_m2(self) -> float:
+        """The noise allowed for at a teammate's body, as :func:`~entromap.geometry.cut_at_swept_bodies`
+        takes it: ``teammate_margin_sigmas`` σ(z) per z²."""
+        return self.teammate_margin_sigmas * self.range_noise_per_m2
 
 
 class SurveyController:
@@ -178,7 +191,7 @@ class SurveyController:
             elif len(content.points):
                 # cut at the bodies known as it arrives, as one receive after another would
                 sweeps = sweep_table(self.team_sweeps()) if sweeps is None else sweeps
-                ends, cut = cut_at_swept_bodies(content.points, content.origin, sweeps)
+                ends, cut = cut_at_swept_bodies(content.points, content.origin, sweeps, self.params.teammate_slack_per_m2)
                 scans.append(self.map.shared_scan(ends, content.origin, max_range=self.params.max_range_m, cut=cut))
         self.map.integrate_scans(scans)
 
@@ -188,7 +201,7 @@ class SurveyController:
         The bodies: a teammate's anywhere from where it stood as it announced to where its announced
         viewpoint puts its base (up to its sensor), and the robot's own along the path it is driving
         (a teammate's scan of it). Returns the rays' ends and which were cut."""
-        return cut_at_swept_bodies(points, origin, self.team_sweeps())
+        return cut_at_swept_bodies(points, origin, self.team_sweeps(), self.params.teammate_slack_per_m2)
 
     def team_sweeps(self) -> list:
         """The bodies of :meth:`cut_at_team_bodies`, as :func:`~entromap.geometry.cut_at_swept_bodies` takes them."""

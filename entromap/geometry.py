@@ -200,19 +200,34 @@ BISECTIONS = 20
 """Halvings of a ray's length when finding where it enters a body: 1e-6 of the ray."""
 
 
-def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps) -> tuple[np.ndarray, np.ndarray]:
+def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps, slack_per_m2: float = 0.0
+                        ) -> tuple[np.ndarray, np.ndarray]:
     """Rays from ``origin`` to ``points`` cut where they enter a swept body (as in
     :func:`outside_swept_bodies`): the end points, those inside a body moved back to just before
     where their ray enters it, and which were cut (N bools). A body is convex, so the entry is
-    found by bisection along the ray."""
+    found by bisection along the ray.
+
+    ``slack_per_m2``: each end is tested as if ``slack_per_m2`` × its range² further along its ray (the
+    range noise the sensor may have put it short by, a stereo head's growing with the square of the
+    range), so that a return off a body's near side, noise and all, is cut too, at the entry of its
+    lengthened ray or its own end, whichever is nearer; it would stay in the map as an obstacle where
+    nothing stands once the robot moves on."""
     ends = np.array(points, dtype=np.float64).reshape(-1, 3)
     o = np.asarray(origin, dtype=np.float64)
-    # every point tested lies on a ray, so in the box of the origin and the ends
-    table = _sweeps_near(sweep_table(sweeps), ends, o)
-    cut = ~_outside_swept(ends, table)
+    stretch, lengthened = np.ones(len(ends)), ends
+    if slack_per_m2:
+        stretch += slack_per_m2 * np.sqrt(np.sum((ends - o) ** 2, axis=1))
+        lengthened = o + (ends - o) * stretch[:, None]
+    # every point tested lies on a ray, so in the box of the origin and the lengthened ends
+    table = _sweeps_near(sweep_table(sweeps), lengthened, o)
+    inside = ~_outside_swept(ends, table)
+    # a lengthened end may have left a body its end is in: bisect towards the end then, a body being convex
+    stretch[inside] = 1.0
+    cut = inside | (~_outside_swept(lengthened, table) if slack_per_m2 else inside)
     if cut.any():
-        d = ends[cut] - o
-        ends[cut] = o + _entries(o, d, table, BISECTIONS)[:, None] * d
+        d = (ends[cut] - o) * stretch[cut, None]
+        t = _entries(o, d, table, BISECTIONS) * stretch[cut]
+        ends[cut] = o + np.minimum(t, 1.0)[:, None] * (ends[cut] - o)
     return ends, cut
 
 

@@ -67,9 +67,12 @@ class MasterController:
 class MapCollector:
     """The team map: every robot's batches, rays cut where they meet any robot's body (true poses)."""
 
-    def __init__(self, voxel_map: VoxelMap, max_range: float, redundancy: RedundancyTracker | None = None):
+    def __init__(self, voxel_map: VoxelMap, max_range: float, redundancy: RedundancyTracker | None = None,
+                 slack_per_m2: float = 0.0):
         self.map = voxel_map
         self.max_range = max_range
+        self.slack_per_m2 = slack_per_m2
+        """The range noise allowed for at a body (:func:`~entromap.geometry.cut_at_swept_bodies`)."""
         self.initial_entropy = voxel_map.entropy()
         self.redundancy = redundancy
         """Told of every batch integrated with a robot and a time (:meth:`integrate`), if given."""
@@ -82,7 +85,7 @@ class MapCollector:
         ``robot`` and ``time_s`` (who acquired it, when) the :attr:`redundancy` tracker hears of it.
         """
         if len(points):
-            ends, cut = cut_at_swept_bodies(points, origin, standing_sweeps(bodies))
+            ends, cut = cut_at_swept_bodies(points, origin, standing_sweeps(bodies), self.slack_per_m2)
             scan = self.map.scan(ends, origin, max_range=self.max_range, cut=cut)
             track = self.redundancy is not None and robot is not None
             centres = self.map.grid.centre(unpack_keys(scan.keys)) if track else None

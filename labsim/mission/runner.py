@@ -300,7 +300,8 @@ class MissionRunner:
         model, team_map = cfg.channel.path_loss(), self._new_map()
         link = None if model is None else Radio(sim, model).link
         run = _Run(sim=sim, loc=loc, bus=SimulatedWireless(range(cfg.robots), cfg.channel, bus_rng, link),
-                   team=MapCollector(team_map, cfg.agent.max_range_m, RedundancyTracker(team_map.grid, cfg.robots)),
+                   team=MapCollector(team_map, cfg.agent.max_range_m, RedundancyTracker(team_map.grid, cfg.robots),
+                                     cfg.agent.teammate_slack_per_m2),
                    own=[MapCollector(self._new_map(), cfg.agent.max_range_m) for _ in sim.robots],
                    agents=[SurveyController(i, self._new_map(), r.body, cfg.strategy, cfg.explore, cfg.agent)
                            for i, r in enumerate(sim.robots)],

@@ -204,6 +204,35 @@ def test_a_ray_into_a_body_is_cut_where_it_enters():
     assert ends[0, 0] < 0.8                                       # just before the body, not in it
 
 
+def test_a_return_the_noise_put_short_of_a_body_is_cut_there_and_one_farther_off_is_kept():
+    from entromap.geometry import cut_at_swept_bodies, standing_sweeps
+    body = standing_sweeps([((2.0, 0.0), 0.2, 0.4)])              # near side at x = 1.8 m, 1.8 m away
+    pts = np.array([[1.75, 0.0, 0.1],       # 0.05 m short: within 0.02 x 1.75^2 = 0.061 m of slack
+                    [1.70, 0.0, 0.1],       # 0.10 m short: beyond its 0.058 m
+                    [2.10, 0.0, 0.1],       # in the body: cut at its entry, slack or not
+                    [2.30, 0.0, 0.1]])      # past it: beside the body's far side, a surface behind it
+    ends, cut = cut_at_swept_bodies(pts, [0.0, 0.0, 0.1], body, slack_per_m2=0.02)
+    np.testing.assert_array_equal(cut, [True, False, True, False])
+    np.testing.assert_allclose(ends[[0, 1, 3]], pts[[0, 1, 3]])    # a return short of it ends where it did
+    assert 1.79 < ends[2, 0] < 1.8
+    plain_ends, plain_cut = cut_at_swept_bodies(pts, [0.0, 0.0, 0.1], body)
+    np.testing.assert_array_equal(plain_cut, [False, False, True, False])
+    np.testing.assert_array_equal(plain_ends[2], ends[2])
+
+
+def test_a_teammate_scanned_from_afar_leaves_no_noise_in_front_of_it():
+    # σ(z) grows with the range squared: 2σ at 2.5 m is 0.25 m, 0.125 m with half the noise
+    agent = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), strategy="coordinated")
+    announce(agent, 1, (2.75, 0.6))                              # near side 2.5 m from FAR along +x
+    short = np.array([[2.35, 0.6, 0.2]])                         # 0.2 m in front of it
+    assert agent.params.teammate_slack_per_m2 == pytest.approx(0.04)
+    assert cut_mask(agent, short)[0]
+    half = SurveyController(0, VoxelMap(EPS, 128), RobotBody(), params=AgentParams(range_noise_per_m2=0.01),
+                            strategy="coordinated")
+    announce(half, 1, (2.75, 0.6))
+    assert not cut_mask(half, short)[0]
+
+
 def pocket_map() -> VoxelMap:
     """A 6 x 2 m room explored to x = 3 m, a robot's pocket at its south-west corner: a wall along
     x = 0.8 m from y = 0 to 1.6 m and crates along y = 1.5 m, leaving a 0.5 m way out north between

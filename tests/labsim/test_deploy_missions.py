@@ -45,3 +45,34 @@ def test_no_robot_maps_an_obstacle_where_its_teammates_wait_their_turn():
         body = np.column_stack([x + 0.15 * np.cos(ring), y + 0.15 * np.sin(ring), np.full(16, 0.2)])
         for k, m in enumerate(result.robot_maps[:5]):
             assert m.expected_coverage(body).max() <= 0.5, (k, x, y)
+
+
+@pytest.mark.slow   # eight robots through the offices' corridor until 150 s (about 10 s)
+def test_teammates_scanned_on_their_way_leave_no_obstacle_on_it():
+    # Range noise puts some returns off a teammate's near side in front of it, outside its body: kept,
+    # they stayed as obstacles on the 0.9 m corridor the team leaves the entrance by (one held robot 7
+    # at the door for 54 s in this mission). Cut within 2 σ(z) of the body, none stays on any path.
+    from scipy import ndimage
+
+    from entromap.body import RobotBody
+    from entromap.navigation import Traversability
+    cfg = MissionConfig(world="offices", robots=8, seed=8, sensor="raycast", max_time_s=150.0,
+                        deploy=DeployConfig(mode="entrance"))
+    runner = MissionRunner(cfg)
+    result = runner.run()
+    truth, body = runner.spec.ground_truth(cfg.voxel_size_m), RobotBody()
+    band = truth.coverage[:, :, 1:5].max(axis=2) > 0            # z 0.1-0.5 m: the body's band
+    solid = ndimage.binary_dilation(np.pad(band, 1, constant_values=True), np.ones((5, 5), bool))[1:-1, 1:-1]
+    paths = [np.array([p[1:] for p in log.path]) for log in result.logs]
+    on_paths = np.zeros(band.shape, dtype=bool)
+    centres = (np.argwhere(~solid) + 0.5) * cfg.voxel_size_m
+    for p in paths:
+        for a, b in zip(p[:-1], p[1:]):
+            d = b - a
+            t = np.clip((centres - a) @ d / max(d @ d, 1e-12), 0, 1)
+            near = np.hypot(*(centres - a - t[:, None] * d).T) <= body.radius_m + 0.1
+            on_paths[tuple(np.argwhere(~solid)[near].T)] = True
+    assert on_paths.sum() > 500                                  # the team drove the corridor and the rooms
+    for k, m in enumerate(result.robot_maps):
+        ghosts = Traversability(m, body, 0.1, 0.1).obstacle & on_paths
+        assert not ghosts.any(), (k, ((np.argwhere(ghosts) + 0.5) * cfg.voxel_size_m).tolist())

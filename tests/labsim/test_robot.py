@@ -78,6 +78,17 @@ def test_footprint_and_head_geometry_come_from_the_urdf(sim):
     assert math.degrees(robot.head_pitch_rad) == pytest.approx(12.0, abs=1e-3)
 
 
+def test_the_agents_range_noise_is_the_simulated_heads(sim):
+    # what the robot software allows for at a teammate's body is the noise the ray-cast sensor adds
+    from entromap.agent import AgentParams
+    from entromap.body import CAMERA_HFOV_DEG, CAMERA_WIDTH
+    from labsim.mission.config import MissionConfig
+    from labsim.rangecam import RangeNoise
+    fx = (CAMERA_WIDTH / 2) / math.tan(math.radians(CAMERA_HFOV_DEG) / 2)
+    rig = RangeNoise.stereo_like(fx, sim.robots[0].baseline_m, MissionConfig().raycast_disparity_noise_px)
+    assert AgentParams().range_noise_per_m2 == pytest.approx(rig.k_per_m, rel=0.01)
+
+
 def test_left_optical_frame_is_the_urdf_camera_link(sim):
     robot = sim.robots[0]
     robot.set_base_pose(1.3, 2.2, 0.7)
