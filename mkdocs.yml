@@ -66,6 +66,7 @@ nav:
       - Cooperation with views of the camera's frustum: results/cooperation_frustum.md
       - Cooperation with a team that lets itself through the door: results/cooperation_way.md
       - "Cooperation at the default with near refinement, and what η does": results/cooperation_refine.md
+      - "Cooperation once teammates leave no range noise behind": results/cooperation_noise_cut.md
       - "Coverage from one door, against its uncoordinated twin": results/cooperation_coverage.md
       - "The paper's measure from one door: half the start entropy": results/cooperation_entropy_lab.md
       - "Where a mission's last percent goes: the top of the mapped volume": results/tail.md
