@@ -220,10 +220,11 @@ def cut_at_swept_bodies(points: np.ndarray, origin: np.ndarray, sweeps, slack_pe
         lengthened = o + (ends - o) * stretch[:, None]
     # every point tested lies on a ray, so in the box of the origin and the lengthened ends
     table = _sweeps_near(sweep_table(sweeps), lengthened, o)
-    inside = ~_outside_swept(ends, table)
+    cut = ~_outside_swept(ends, table)
     # a lengthened end may have left a body its end is in: bisect towards the end then, a body being convex
-    stretch[inside] = 1.0
-    cut = inside | (~_outside_swept(lengthened, table) if slack_per_m2 else inside)
+    stretch[cut] = 1.0
+    if slack_per_m2:
+        cut |= ~_outside_swept(lengthened, table)
     if cut.any():
         d = (ends[cut] - o) * stretch[cut, None]
         t = _entries(o, d, table, BISECTIONS) * stretch[cut]

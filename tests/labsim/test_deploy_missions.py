@@ -55,6 +55,7 @@ def test_teammates_scanned_on_their_way_leave_no_obstacle_on_it():
     from scipy import ndimage
 
     from entromap.body import RobotBody
+    from entromap.geometry import distance_to_segment
     from entromap.navigation import Traversability
     cfg = MissionConfig(world="offices", robots=8, seed=8, sensor="raycast", max_time_s=150.0,
                         deploy=DeployConfig(mode="entrance"))
@@ -63,15 +64,13 @@ def test_teammates_scanned_on_their_way_leave_no_obstacle_on_it():
     truth, body = runner.spec.ground_truth(cfg.voxel_size_m), RobotBody()
     band = truth.coverage[:, :, 1:5].max(axis=2) > 0            # z 0.1-0.5 m: the body's band
     solid = ndimage.binary_dilation(np.pad(band, 1, constant_values=True), np.ones((5, 5), bool))[1:-1, 1:-1]
-    paths = [np.array([p[1:] for p in log.path]) for log in result.logs]
+    cells = np.argwhere(~solid)
+    centres = (cells + 0.5) * cfg.voxel_size_m
     on_paths = np.zeros(band.shape, dtype=bool)
-    centres = (np.argwhere(~solid) + 0.5) * cfg.voxel_size_m
-    for p in paths:
-        for a, b in zip(p[:-1], p[1:]):
-            d = b - a
-            t = np.clip((centres - a) @ d / max(d @ d, 1e-12), 0, 1)
-            near = np.hypot(*(centres - a - t[:, None] * d).T) <= body.radius_m + 0.1
-            on_paths[tuple(np.argwhere(~solid)[near].T)] = True
+    for log in result.logs:
+        path = np.array([p[1:] for p in log.path])
+        for a, b in zip(path[:-1], path[1:]):
+            on_paths[tuple(cells[distance_to_segment(centres, a, b) <= body.radius_m + 0.1].T)] = True
     assert on_paths.sum() > 500                                  # the team drove the corridor and the rooms
     for k, m in enumerate(result.robot_maps):
         ghosts = Traversability(m, body, 0.1, 0.1).obstacle & on_paths
